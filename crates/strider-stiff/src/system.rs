@@ -1,0 +1,148 @@
+//! The system interface: right-hand side, optional Jacobian, event functions.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Which sign changes of an event function count as an event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Direction {
+    /// From negative to positive only.
+    Rising,
+    /// From positive to negative only.
+    Falling,
+    /// Either way.
+    Both,
+}
+
+impl Direction {
+    /// Does a crossing from `g_start` to `g_end` (of opposite signs or `g_end == 0`) match?
+    pub fn accepts(self, g_start: f64, g_end: f64) -> bool {
+        let rising = g_end > g_start;
+        match self {
+            Direction::Rising => rising,
+            Direction::Falling => !rising,
+            Direction::Both => true,
+        }
+    }
+}
+
+/// An ODE system `y' = f(t, y)` of fixed dimension, possibly stiff, with event functions.
+///
+/// Methods take `&mut self` so that an implementation can keep scratch buffers
+/// (e.g. for articulated-body dynamics) without interior mutability.
+///
+/// Only [`dim`](StiffSystem::dim) and [`rhs`](StiffSystem::rhs) are required.
+/// Everything else has a default:
+/// * [`jacobian`](StiffSystem::jacobian) returns `false`, and the integrator then forms
+///   `∂f/∂y` by forward differences, column `j` perturbed by
+///   `δ_j = sqrt(ε)·max(|y_j|, fd_scale)` (`fd_scale` from [`Options`](crate::Options)),
+///   which costs `dim()` right-hand-side evaluations.
+/// * no events.
+/// * not autonomous: `∂f/∂t` is formed by one forward difference in `t` each time the
+///   Jacobian is formed. Return `true` from [`is_autonomous`](StiffSystem::is_autonomous)
+///   to save that evaluation.
+pub trait StiffSystem {
+    /// Dimension of the state `y`. Must not change during an integration.
+    fn dim(&self) -> usize;
+
+    /// Writes `f(t, y)` into `dy` (length `dim()`).
+    ///
+    /// A non-finite value is allowed: the integrator treats it as "step too large" and
+    /// shrinks the step, and stops with a [`StepFailure`](crate::StepFailure) if the
+    /// accepted state itself has a non-finite derivative.
+    fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>);
+
+    /// Writes `∂f/∂y (t, y)` into `jac` (`dim() × dim()`, arbitrary contents on entry) and
+    /// returns `true`; or returns `false` (the default) to request finite differences.
+    ///
+    /// `f_y = f(t, y)` is passed so a finite-difference or partially analytic
+    /// implementation need not re-evaluate it.
+    ///
+    /// With a W-method ([`Method::Ros34pw2`](crate::Method::Ros34pw2)) the matrix may be
+    /// approximate (e.g. only the stiff contact terms `J_cᵀ (∂F/∂v_c) J_c` mapped through
+    /// `M⁻¹`): order is kept, only the step size may suffer. With a classical Rosenbrock
+    /// method ([`Method::Rodas4`](crate::Method::Rodas4)) it must be exact, or the order drops.
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &DVector<f64>,
+        f_y: &DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> bool {
+        let _ = (t, y, f_y, jac);
+        false
+    }
+
+    /// `true` if `f` does not depend on `t` explicitly (skips the `∂f/∂t` difference).
+    fn is_autonomous(&self) -> bool {
+        false
+    }
+
+    /// Number of event functions (default 0).
+    fn n_events(&self) -> usize {
+        0
+    }
+
+    /// Writes the event functions `g_i(t, y)` into `out` (length `n_events()`).
+    /// An event is a sign change of `g_i` between step ends (see [`Direction`]); it is
+    /// located on the dense output, so `g_i` should be continuous in `t` and `y`.
+    fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
+        let _ = (t, y, out);
+    }
+
+    /// Which crossings of event `index` count (default [`Direction::Both`]).
+    fn event_direction(&self, index: usize) -> Direction {
+        let _ = index;
+        Direction::Both
+    }
+}
+
+/// Forward-difference Jacobian of `system` at `(t, y)`, given `f_y = f(t, y)`.
+///
+/// Column `j` uses the increment `δ_j = sqrt(ε)·max(|y_j|, scale)`, rounded so that
+/// `y_j + δ_j` is exactly representable (removes one source of rounding error).
+/// Costs `dim` evaluations of the right-hand side. This is what the integrator uses
+/// when [`StiffSystem::jacobian`] returns `false`; it is public so an implementation can
+/// combine it with analytic blocks.
+pub fn finite_difference_jacobian<S: StiffSystem + ?Sized>(
+    system: &mut S,
+    t: f64,
+    y: &DVector<f64>,
+    f_y: &DVector<f64>,
+    scale: f64,
+    jac: &mut DMatrix<f64>,
+) {
+    let n = y.len();
+    let mut y_pert = y.clone();
+    let mut f_pert = DVector::zeros(n);
+    fd_jacobian_into(system, t, &mut y_pert, f_y, scale, jac, &mut f_pert);
+}
+
+/// Workspace version: `y_pert` must hold `y` on entry and holds it again on exit.
+pub(crate) fn fd_jacobian_into<S: StiffSystem + ?Sized>(
+    system: &mut S,
+    t: f64,
+    y_pert: &mut DVector<f64>,
+    f_y: &DVector<f64>,
+    scale: f64,
+    jac: &mut DMatrix<f64>,
+    f_pert: &mut DVector<f64>,
+) {
+    let n = y_pert.len();
+    let sqrt_eps = f64::EPSILON.sqrt();
+    for j in 0..n {
+        let yj = y_pert[j];
+        let mut delta = sqrt_eps * yj.abs().max(scale);
+        // Exactly representable increment: (y + δ) − y.
+        delta = (yj + delta) - yj;
+        if delta == 0.0 {
+            delta = sqrt_eps;
+        }
+        y_pert[j] = yj + delta;
+        system.rhs(t, y_pert, f_pert);
+        y_pert[j] = yj;
+        let inv = 1.0 / delta;
+        for i in 0..n {
+            jac[(i, j)] = (f_pert[i] - f_y[i]) * inv;
+        }
+    }
+}
