@@ -41,7 +41,7 @@ pub enum StepFailure {
         t: f64,
         /// The step size that was to be tried.
         h: f64,
-        /// The floor `max(min_step, 16 ε max(|t|, |t_end|))`.
+        /// The floor `max(min_step, 16 ε |t|, 1e-300)`.
         h_min: f64,
     },
     /// Every trial step produced a non-finite stage value, down to the step-size floor.
@@ -615,7 +615,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             if last {
                 h = remaining;
             }
-            let h_min = self.opt.min_step.max(16.0 * f64::EPSILON * t.abs().max(t_end.abs()).max(1e-300));
+            // Relative to |t| only: a long span (Robertson to 1e11) must not forbid small steps early.
+            let h_min = self.opt.min_step.max(16.0 * f64::EPSILON * t.abs()).max(1e-300);
             // Jacobian policy.
             let need_jac = match (self.w_method, self.jac_age) {
                 (_, None) => true,

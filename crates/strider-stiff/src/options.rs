@@ -20,7 +20,7 @@ pub struct Options {
     /// Largest step size, > 0 (default `f64::INFINITY`).
     pub max_step: f64,
     /// Smallest step size before giving up, ≥ 0. The effective floor is
-    /// `max(min_step, 16 ε max(|t|, |t_end|))`.
+    /// `max(min_step, 16 ε |t|, 1e-300)`.
     pub min_step: f64,
     /// Largest number of accepted steps in one call, ≥ 1.
     pub max_steps: usize,
