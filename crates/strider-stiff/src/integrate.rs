@@ -34,8 +34,8 @@ pub struct Stats {
 /// Why the integrator gave up. The state in [`Stop::Failure`] is the last accepted one.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepFailure {
-    /// The error test kept failing until the step size fell below its floor.
-    #[error("step size {h:e} fell below the floor {h_min:e} at t = {t} (error test failing)")]
+    /// The step size fell below its floor (error test failing, or no progress in t).
+    #[error("step size {h:e} fell below the floor {h_min:e} at t = {t}")]
     StepSizeUnderflow {
         /// Time of the last accepted state.
         t: f64,
@@ -617,6 +617,10 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             }
             // Relative to |t| only: a long span (Robertson to 1e11) must not forbid small steps early.
             let h_min = self.opt.min_step.max(16.0 * f64::EPSILON * t.abs()).max(1e-300);
+            if h < h_min && !last {
+                // Steps this small no longer advance t (t + h == t): give up.
+                return fail(self, StepFailure::StepSizeUnderflow { t, h, h_min }, t, h);
+            }
             // Jacobian policy.
             let need_jac = match (self.w_method, self.jac_age) {
                 (_, None) => true,
