@@ -89,15 +89,14 @@ impl Data {
 
     /// Refuses a `Data` built for another model.
     pub(crate) fn check(&self, model: &Model) -> Result<(), ModelError> {
-        if self.li_m_i.len() == model.nbodies()
-            && self.tau.len() == model.nv
-            && self.mass_matrix.nrows() == model.nv
+        // (tau / nle are briefly moved out while RNEA fills them: not checked.)
+        if self.li_m_i.len() == model.nbodies() && self.mass_matrix.nrows() == model.nv
         {
             Ok(())
         } else {
             Err(ModelError::DataMismatch {
                 data_bodies: self.li_m_i.len(),
-                data_nv: self.tau.len(),
+                data_nv: self.mass_matrix.nrows(),
                 model_bodies: model.nbodies(),
                 model_nv: model.nv,
             })
