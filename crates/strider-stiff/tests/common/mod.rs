@@ -14,6 +14,12 @@ pub const MU_V: f64 = 0.05;
 pub const V_ST: f64 = 0.01;
 pub const V_SL: f64 = 1e-3;
 
+/// A right-hand side on plain slices, shared by the `StiffSystem` impls and the adapters
+/// for other crates' solvers (so both evaluate the very same code).
+pub trait SliceRhs {
+    fn eval(&self, y: &[f64], dy: &mut [f64]);
+}
+
 /// Hunt–Crossley normal force for penetration `d` (> 0 in contact) and its rate.
 pub fn normal_force(d: f64, d_dot: f64) -> f64 {
     if d <= 0.0 {
@@ -72,14 +78,8 @@ impl FrictionBlock {
     }
 }
 
-impl StiffSystem for FrictionBlock {
-    fn dim(&self) -> usize {
-        6
-    }
-    fn is_autonomous(&self) -> bool {
-        true
-    }
-    fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+impl SliceRhs for FrictionBlock {
+    fn eval(&self, y: &[f64], dy: &mut [f64]) {
         let (vx, vy, vz) = (y[3], y[4], y[5]);
         let fnorm = normal_force(-y[2], -vz);
         let p = phi_over_s((vx * vx + vy * vy).sqrt());
@@ -89,6 +89,18 @@ impl StiffSystem for FrictionBlock {
         dy[3] = -fnorm * p * vx / self.m;
         dy[4] = -fnorm * p * vy / self.m;
         dy[5] = (fnorm - self.m * G - self.load) / self.m;
+    }
+}
+
+impl StiffSystem for FrictionBlock {
+    fn dim(&self) -> usize {
+        6
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
+    fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        self.eval(y.as_slice(), dy.as_mut_slice());
     }
 }
 
@@ -103,7 +115,8 @@ pub enum ChainJacobian {
 }
 
 /// A 29-dimensional stand-in for the biped: 7 point masses in a vertical plane, a
-/// triangulated truss (springs–dampers between neighbours and second neighbours), the two
+/// triangulated A-frame truss (springs–dampers between neighbours, second neighbours and
+/// two cross bars), the two
 /// end masses ("feet", 0.3 kg) on the compliant floor with the friction law. State
 /// y = [x_i, z_i (14); vx_i, vz_i (14); dissipated friction energy (1)].
 pub struct Chain {
@@ -112,14 +125,18 @@ pub struct Chain {
     pub k_spring: f64,
     pub c_spring: f64,
     pub jac_mode: ChainJacobian,
+    /// Busy-wait added to every RHS evaluation (ns), to emulate an expensive model.
+    pub extra_cost_ns: u64,
 }
 
 pub const CHAIN_N: usize = 7;
 
+/// Nominal shape: an A-frame 0.9 m tall with slightly bent legs (so that the
+/// second-neighbour bars are not collinear and the truss is rigid), feet 0.3 m apart.
 fn chain_nominal(i: usize) -> (f64, f64) {
-    let x = 0.1 * i as f64;
-    let z = 0.3 * (std::f64::consts::PI * i as f64 / 6.0).sin();
-    (x, z)
+    const P: [(f64, f64); CHAIN_N] =
+        [(0.0, 0.0), (0.09, 0.3), (0.06, 0.6), (0.15, 0.9), (0.24, 0.6), (0.21, 0.3), (0.3, 0.0)];
+    P[i]
 }
 
 impl Chain {
@@ -132,11 +149,18 @@ impl Chain {
                 rest.push((i, i + gap, ((xb - xa).powi(2) + (zb - za).powi(2)).sqrt()));
             }
         }
-        Chain { mass: [0.3, 1.0, 1.0, 1.0, 1.0, 1.0, 0.3], rest, k_spring: 1e4, c_spring: 100.0, jac_mode }
+        // Cross bars between the legs.
+        for (a, b) in [(1usize, 5usize), (2, 4)] {
+            let (xa, za) = chain_nominal(a);
+            let (xb, zb) = chain_nominal(b);
+            rest.push((a, b, ((xb - xa).powi(2) + (zb - za).powi(2)).sqrt()));
+        }
+        Chain { mass: [0.3, 1.0, 1.0, 1.0, 1.0, 1.0, 0.3], rest, k_spring: 1e4, c_spring: 100.0, jac_mode, extra_cost_ns: 0 }
     }
 
-    /// Nominal shape, feet at their static penetration, everything sliding at 0.5 m/s,
-    /// the feet slightly apart in speed so the truss also vibrates.
+    /// Standing: nominal shape at rest, feet at the static penetration, the feet
+    /// slipping apart at ±0.1 m/s (the friction then sticks them within milliseconds, and
+    /// the frame settles on its compliant feet).
     pub fn y0(&self) -> DVector<f64> {
         let mut y = DVector::zeros(29);
         let total: f64 = self.mass.iter().sum();
@@ -145,10 +169,9 @@ impl Chain {
             let (x, z) = chain_nominal(i);
             y[2 * i] = x;
             y[2 * i + 1] = z - d0;
-            y[14 + 2 * i] = 0.5;
         }
-        y[14] = 0.6;
-        y[14 + 12] = 0.4;
+        y[14] = -0.1;
+        y[14 + 12] = 0.1;
         y
     }
 
@@ -157,14 +180,8 @@ impl Chain {
     }
 }
 
-impl StiffSystem for Chain {
-    fn dim(&self) -> usize {
-        29
-    }
-    fn is_autonomous(&self) -> bool {
-        true
-    }
-    fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+impl SliceRhs for Chain {
+    fn eval(&self, y: &[f64], dy: &mut [f64]) {
         let mut f = [0.0f64; 14];
         for i in 0..CHAIN_N {
             f[2 * i + 1] -= self.mass[i] * G;
@@ -196,6 +213,25 @@ impl StiffSystem for Chain {
             dy[14 + i] = f[i] / self.mass[i / 2];
         }
         dy[28] = power;
+        if self.extra_cost_ns > 0 {
+            // Emulates the cost of the biped's articulated-body dynamics (~3 µs).
+            let start = std::time::Instant::now();
+            while (start.elapsed().as_nanos() as u64) < self.extra_cost_ns {
+                std::hint::spin_loop();
+            }
+        }
+    }
+}
+
+impl StiffSystem for Chain {
+    fn dim(&self) -> usize {
+        29
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
+    fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        self.eval(y.as_slice(), dy.as_mut_slice());
     }
     fn jacobian(&mut self, _t: f64, y: &DVector<f64>, _f: &DVector<f64>, jac: &mut DMatrix<f64>) -> bool {
         if self.jac_mode == ChainJacobian::FiniteDifferences {
