@@ -5,6 +5,7 @@
 //! and why); 1 any other failure (I/O, ...).
 
 mod args;
+mod biped;
 mod control;
 mod demo;
 mod output;
@@ -35,6 +36,9 @@ enum Command {
     /// Garcia et al.'s simplest walking model (1998), the hybrid layer's published check.
     #[command(subcommand)]
     Simplest(simplest::SimplestCommand),
+    /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
+    #[command(subcommand)]
+    Biped(biped::BipedCommand),
     /// Run again the command saved with --save-config.
     Replay {
         /// The configuration file.
@@ -59,6 +63,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Demo(a) => demo::run(&a),
         Command::Simple(c) => simple::run(c),
         Command::Simplest(c) => simplest::run(c),
+        Command::Biped(c) => biped::run(c),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)

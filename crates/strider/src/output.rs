@@ -15,6 +15,7 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
                 .downcast_ref::<strider_simplest::SimplestError>()
                 .is_some()
             || cause.downcast_ref::<UsageError>().is_some()
+            || cause.downcast_ref::<strider_biped::BipedError>().is_some()
         {
             return 2;
         }

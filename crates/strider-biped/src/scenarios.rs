@@ -1,0 +1,224 @@
+//! The CLI's ready-made scenarios and their summary (`strider biped simulate`).
+//!
+//! - `drop`: the upright biped, every joint held (stiff PD at its start angle), released with
+//!   its soles 5 cm above the floor. It lands, bounces on the Hunt–Crossley springs and
+//!   comes to rest with each foot's penetration `(m g / 2k)^(1/n)`.
+//! - `stand`: standing on both feet at the static penetration with a 0.02 rad forward lean;
+//!   hips and splays PD-held at zero, knees locked, the aligner at its 2D setting holding
+//!   roll and yaw, and the ankles balancing the torso's pitch (the curved soles make a held
+//!   biped an inverted pendulum that topples otherwise).
+//! - `passive-fall`: knees locked, every other joint passive, aligner off, a 0.05 rad
+//!   forward lean: the biped folds at the hips and falls; the run ends when the torso's
+//!   centre drops below half the standing hip height.
+
+use std::ops::ControlFlow;
+
+use nalgebra::{UnitQuaternion, Vector3};
+use serde::Serialize;
+
+use crate::model::{Biped, Joint, Side};
+use crate::sim::{Advance, Fall, Sample, SimEvent, SimStats, Simulation};
+use crate::submodels::{Drive, KneeLock, Mode};
+use crate::{AlignerParams, BipedError, Gains};
+
+/// A ready-made scenario.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scenario {
+    /// Dropped from 5 cm with all joints held.
+    Drop,
+    /// Balancing on both feet.
+    Stand,
+    /// Collapsing with passive hips.
+    PassiveFall,
+}
+
+impl Scenario {
+    /// Default simulated duration (s).
+    pub fn default_duration(self) -> f64 {
+        match self {
+            Scenario::Drop => 1.5,
+            Scenario::Stand => 10.0,
+            Scenario::PassiveFall => 3.0,
+        }
+    }
+
+    /// The scenario's name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scenario::Drop => "drop",
+            Scenario::Stand => "stand",
+            Scenario::PassiveFall => "passive-fall",
+        }
+    }
+}
+
+/// Ankle balance gains of the `stand` scenario: well above the toppling stiffness
+/// `m g h ≈ 50 N m/rad` shared by two ankles, damped near critical.
+pub const STAND_BALANCE: Gains = Gains { kp: 80.0, kd: 12.0 };
+
+/// Upright biped leaning forward by `lean` (rad) as one rigid body about its ankles, with
+/// the feet level on a flat floor at penetration `penetration` (m).
+fn leaned(biped: &Biped, penetration: f64, lean: f64) -> Vec<f64> {
+    let c = &biped.config;
+    let legs = c.upper_leg_length + c.lower_leg_length;
+    let mut q = biped.standing_q(penetration);
+    let rot = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), lean);
+    // Ankles (the feet's centres) sit at the sole's semi-axis above the floor.
+    let hip = Vector3::new(0.0, 0.0, c.foot.semi_axes[2] - penetration)
+        + rot * Vector3::new(0.0, 0.0, legs);
+    q[0] = hip.x;
+    q[2] = hip.z;
+    let quat = rot.coords;
+    q[3] = quat.x;
+    q[4] = quat.y;
+    q[5] = quat.z;
+    q[6] = quat.w;
+    // Ankles turned back so the feet stay level: all the pitch rotations are about y.
+    q[Biped::q_index(Joint::Ankle.of(Side::Left))] = -lean;
+    q[Biped::q_index(Joint::Ankle.of(Side::Right))] = -lean;
+    q.as_slice().to_vec()
+}
+
+impl Biped {
+    /// Initial state and mode of `scenario`.
+    pub fn scenario(&self, scenario: Scenario) -> (Vec<f64>, Vec<f64>, Mode) {
+        let c = &self.config;
+        let v = vec![0.0; crate::NV];
+        let mut mode = Mode::default();
+        let weight = c.total_mass() * c.gravity;
+        match scenario {
+            Scenario::Drop => {
+                let q = self.standing_q(-0.05).as_slice().to_vec();
+                for j in 0..8 {
+                    mode.drives[j] = Drive::Hold {
+                        angle: q[Biped::q_index(j)],
+                        gains: c.joints.hold,
+                    };
+                }
+                (q, v, mode)
+            }
+            Scenario::Stand => {
+                let d = c.floor.static_penetration(weight / 2.0);
+                let q = leaned(self, d, 0.02);
+                for side in Side::BOTH {
+                    mode.drives[Joint::Hip.of(side)] = Drive::Pd {
+                        setpoint: 0.0,
+                        gains: c.joints.hip,
+                    };
+                    mode.drives[Joint::Splay.of(side)] = Drive::Pd {
+                        setpoint: 0.0,
+                        gains: c.joints.splay,
+                    };
+                    mode.drives[Joint::Ankle.of(side)] = Drive::Balance {
+                        setpoint: 0.0,
+                        gains: STAND_BALANCE,
+                    };
+                    mode.knee_locks[side.index()] = KneeLock {
+                        locked: true,
+                        engaged: true,
+                    };
+                }
+                mode.aligner = AlignerParams::WALK_2D;
+                (q, v, mode)
+            }
+            Scenario::PassiveFall => {
+                let d = c.floor.static_penetration(weight / 2.0);
+                let q = leaned(self, d, 0.05);
+                for side in Side::BOTH {
+                    mode.knee_locks[side.index()] = KneeLock {
+                        locked: true,
+                        engaged: true,
+                    };
+                }
+                (q, v, mode)
+            }
+        }
+    }
+}
+
+/// What `strider biped simulate` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// The scenario's name.
+    pub scenario: String,
+    /// Simulated time reached (s).
+    pub duration: f64,
+    /// Final penetration of each foot, left then right (m; negative = above the floor).
+    pub penetration: [f64; 2],
+    /// Final normal force on each foot (N).
+    pub normal_force: [f64; 2],
+    /// Largest slip speed of a loaded foot over the output samples (m/s).
+    pub max_slip_speed: f64,
+    /// Mechanical energy at the start: kinetic + gravitational + floor springs (J).
+    pub energy_start: f64,
+    /// Mechanical energy at the end (J).
+    pub energy_end: f64,
+    /// Accepted integrator steps.
+    pub steps_taken: usize,
+    /// Rejected integrator steps.
+    pub steps_rejected: usize,
+    /// Right-hand-side evaluations (including those of finite-difference Jacobians).
+    pub rhs_evaluations: usize,
+    /// Jacobian evaluations.
+    pub jacobians: usize,
+    /// Integration segments (restarts at located events).
+    pub segments: usize,
+    /// `null`, or why and when the biped fell.
+    pub fell: Option<Fall>,
+    /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
+    pub events: Vec<SimEvent>,
+}
+
+/// Runs `scenario` for `duration` seconds, handing every output sample to `observer`.
+pub fn run_scenario<O>(
+    biped: Biped,
+    scenario: Scenario,
+    duration: f64,
+    sample_dt: f64,
+    mut observer: O,
+) -> Result<Summary, BipedError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(BipedError::State(format!(
+            "duration = {duration} s; accepted: finite and > 0"
+        )));
+    }
+    let (q, v, mode) = biped.scenario(scenario);
+    let mut sim = Simulation::new(biped, &q, &v, mode)?;
+    sim.sample_dt = sample_dt;
+    let energy_start = sim.energy().total();
+    let mut max_slip: f64 = 0.0;
+    let outcome = sim.advance(duration, |s| {
+        for f in &s.feet {
+            if let (true, Some(c)) = (f.force.normal > 0.0, f.contact) {
+                max_slip = max_slip.max(c.slip_velocity().norm());
+            }
+        }
+        observer(s)
+    })?;
+    let feet = sim.feet();
+    let energy_end = sim.energy().total();
+    let stats: SimStats = sim.stats;
+    Ok(Summary {
+        scenario: scenario.name().into(),
+        duration: sim.t,
+        penetration: feet.map(|f| f.contact.map_or(0.0, |c| c.penetration)),
+        normal_force: feet.map(|f| f.force.normal),
+        max_slip_speed: max_slip,
+        energy_start,
+        energy_end,
+        steps_taken: stats.steps,
+        steps_rejected: stats.rejected,
+        rhs_evaluations: stats.rhs_evaluations,
+        jacobians: stats.jacobians,
+        segments: stats.segments,
+        fell: match outcome {
+            Advance::Fell(f) => Some(f),
+            _ => None,
+        },
+        events: sim.events.clone(),
+    })
+}

@@ -1,0 +1,455 @@
+//! Time simulation of the biped: the stiff integrator between discrete changes, located
+//! events for contact make/break, deferred floor switch-on, knee-lock engagement and falls.
+//!
+//! The discrete state ([`Mode`]) only changes at located events or between calls, so every
+//! integration segment is smooth apart from the floor's kinks, which are events too.
+
+use std::ops::ControlFlow;
+
+use nalgebra::{DMatrix, DVector};
+use strider_stiff::{integrate, Direction, Method, Options, StiffSystem, Stop};
+
+use crate::dynamics::{Energy, FootReport};
+use crate::model::{Biped, Joint, Side, NQ, NV};
+use crate::submodels::Mode;
+use crate::{BipedError, Workspace};
+
+/// Dimension of the ODE state `y = [q; v]`.
+pub const NY: usize = NQ + NV;
+
+/// Event indices of [`BipedOde`].
+const EV_FOOT: usize = 0; // + side: lowest point height above the floor
+const EV_KNEE: usize = 2; // + side: knee angle while a lock waits to engage
+const EV_FALL: usize = 4; // torso centre height above the fall threshold
+const N_EVENTS: usize = 5;
+
+/// The biped as a [`StiffSystem`] under a fixed mode.
+struct BipedOde<'a> {
+    biped: &'a Biped,
+    ws: &'a mut Workspace,
+    mode: &'a Mode,
+    fall_height: f64,
+}
+
+impl StiffSystem for BipedOde<'_> {
+    fn dim(&self) -> usize {
+        NY
+    }
+
+    fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        self.biped
+            .rhs(self.ws, self.mode, y.as_slice(), dy.as_mut_slice());
+    }
+
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _y: &DVector<f64>,
+        _f: &DVector<f64>,
+        _j: &mut DMatrix<f64>,
+    ) -> bool {
+        false
+    }
+
+    fn is_autonomous(&self) -> bool {
+        true
+    }
+
+    fn n_events(&self) -> usize {
+        N_EVENTS
+    }
+
+    fn events(&mut self, _t: f64, y: &DVector<f64>, out: &mut [f64]) {
+        let (q, v) = y.as_slice().split_at(NQ);
+        let feet = self.biped.feet_now(self.ws, self.mode, q, v);
+        for side in Side::BOTH {
+            let s = side.index();
+            let sw = self.mode.floors[s];
+            out[EV_FOOT + s] = match feet[s].contact {
+                Some(c) if sw.active || sw.armed => -c.penetration,
+                _ => 1.0,
+            };
+            let lock = self.mode.knee_locks[s];
+            out[EV_KNEE + s] = if lock.locked && !lock.engaged {
+                q[Biped::q_index(Joint::Knee.of(side))]
+            } else {
+                1.0
+            };
+        }
+        out[EV_FALL] = q[2] - self.fall_height;
+    }
+
+    fn event_direction(&self, index: usize) -> Direction {
+        match index {
+            EV_FOOT | 1 => Direction::Both,
+            _ => Direction::Falling,
+        }
+    }
+}
+
+/// Something that happened at a located instant.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum SimEvent {
+    /// The foot's lowest point entered the floor.
+    Touchdown {
+        /// Which foot.
+        side: Side,
+        /// When (s).
+        t: f64,
+    },
+    /// The foot's lowest point left the floor.
+    Liftoff {
+        /// Which foot.
+        side: Side,
+        /// When (s).
+        t: f64,
+    },
+    /// An armed floor switch-on took effect.
+    FloorOn {
+        /// Which foot.
+        side: Side,
+        /// When (s).
+        t: f64,
+    },
+    /// A knee lock engaged at full extension.
+    KneeLocked {
+        /// Which knee.
+        side: Side,
+        /// When (s).
+        t: f64,
+    },
+}
+
+/// Why a simulation ended before its end time. Falling is an outcome, not an error.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Fall {
+    /// What happened, in words.
+    pub reason: String,
+    /// When (s).
+    pub t: f64,
+}
+
+/// Integrator counters accumulated over a simulation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SimStats {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Right-hand-side evaluations by the integrator (including finite-difference Jacobians).
+    pub rhs_evaluations: usize,
+    /// Jacobian evaluations.
+    pub jacobians: usize,
+    /// Integration segments (restarts after events).
+    pub segments: usize,
+}
+
+/// One output sample: the state and what the floor and joints do at that instant.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Configuration (15).
+    pub q: DVector<f64>,
+    /// Velocity (14).
+    pub v: DVector<f64>,
+    /// Floor reports, left then right.
+    pub feet: [FootReport; 2],
+    /// Joint torques of the submodels (N m), in joint order.
+    pub joint_torques: [f64; 8],
+}
+
+/// A running simulation: the biped, its discrete mode, its state and counters.
+pub struct Simulation {
+    /// The biped.
+    pub biped: Biped,
+    /// The current discrete state; a controller may change it between calls to
+    /// [`Simulation::advance`].
+    pub mode: Mode,
+    /// Time (s).
+    pub t: f64,
+    /// State `[q; v]` (29).
+    pub y: DVector<f64>,
+    /// Counters so far.
+    pub stats: SimStats,
+    /// Events so far, in order.
+    pub events: Vec<SimEvent>,
+    /// The torso centre's height below which the biped counts as fallen (m).
+    pub fall_height: f64,
+    /// Spacing of output samples (s); samples are taken from the dense output.
+    pub sample_dt: f64,
+    options: Options,
+    ws: Workspace,
+    obs_ws: Workspace,
+    next_sample: f64,
+    touching: [bool; 2],
+}
+
+/// How a call to [`Simulation::advance`] ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Advance {
+    /// The end time was reached.
+    Reached,
+    /// The biped fell.
+    Fell(Fall),
+    /// The observer asked to stop.
+    Interrupted,
+}
+
+fn check_finite(name: &str, x: &[f64], len: usize) -> Result<(), BipedError> {
+    if x.len() != len {
+        return Err(BipedError::State(format!(
+            "{name} has {} entries; accepted: exactly {len}",
+            x.len()
+        )));
+    }
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        return Err(BipedError::State(format!(
+            "{name}[{i}] = {}; accepted: finite",
+            x[i]
+        )));
+    }
+    Ok(())
+}
+
+impl Biped {
+    /// Floor reports at `(q, v)` under `mode` without the dynamics (for events and output).
+    pub fn feet_now(
+        &self,
+        ws: &mut Workspace,
+        mode: &Mode,
+        q: &[f64],
+        v: &[f64],
+    ) -> [FootReport; 2] {
+        match self.evaluate(ws, mode, q, v) {
+            Ok(e) => *e.feet,
+            Err(_) => [FootReport::default(); 2],
+        }
+    }
+
+    /// Checks a state's lengths, finiteness and quaternion.
+    pub fn check_state(q: &[f64], v: &[f64]) -> Result<(), BipedError> {
+        check_finite("q", q, NQ)?;
+        check_finite("v", v, NV)?;
+        let n = (q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]).sqrt();
+        if (n - 1.0).abs() > 1e-6 {
+            return Err(BipedError::State(format!(
+                "torso quaternion (q[3..7]) has norm {n}; accepted: 1 within 1e-6"
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl Simulation {
+    /// A simulation from `(q, v)` at `t = 0` under `mode`. Floor switches armed in `mode`
+    /// are completed at once if the foot is already out of the floor.
+    pub fn new(biped: Biped, q: &[f64], v: &[f64], mode: Mode) -> Result<Self, BipedError> {
+        Biped::check_state(q, v)?;
+        let it = biped.config.integrator;
+        let options = Options {
+            method: Method::Rodas4,
+            rtol: it.rtol,
+            atol: it.atol,
+            max_step: it.max_step,
+            ..Options::default()
+        };
+        let mut y = DVector::zeros(NY);
+        y.as_mut_slice()[..NQ].copy_from_slice(q);
+        y.as_mut_slice()[NQ..].copy_from_slice(v);
+        let ws = Workspace::new(&biped);
+        let obs_ws = Workspace::new(&biped);
+        let fall_height = 0.5 * biped.config.standing_hip_height();
+        let mut sim = Simulation {
+            biped,
+            mode,
+            t: 0.0,
+            y,
+            stats: SimStats::default(),
+            events: Vec::new(),
+            fall_height,
+            sample_dt: 1e-3,
+            options,
+            ws,
+            obs_ws,
+            next_sample: 0.0,
+            touching: [false; 2],
+        };
+        sim.settle_switches();
+        // Feet already in the floor at the start are not touchdowns.
+        sim.events.clear();
+        Ok(sim)
+    }
+
+    /// Uses `method` for the following segments.
+    pub fn set_method(&mut self, method: Method) {
+        self.options.method = method;
+    }
+
+    /// Configuration now.
+    pub fn q(&self) -> &[f64] {
+        &self.y.as_slice()[..NQ]
+    }
+
+    /// Velocity now.
+    pub fn v(&self) -> &[f64] {
+        &self.y.as_slice()[NQ..]
+    }
+
+    /// Floor reports now.
+    pub fn feet(&mut self) -> [FootReport; 2] {
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        self.biped.feet_now(&mut self.ws, &self.mode, q, v)
+    }
+
+    /// Mechanical energy now.
+    pub fn energy(&mut self) -> Energy {
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        // The state's lengths are fixed by construction, so this cannot fail.
+        self.biped
+            .energy(&mut self.ws, &self.mode, q, v)
+            .unwrap_or_default()
+    }
+
+    /// Records touchdowns and lift-offs (several feet may cross at one located instant, so
+    /// this compares every foot rather than trusting the event's index), completes armed
+    /// floor switches and engages knee locks that are due.
+    fn settle_switches(&mut self) {
+        let feet = self.feet();
+        for side in Side::BOTH {
+            let s = side.index();
+            let touching = feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0);
+            if touching != self.touching[s] {
+                self.touching[s] = touching;
+                let t = self.t;
+                self.events.push(if touching {
+                    SimEvent::Touchdown { side, t }
+                } else {
+                    SimEvent::Liftoff { side, t }
+                });
+            }
+            if let Some(c) = feet[s].contact {
+                if self.mode.floors[s].update(c.penetration) {
+                    self.events.push(SimEvent::FloorOn { side, t: self.t });
+                }
+            }
+            let knee = self.y[Biped::q_index(Joint::Knee.of(side))];
+            let lock = &mut self.mode.knee_locks[s];
+            if lock.locked && !lock.engaged && knee <= 0.0 {
+                lock.engaged = true;
+                self.events.push(SimEvent::KneeLocked { side, t: self.t });
+            }
+        }
+    }
+
+    /// Integrates to `t_end`, handling the internal events, calling `observer` with a
+    /// sample every [`Simulation::sample_dt`] (and at `t = 0` on the first call).
+    /// Returns early if the biped falls or the observer breaks.
+    pub fn advance<O>(&mut self, t_end: f64, mut observer: O) -> Result<Advance, BipedError>
+    where
+        O: FnMut(&Sample) -> ControlFlow<()>,
+    {
+        if !(t_end.is_finite() && t_end >= self.t) {
+            return Err(BipedError::State(format!(
+                "end time {t_end} s; accepted: finite and >= the current time {} s",
+                self.t
+            )));
+        }
+        loop {
+            if self.t >= t_end {
+                return Ok(Advance::Reached);
+            }
+            let mut broke = false;
+            let integration = {
+                let biped = &self.biped;
+                let mode = self.mode;
+                let obs_ws = &mut self.obs_ws;
+                let next_sample = &mut self.next_sample;
+                let dt = self.sample_dt;
+                let mut ode = BipedOde {
+                    biped,
+                    ws: &mut self.ws,
+                    mode: &mode,
+                    fall_height: self.fall_height,
+                };
+                let mut buf = DVector::zeros(NY);
+                integrate(&mut ode, self.t, &self.y, t_end, &self.options, |step| {
+                    while *next_sample <= step.t1() + 1e-12 {
+                        let ts = *next_sample;
+                        if ts < step.t0() - 1e-12 {
+                            *next_sample += dt;
+                            continue;
+                        }
+                        step.eval(ts.min(step.t1()), &mut buf);
+                        let (q, v) = buf.as_slice().split_at(NQ);
+                        let _ = biped.evaluate(obs_ws, &mode, q, v);
+                        let sample = Sample {
+                            t: ts,
+                            q: DVector::from_column_slice(q),
+                            v: DVector::from_column_slice(v),
+                            feet: obs_ws.feet,
+                            joint_torques: obs_ws.joint_torques,
+                        };
+                        *next_sample = ts + dt;
+                        if observer(&sample).is_break() {
+                            broke = true;
+                            return ControlFlow::Break(());
+                        }
+                    }
+                    ControlFlow::Continue(())
+                })
+                .map_err(|e| BipedError::State(e.to_string()))?
+            };
+            let st = integration.stats;
+            self.stats.steps += st.steps;
+            self.stats.rejected += st.rejected;
+            self.stats.rhs_evaluations += st.rhs_evals;
+            self.stats.jacobians += st.jac_evals + st.fd_jacobians;
+            self.stats.segments += 1;
+            match integration.stop {
+                Stop::End { t, y } => {
+                    self.t = t;
+                    self.y = y;
+                    return Ok(Advance::Reached);
+                }
+                Stop::Interrupted { t, y } => {
+                    self.t = t;
+                    self.y = y;
+                    let _ = broke;
+                    return Ok(Advance::Interrupted);
+                }
+                Stop::Failure { reason, t, y } => {
+                    self.t = t;
+                    self.y = y;
+                    // A numerical breakdown of a physical simulation: report it as an
+                    // outcome with its time rather than passing a NaN on.
+                    return Ok(Advance::Fell(Fall {
+                        reason: format!("integration stopped: {reason}"),
+                        t,
+                    }));
+                }
+                Stop::Event {
+                    index,
+                    direction,
+                    t,
+                    y,
+                } => {
+                    self.t = t;
+                    self.y = y;
+                    match index {
+                        EV_FALL => {
+                            return Ok(Advance::Fell(Fall {
+                                reason: format!("torso centre below {:.3} m", self.fall_height),
+                                t,
+                            }))
+                        }
+                        _ => {}
+                    }
+                    let _ = direction;
+                    self.settle_switches();
+                }
+            }
+        }
+    }
+}
