@@ -11,6 +11,7 @@ use strider_contact::{contact_force, ContactForce, ContactPoint};
 use strider_multibody::{aba, forward_kinematics, kinetic_energy, potential_energy, Data, Force};
 
 use crate::model::{Biped, Joint, Side, NQ, NV};
+use crate::sim::{Probe, Supervisor};
 use crate::submodels::{aligner_torque, end_stop_torque, Mode};
 use crate::BipedError;
 
@@ -59,6 +60,11 @@ pub struct Evaluation<'a> {
 }
 
 impl Workspace {
+    /// The configuration of the last evaluation, quaternion normalised.
+    pub fn q_normalised(&self) -> &[f64] {
+        self.q.as_slice()
+    }
+
     /// Scratch space for `biped`.
     pub fn new(biped: &Biped) -> Self {
         Workspace {
@@ -205,13 +211,37 @@ impl Biped {
         q: &[f64],
         v: &[f64],
     ) -> Result<Evaluation<'w>, BipedError> {
+        self.evaluate_controlled(ws, mode, q, v, None)
+    }
+
+    /// [`Biped::evaluate`] with a controller's continuous joint torques added
+    /// ([`Supervisor::torques`] at time `t`).
+    pub fn evaluate_controlled<'w>(
+        &self,
+        ws: &'w mut Workspace,
+        mode: &Mode,
+        q: &[f64],
+        v: &[f64],
+        control: Option<(&dyn Supervisor, f64)>,
+    ) -> Result<Evaluation<'w>, BipedError> {
         check_len(q, v)?;
         self.load(ws, q, v);
         self.external_forces(ws, mode)?;
         let torso = ws.data.o_m_i[0].rotation;
         let pitch = torso[(0, 2)].atan2(torso[(2, 2)]);
         let pitch_rate = (torso * ws.data.v[0].angular).y;
-        let tau = self.submodel_torques(mode, &q[7..], &v[6..], (pitch, pitch_rate));
+        let mut tau = self.submodel_torques(mode, &q[7..], &v[6..], (pitch, pitch_rate));
+        if let Some((sup, t)) = control {
+            let probe = Probe {
+                biped: self,
+                t,
+                q: ws.q.as_slice(),
+                v: ws.v.as_slice(),
+                data: &ws.data,
+                feet: &ws.feet,
+            };
+            sup.torques(&probe, &mut tau);
+        }
         ws.joint_torques = tau;
         ws.tau.fill(0.0);
         for j in 0..8 {
@@ -253,10 +283,18 @@ impl Biped {
         aba(&self.model, &mut ws.data, &ws.q, &ws.v, &ws.tau, &ws.f_ext).map_err(model_err)
     }
 
-    /// The ODE right-hand side: `dy/dt` for `y = [q; v]` under `mode`.
-    pub fn rhs(&self, ws: &mut Workspace, mode: &Mode, y: &[f64], dy: &mut [f64]) {
+    /// The ODE right-hand side: `dy/dt` for `y = [q; v]` under `mode` (and a controller's
+    /// continuous torques at time `t`, if given).
+    pub fn rhs(
+        &self,
+        ws: &mut Workspace,
+        mode: &Mode,
+        y: &[f64],
+        dy: &mut [f64],
+        control: Option<(&dyn Supervisor, f64)>,
+    ) {
         let (q, v) = y.split_at(NQ);
-        match self.evaluate(ws, mode, q, v) {
+        match self.evaluate_controlled(ws, mode, q, v, control) {
             Ok(e) => dy[NQ..].copy_from_slice(e.v_dot.as_slice()),
             Err(_) => {
                 // Only a wrong length gets here; a NaN derivative makes the integrator stop

@@ -23,12 +23,101 @@ const EV_KNEE: usize = 2; // + side: knee angle while a lock waits to engage
 const EV_FALL: usize = 4; // torso centre height above the fall threshold
 const N_EVENTS: usize = 5;
 
+/// What a controller sees of the biped at one instant: the (normalised) state, the
+/// kinematics of every body (`data`, after forward kinematics) and the floor's reports.
+pub struct Probe<'a> {
+    /// The biped.
+    pub biped: &'a Biped,
+    /// Time (s).
+    pub t: f64,
+    /// Configuration (15), quaternion normalised.
+    pub q: &'a [f64],
+    /// Velocity (14).
+    pub v: &'a [f64],
+    /// Multibody kinematics: `data.o_m_i[i]` world poses, `data.v[i]` body twists.
+    pub data: &'a strider_multibody::Data,
+    /// Floor reports, left then right.
+    pub feet: &'a [FootReport; 2],
+}
+
+impl Probe<'_> {
+    /// World position of `side`'s ankle (the foot's centre) (m).
+    pub fn ankle(&self, side: Side) -> nalgebra::Vector3<f64> {
+        self.data.o_m_i[Biped::foot_body(side)].translation
+    }
+
+    /// World position of the torso's centre (m).
+    pub fn torso_position(&self) -> nalgebra::Vector3<f64> {
+        self.data.o_m_i[0].translation
+    }
+
+    /// World velocity of the torso's centre (m/s).
+    pub fn torso_velocity(&self) -> nalgebra::Vector3<f64> {
+        self.data.o_m_i[0].rotation * self.data.v[0].linear
+    }
+
+    /// World angular velocity of the torso (rad/s).
+    pub fn torso_angular_velocity(&self) -> nalgebra::Vector3<f64> {
+        self.data.o_m_i[0].rotation * self.data.v[0].angular
+    }
+
+    /// World rotation of the torso (torso-to-world).
+    pub fn torso_rotation(&self) -> nalgebra::Matrix3<f64> {
+        self.data.o_m_i[0].rotation
+    }
+
+    /// Joint angle `j` (rad).
+    pub fn joint(&self, j: usize) -> f64 {
+        self.q[Biped::q_index(j)]
+    }
+
+    /// Joint rate `j` (rad/s).
+    pub fn joint_rate(&self, j: usize) -> f64 {
+        self.v[Biped::v_index(j)]
+    }
+}
+
+/// A controller that acts on the simulation: event functions of its own (located like the
+/// model's), continuous joint torques inside the right-hand side, and mode changes at its
+/// events. Its methods other than `on_event` take `&self`: the integrator evaluates them
+/// many times per step and they must not change anything.
+pub trait Supervisor {
+    /// Number of event functions.
+    fn n_events(&self) -> usize {
+        0
+    }
+    /// Writes the event functions (continuous in the state) into `out`.
+    fn events(&self, probe: &Probe, out: &mut [f64]) {
+        let _ = (probe, out);
+    }
+    /// Which crossings of event `index` count.
+    fn event_direction(&self, index: usize) -> Direction {
+        let _ = index;
+        Direction::Both
+    }
+    /// Adds continuous joint torques (N m, joint order) to the submodels' torques.
+    fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
+        let _ = (probe, tau);
+    }
+    /// Called at a located crossing of event `index`; may change `mode`. `Break` ends the
+    /// current [`Simulation::advance_with`] call with [`Advance::Stopped`].
+    fn on_event(&mut self, index: usize, probe: &Probe, mode: &mut Mode) -> ControlFlow<()> {
+        let _ = (index, probe, mode);
+        ControlFlow::Continue(())
+    }
+}
+
+/// The supervisor that does nothing.
+pub struct NoSupervisor;
+impl Supervisor for NoSupervisor {}
+
 /// The biped as a [`StiffSystem`] under a fixed mode.
 struct BipedOde<'a> {
     biped: &'a Biped,
     ws: &'a mut Workspace,
     mode: &'a Mode,
     fall_height: f64,
+    sup: &'a dyn Supervisor,
 }
 
 impl StiffSystem for BipedOde<'_> {
@@ -36,9 +125,14 @@ impl StiffSystem for BipedOde<'_> {
         NY
     }
 
-    fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
-        self.biped
-            .rhs(self.ws, self.mode, y.as_slice(), dy.as_mut_slice());
+    fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        self.biped.rhs(
+            self.ws,
+            self.mode,
+            y.as_slice(),
+            dy.as_mut_slice(),
+            Some((self.sup, t)),
+        );
     }
 
     fn jacobian(
@@ -51,17 +145,31 @@ impl StiffSystem for BipedOde<'_> {
         false
     }
 
-    fn is_autonomous(&self) -> bool {
-        true
-    }
-
     fn n_events(&self) -> usize {
-        N_EVENTS
+        N_EVENTS + self.sup.n_events()
     }
 
-    fn events(&mut self, _t: f64, y: &DVector<f64>, out: &mut [f64]) {
+    fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
         let (q, v) = y.as_slice().split_at(NQ);
-        let feet = self.biped.feet_now(self.ws, self.mode, q, v);
+        let feet =
+            match self
+                .biped
+                .evaluate_controlled(self.ws, self.mode, q, v, Some((self.sup, t)))
+            {
+                Ok(e) => *e.feet,
+                Err(_) => [FootReport::default(); 2],
+            };
+        {
+            let probe = Probe {
+                biped: self.biped,
+                t,
+                q: self.ws.q_normalised(),
+                v,
+                data: &self.ws.data,
+                feet: &feet,
+            };
+            self.sup.events(&probe, &mut out[N_EVENTS..]);
+        }
         for side in Side::BOTH {
             let s = side.index();
             let sw = self.mode.floors[s];
@@ -82,6 +190,7 @@ impl StiffSystem for BipedOde<'_> {
     fn event_direction(&self, index: usize) -> Direction {
         match index {
             EV_FOOT | 1 => Direction::Both,
+            i if i >= N_EVENTS => self.sup.event_direction(i - N_EVENTS),
             _ => Direction::Falling,
         }
     }
@@ -195,6 +304,8 @@ pub enum Advance {
     Fell(Fall),
     /// The observer asked to stop.
     Interrupted,
+    /// The supervisor asked to stop (at one of its events).
+    Stopped,
 }
 
 fn check_finite(name: &str, x: &[f64], len: usize) -> Result<(), BipedError> {
@@ -346,7 +457,21 @@ impl Simulation {
     /// Integrates to `t_end`, handling the internal events, calling `observer` with a
     /// sample every [`Simulation::sample_dt`] (and at `t = 0` on the first call).
     /// Returns early if the biped falls or the observer breaks.
-    pub fn advance<O>(&mut self, t_end: f64, mut observer: O) -> Result<Advance, BipedError>
+    pub fn advance<O>(&mut self, t_end: f64, observer: O) -> Result<Advance, BipedError>
+    where
+        O: FnMut(&Sample) -> ControlFlow<()>,
+    {
+        self.advance_with(t_end, &mut NoSupervisor, observer)
+    }
+
+    /// [`Simulation::advance`] under a controller: its torques act inside the dynamics, its
+    /// events are located with the model's and handed to [`Supervisor::on_event`].
+    pub fn advance_with<O>(
+        &mut self,
+        t_end: f64,
+        sup: &mut dyn Supervisor,
+        mut observer: O,
+    ) -> Result<Advance, BipedError>
     where
         O: FnMut(&Sample) -> ControlFlow<()>,
     {
@@ -367,11 +492,13 @@ impl Simulation {
                 let obs_ws = &mut self.obs_ws;
                 let next_sample = &mut self.next_sample;
                 let dt = self.sample_dt;
+                let sup_ref: &dyn Supervisor = &*sup;
                 let mut ode = BipedOde {
                     biped,
                     ws: &mut self.ws,
                     mode: &mode,
                     fall_height: self.fall_height,
+                    sup: sup_ref,
                 };
                 let mut buf = DVector::zeros(NY);
                 integrate(&mut ode, self.t, &self.y, t_end, &self.options, |step| {
@@ -383,7 +510,7 @@ impl Simulation {
                         }
                         step.eval(ts.min(step.t1()), &mut buf);
                         let (q, v) = buf.as_slice().split_at(NQ);
-                        let _ = biped.evaluate(obs_ws, &mode, q, v);
+                        let _ = biped.evaluate_controlled(obs_ws, &mode, q, v, Some((sup_ref, ts)));
                         let sample = Sample {
                             t: ts,
                             q: DVector::from_column_slice(q),
@@ -443,6 +570,31 @@ impl Simulation {
                                 reason: format!("torso centre below {:.3} m", self.fall_height),
                                 t,
                             }))
+                        }
+                        i if i >= N_EVENTS => {
+                            self.settle_switches();
+                            let (q, v) = self.y.as_slice().split_at(NQ);
+                            let _ = self.biped.evaluate_controlled(
+                                &mut self.ws,
+                                &self.mode,
+                                q,
+                                v,
+                                Some((&*sup, t)),
+                            );
+                            let probe = Probe {
+                                biped: &self.biped,
+                                t,
+                                q: self.ws.q_normalised(),
+                                v,
+                                data: &self.ws.data,
+                                feet: &self.ws.feet,
+                            };
+                            let flow = sup.on_event(i - N_EVENTS, &probe, &mut self.mode);
+                            self.settle_switches();
+                            if flow.is_break() {
+                                return Ok(Advance::Stopped);
+                            }
+                            continue;
                         }
                         _ => {}
                     }
