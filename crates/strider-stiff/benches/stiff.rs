@@ -44,6 +44,10 @@ enum Solver {
     Ros34pw2,
     /// ROS34PW2 with the cheap contact-only Jacobian (chain only).
     Ros34pw2Contact,
+    /// With the exact analytic Jacobian (chain only).
+    Rodas4Analytic,
+    /// With the exact analytic Jacobian (chain only).
+    Ros34pw2Analytic,
     Radau5,
     Bdf,
     Kvaerno423,
@@ -54,10 +58,12 @@ enum Solver {
     Rkf45,
 }
 
-const SOLVERS: [Solver; 10] = [
+const SOLVERS: [Solver; 12] = [
     Solver::Rodas4,
     Solver::Ros34pw2,
     Solver::Ros34pw2Contact,
+    Solver::Rodas4Analytic,
+    Solver::Ros34pw2Analytic,
     Solver::Radau5,
     Solver::Bdf,
     Solver::Kvaerno423,
@@ -122,48 +128,60 @@ macro_rules! run_de {
 }
 
 /// Runs `solver` on problem `P` (dimension N) with initial state `y0`.
-fn run<P, const N: usize>(make: &dyn Fn(ChainJacobian) -> P, y0: &[f64; N], t_end: f64, solver: Solver) -> Option<Row>
+fn run<P, const N: usize>(
+    make: &dyn Fn(ChainJacobian) -> P,
+    y0: &[f64; N],
+    t_end: f64,
+    solver: Solver,
+    tol_factor: f64,
+) -> Option<Row>
 where
     P: SliceRhs + StiffSystem,
 {
     let y0v = DVector::from_column_slice(y0);
     let big = 10_000_000;
+    let (rtol, atol) = (RTOL * tol_factor, ATOL * tol_factor);
     Some(match solver {
-        Solver::Rodas4 => run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Rodas4, RTOL, ATOL),
-        Solver::Ros34pw2 => run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Ros34pw2, RTOL, ATOL),
-        Solver::Ros34pw2Contact => {
+        Solver::Rodas4 => run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Rodas4, rtol, atol),
+        Solver::Ros34pw2 => run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Ros34pw2, rtol, atol),
+        Solver::Ros34pw2Contact | Solver::Rodas4Analytic | Solver::Ros34pw2Analytic => {
             if N != 29 {
                 return None;
             }
-            run_ours(&mut make(ChainJacobian::ContactOnly), &y0v, t_end, Method::Ros34pw2, RTOL, ATOL)
+            let (jac, method) = match solver {
+                Solver::Ros34pw2Contact => (ChainJacobian::ContactOnly, Method::Ros34pw2),
+                Solver::Rodas4Analytic => (ChainJacobian::Analytic, Method::Rodas4),
+                _ => (ChainJacobian::Analytic, Method::Ros34pw2),
+            };
+            run_ours(&mut make(jac), &y0v, t_end, method, rtol, atol)
         }
         Solver::Radau5 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ImplicitRungeKutta::radau5().rtol(RTOL).atol(ATOL).max_steps(big))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).max_steps(big))
         }
         Solver::Bdf => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, BackwardDifferentiationFormula::adaptive().rtol(RTOL).atol(ATOL).max_steps(big).h0(1e-6))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, BackwardDifferentiationFormula::adaptive().rtol(rtol).atol(atol).max_steps(big).h0(1e-6))
         }
         Solver::Kvaerno423 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, DiagonallyImplicitRungeKutta::kvaerno423().rtol(RTOL).atol(ATOL).max_steps(big).max_rejects(1000))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, DiagonallyImplicitRungeKutta::kvaerno423().rtol(rtol).atol(atol).max_steps(big).max_rejects(1000))
         }
         Solver::Esdirk324 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, DiagonallyImplicitRungeKutta::esdirk324l2sa().rtol(RTOL).atol(ATOL).max_steps(big).max_rejects(1000))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, DiagonallyImplicitRungeKutta::esdirk324l2sa().rtol(rtol).atol(atol).max_steps(big).max_rejects(1000))
         }
         Solver::Dopri5 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dopri5().rtol(RTOL).atol(ATOL).max_steps(big))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dopri5().rtol(rtol).atol(atol).max_steps(big))
         }
         Solver::Rkf45 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::rkf45().rtol(RTOL).atol(ATOL).max_steps(big).max_rejects(big))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::rkf45().rtol(rtol).atol(atol).max_steps(big).max_rejects(big))
         }
         Solver::Dop853 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dop853().rtol(RTOL).atol(ATOL).max_steps(big))
+            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dop853().rtol(rtol).atol(atol).max_steps(big))
         }
     })
 }
@@ -187,32 +205,43 @@ fn time_it(mut f: impl FnMut()) -> Duration {
     best
 }
 
-fn table<P, const N: usize>(title: &str, make: &dyn Fn(ChainJacobian) -> P, y0: &[f64; N], t_end: f64, solvers: &[Solver])
+fn table<P, const N: usize>(title: &str, make: &dyn Fn(ChainJacobian) -> P, y0: &[f64; N], t_end: f64, solvers: &[(Solver, f64)])
 where
     P: SliceRhs + StiffSystem,
 {
     let y0v = DVector::from_column_slice(y0);
-    let reference = run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Rodas4, 1e-12, 1e-14).y;
+    let reference_run = run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Rodas4, 1e-12, 1e-14);
+    let (reference, ref_steps) = (reference_run.y, reference_run.steps);
     let p = make(ChainJacobian::FiniteDifferences);
-    let radau_tight = run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ImplicitRungeKutta::radau5().rtol(1e-12).atol(1e-14).max_steps(10_000_000)).y;
+    let radau_tight = run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ImplicitRungeKutta::radau5().rtol(1e-12).atol(1e-14).max_steps(10_000_000));
+    let dop_tight = run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dop853().rtol(1e-12).atol(1e-14).max_steps(10_000_000));
+    let ros_tight = run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Ros34pw2, 1e-12, 1e-14);
     println!("\n## {title} (dim {N}, t_end = {t_end} s, rtol {RTOL:e}, atol {ATOL:e})");
     println!(
-        "reference: RODAS4 at rtol 1e-12/atol 1e-14; Radau5 at the same tolerance differs from it by {:.2e} tolerance units",
-        tol_error(&radau_tight, &reference)
+        "reference: RODAS4 at rtol 1e-12/atol 1e-14 ({} steps). At the same tolerance, in units of the 1e-6/1e-8 tolerance, \
+         ROS34PW2 differs from it by {:.1e} ({} steps), DOP853 by {:.1e} ({} steps), Radau5 by {:.1e} ({} steps)",
+        ref_steps,
+        tol_error(&ros_tight.y, &reference),
+        ros_tight.steps,
+        tol_error(&dop_tight.y, &reference),
+        dop_tight.steps,
+        tol_error(&radau_tight.y, &reference),
+        radau_tight.steps,
     );
     println!("| solver | steps | rejected | RHS evals | Jacobians | LU | error (tol units) | wall time | x real time |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for &s in solvers {
-        let Some(row) = run(make, y0, t_end, s) else { continue };
+    for &(s, factor) in solvers {
+        let Some(row) = run(make, y0, t_end, s, factor) else { continue };
+        let label = if factor == 1.0 { format!("{s:?}") } else { format!("{s:?} (rtol {:.0e})", RTOL * factor) };
         if let Some(msg) = &row.aborted {
-            println!("| {s:?} | aborted: {msg} | | {} | | | | | |", row.rhs);
+            println!("| {label} | aborted: {msg} | | {} | | | | | |", row.rhs);
             continue;
         }
         let wall = time_it(|| {
-            black_box(run(make, y0, t_end, s));
+            black_box(run(make, y0, t_end, s, factor));
         });
         println!(
-            "| {s:?} | {} | {} | {} | {} | {} | {:.2} | {:.3} ms | {:.0} |",
+            "| {label} | {} | {} | {} | {} | {} | {:.2} | {:.3} ms | {:.0} |",
             row.steps,
             row.rejected,
             row.rhs,
@@ -239,16 +268,28 @@ fn chain_y0() -> [f64; 29] {
 }
 
 fn print_tables() {
+    let at_1e6: Vec<(Solver, f64)> = SOLVERS.iter().map(|&s| (s, 1.0)).collect();
     let block = |_: ChainJacobian| FrictionBlock::new();
-    table("Friction block", &block, &block_y0(), BLOCK_T, &SOLVERS);
+    table("Friction block", &block, &block_y0(), BLOCK_T, &at_1e6);
     let chain = |j: ChainJacobian| Chain::new(j);
-    table("Chain of 7 masses, two feet in frictional contact", &chain, &chain_y0(), CHAIN_T, &SOLVERS);
+    table("Chain of 7 masses, two feet in frictional contact", &chain, &chain_y0(), CHAIN_T, &at_1e6);
+    // Work–precision: the solvers that missed the tolerance most, run tighter (errors still
+    // in units of the 1e-6/1e-8 tolerance), and ours looser.
+    let mut rows = at_1e6.clone();
+    rows.extend([
+        (Solver::Radau5, 0.1),
+        (Solver::Radau5, 0.01),
+        (Solver::Bdf, 0.1),
+        (Solver::Bdf, 0.01),
+        (Solver::Ros34pw2, 10.0),
+        (Solver::Rodas4Analytic, 10.0),
+    ]);
     let chain_3us = |j: ChainJacobian| {
         let mut c = Chain::new(j);
         c.extra_cost_ns = 3000;
         c
     };
-    table("Chain with a 3 µs RHS (biped cost model)", &chain_3us, &chain_y0(), CHAIN_T, &SOLVERS);
+    table("Chain with a 3 µs RHS (biped cost model)", &chain_3us, &chain_y0(), CHAIN_T, &rows);
 }
 
 fn benches(c: &mut Criterion) {
@@ -257,17 +298,17 @@ fn benches(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(2)).warm_up_time(Duration::from_millis(300));
     let block = |_: ChainJacobian| FrictionBlock::new();
     for s in SOLVERS {
-        if s == Solver::Ros34pw2Contact {
+        if matches!(s, Solver::Ros34pw2Contact | Solver::Rodas4Analytic | Solver::Ros34pw2Analytic) {
             continue;
         }
-        g.bench_function(format!("{s:?}"), |b| b.iter(|| black_box(run(&block, &block_y0(), BLOCK_T, s))));
+        g.bench_function(format!("{s:?}"), |b| b.iter(|| black_box(run(&block, &block_y0(), BLOCK_T, s, 1.0))));
     }
     g.finish();
     let mut g = c.benchmark_group("chain29");
     g.sample_size(10).measurement_time(Duration::from_secs(2)).warm_up_time(Duration::from_millis(300));
     let chain = |j: ChainJacobian| Chain::new(j);
     for s in SOLVERS {
-        g.bench_function(format!("{s:?}"), |b| b.iter(|| black_box(run(&chain, &chain_y0(), CHAIN_T, s))));
+        g.bench_function(format!("{s:?}"), |b| b.iter(|| black_box(run(&chain, &chain_y0(), CHAIN_T, s, 1.0))));
     }
     g.finish();
 }

@@ -112,6 +112,8 @@ pub enum ChainJacobian {
     /// Only the stiff contact terms (normal force and friction on the feet) mapped
     /// through M⁻¹: approximate, for W-methods.
     ContactOnly,
+    /// Exact: contact terms plus the springs–dampers and the energy row.
+    Analytic,
 }
 
 /// A 29-dimensional stand-in for the biped: 7 point masses in a vertical plane, a
@@ -241,6 +243,33 @@ impl StiffSystem for Chain {
         for i in 0..14 {
             jac[(i, 14 + i)] = 1.0;
         }
+        if self.jac_mode == ChainJacobian::Analytic {
+            for &(a, b, l0) in &self.rest {
+                let r = [y[2 * b] - y[2 * a], y[2 * b + 1] - y[2 * a + 1]];
+                let w = [y[14 + 2 * b] - y[14 + 2 * a], y[14 + 2 * b + 1] - y[14 + 2 * a + 1]];
+                let len = (r[0] * r[0] + r[1] * r[1]).sqrt();
+                let u = [r[0] / len, r[1] / len];
+                let tension = self.k_spring * (len - l0) + self.c_spring * (w[0] * u[0] + w[1] * u[1]);
+                // P = I − u uᵀ; d(T u)/dr = k u uᵀ + (c/len) u (P w)ᵀ + (T/len) P; d(T u)/dw = c u uᵀ.
+                let p = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 } - u[i] * u[j];
+                let pw = [p(0, 0) * w[0] + p(0, 1) * w[1], p(1, 0) * w[0] + p(1, 1) * w[1]];
+                for i in 0..2 {
+                    for j in 0..2 {
+                        let kr = self.k_spring * u[i] * u[j] + self.c_spring / len * u[i] * pw[j] + tension / len * p(i, j);
+                        let kw = self.c_spring * u[i] * u[j];
+                        // F_a = T u (depends on r = x_b − x_a), F_b = −T u.
+                        for (node, sign_f) in [(a, 1.0), (b, -1.0)] {
+                            let row = 14 + 2 * node + i;
+                            let m = self.mass[node];
+                            for (other, sign_r) in [(b, 1.0), (a, -1.0)] {
+                                jac[(row, 2 * other + j)] += sign_f * sign_r * kr / m;
+                                jac[(row, 14 + 2 * other + j)] += sign_f * sign_r * kw / m;
+                            }
+                        }
+                    }
+                }
+            }
+        }
         for i in self.feet() {
             let (z, vx, vz) = (y[2 * i + 1], y[14 + 2 * i], y[14 + 2 * i + 1]);
             let d = -z;
@@ -263,6 +292,12 @@ impl StiffSystem for Chain {
             jac[(cvx, cvx)] += fnorm * dv / m;
             jac[(cvx, rz)] += -p * vx * dfn_dz / m;
             jac[(cvx, cvz)] += -p * vx * dfn_dvz / m;
+            if self.jac_mode == ChainJacobian::Analytic {
+                // Energy row: power = F_N p(|vx|) vx².
+                jac[(28, cvx)] += fnorm * (-dv * vx + p * vx);
+                jac[(28, rz)] += p * vx * vx * dfn_dz;
+                jac[(28, cvz)] += p * vx * vx * dfn_dvz;
+            }
         }
         true
     }
