@@ -1,12 +1,12 @@
 //! Articulated-body algorithm: O(n) forward dynamics.
 
-use nalgebra::{DVector, Matrix3, Matrix6, Vector3, Vector6};
+use nalgebra::{DVector, Matrix6, Vector3, Vector6};
 
 use crate::data::Data;
 use crate::error::{check_fext, check_len};
 use crate::kinematics::{check_q, joint_motion, place_body};
 use crate::model::{JointKind, Model};
-use crate::spatial::{skew, Force, Motion, SE3};
+use crate::spatial::{Force, Motion};
 use crate::ModelError;
 
 /// Forward dynamics: `dv/dt = M(q)^{-1} (tau - h(q, v))` with
@@ -19,11 +19,14 @@ use crate::ModelError;
 /// (`f_ext[i]` on body `i`, in body `i`'s frame). Result in `data.ddq`
 /// (length nv): for a revolute joint its angular acceleration, for a free
 /// flyer the time derivative of its 6 body-frame twist components (what
-/// Pinocchio's `aba` returns). Also writes `li_m_i`, `o_m_i`, `v` and
-/// `a_gf` (body accelerations minus gravity).
+/// Pinocchio's `aba` returns). Also writes `li_m_i`, `o_m_i` and `v`.
 ///
 /// Errors: wrong lengths, a bad quaternion, or an articulated inertia that is
 /// singular about a joint (a body with no inertia about its axis).
+///
+/// Implementation: the passes run in the world frame (as Pinocchio's), so
+/// articulated inertias of children add to their parent's without a change
+/// of frame; a revolute joint's motion subspace is one world-frame 6-vector.
 pub fn aba<'a>(
     model: &Model,
     data: &'a mut Data,
@@ -39,21 +42,31 @@ pub fn aba<'a>(
     let n = model.nbodies();
     let a_world = Motion::new(-model.gravity, Vector3::zeros());
 
-    // Pass 1: kinematics, bias accelerations and bias forces.
+    // Pass 1: poses, world twists, bias accelerations, world inertias and bias forces.
     for i in 0..n {
         place_body(model, data, i, q)?;
-        let vj = joint_motion(model, i, v);
-        let vi = match model.parents[i] {
-            Some(p) => data.li_m_i[i].inv_act_motion(&data.v[p]) + vj,
+        let om = data.o_m_i[i];
+        let iv = model.idx_v[i];
+        let vj = match &model.joints[i] {
+            JointKind::Revolute { axis } => {
+                let s = om.act_motion(&Motion::new(Vector3::zeros(), axis.into_inner()));
+                data.s[i] = s;
+                s * v[iv]
+            }
+            JointKind::FreeFlyer => om.act_motion(&joint_motion(model, i, v)),
+        };
+        let ov = match model.parents[i] {
+            Some(p) => data.ov[p] + vj,
             None => vj,
         };
-        data.v[i] = vi;
-        data.c[i] = vi.cross_motion(&vj);
-        let inertia = &model.inertias[i];
-        data.ia[i] = inertia.to_matrix();
-        let mut pa = vi.cross_force(&(inertia * &vi));
+        data.ov[i] = ov;
+        data.v[i] = om.inv_act_motion(&ov);
+        data.c[i] = ov.cross_motion(&vj);
+        let oi = model.inertias[i].transform(&om);
+        data.ia[i] = oi.to_matrix();
+        let mut pa = ov.cross_force(&(oi * ov));
         if !f_ext.is_empty() {
-            pa -= f_ext[i];
+            pa -= om.act_force(&f_ext[i]);
         }
         data.pa[i] = pa.to_vector();
     }
@@ -62,11 +75,10 @@ pub fn aba<'a>(
     for i in (0..n).rev() {
         let iv = model.idx_v[i];
         match &model.joints[i] {
-            JointKind::Revolute { axis } => {
-                let ia = data.ia[i];
-                let pa = data.pa[i];
-                let u = ia.fixed_columns::<3>(3) * axis.as_ref();
-                let d = axis.dot(&u.fixed_rows::<3>(3));
+            JointKind::Revolute { .. } => {
+                let s = data.s[i].to_vector();
+                let u = data.ia[i] * s;
+                let d = s.dot(&u);
                 if !(d > 0.0 && d.is_finite()) {
                     return Err(ModelError::SingularInertia {
                         body: model.names[i].clone(),
@@ -74,36 +86,42 @@ pub fn aba<'a>(
                     });
                 }
                 let dinv = 1.0 / d;
-                let uu = tau[iv] - axis.dot(&pa.fixed_rows::<3>(3));
+                let uu = tau[iv] - s.dot(&data.pa[i]);
                 data.u[i] = u;
                 data.dinv[i] = dinv;
                 data.uu[i] = uu;
                 if let Some(p) = model.parents[i] {
                     let ud = u * dinv;
-                    let ia_a = ia - ud * u.transpose();
-                    let pa_a = pa + ia_a * data.c[i].to_vector() + ud * uu;
-                    let li = &data.li_m_i[i];
-                    data.ia[p] += inertia_to_parent(li, &ia_a);
-                    data.pa[p] += li.act_force(&Force::from_vector(&pa_a)).to_vector();
+                    let c = data.c[i].to_vector();
+                    // pa_A = pa + Ia_A c + U D⁻¹ u, Ia_A = Ia - U D⁻¹ Uᵀ.
+                    let pa_a = data.pa[i] + data.ia[i] * c - ud * (u.dot(&c) - uu);
+                    data.pa[p] += pa_a;
+                    let (lo, hi) = data.ia.split_at_mut(i);
+                    let (iap, iai) = (&mut lo[p], &hi[0]);
+                    for col in 0..6 {
+                        for r in 0..6 {
+                            iap[(r, col)] += iai[(r, col)] - ud[r] * u[col];
+                        }
+                    }
                 }
             }
             JointKind::FreeFlyer => {
-                let chol = match data.ia[i].cholesky() {
-                    Some(c) => c,
-                    None => {
+                let tau_j = Force::from_vector(&tau.fixed_rows::<6>(iv).into_owned());
+                let f = data.o_m_i[i].act_force(&tau_j).to_vector();
+                // World spatial acceleration (minus gravity) of the body.
+                let x = match solve_spd6(&data.ia[i], &(f - data.pa[i])) {
+                    Ok(x) => x,
+                    Err(pivot) => {
                         return Err(ModelError::SingularInertia {
                             body: model.names[i].clone(),
-                            pivot: data.ia[i].determinant(),
+                            pivot,
                         })
                     }
                 };
-                let tau_j: Vector6<f64> = tau.fixed_rows::<6>(iv).into_owned();
-                // x = Ia^{-1} (tau - pa); the joint acceleration is x - (a_parent + c).
-                data.u[i] = chol.solve(&(tau_j - data.pa[i]));
+                data.u[i] = x;
                 if let Some(p) = model.parents[i] {
                     // A free flyer passes exactly its joint wrench to its parent.
-                    let f = data.li_m_i[i].act_force(&Force::from_vector(&tau_j));
-                    data.pa[p] += f.to_vector();
+                    data.pa[p] += f;
                 }
             }
         }
@@ -111,53 +129,72 @@ pub fn aba<'a>(
 
     // Pass 3: accelerations, roots to leaves.
     for i in 0..n {
-        let li = &data.li_m_i[i];
         let ap = match model.parents[i] {
-            Some(p) => li.inv_act_motion(&data.a_gf[p]),
-            None => li.inv_act_motion(&a_world),
+            Some(p) => data.oa[p],
+            None => a_world,
         };
         let iv = model.idx_v[i];
-        let mut ai = ap + data.c[i];
+        let mut oa = ap + data.c[i];
         match &model.joints[i] {
-            JointKind::Revolute { axis } => {
-                let qdd = data.dinv[i] * (data.uu[i] - data.u[i].dot(&ai.to_vector()));
-                ai.angular += axis.as_ref() * qdd;
+            JointKind::Revolute { .. } => {
+                let qdd = data.dinv[i] * (data.uu[i] - data.u[i].dot(&oa.to_vector()));
+                oa += data.s[i] * qdd;
                 data.ddq[iv] = qdd;
             }
             JointKind::FreeFlyer => {
-                let x = data.u[i];
-                data.ddq
-                    .fixed_rows_mut::<6>(iv)
-                    .copy_from(&(x - ai.to_vector()));
-                ai = Motion::from_vector(&x);
+                let x = Motion::from_vector(&data.u[i]);
+                let qdd = data.o_m_i[i].inv_act_motion(&(x - oa));
+                data.ddq.fixed_rows_mut::<6>(iv).copy_from(&qdd.to_vector());
+                oa = x;
             }
         }
-        data.a_gf[i] = ai;
+        data.oa[i] = oa;
     }
     Ok(&data.ddq)
 }
 
-/// A 6×6 spatial inertia expressed in the child frame → the same inertia
-/// expressed in the parent frame, `X* I X^{-1}` with `X` the motion action of
-/// `parent_m_child`, computed by 3×3 blocks (`[A B; Bᵀ C]`, linear first):
-/// rotate each block (`R · Rᵀ`), then shift by `t`:
-/// `B' = B - A[t]`, `C' = C + [t]B + ([t]B)ᵀ - [t]A[t]`.
+/// Solves `a x = b` for a symmetric positive-definite 6×6 `a` by Cholesky
+/// (plain arrays: about twice as fast as the generic decomposition here).
+/// `Err(pivot)` when a pivot is not positive.
 #[inline]
-pub(crate) fn inertia_to_parent(x: &SE3, ia: &Matrix6<f64>) -> Matrix6<f64> {
-    let r = &x.rotation;
-    let rt = r.transpose();
-    let a: Matrix3<f64> = r * ia.fixed_view::<3, 3>(0, 0) * rt;
-    let b: Matrix3<f64> = r * ia.fixed_view::<3, 3>(0, 3) * rt;
-    let c: Matrix3<f64> = r * ia.fixed_view::<3, 3>(3, 3) * rt;
-    let t = skew(&x.translation);
-    let at = a * t;
-    let b2 = b - at;
-    let tb = t * b;
-    let c2 = c + tb + tb.transpose() - t * at;
-    let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b2);
-    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b2.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c2);
-    out
+pub(crate) fn solve_spd6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f64>, f64> {
+    let mut l = [[0.0f64; 6]; 6];
+    let mut inv = [0.0f64; 6];
+    for j in 0..6 {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(d);
+        }
+        let dj = d.sqrt();
+        let ij = 1.0 / dj;
+        l[j][j] = dj;
+        inv[j] = ij;
+        for i in j + 1..6 {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s * ij;
+        }
+    }
+    let mut y = [0.0f64; 6];
+    for i in 0..6 {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * y[k];
+        }
+        y[i] = s * inv[i];
+    }
+    let mut x = Vector6::zeros();
+    for i in (0..6).rev() {
+        let mut s = y[i];
+        for k in i + 1..6 {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s * inv[i];
+    }
+    Ok(x)
 }

@@ -8,79 +8,77 @@ use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Motion};
 use crate::ModelError;
 
-/// Columns of a joint's motion subspace in its body frame.
-#[inline]
-fn subspace(joint: &JointKind, k: usize) -> Motion {
-    match joint {
-        JointKind::Revolute { axis } => Motion::new(Vector3::zeros(), axis.into_inner()),
-        JointKind::FreeFlyer => {
-            let mut m = Motion::zero();
-            if k < 3 {
-                m.linear[k] = 1.0;
-            } else {
-                m.angular[k - 3] = 1.0;
-            }
-            m
-        }
-    }
-}
-
-/// `S^T f` for the joint of `joint` into rows `iv..` of column `col` of `m`.
-#[inline]
-fn project(joint: &JointKind, f: &Force, m: &mut DMatrix<f64>, iv: usize, col: usize) {
-    match joint {
-        JointKind::Revolute { axis } => {
-            let x = axis.dot(&f.angular);
-            m[(iv, col)] = x;
-            m[(col, iv)] = x;
-        }
-        JointKind::FreeFlyer => {
-            let fv = f.to_vector();
-            for r in 0..6 {
-                m[(iv + r, col)] = fv[r];
-                m[(col, iv + r)] = fv[r];
-            }
-        }
-    }
-}
-
 /// The joint-space inertia matrix `M(q)` (kinetic energy `½ vᵀ M v`).
 ///
 /// Arguments: `q` (length nq). Result in `data.mass_matrix` (nv × nv, both
 /// triangles filled, entries of joints on different branches are 0); also
-/// writes `li_m_i`, `o_m_i` and `data.ycrb` (composite inertias, body frames).
+/// writes `li_m_i`, `o_m_i` and `data.ycrb` (composite inertias, world frame).
+///
+/// Implementation: world frame (as Pinocchio's): `F = Yc_i S_i` for each
+/// column of joint `i`, then `M[j, i] = S_jᵀ F` for `j` = `i` and its
+/// ancestors, all in world coordinates.
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &DVector<f64>) -> Result<&'a DMatrix<f64>, ModelError> {
     check_q(model, data, q)?;
     let n = model.nbodies();
     for i in 0..n {
         place_body(model, data, i, q)?;
-        data.ycrb[i] = model.inertias[i];
-    }
-    data.mass_matrix.fill(0.0);
-    let mut cols = [Force::zero(); 6];
-    for i in (0..n).rev() {
-        let joint = &model.joints[i];
-        let iv = model.idx_v[i];
-        let ni = joint.nv();
-        let y = data.ycrb[i];
-        for (k, col) in cols.iter_mut().enumerate().take(ni) {
-            *col = y * subspace(joint, k);
-            project(joint, col, &mut data.mass_matrix, iv, iv + k);
+        let om = &data.o_m_i[i];
+        data.ycrb[i] = model.inertias[i].transform(om);
+        if let JointKind::Revolute { axis } = &model.joints[i] {
+            data.s[i] = om.act_motion(&Motion::new(Vector3::zeros(), axis.into_inner()));
         }
-        // Carry the column forces up to every ancestor.
-        let mut j = i;
-        while let Some(p) = model.parents[j] {
-            let x = data.li_m_i[j];
-            for (k, col) in cols.iter_mut().enumerate().take(ni) {
-                *col = x.act_force(col);
-                project(&model.joints[p], col, &mut data.mass_matrix, model.idx_v[p], iv + k);
+    }
+    data.mass_matrix.as_mut_slice().fill(0.0);
+    for i in (0..n).rev() {
+        let iv = model.idx_v[i];
+        let y = data.ycrb[i];
+        match &model.joints[i] {
+            JointKind::Revolute { .. } => {
+                let f = y * data.s[i];
+                fill_column(model, data, i, iv, &f);
             }
-            j = p;
+            JointKind::FreeFlyer => {
+                for k in 0..6 {
+                    let mut e = Motion::zero();
+                    if k < 3 {
+                        e.linear[k] = 1.0;
+                    } else {
+                        e.angular[k - 3] = 1.0;
+                    }
+                    let f = y * data.o_m_i[i].act_motion(&e);
+                    fill_column(model, data, i, iv + k, &f);
+                }
+            }
         }
         if let Some(p) = model.parents[i] {
-            let yp = y.transform(&data.li_m_i[i]);
-            data.ycrb[p] += yp;
+            data.ycrb[p] += y;
         }
     }
     Ok(&data.mass_matrix)
+}
+
+/// `M[j-rows, col] = S_jᵀ f` (and the symmetric entries) for body `i` and
+/// every ancestor `j`, `f` a world-frame wrench.
+#[inline]
+fn fill_column(model: &Model, data: &mut Data, i: usize, col: usize, f: &Force) {
+    let mut j = Some(i);
+    while let Some(b) = j {
+        let jv = model.idx_v[b];
+        match &model.joints[b] {
+            JointKind::Revolute { .. } => {
+                let x = data.s[b].dot(f);
+                data.mass_matrix[(jv, col)] = x;
+                data.mass_matrix[(col, jv)] = x;
+            }
+            JointKind::FreeFlyer => {
+                // Sᵀ f for S = X(o_m_b): the wrench expressed in body b.
+                let fb = data.o_m_i[b].inv_act_force(f).to_vector();
+                for r in 0..6 {
+                    data.mass_matrix[(jv + r, col)] = fb[r];
+                    data.mass_matrix[(col, jv + r)] = fb[r];
+                }
+            }
+        }
+        j = model.parents[b];
+    }
 }

@@ -25,7 +25,7 @@ pub struct Data {
     pub a: Vec<Motion>,
     /// Spatial acceleration of body `i` in its own frame **minus gravity**
     /// (the base is given the acceleration `-g`, Featherstone's trick);
-    /// written by [`crate::rnea`], [`crate::nonlinear_effects`] and [`crate::aba`].
+    /// written by [`crate::rnea`] and [`crate::nonlinear_effects`].
     pub a_gf: Vec<Motion>,
     /// Wrench transmitted to body `i` by its joint, in body `i`'s frame
     /// (including what body `i` passes on to its subtree); written by
@@ -40,8 +40,8 @@ pub struct Data {
     pub ddq: DVector<f64>,
     /// Joint-space inertia matrix of the last [`crate::crba`] (nv × nv, full, symmetric).
     pub mass_matrix: DMatrix<f64>,
-    /// Composite rigid-body inertia of the subtree rooted at body `i`, in
-    /// body `i`'s frame; written by [`crate::crba`].
+    /// Composite rigid-body inertia of the subtree rooted at body `i`,
+    /// expressed in the world frame; written by [`crate::crba`].
     pub ycrb: Vec<Inertia>,
     /// Body Jacobian of the last [`crate::body_jacobian`] (6 × nv).
     pub body_jacobian: Matrix6xX<f64>,
@@ -49,7 +49,10 @@ pub struct Data {
     pub point_jacobian: Matrix3xX<f64>,
     /// Centre of mass of the whole tree (world frame), of the last [`crate::center_of_mass`].
     pub com: Vector3<f64>,
-    // --- ABA scratch -------------------------------------------------------
+    // --- ABA / CRBA scratch (world frame) ------------------------------------
+    pub(crate) ov: Vec<Motion>,
+    pub(crate) oa: Vec<Motion>,
+    pub(crate) s: Vec<Motion>,
     pub(crate) c: Vec<Motion>,
     pub(crate) ia: Vec<Matrix6<f64>>,
     pub(crate) pa: Vec<Vector6<f64>>,
@@ -78,6 +81,9 @@ impl Data {
             body_jacobian: Matrix6xX::zeros(nv),
             point_jacobian: Matrix3xX::zeros(nv),
             com: Vector3::zeros(),
+            ov: vec![Motion::zero(); n],
+            oa: vec![Motion::zero(); n],
+            s: vec![Motion::zero(); n],
             c: vec![Motion::zero(); n],
             ia: vec![Matrix6::zeros(); n],
             pa: vec![Vector6::zeros(); n],

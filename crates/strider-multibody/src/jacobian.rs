@@ -46,7 +46,7 @@ fn for_each_column(model: &Model, j: usize, x: &SE3, mut f: impl FnMut(usize, Mo
 pub fn body_jacobian<'a>(model: &Model, data: &'a mut Data, i: usize) -> Result<&'a Matrix6xX<f64>, ModelError> {
     data.check(model)?;
     model.check_body(i)?;
-    data.body_jacobian.fill(0.0);
+    data.body_jacobian.as_mut_slice().fill(0.0);
     let i_m_o = data.o_m_i[i].inverse();
     let mut j = Some(i);
     while let Some(b) = j {
@@ -74,7 +74,7 @@ pub fn point_jacobian<'a>(
 ) -> Result<&'a Matrix3xX<f64>, ModelError> {
     data.check(model)?;
     model.check_body(i)?;
-    data.point_jacobian.fill(0.0);
+    data.point_jacobian.as_mut_slice().fill(0.0);
     let p_world = data.o_m_i[i].act_point(p_body);
     let mut j = Some(i);
     while let Some(b) = j {

@@ -40,28 +40,78 @@ pub(crate) fn quat_rotation(model: &Model, i: usize, x: f64, y: f64, z: f64, w: 
     ))
 }
 
-/// `parent_M_i` of body `i` at configuration `q` (length already checked).
+/// `r * Rot(axis, angle)` given `sin`/`cos` of the angle: 12 multiplications
+/// when `axis` is ±x, ±y or ±z (a column rotation), a full product otherwise.
 #[inline]
-pub(crate) fn joint_placement(model: &Model, i: usize, q: &DVector<f64>) -> Result<SE3, ModelError> {
+pub(crate) fn rotate_by_joint(r: &Matrix3<f64>, axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+    let m = r.as_slice();
+    let r0 = Vector3::new(m[0], m[1], m[2]);
+    let r1 = Vector3::new(m[3], m[4], m[5]);
+    let r2 = Vector3::new(m[6], m[7], m[8]);
+    let (a, b, k) = if axis.y == 0.0 && axis.z == 0.0 && axis.x.abs() == 1.0 {
+        let s = s * axis.x;
+        (r0, r1 * c + r2 * s, r2 * c - r1 * s)
+    } else if axis.x == 0.0 && axis.z == 0.0 && axis.y.abs() == 1.0 {
+        let s = s * axis.y;
+        (r0 * c - r2 * s, r1, r0 * s + r2 * c)
+    } else if axis.x == 0.0 && axis.y == 0.0 && axis.z.abs() == 1.0 {
+        let s = s * axis.z;
+        (r0 * c + r1 * s, r1 * c - r0 * s, r2)
+    } else {
+        return r * axis_rotation(axis, s, c);
+    };
+    Matrix3::new(a.x, b.x, k.x, a.y, b.y, k.y, a.z, b.z, k.z)
+}
+
+/// Writes `li_m_i` and `o_m_i` of body `i` at configuration `q` (length
+/// already checked; its parent already done).
+#[inline]
+pub(crate) fn place_body(model: &Model, data: &mut Data, i: usize, q: &DVector<f64>) -> Result<(), ModelError> {
     let pl = &model.placements[i];
     let iq = model.idx_q[i];
-    Ok(match &model.joints[i] {
+    match &model.joints[i] {
         JointKind::Revolute { axis } => {
             let (s, c) = q[iq].sin_cos();
-            SE3 {
-                rotation: pl.rotation * axis_rotation(axis, s, c),
+            let plain = pl.rotation == Matrix3::identity();
+            let li_r = if plain {
+                rotate_by_joint(&Matrix3::identity(), axis, s, c)
+            } else {
+                rotate_by_joint(&pl.rotation, axis, s, c)
+            };
+            data.li_m_i[i] = SE3 {
+                rotation: li_r,
                 translation: pl.translation,
-            }
+            };
+            data.o_m_i[i] = match model.parents[i] {
+                Some(p) => {
+                    let op = &data.o_m_i[p];
+                    SE3 {
+                        rotation: if plain {
+                            rotate_by_joint(&op.rotation, axis, s, c)
+                        } else {
+                            op.rotation * li_r
+                        },
+                        translation: op.rotation * pl.translation + op.translation,
+                    }
+                }
+                None => data.li_m_i[i],
+            };
         }
         JointKind::FreeFlyer => {
             let r = quat_rotation(model, i, q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6])?;
             let p = Vector3::new(q[iq], q[iq + 1], q[iq + 2]);
-            SE3 {
+            let li = SE3 {
                 rotation: pl.rotation * r,
                 translation: pl.rotation * p + pl.translation,
-            }
+            };
+            data.li_m_i[i] = li;
+            data.o_m_i[i] = match model.parents[i] {
+                Some(p) => data.o_m_i[p] * li,
+                None => li,
+            };
         }
-    })
+    }
+    Ok(())
 }
 
 /// Joint twist `S_i v_i` of body `i` in its own frame, from a velocity-like
@@ -79,18 +129,6 @@ pub(crate) fn joint_motion(model: &Model, i: usize, v: &DVector<f64>) -> Motion 
             angular: Vector3::new(v[iv + 3], v[iv + 4], v[iv + 5]),
         },
     }
-}
-
-/// Writes `li_m_i` and `o_m_i` of body `i` (its parent already done).
-#[inline]
-pub(crate) fn place_body(model: &Model, data: &mut Data, i: usize, q: &DVector<f64>) -> Result<(), ModelError> {
-    let li = joint_placement(model, i, q)?;
-    data.li_m_i[i] = li;
-    data.o_m_i[i] = match model.parents[i] {
-        Some(p) => data.o_m_i[p] * li,
-        None => li,
-    };
-    Ok(())
 }
 
 pub(crate) fn check_q(model: &Model, data: &Data, q: &DVector<f64>) -> Result<(), ModelError> {

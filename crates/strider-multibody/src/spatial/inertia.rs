@@ -169,8 +169,18 @@ impl Inertia {
             .copy_from(&Matrix3::from_diagonal_element(m));
         out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-mc));
         out.fixed_view_mut::<3, 3>(3, 0).copy_from(&mc);
-        out.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(self.rotational - mc * c));
+        // I_c - m [c]×[c]× = I_c + m (|c|² I - c cᵀ)
+        let l = &self.lever;
+        let mut rot = self.rotational;
+        let ml = l * m;
+        let mcc = ml.dot(l);
+        for r in 0..3 {
+            for k in 0..3 {
+                rot[(r, k)] -= ml[r] * l[k];
+            }
+            rot[(r, r)] += mcc;
+        }
+        out.fixed_view_mut::<3, 3>(3, 3).copy_from(&rot);
         out
     }
 

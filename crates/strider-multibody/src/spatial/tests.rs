@@ -121,9 +121,6 @@ fn inertia_algebra() {
         // Kinetic energy invariant and positive.
         assert!((t.kinetic_energy(&x.act_motion(&v)) - i1.kinetic_energy(&v)).abs() < 1e-11);
         assert!(i1.kinetic_energy(&v) > 0.0);
-        // The 6×6 block transform used by ABA agrees.
-        let blk = crate::aba::inertia_to_parent(&x, &i1.to_matrix());
-        assert!((blk - want).amax() < 1e-11);
         assert!(i1.to_matrix().cholesky().is_some());
         assert!((i1.rotational_about_origin() - i1.to_matrix().fixed_view::<3, 3>(3, 3)).amax() < 1e-12);
     }
