@@ -16,7 +16,8 @@ use std::time::{Duration, Instant};
 use common::*;
 use criterion::{criterion_group, criterion_main, Criterion};
 use differential_equations::prelude::{
-    BackwardDifferentiationFormula, DiagonallyImplicitRungeKutta, ExplicitRungeKutta, ImplicitRungeKutta, IVP, ODE,
+    BackwardDifferentiationFormula, DiagonallyImplicitRungeKutta, ExplicitRungeKutta,
+    ImplicitRungeKutta, IVP, ODE,
 };
 use nalgebra::DVector;
 use strider_stiff::{integrate, no_observer, Method, Options, StiffSystem, Stop};
@@ -84,8 +85,21 @@ struct Row {
     y: Vec<f64>,
 }
 
-fn run_ours<S: StiffSystem>(sys: &mut S, y0: &DVector<f64>, t_end: f64, method: Method, rtol: f64, atol: f64) -> Row {
-    let opts = Options { method, rtol, atol, max_steps: 10_000_000, ..Options::default() };
+fn run_ours<S: StiffSystem>(
+    sys: &mut S,
+    y0: &DVector<f64>,
+    t_end: f64,
+    method: Method,
+    rtol: f64,
+    atol: f64,
+) -> Row {
+    let opts = Options {
+        method,
+        rtol,
+        atol,
+        max_steps: 10_000_000,
+        ..Options::default()
+    };
     let res = integrate(sys, 0.0, y0, t_end, &opts, no_observer).expect("valid options");
     assert!(matches!(res.stop, Stop::End { .. }), "{:?}", res.stop);
     Row {
@@ -118,10 +132,20 @@ macro_rules! run_de {
                     DeError::Stiffness { t, .. } => format!("\"stiffness detected\" at t = {t:.4}"),
                     DeError::StepSize { t, .. } => format!("step size too small at t = {t:.4}"),
                     DeError::MaxSteps { t, .. } => format!("max steps at t = {t:.4}"),
-                    DeError::LinearAlgebra { t, .. } => format!("linear algebra failure at t = {t:.4}"),
+                    DeError::LinearAlgebra { t, .. } => {
+                        format!("linear algebra failure at t = {t:.4}")
+                    }
                     _ => "other error".to_string(),
                 };
-                Row { aborted: Some(short), steps: 0, rejected: 0, rhs: ode.calls.get(), jac: 0, lu: 0, y: vec![] }
+                Row {
+                    aborted: Some(short),
+                    steps: 0,
+                    rejected: 0,
+                    rhs: ode.calls.get(),
+                    jac: 0,
+                    lu: 0,
+                    y: vec![],
+                }
             }
         }
     }};
@@ -142,8 +166,22 @@ where
     let big = 10_000_000;
     let (rtol, atol) = (RTOL * tol_factor, ATOL * tol_factor);
     Some(match solver {
-        Solver::Rodas4 => run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Rodas4, rtol, atol),
-        Solver::Ros34pw2 => run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Ros34pw2, rtol, atol),
+        Solver::Rodas4 => run_ours(
+            &mut make(ChainJacobian::FiniteDifferences),
+            &y0v,
+            t_end,
+            Method::Rodas4,
+            rtol,
+            atol,
+        ),
+        Solver::Ros34pw2 => run_ours(
+            &mut make(ChainJacobian::FiniteDifferences),
+            &y0v,
+            t_end,
+            Method::Ros34pw2,
+            rtol,
+            atol,
+        ),
         Solver::Ros34pw2Contact | Solver::Rodas4Analytic | Solver::Ros34pw2Analytic => {
             if N != 29 {
                 return None;
@@ -157,38 +195,122 @@ where
         }
         Solver::Radau5 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ImplicitRungeKutta::radau5().rtol(rtol).atol(atol).max_steps(big))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                ImplicitRungeKutta::radau5()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+            )
         }
         Solver::Bdf => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, BackwardDifferentiationFormula::adaptive().rtol(rtol).atol(atol).max_steps(big).h0(1e-6))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                BackwardDifferentiationFormula::adaptive()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+                    .h0(1e-6)
+            )
         }
         Solver::Kvaerno423 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, DiagonallyImplicitRungeKutta::kvaerno423().rtol(rtol).atol(atol).max_steps(big).max_rejects(1000))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                DiagonallyImplicitRungeKutta::kvaerno423()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+                    .max_rejects(1000)
+            )
         }
         Solver::Esdirk324 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, DiagonallyImplicitRungeKutta::esdirk324l2sa().rtol(rtol).atol(atol).max_steps(big).max_rejects(1000))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                DiagonallyImplicitRungeKutta::esdirk324l2sa()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+                    .max_rejects(1000)
+            )
         }
         Solver::Dopri5 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dopri5().rtol(rtol).atol(atol).max_steps(big))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                ExplicitRungeKutta::dopri5()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+            )
         }
         Solver::Rkf45 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::rkf45().rtol(rtol).atol(atol).max_steps(big).max_rejects(big))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                ExplicitRungeKutta::rkf45()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+                    .max_rejects(big)
+            )
         }
         Solver::Dop853 => {
             let p = make(ChainJacobian::FiniteDifferences);
-            run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dop853().rtol(rtol).atol(atol).max_steps(big))
+            run_de!(
+                De::<P, N> {
+                    p: &p,
+                    calls: Cell::new(0)
+                },
+                *y0,
+                t_end,
+                ExplicitRungeKutta::dop853()
+                    .rtol(rtol)
+                    .atol(atol)
+                    .max_steps(big)
+            )
         }
     })
 }
 
 /// Error in tolerance units: max_i |y_i − ref_i| / (atol + rtol |ref_i|).
 fn tol_error(y: &[f64], reference: &[f64]) -> f64 {
-    y.iter().zip(reference).map(|(a, r)| (a - r).abs() / (ATOL + RTOL * r.abs())).fold(0.0, f64::max)
+    y.iter()
+        .zip(reference)
+        .map(|(a, r)| (a - r).abs() / (ATOL + RTOL * r.abs()))
+        .fold(0.0, f64::max)
 }
 
 fn time_it(mut f: impl FnMut()) -> Duration {
@@ -205,17 +327,58 @@ fn time_it(mut f: impl FnMut()) -> Duration {
     best
 }
 
-fn table<P, const N: usize>(title: &str, make: &dyn Fn(ChainJacobian) -> P, y0: &[f64; N], t_end: f64, solvers: &[(Solver, f64)])
-where
+fn table<P, const N: usize>(
+    title: &str,
+    make: &dyn Fn(ChainJacobian) -> P,
+    y0: &[f64; N],
+    t_end: f64,
+    solvers: &[(Solver, f64)],
+) where
     P: SliceRhs + StiffSystem,
 {
     let y0v = DVector::from_column_slice(y0);
-    let reference_run = run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Rodas4, 1e-12, 1e-14);
+    let reference_run = run_ours(
+        &mut make(ChainJacobian::FiniteDifferences),
+        &y0v,
+        t_end,
+        Method::Rodas4,
+        1e-12,
+        1e-14,
+    );
     let (reference, ref_steps) = (reference_run.y, reference_run.steps);
     let p = make(ChainJacobian::FiniteDifferences);
-    let radau_tight = run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ImplicitRungeKutta::radau5().rtol(1e-12).atol(1e-14).max_steps(10_000_000));
-    let dop_tight = run_de!(De::<P, N> { p: &p, calls: Cell::new(0) }, *y0, t_end, ExplicitRungeKutta::dop853().rtol(1e-12).atol(1e-14).max_steps(10_000_000));
-    let ros_tight = run_ours(&mut make(ChainJacobian::FiniteDifferences), &y0v, t_end, Method::Ros34pw2, 1e-12, 1e-14);
+    let radau_tight = run_de!(
+        De::<P, N> {
+            p: &p,
+            calls: Cell::new(0)
+        },
+        *y0,
+        t_end,
+        ImplicitRungeKutta::radau5()
+            .rtol(1e-12)
+            .atol(1e-14)
+            .max_steps(10_000_000)
+    );
+    let dop_tight = run_de!(
+        De::<P, N> {
+            p: &p,
+            calls: Cell::new(0)
+        },
+        *y0,
+        t_end,
+        ExplicitRungeKutta::dop853()
+            .rtol(1e-12)
+            .atol(1e-14)
+            .max_steps(10_000_000)
+    );
+    let ros_tight = run_ours(
+        &mut make(ChainJacobian::FiniteDifferences),
+        &y0v,
+        t_end,
+        Method::Ros34pw2,
+        1e-12,
+        1e-14,
+    );
     println!("\n## {title} (dim {N}, t_end = {t_end} s, rtol {RTOL:e}, atol {ATOL:e})");
     println!(
         "reference: RODAS4 at rtol 1e-12/atol 1e-14 ({} steps). At the same tolerance, in units of the 1e-6/1e-8 tolerance, \
@@ -231,8 +394,14 @@ where
     println!("| solver | steps | rejected | RHS evals | Jacobians | LU | error (tol units) | wall time | x real time |");
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for &(s, factor) in solvers {
-        let Some(row) = run(make, y0, t_end, s, factor) else { continue };
-        let label = if factor == 1.0 { format!("{s:?}") } else { format!("{s:?} (rtol {:.0e})", RTOL * factor) };
+        let Some(row) = run(make, y0, t_end, s, factor) else {
+            continue;
+        };
+        let label = if factor == 1.0 {
+            format!("{s:?}")
+        } else {
+            format!("{s:?} (rtol {:.0e})", RTOL * factor)
+        };
         if let Some(msg) = &row.aborted {
             println!("| {label} | aborted: {msg} | | {} | | | | | |", row.rhs);
             continue;
@@ -272,7 +441,13 @@ fn print_tables() {
     let block = |_: ChainJacobian| FrictionBlock::new();
     table("Friction block", &block, &block_y0(), BLOCK_T, &at_1e6);
     let chain = |j: ChainJacobian| Chain::new(j);
-    table("Chain of 7 masses, two feet in frictional contact", &chain, &chain_y0(), CHAIN_T, &at_1e6);
+    table(
+        "Chain of 7 masses, two feet in frictional contact",
+        &chain,
+        &chain_y0(),
+        CHAIN_T,
+        &at_1e6,
+    );
     // Work–precision: the solvers that missed the tolerance most, run tighter (errors still
     // in units of the 1e-6/1e-8 tolerance), and ours looser.
     let mut rows = at_1e6.clone();
@@ -289,26 +464,43 @@ fn print_tables() {
         c.extra_cost_ns = 3000;
         c
     };
-    table("Chain with a 3 µs RHS (biped cost model)", &chain_3us, &chain_y0(), CHAIN_T, &rows);
+    table(
+        "Chain with a 3 µs RHS (biped cost model)",
+        &chain_3us,
+        &chain_y0(),
+        CHAIN_T,
+        &rows,
+    );
 }
 
 fn benches(c: &mut Criterion) {
     print_tables();
     let mut g = c.benchmark_group("friction_block");
-    g.sample_size(10).measurement_time(Duration::from_secs(2)).warm_up_time(Duration::from_millis(300));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(300));
     let block = |_: ChainJacobian| FrictionBlock::new();
     for s in SOLVERS {
-        if matches!(s, Solver::Ros34pw2Contact | Solver::Rodas4Analytic | Solver::Ros34pw2Analytic) {
+        if matches!(
+            s,
+            Solver::Ros34pw2Contact | Solver::Rodas4Analytic | Solver::Ros34pw2Analytic
+        ) {
             continue;
         }
-        g.bench_function(format!("{s:?}"), |b| b.iter(|| black_box(run(&block, &block_y0(), BLOCK_T, s, 1.0))));
+        g.bench_function(format!("{s:?}"), |b| {
+            b.iter(|| black_box(run(&block, &block_y0(), BLOCK_T, s, 1.0)))
+        });
     }
     g.finish();
     let mut g = c.benchmark_group("chain29");
-    g.sample_size(10).measurement_time(Duration::from_secs(2)).warm_up_time(Duration::from_millis(300));
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(300));
     let chain = |j: ChainJacobian| Chain::new(j);
     for s in SOLVERS {
-        g.bench_function(format!("{s:?}"), |b| b.iter(|| black_box(run(&chain, &chain_y0(), CHAIN_T, s, 1.0))));
+        g.bench_function(format!("{s:?}"), |b| {
+            b.iter(|| black_box(run(&chain, &chain_y0(), CHAIN_T, s, 1.0)))
+        });
     }
     g.finish();
 }

@@ -1,9 +1,9 @@
 //! Prints the chain problem's foot states over time (diagnostic for the benchmark).
 #[path = "../tests/common/mod.rs"]
 mod common;
-use std::ops::ControlFlow;
 use common::*;
 use nalgebra::DVector;
+use std::ops::ControlFlow;
 use strider_stiff::{integrate, Options};
 
 fn main() {
@@ -11,7 +11,11 @@ fn main() {
     let y0 = c.y0();
     let mut next = 0.0;
     let mut y = DVector::zeros(29);
-    let opts = Options { rtol: 1e-8, atol: 1e-10, ..Options::default() };
+    let opts = Options {
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Options::default()
+    };
     let res = integrate(&mut c, 0.0, &y0, 0.3, &opts, |s| {
         while next <= s.t1() {
             s.eval(next, &mut y);

@@ -45,7 +45,9 @@ pub enum StepFailure {
         h_min: f64,
     },
     /// Every trial step produced a non-finite stage value, down to the step-size floor.
-    #[error("the right-hand side was non-finite on every trial step from t = {t} down to h = {h:e}")]
+    #[error(
+        "the right-hand side was non-finite on every trial step from t = {t} down to h = {h:e}"
+    )]
     NonFiniteStages {
         /// Time of the last accepted state.
         t: f64,
@@ -179,13 +181,18 @@ struct Dense {
 
 impl Dense {
     fn eval(&self, t: f64, out: &mut DVector<f64>) {
-        let th = if self.h > 0.0 { (t - self.t0) / self.h } else { 0.0 };
+        let th = if self.h > 0.0 {
+            (t - self.t0) / self.h
+        } else {
+            0.0
+        };
         let n = self.y0.len();
         match &self.kind {
             DenseKind::Own { .. } => {
                 for i in 0..n {
                     let (y0, y1) = (self.y0[i], self.y1[i]);
-                    out[i] = (1.0 - th) * y0 + th * (y1 + (1.0 - th) * (self.q1[i] + th * self.q2[i]));
+                    out[i] =
+                        (1.0 - th) * y0 + th * (y1 + (1.0 - th) * (self.q1[i] + th * self.q2[i]));
                 }
             }
             DenseKind::Hermite => {
@@ -195,7 +202,9 @@ impl Dense {
                     out[i] = self.y0[i]
                         + th * dy
                         + th * (th - 1.0)
-                            * ((1.0 - 2.0 * th) * dy + (th - 1.0) * h * self.f0[i] + th * h * self.f1[i]);
+                            * ((1.0 - 2.0 * th) * dy
+                                + (th - 1.0) * h * self.f0[i]
+                                + th * h * self.f1[i]);
                 }
             }
         }
@@ -280,16 +289,33 @@ where
     let n = system.dim();
     options.validate(n)?;
     if !t0.is_finite() {
-        return Err(OptionsError::OutOfRange { name: "t0", value: t0, expected: "a finite value" });
+        return Err(OptionsError::OutOfRange {
+            name: "t0",
+            value: t0,
+            expected: "a finite value",
+        });
     }
     if !(t_end.is_finite() && t_end >= t0) {
-        return Err(OptionsError::OutOfRange { name: "t_end", value: t_end, expected: "a finite value >= t0" });
+        return Err(OptionsError::OutOfRange {
+            name: "t_end",
+            value: t_end,
+            expected: "a finite value >= t0",
+        });
     }
     if y0.len() != n {
-        return Err(OptionsError::WrongLength { name: "y0", got: y0.len(), expected: n });
+        return Err(OptionsError::WrongLength {
+            name: "y0",
+            got: y0.len(),
+            expected: n,
+        });
     }
     if let Some(index) = first_non_finite(y0) {
-        return Err(OptionsError::BadComponent { name: "y0", index, value: y0[index], expected: "a finite value" });
+        return Err(OptionsError::BadComponent {
+            name: "y0",
+            index,
+            value: y0[index],
+            expected: "a finite value",
+        });
     }
     Ok(Driver::new(system, n, options).run(t0, y0, t_end, &mut observer))
 }
@@ -395,10 +421,22 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             self.stats.fd_jacobians += 1;
             self.stats.rhs_evals += self.n;
             self.ytmp.copy_from(y);
-            fd_jacobian_into(&mut *self.sys, t, &mut self.ytmp, f, self.opt.fd_scale, &mut self.jac, &mut self.ftmp);
+            fd_jacobian_into(
+                &mut *self.sys,
+                t,
+                &mut self.ytmp,
+                f,
+                self.opt.fd_scale,
+                &mut self.jac,
+                &mut self.ftmp,
+            );
         }
         if let Some(k) = self.jac.iter().position(|x| !x.is_finite()) {
-            return Err(StepFailure::NonFiniteJacobian { t, row: k % self.n, col: k / self.n });
+            return Err(StepFailure::NonFiniteJacobian {
+                t,
+                row: k % self.n,
+                col: k / self.n,
+            });
         }
         if self.sys.is_autonomous() {
             self.ft.fill(0.0);
@@ -502,7 +540,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         let f = self.dense.f1.clone();
         let d0 = self.norm(&y, &y, &zero);
         let d1 = self.norm(&f, &y, &zero);
-        let mut h = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let mut h = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         h = h.min(self.opt.max_step).min(t_end - t0);
         let mut y1 = y.clone();
         y1.axpy(h, &f, 1.0);
@@ -515,7 +557,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         };
         let p = (self.tab.err_exp) as i32;
         let big = d1.max(d2);
-        let h1 = if big <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / big).powf(1.0 / p as f64) };
+        let h1 = if big <= 1e-15 {
+            (h * 1e-3).max(1e-6)
+        } else {
+            (0.01 / big).powf(1.0 / p as f64)
+        };
         (100.0 * h).min(h1).min(self.opt.max_step).min(t_end - t0)
     }
 
@@ -535,7 +581,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             if !crossed || !self.sys.event_direction(i).accepts(ga, gb) {
                 continue;
             }
-            let dir = if gb > ga { Direction::Rising } else { Direction::Falling };
+            let dir = if gb > ga {
+                Direction::Rising
+            } else {
+                Direction::Falling
+            };
             let tol = self.opt.event_tol;
             let mut root = {
                 let this = &mut *self;
@@ -564,7 +614,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 root = (root + step).min(t_b);
                 step *= 2.0;
             }
-            if best.map_or(true, |(_, _, tb)| root < tb) {
+            if best.is_none_or(|(_, _, tb)| root < tb) {
                 best = Some((i, dir, root));
             }
         }
@@ -583,7 +633,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         self.rhs(t, y0, &mut f);
         self.dense.f1 = f;
         let fail = |s: Self, reason: StepFailure, t: f64, h: f64| Integration {
-            stop: Stop::Failure { reason, t, y: s.dense.y1.clone() },
+            stop: Stop::Failure {
+                reason,
+                t,
+                y: s.dense.y1.clone(),
+            },
             stats: s.stats,
             h_next: h,
         };
@@ -598,7 +652,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         }
         if t_end == t0 {
             let y = self.dense.y1.clone();
-            return Integration { stop: Stop::End { t, y }, stats: self.stats, h_next: 0.0 };
+            return Integration {
+                stop: Stop::End { t, y },
+                stats: self.stats,
+                h_next: 0.0,
+            };
         }
         let mut h = self.initial_step(t0, t_end);
         let mut last_rejected = false;
@@ -616,7 +674,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 h = remaining;
             }
             // Relative to |t| only: a long span (Robertson to 1e11) must not forbid small steps early.
-            let h_min = self.opt.min_step.max(16.0 * f64::EPSILON * t.abs()).max(1e-300);
+            let h_min = self
+                .opt
+                .min_step
+                .max(16.0 * f64::EPSILON * t.abs())
+                .max(1e-300);
             if h < h_min && !last {
                 // Steps this small no longer advance t (t + h == t): give up.
                 return fail(self, StepFailure::StepSizeUnderflow { t, h, h_min }, t, h);
@@ -625,23 +687,24 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             let need_jac = match (self.w_method, self.jac_age) {
                 (_, None) => true,
                 (false, Some(_)) => !self.jac_fresh,
-                (true, Some(age)) => age >= self.opt.jacobian_max_age || (last_rejected && !self.jac_fresh),
+                (true, Some(age)) => {
+                    age >= self.opt.jacobian_max_age || (last_rejected && !self.jac_fresh)
+                }
             };
             if need_jac {
                 if let Err(reason) = self.form_jacobian(t) {
                     return fail(self, reason, t, h);
                 }
             }
-            if self.lu.is_none() || self.lu_h != h {
-                if !self.factorize(h) {
-                    self.stats.rejected += 1;
-                    last_rejected = true;
-                    h *= 0.5;
-                    if h < h_min {
-                        return fail(self, StepFailure::SingularMatrix { t, h }, t, h);
-                    }
-                    continue;
+            // The LU is kept while h is unchanged (W-method step holding, rejections).
+            if (self.lu.is_none() || self.lu_h != h) && !self.factorize(h) {
+                self.stats.rejected += 1;
+                last_rejected = true;
+                h *= 0.5;
+                if h < h_min {
+                    return fail(self, StepFailure::SingularMatrix { t, h }, t, h);
                 }
+                continue;
             }
             let err = match self.attempt(t, h) {
                 Attempt::Done(e) => Some(e),
@@ -665,7 +728,9 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 let fac = match err {
                     Some(e) if e.is_finite() && e > 1.0 => {
                         nonfinite_streak = 0;
-                        (self.opt.safety * e.powf(-1.0 / self.tab.err_exp)).max(self.opt.min_factor).min(1.0)
+                        (self.opt.safety * e.powf(-1.0 / self.tab.err_exp))
+                            .max(self.opt.min_factor)
+                            .min(1.0)
                     }
                     _ => {
                         nonfinite_streak += 1;
@@ -712,7 +777,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             let mut fac = if e == 0.0 {
                 self.opt.max_factor
             } else {
-                (self.opt.safety * e.powf(-1.0 / self.tab.err_exp)).clamp(self.opt.min_factor, self.opt.max_factor)
+                (self.opt.safety * e.powf(-1.0 / self.tab.err_exp))
+                    .clamp(self.opt.min_factor, self.opt.max_factor)
             };
             if last_rejected {
                 fac = fac.min(1.0);
@@ -736,24 +802,45 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             if let Some((index, direction, te)) = event {
                 let mut y = DVector::zeros(self.n);
                 self.dense.eval(te, &mut y);
-                let _ = observer(&StepView { dense: &self.dense, t1: te, y1: &y });
+                let _ = observer(&StepView {
+                    dense: &self.dense,
+                    t1: te,
+                    y1: &y,
+                });
                 // Restarting after the event: a step no larger than the one just taken.
                 let h_next = h.min(h_used.max(te - t));
                 return Integration {
-                    stop: Stop::Event { index, direction, t: te, y },
+                    stop: Stop::Event {
+                        index,
+                        direction,
+                        t: te,
+                        y,
+                    },
                     stats: self.stats,
                     h_next,
                 };
             }
-            let flow = observer(&StepView { dense: &self.dense, t1: t_new, y1: &self.dense.y1 });
+            let flow = observer(&StepView {
+                dense: &self.dense,
+                t1: t_new,
+                y1: &self.dense.y1,
+            });
             t = t_new;
             if flow.is_break() {
                 let y = self.dense.y1.clone();
-                return Integration { stop: Stop::Interrupted { t, y }, stats: self.stats, h_next: h };
+                return Integration {
+                    stop: Stop::Interrupted { t, y },
+                    stats: self.stats,
+                    h_next: h,
+                };
             }
             if last {
                 let y = self.dense.y1.clone();
-                return Integration { stop: Stop::End { t, y }, stats: self.stats, h_next: h };
+                return Integration {
+                    stop: Stop::End { t, y },
+                    stats: self.stats,
+                    h_next: h,
+                };
             }
         }
     }

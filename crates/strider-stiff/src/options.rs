@@ -105,24 +105,51 @@ pub enum OptionsError {
     },
 }
 
-fn check(ok: bool, name: &'static str, value: f64, expected: &'static str) -> Result<(), OptionsError> {
+fn check(
+    ok: bool,
+    name: &'static str,
+    value: f64,
+    expected: &'static str,
+) -> Result<(), OptionsError> {
     if ok {
         Ok(())
     } else {
-        Err(OptionsError::OutOfRange { name, value, expected })
+        Err(OptionsError::OutOfRange {
+            name,
+            value,
+            expected,
+        })
     }
 }
 
 impl Options {
     /// Checks every option against its accepted range (and `atol_vec` against `dim`).
     pub fn validate(&self, dim: usize) -> Result<(), OptionsError> {
-        check(self.rtol > 0.0 && self.rtol.is_finite(), "rtol", self.rtol, "a finite value > 0")?;
-        check(self.atol > 0.0 && self.atol.is_finite(), "atol", self.atol, "a finite value > 0")?;
+        check(
+            self.rtol > 0.0 && self.rtol.is_finite(),
+            "rtol",
+            self.rtol,
+            "a finite value > 0",
+        )?;
+        check(
+            self.atol > 0.0 && self.atol.is_finite(),
+            "atol",
+            self.atol,
+            "a finite value > 0",
+        )?;
         if let Some(v) = &self.atol_vec {
             if v.len() != dim {
-                return Err(OptionsError::WrongLength { name: "atol_vec", got: v.len(), expected: dim });
+                return Err(OptionsError::WrongLength {
+                    name: "atol_vec",
+                    got: v.len(),
+                    expected: dim,
+                });
             }
-            if let Some((index, &value)) = v.iter().enumerate().find(|(_, a)| !(**a > 0.0 && a.is_finite())) {
+            if let Some((index, &value)) = v
+                .iter()
+                .enumerate()
+                .find(|(_, a)| !(**a > 0.0 && a.is_finite()))
+            {
                 return Err(OptionsError::BadComponent {
                     name: "atol_vec",
                     index,
@@ -134,15 +161,30 @@ impl Options {
         if let Some(h0) = self.h0 {
             check(h0 > 0.0 && h0.is_finite(), "h0", h0, "a finite value > 0")?;
         }
-        check(self.max_step > 0.0, "max_step", self.max_step, "a value > 0 (infinity allowed)")?;
+        check(
+            self.max_step > 0.0,
+            "max_step",
+            self.max_step,
+            "a value > 0 (infinity allowed)",
+        )?;
         check(
             self.min_step >= 0.0 && self.min_step.is_finite(),
             "min_step",
             self.min_step,
             "a finite value >= 0",
         )?;
-        check(self.max_steps >= 1, "max_steps", self.max_steps as f64, "an integer >= 1")?;
-        check(self.safety > 0.0 && self.safety <= 1.0, "safety", self.safety, "a value in (0, 1]")?;
+        check(
+            self.max_steps >= 1,
+            "max_steps",
+            self.max_steps as f64,
+            "an integer >= 1",
+        )?;
+        check(
+            self.safety > 0.0 && self.safety <= 1.0,
+            "safety",
+            self.safety,
+            "a value in (0, 1]",
+        )?;
         check(
             self.min_factor > 0.0 && self.min_factor <= 1.0,
             "min_factor",
@@ -167,7 +209,12 @@ impl Options {
             self.hold_ratio,
             "a finite value >= 1",
         )?;
-        check(self.fd_scale > 0.0 && self.fd_scale.is_finite(), "fd_scale", self.fd_scale, "a finite value > 0")?;
+        check(
+            self.fd_scale > 0.0 && self.fd_scale.is_finite(),
+            "fd_scale",
+            self.fd_scale,
+            "a finite value > 0",
+        )?;
         check(
             self.event_tol > 0.0 && self.event_tol.is_finite(),
             "event_tol",

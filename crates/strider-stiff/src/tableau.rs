@@ -86,7 +86,11 @@ fn rodas4() -> Tableau {
     let gamma = 0.25;
     let a21 = 1.544;
     let (a31, a32) = (0.946_678_528_081_582_6, 0.255_701_169_898_328_4);
-    let (a41, a42, a43) = (3.314_825_187_068_521, 2.896_124_015_972_201, 0.998_641_913_997_781_7);
+    let (a41, a42, a43) = (
+        3.314_825_187_068_521,
+        2.896_124_015_972_201,
+        0.998_641_913_997_781_7,
+    );
     let (a51, a52, a53, a54) = (
         1.221_224_509_226_641,
         6.019_134_481_288_629,
@@ -105,8 +109,17 @@ fn rodas4() -> Tableau {
         vec![],
         vec![-5.6688],
         vec![-2.430_093_356_833_875, -0.206_359_915_709_191_5],
-        vec![-0.107_352_905_815_137_5, -9.594_562_251_023_355, -20.470_286_148_096_16],
-        vec![7.496_443_313_967_647, -10.246_804_314_643_52, -33.999_903_528_199_05, 11.708_908_932_061_6],
+        vec![
+            -0.107_352_905_815_137_5,
+            -9.594_562_251_023_355,
+            -20.470_286_148_096_16,
+        ],
+        vec![
+            7.496_443_313_967_647,
+            -10.246_804_314_643_52,
+            -33.999_903_528_199_05,
+            11.708_908_932_061_6,
+        ],
         vec![
             8.083_246_795_921_522,
             -7.981_132_988_064_893,
@@ -135,7 +148,18 @@ fn rodas4() -> Tableau {
         -6.594_389_125_716_872,
         0.0,
     ];
-    Tableau { s: 6, gamma, a, cm, c, d, m, e, err_exp: 4.0, dense: DenseKind::Own { h2, h3 } }
+    Tableau {
+        s: 6,
+        gamma,
+        a,
+        cm,
+        c,
+        d,
+        m,
+        e,
+        err_exp: 4.0,
+        dense: DenseKind::Own { h2, h3 },
+    }
 }
 
 /// ROS34PW2 of Rang & Angermann, "New Rosenbrock W-methods of order 3 for partial
@@ -155,10 +179,25 @@ fn ros34pw2() -> Tableau {
         [g, 0.0, 0.0, 0.0],
         [-0.871_733_043_016_918, g, 0.0, 0.0],
         [-0.903_380_570_130_440_8, 0.054_180_672_388_095_33, g, 0.0],
-        [0.242_123_807_060_953_5, -1.223_250_583_904_514_7, 0.545_260_255_335_102_1, g],
+        [
+            0.242_123_807_060_953_5,
+            -1.223_250_583_904_514_7,
+            0.545_260_255_335_102_1,
+            g,
+        ],
     ];
-    let b = [0.242_123_807_060_953_5, -1.223_250_583_904_514_7, 1.545_260_255_335_102, g];
-    let b_hat = [0.378_109_031_458_193_7, -0.096_042_292_212_423_18, 0.5, 0.217_933_260_754_229_5];
+    let b = [
+        0.242_123_807_060_953_5,
+        -1.223_250_583_904_514_7,
+        1.545_260_255_335_102,
+        g,
+    ];
+    let b_hat = [
+        0.378_109_031_458_193_7,
+        -0.096_042_292_212_423_18,
+        0.5,
+        0.217_933_260_754_229_5,
+    ];
     from_classical(&alpha, &big_gamma, &b, &b_hat, 3.0)
 }
 
@@ -173,20 +212,25 @@ fn from_classical(
     const S: usize = 4;
     let gamma = big_gamma[0][0];
     // Inverse of the lower-triangular Γ by forward substitution.
-    let mut inv = [[0.0; S]; S];
-    for col in 0..S {
-        for i in 0..S {
-            let mut acc = if i == col { 1.0 } else { 0.0 };
-            for k in 0..i {
-                acc -= big_gamma[i][k] * inv[k][col];
+    #[allow(clippy::needless_range_loop)] // index form mirrors the formulas
+    let inv = {
+        let mut inv = [[0.0; S]; S];
+        for col in 0..S {
+            for i in 0..S {
+                let mut acc = if i == col { 1.0 } else { 0.0 };
+                for k in 0..i {
+                    acc -= big_gamma[i][k] * inv[k][col];
+                }
+                inv[i][col] = acc / big_gamma[i][i];
             }
-            inv[i][col] = acc / big_gamma[i][i];
         }
-    }
+        inv
+    };
     let mut a = vec![Vec::new(); S];
     let mut cm = vec![Vec::new(); S];
     let mut c = vec![0.0; S];
     let mut d = vec![0.0; S];
+    #[allow(clippy::needless_range_loop)]
     for i in 0..S {
         for j in 0..i {
             let aij: f64 = (0..S).map(|k| alpha[i][k] * inv[k][j]).sum();
@@ -196,8 +240,22 @@ fn from_classical(
         c[i] = alpha[i].iter().sum();
         d[i] = big_gamma[i].iter().sum();
     }
-    let m: Vec<f64> = (0..S).map(|j| (0..S).map(|k| b[k] * inv[k][j]).sum()).collect();
-    let e: Vec<f64> =
-        (0..S).map(|j| (0..S).map(|k| (b[k] - b_hat[k]) * inv[k][j]).sum()).collect();
-    Tableau { s: S, gamma, a, cm, c, d, m, e, err_exp, dense: DenseKind::Hermite }
+    let m: Vec<f64> = (0..S)
+        .map(|j| (0..S).map(|k| b[k] * inv[k][j]).sum())
+        .collect();
+    let e: Vec<f64> = (0..S)
+        .map(|j| (0..S).map(|k| (b[k] - b_hat[k]) * inv[k][j]).sum())
+        .collect();
+    Tableau {
+        s: S,
+        gamma,
+        a,
+        cm,
+        c,
+        d,
+        m,
+        e,
+        err_exp,
+        dense: DenseKind::Hermite,
+    }
 }

@@ -3,7 +3,9 @@
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
-use strider_stiff::{integrate, no_observer, Method, Options, OptionsError, StepFailure, StiffSystem, Stop};
+use strider_stiff::{
+    integrate, no_observer, Method, Options, OptionsError, StepFailure, StiffSystem, Stop,
+};
 
 /// y' = y² from y(0) = 1 (blows up at t = 1), or NaN everywhere / after `nan_after`.
 struct Blowup {
@@ -17,16 +19,34 @@ impl StiffSystem for Blowup {
         1
     }
     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
-        dy[0] = if self.nan_always || t > self.nan_after { f64::NAN } else { y[0] * y[0] };
+        dy[0] = if self.nan_always || t > self.nan_after {
+            f64::NAN
+        } else {
+            y[0] * y[0]
+        };
     }
-    fn jacobian(&mut self, _t: f64, y: &DVector<f64>, _f: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
-        j[(0, 0)] = if self.nan_jacobian { f64::NAN } else { 2.0 * y[0] };
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        y: &DVector<f64>,
+        _f: &DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> bool {
+        j[(0, 0)] = if self.nan_jacobian {
+            f64::NAN
+        } else {
+            2.0 * y[0]
+        };
         true
     }
 }
 
 fn sys() -> Blowup {
-    Blowup { nan_always: false, nan_after: f64::INFINITY, nan_jacobian: false }
+    Blowup {
+        nan_always: false,
+        nan_after: f64::INFINITY,
+        nan_jacobian: false,
+    }
 }
 
 fn one() -> DVector<f64> {
@@ -37,10 +57,18 @@ fn one() -> DVector<f64> {
 fn finite_time_blowup_stops_cleanly() {
     for method in [Method::Rodas4, Method::Ros34pw2] {
         let start = Instant::now();
-        let opts = Options { method, ..Options::default() };
+        let opts = Options {
+            method,
+            ..Options::default()
+        };
         let res = integrate(&mut sys(), 0.0, &one(), 2.0, &opts, no_observer).unwrap();
-        let Stop::Failure { reason, t, y } = &res.stop else { panic!("{method:?}: {:?}", res.stop) };
-        eprintln!("{method:?}: {reason} (t = {t}, y = {}), {:?}", y[0], res.stats);
+        let Stop::Failure { reason, t, y } = &res.stop else {
+            panic!("{method:?}: {:?}", res.stop)
+        };
+        eprintln!(
+            "{method:?}: {reason} (t = {t}, y = {}), {:?}",
+            y[0], res.stats
+        );
         // Near the pole a linearly implicit step may hop a hair past t = 1 before overflowing.
         assert!(*t < 1.001 && *t > 0.99, "stopped at {t}");
         assert!(y[0].is_finite());
@@ -50,10 +78,19 @@ fn finite_time_blowup_stops_cleanly() {
 
 #[test]
 fn non_finite_rhs_at_the_start_stops_at_once() {
-    let mut s = Blowup { nan_always: true, ..sys() };
+    let mut s = Blowup {
+        nan_always: true,
+        ..sys()
+    };
     let res = integrate(&mut s, 0.0, &one(), 1.0, &Options::default(), no_observer).unwrap();
     assert!(
-        matches!(res.stop, Stop::Failure { reason: StepFailure::NonFiniteRhs { t: 0.0, index: 0 }, .. }),
+        matches!(
+            res.stop,
+            Stop::Failure {
+                reason: StepFailure::NonFiniteRhs { t: 0.0, index: 0 },
+                ..
+            }
+        ),
         "{:?}",
         res.stop
     );
@@ -68,13 +105,24 @@ fn non_finite_rhs_at_the_start_stops_at_once() {
 #[test]
 fn non_finite_rhs_past_a_time_stops_with_the_reason() {
     for method in [Method::Rodas4, Method::Ros34pw2] {
-        let mut s = Blowup { nan_after: 0.5, ..sys() };
+        let mut s = Blowup {
+            nan_after: 0.5,
+            ..sys()
+        };
         let y0 = DVector::from_element(1, 0.1);
-        let opts = Options { method, ..Options::default() };
+        let opts = Options {
+            method,
+            ..Options::default()
+        };
         let res = integrate(&mut s, 0.0, &y0, 1.0, &opts, no_observer).unwrap();
-        let Stop::Failure { reason, t, .. } = &res.stop else { panic!("{:?}", res.stop) };
+        let Stop::Failure { reason, t, .. } = &res.stop else {
+            panic!("{:?}", res.stop)
+        };
         eprintln!("{method:?}: {reason}, {:?}", res.stats);
-        assert!(matches!(reason, StepFailure::NonFiniteStages { .. }), "{reason:?}");
+        assert!(
+            matches!(reason, StepFailure::NonFiniteStages { .. }),
+            "{reason:?}"
+        );
         assert!(*t <= 0.5 && *t > 0.49, "{t}");
         assert!(res.stats.steps + res.stats.rejected < 20_000);
     }
@@ -82,10 +130,19 @@ fn non_finite_rhs_past_a_time_stops_with_the_reason() {
 
 #[test]
 fn non_finite_jacobian_stops_at_once() {
-    let mut s = Blowup { nan_jacobian: true, ..sys() };
+    let mut s = Blowup {
+        nan_jacobian: true,
+        ..sys()
+    };
     let res = integrate(&mut s, 0.0, &one(), 0.5, &Options::default(), no_observer).unwrap();
     assert!(
-        matches!(res.stop, Stop::Failure { reason: StepFailure::NonFiniteJacobian { row: 0, col: 0, .. }, .. }),
+        matches!(
+            res.stop,
+            Stop::Failure {
+                reason: StepFailure::NonFiniteJacobian { row: 0, col: 0, .. },
+                ..
+            }
+        ),
         "{:?}",
         res.stop
     );
@@ -93,9 +150,19 @@ fn non_finite_jacobian_stops_at_once() {
 
 #[test]
 fn max_steps_is_a_failure_with_the_state_reached() {
-    let opts = Options { max_steps: 3, max_step: 0.01, h0: Some(0.01), ..Options::default() };
+    let opts = Options {
+        max_steps: 3,
+        max_step: 0.01,
+        h0: Some(0.01),
+        ..Options::default()
+    };
     let res = integrate(&mut sys(), 0.0, &one(), 0.5, &opts, no_observer).unwrap();
-    let Stop::Failure { reason: StepFailure::MaxSteps { t, max_steps: 3 }, y, .. } = &res.stop else {
+    let Stop::Failure {
+        reason: StepFailure::MaxSteps { t, max_steps: 3 },
+        y,
+        ..
+    } = &res.stop
+    else {
         panic!("{:?}", res.stop)
     };
     assert!((t - 0.03).abs() < 1e-12);
@@ -110,27 +177,125 @@ fn bad_input_is_an_error_naming_the_value() {
     let d = Options::default;
     let e = err(Options { rtol: -1e-6, ..d() }, 0.0, one(), 1.0);
     assert!(matches!(e, OptionsError::OutOfRange { name: "rtol", .. }));
-    assert!(e.to_string().contains("rtol = -0.000001") && e.to_string().contains("> 0"), "{e}");
-    assert!(matches!(err(Options { atol: 0.0, ..d() }, 0.0, one(), 1.0), OptionsError::OutOfRange { name: "atol", .. }));
-    assert!(matches!(err(Options { rtol: f64::NAN, ..d() }, 0.0, one(), 1.0), OptionsError::OutOfRange { name: "rtol", .. }));
-    assert!(matches!(err(d(), 0.0, one(), -1.0), OptionsError::OutOfRange { name: "t_end", .. }));
-    assert!(matches!(err(d(), f64::NAN, one(), 1.0), OptionsError::OutOfRange { name: "t0", .. }));
-    assert!(matches!(err(d(), 0.0, DVector::zeros(2), 1.0), OptionsError::WrongLength { name: "y0", got: 2, expected: 1 }));
+    assert!(
+        e.to_string().contains("rtol = -0.000001") && e.to_string().contains("> 0"),
+        "{e}"
+    );
+    assert!(matches!(
+        err(Options { atol: 0.0, ..d() }, 0.0, one(), 1.0),
+        OptionsError::OutOfRange { name: "atol", .. }
+    ));
+    assert!(matches!(
+        err(
+            Options {
+                rtol: f64::NAN,
+                ..d()
+            },
+            0.0,
+            one(),
+            1.0
+        ),
+        OptionsError::OutOfRange { name: "rtol", .. }
+    ));
+    assert!(matches!(
+        err(d(), 0.0, one(), -1.0),
+        OptionsError::OutOfRange { name: "t_end", .. }
+    ));
+    assert!(matches!(
+        err(d(), f64::NAN, one(), 1.0),
+        OptionsError::OutOfRange { name: "t0", .. }
+    ));
+    assert!(matches!(
+        err(d(), 0.0, DVector::zeros(2), 1.0),
+        OptionsError::WrongLength {
+            name: "y0",
+            got: 2,
+            expected: 1
+        }
+    ));
     assert!(matches!(
         err(d(), 0.0, DVector::from_element(1, f64::INFINITY), 1.0),
-        OptionsError::BadComponent { name: "y0", index: 0, .. }
+        OptionsError::BadComponent {
+            name: "y0",
+            index: 0,
+            ..
+        }
     ));
     assert!(matches!(
-        err(Options { atol_vec: Some(vec![1e-6, 1e-6]), ..d() }, 0.0, one(), 1.0),
-        OptionsError::WrongLength { name: "atol_vec", .. }
+        err(
+            Options {
+                atol_vec: Some(vec![1e-6, 1e-6]),
+                ..d()
+            },
+            0.0,
+            one(),
+            1.0
+        ),
+        OptionsError::WrongLength {
+            name: "atol_vec",
+            ..
+        }
     ));
-    assert!(matches!(err(Options { max_step: 0.0, ..d() }, 0.0, one(), 1.0), OptionsError::OutOfRange { name: "max_step", .. }));
-    assert!(matches!(err(Options { h0: Some(-1.0), ..d() }, 0.0, one(), 1.0), OptionsError::OutOfRange { name: "h0", .. }));
-    assert!(matches!(err(Options { safety: 1.5, ..d() }, 0.0, one(), 1.0), OptionsError::OutOfRange { name: "safety", .. }));
-    assert!(matches!(err(Options { event_tol: 0.0, ..d() }, 0.0, one(), 1.0), OptionsError::OutOfRange { name: "event_tol", .. }));
     assert!(matches!(
-        err(Options { jacobian_max_age: 0, ..d() }, 0.0, one(), 1.0),
-        OptionsError::OutOfRange { name: "jacobian_max_age", .. }
+        err(
+            Options {
+                max_step: 0.0,
+                ..d()
+            },
+            0.0,
+            one(),
+            1.0
+        ),
+        OptionsError::OutOfRange {
+            name: "max_step",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(
+            Options {
+                h0: Some(-1.0),
+                ..d()
+            },
+            0.0,
+            one(),
+            1.0
+        ),
+        OptionsError::OutOfRange { name: "h0", .. }
+    ));
+    assert!(matches!(
+        err(Options { safety: 1.5, ..d() }, 0.0, one(), 1.0),
+        OptionsError::OutOfRange { name: "safety", .. }
+    ));
+    assert!(matches!(
+        err(
+            Options {
+                event_tol: 0.0,
+                ..d()
+            },
+            0.0,
+            one(),
+            1.0
+        ),
+        OptionsError::OutOfRange {
+            name: "event_tol",
+            ..
+        }
+    ));
+    assert!(matches!(
+        err(
+            Options {
+                jacobian_max_age: 0,
+                ..d()
+            },
+            0.0,
+            one(),
+            1.0
+        ),
+        OptionsError::OutOfRange {
+            name: "jacobian_max_age",
+            ..
+        }
     ));
     // t_end == t0 is not an error: nothing to do.
     let res = integrate(&mut sys(), 1.0, &one(), 1.0, &d(), no_observer).unwrap();

@@ -43,7 +43,12 @@ fn distance_quadrature(g_eff: f64) -> f64 {
 fn simulate(method: Method, rtol: f64) -> (f64, DVector<f64>, strider_stiff::Stats) {
     let mut block = FrictionBlock::new();
     let y0 = block.y0(V0);
-    let opts = Options { method, rtol, atol: rtol * 1e-3, ..Options::default() };
+    let opts = Options {
+        method,
+        rtol,
+        atol: rtol * 1e-3,
+        ..Options::default()
+    };
     let res = integrate(&mut block, 0.0, &y0, T_END, &opts, no_observer).unwrap();
     assert!(matches!(res.stop, Stop::End { .. }), "{:?}", res.stop);
     let y = res.y().clone();
@@ -60,10 +65,19 @@ fn stopping_distance_matches_coulomb_and_the_1d_law() {
     let mu_eff = V0 * V0 / (2.0 * g_eff * d_quad);
     eprintln!("RK4 {d_rk4:.9e}  quadrature {d_quad:.9e}  Coulomb(mu_c) {d_coulomb:.6e}  mu_eff {mu_eff:.4}");
     // The two independent references agree.
-    assert!((d_rk4 / d_quad - 1.0).abs() < 1e-8, "rk4 {d_rk4} vs quadrature {d_quad}");
+    assert!(
+        (d_rk4 / d_quad - 1.0).abs() < 1e-8,
+        "rk4 {d_rk4} vs quadrature {d_quad}"
+    );
     // Coulomb estimate within a few percent, μ_eff between μ_c and μ_st (+ the viscous part).
-    assert!((d_quad / d_coulomb - 1.0).abs() < 0.05, "{d_quad} vs Coulomb {d_coulomb}");
-    assert!(mu_eff > MU_C && mu_eff < MU_ST + MU_V * V0, "mu_eff = {mu_eff}");
+    assert!(
+        (d_quad / d_coulomb - 1.0).abs() < 0.05,
+        "{d_quad} vs Coulomb {d_coulomb}"
+    );
+    assert!(
+        mu_eff > MU_C && mu_eff < MU_ST + MU_V * V0,
+        "mu_eff = {mu_eff}"
+    );
 
     for method in [Method::Rodas4, Method::Ros34pw2] {
         let (d, y, stats) = simulate(method, 1e-6);
@@ -71,7 +85,10 @@ fn stopping_distance_matches_coulomb_and_the_1d_law() {
         eprintln!("{method:?} rtol 1e-6: distance {d:.9e} (rel. error {rel:.2e}), {stats:?}");
         assert!(rel < 1e-4, "{method:?}: {d} vs {d_quad}");
         // It has stopped, and the vertical stayed at equilibrium.
-        assert!((y[3] * y[3] + y[4] * y[4]).sqrt() < 1e-6, "still sliding: {y}");
+        assert!(
+            (y[3] * y[3] + y[4] * y[4]).sqrt() < 1e-6,
+            "still sliding: {y}"
+        );
         assert!((y[2] + block.weight() / K).abs() < 1e-9);
         // Stiff: explicit methods would need h ≲ 3e-5 s, i.e. > 1500 steps.
         assert!(stats.steps < 400, "{method:?} took {} steps", stats.steps);
@@ -97,13 +114,23 @@ fn stopping_distance_converges_as_the_tolerance_tightens() {
         let log_err: Vec<f64> = errs.iter().map(|e| e.max(1e-16).log10()).collect();
         let slope = fit_slope(&log_tol, &log_err);
         let order = -fit_slope(&log_steps, &log_err);
-        let errs_s: Vec<String> = runs.iter().map(|(e, n)| format!("{e:.2e} ({n} steps)")).collect();
+        let errs_s: Vec<String> = runs
+            .iter()
+            .map(|(e, n)| format!("{e:.2e} ({n} steps)"))
+            .collect();
         eprintln!(
             "{method:?}: rel. errors {errs_s:?} for tol 1e-3..1e-10;\n  d log(err)/d log(tol) = {slope:.2}, \
              observed order -d log(err)/d log(steps) = {order:.2}"
         );
-        assert!(errs[errs.len() - 1] < 1e-7, "{method:?}: tightest tolerance still off by {:e}", errs[errs.len() - 1]);
-        assert!(errs[errs.len() - 1] < 1e-3 * errs[0], "{method:?}: no convergence {errs:?}");
+        assert!(
+            errs[errs.len() - 1] < 1e-7,
+            "{method:?}: tightest tolerance still off by {:e}",
+            errs[errs.len() - 1]
+        );
+        assert!(
+            errs[errs.len() - 1] < 1e-3 * errs[0],
+            "{method:?}: no convergence {errs:?}"
+        );
         assert!(slope > 0.4, "{method:?}: slope {slope}");
         assert!(order > 1.5, "{method:?}: observed order {order}");
     }
@@ -113,5 +140,9 @@ fn stopping_distance_converges_as_the_tolerance_tightens() {
 fn fit_slope(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len() as f64;
     let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum::<f64>() / x.iter().map(|a| (a - mx).powi(2)).sum::<f64>()
+    x.iter()
+        .zip(y)
+        .map(|(a, b)| (a - mx) * (b - my))
+        .sum::<f64>()
+        / x.iter().map(|a| (a - mx).powi(2)).sum::<f64>()
 }

@@ -42,6 +42,14 @@ fn robertson_and_van_der_pol() {
     let mut jf = DMatrix::zeros(3, 3);
     Robertson.jacobian(0.0, &y, &f, &mut ja);
     finite_difference_jacobian(&mut Robertson, 0.0, &y, &f, 1.0, &mut jf);
-    assert!((&ja - &jf).amax() / ja.amax() > 1e-5, "the increment floor has a visible effect");
-    compare(&mut VanDerPol { mu: 1e3 }, &DVector::from_vec(vec![1.5, -0.7]), 1.0, 1e-6);
+    assert!(
+        (&ja - &jf).amax() / ja.amax() > 1e-5,
+        "the increment floor has a visible effect"
+    );
+    compare(
+        &mut VanDerPol { mu: 1e3 },
+        &DVector::from_vec(vec![1.5, -0.7]),
+        1.0,
+        1e-6,
+    );
 }

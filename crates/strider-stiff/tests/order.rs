@@ -15,7 +15,11 @@ struct Smooth {
 }
 
 fn exact(t: f64) -> DVector<f64> {
-    DVector::from_vec(vec![1.0 / (1.0 + t * t), t.atan().exp(), 1.0 / (1.0 + 3.0 * (-t).exp())])
+    DVector::from_vec(vec![
+        1.0 / (1.0 + t * t),
+        t.atan().exp(),
+        1.0 / (1.0 + 3.0 * (-t).exp()),
+    ])
 }
 
 impl StiffSystem for Smooth {
@@ -27,8 +31,16 @@ impl StiffSystem for Smooth {
         dy[1] = y[0] * y[1];
         dy[2] = y[2] * (1.0 - y[2]);
     }
-    fn jacobian(&mut self, t: f64, y: &DVector<f64>, _f: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
-        let Some(s) = self.jac_factor else { return false };
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &DVector<f64>,
+        _f: &DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> bool {
+        let Some(s) = self.jac_factor else {
+            return false;
+        };
         j.fill(0.0);
         j[(0, 0)] = -4.0 * t * y[0];
         j[(1, 0)] = y[1];
@@ -42,7 +54,15 @@ impl StiffSystem for Smooth {
 fn fixed_step(method: Method, n: usize, age: usize) -> Options {
     let h = 1.0 / n as f64;
     // A huge tolerance never rejects; max_step pins every step to h.
-    Options { method, rtol: 1e30, atol: 1e30, h0: Some(h), max_step: h, jacobian_max_age: age, ..Options::default() }
+    Options {
+        method,
+        rtol: 1e30,
+        atol: 1e30,
+        h0: Some(h),
+        max_step: h,
+        jacobian_max_age: age,
+        ..Options::default()
+    }
 }
 
 /// Global error at t = 1 and max dense-output error at the step midpoints.
@@ -59,18 +79,26 @@ fn errors(method: Method, jac_factor: Option<f64>, age: usize, n: usize) -> (f64
     })
     .unwrap();
     assert!(matches!(res.stop, Stop::End { .. }));
-    assert_eq!(res.stats.steps, n, "fixed-step mode must take exactly n steps");
+    assert_eq!(
+        res.stats.steps, n,
+        "fixed-step mode must take exactly n steps"
+    );
     assert_eq!(res.stats.rejected, 0);
     ((res.y() - exact(1.0)).amax(), dense_err)
 }
 
 fn observed_orders(method: Method, jac_factor: Option<f64>, age: usize) -> (Vec<f64>, Vec<f64>) {
     let ns = [8usize, 16, 32, 64, 128];
-    let errs: Vec<(f64, f64)> = ns.iter().map(|&n| errors(method, jac_factor, age, n)).collect();
+    let errs: Vec<(f64, f64)> = ns
+        .iter()
+        .map(|&n| errors(method, jac_factor, age, n))
+        .collect();
     let ord = |a: f64, b: f64| (a / b).log2();
     let p: Vec<f64> = errs.windows(2).map(|w| ord(w[0].0, w[1].0)).collect();
     let pd: Vec<f64> = errs.windows(2).map(|w| ord(w[0].1, w[1].1)).collect();
-    eprintln!("{method:?} J×{jac_factor:?} age {age}: errors {errs:?}\n  orders {p:.3?}, dense {pd:.3?}");
+    eprintln!(
+        "{method:?} J×{jac_factor:?} age {age}: errors {errs:?}\n  orders {p:.3?}, dense {pd:.3?}"
+    );
     (p, pd)
 }
 
@@ -89,7 +117,10 @@ fn rodas4_is_fourth_order() {
 #[test]
 fn ros34pw2_is_third_order() {
     let (p, pd) = observed_orders(Method::Ros34pw2, Some(1.0), 1);
-    assert!((last(&p) - 3.0).abs() < 0.3, "ROS34PW2 observed order {p:?}");
+    assert!(
+        (last(&p) - 3.0).abs() < 0.3,
+        "ROS34PW2 observed order {p:?}"
+    );
     assert!(last(&pd) > 2.7, "ROS34PW2 dense order {pd:?}");
 }
 
@@ -100,7 +131,10 @@ fn ros34pw2_keeps_order_three_with_a_wrong_jacobian() {
     // frozen for the whole run.
     for (s, age) in [(0.0, 1), (0.5, 1), (2.0, 1), (1.0, usize::MAX)] {
         let (p, _) = observed_orders(Method::Ros34pw2, Some(s), age);
-        assert!((last(&p) - 3.0).abs() < 0.3, "ROS34PW2 with J×{s}, age {age}: order {p:?}");
+        assert!(
+            (last(&p) - 3.0).abs() < 0.3,
+            "ROS34PW2 with J×{s}, age {age}: order {p:?}"
+        );
     }
 }
 
@@ -108,13 +142,19 @@ fn ros34pw2_keeps_order_three_with_a_wrong_jacobian() {
 fn rodas4_loses_order_with_a_wrong_jacobian() {
     // Counter-check that the order test can fail: RODAS4 is not a W-method.
     let (p, _) = observed_orders(Method::Rodas4, Some(0.5), 1);
-    assert!(last(&p) < 3.5, "RODAS4 with J×0.5 should drop order, got {p:?}");
+    assert!(
+        last(&p) < 3.5,
+        "RODAS4 with J×0.5 should drop order, got {p:?}"
+    );
 }
 
 #[test]
 fn finite_difference_jacobian_keeps_order() {
     let (p, _) = observed_orders(Method::Rodas4, None, 1);
-    assert!((last(&p) - 4.0).abs() < 0.3, "RODAS4 + FD Jacobian: order {p:?}");
+    assert!(
+        (last(&p) - 4.0).abs() < 0.3,
+        "RODAS4 + FD Jacobian: order {p:?}"
+    );
 }
 
 #[test]
@@ -124,13 +164,30 @@ fn tolerance_sweep_converges() {
         let mut prev = f64::INFINITY;
         for k in 4..=9 {
             let tol = 10f64.powi(-k);
-            let opts = Options { method, rtol: tol, atol: tol, ..Options::default() };
-            let res = integrate(&mut Smooth { jac_factor: Some(1.0) }, 0.0, &exact(0.0), 1.0, &opts, no_observer).unwrap();
+            let opts = Options {
+                method,
+                rtol: tol,
+                atol: tol,
+                ..Options::default()
+            };
+            let res = integrate(
+                &mut Smooth {
+                    jac_factor: Some(1.0),
+                },
+                0.0,
+                &exact(0.0),
+                1.0,
+                &opts,
+                no_observer,
+            )
+            .unwrap();
             let e = (res.y() - exact(1.0)).amax();
             assert!(e < 30.0 * tol, "{method:?} tol {tol:e}: error {e:e}");
-            assert!(e < prev * 1.5, "{method:?}: error does not decrease with the tolerance");
+            assert!(
+                e < prev * 1.5,
+                "{method:?}: error does not decrease with the tolerance"
+            );
             prev = e;
         }
     }
 }
-

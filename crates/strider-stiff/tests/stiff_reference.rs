@@ -43,7 +43,11 @@ impl ODE<f64, [f64; 2]> for VdpArr {
 }
 
 /// Published values at t = 40 (Hairer & Wanner II, §IV.10, and their test set).
-const ROBERTSON_T40: [f64; 3] = [0.715_827_068_719_3, 0.918_553_476_452_9e-5, 0.284_163_745_778_7];
+const ROBERTSON_T40: [f64; 3] = [
+    0.715_827_068_719_3,
+    0.918_553_476_452_9e-5,
+    0.284_163_745_778_7,
+];
 
 #[test]
 fn robertson_matches_published_values_in_few_steps() {
@@ -55,7 +59,10 @@ fn robertson_matches_published_values_in_few_steps() {
         .unwrap();
     let yr = *radau.y.last().unwrap();
     for i in 0..3 {
-        assert!((yr[i] / ROBERTSON_T40[i] - 1.0).abs() < 1e-7, "Radau5 reference {yr:?}");
+        assert!(
+            (yr[i] / ROBERTSON_T40[i] - 1.0).abs() < 1e-7,
+            "Radau5 reference {yr:?}"
+        );
     }
     for method in [Method::Rodas4, Method::Ros34pw2] {
         for (jac_fd, label) in [(false, "analytic J"), (true, "FD J")] {
@@ -72,15 +79,29 @@ fn robertson_matches_published_values_in_few_steps() {
             };
             assert!(matches!(res.stop, Stop::End { .. }));
             let y = res.y();
-            let rel: Vec<f64> = (0..3).map(|i| (y[i] / ROBERTSON_T40[i] - 1.0).abs()).collect();
-            eprintln!("Robertson t=40 {method:?} {label}: rel. errors {rel:?}, {:?}", res.stats);
+            let rel: Vec<f64> = (0..3)
+                .map(|i| (y[i] / ROBERTSON_T40[i] - 1.0).abs())
+                .collect();
+            eprintln!(
+                "Robertson t=40 {method:?} {label}: rel. errors {rel:?}, {:?}",
+                res.stats
+            );
             assert!(rel.iter().all(|&r| r < 2e-4), "{method:?} {label}: {y}");
-            assert!(res.stats.steps < 300, "{method:?}: {} steps", res.stats.steps);
+            assert!(
+                res.stats.steps < 300,
+                "{method:?}: {} steps",
+                res.stats.steps
+            );
         }
     }
     // An explicit method, for scale: DOPRI5 needs hundreds of times more steps.
     let dopri = IVP::ode(&RobertsonArr, 0.0, 40.0, [1.0, 0.0, 0.0])
-        .method(ExplicitRungeKutta::dopri5().rtol(1e-6).atol(1e-8).max_steps(10_000_000))
+        .method(
+            ExplicitRungeKutta::dopri5()
+                .rtol(1e-6)
+                .atol(1e-8)
+                .max_steps(10_000_000),
+        )
         .solve()
         .unwrap();
     eprintln!("Robertson t=40 DOPRI5: {} steps", dopri.steps.total());
@@ -92,17 +113,30 @@ fn robertson_long_interval() {
     // The standard long run to t = 1e11: mass is conserved and the step count stays small.
     let y0 = DVector::from_vec(vec![1.0, 0.0, 0.0]);
     for method in [Method::Rodas4, Method::Ros34pw2] {
-        let opts = Options { method, rtol: 1e-6, atol_vec: Some(vec![1e-8, 1e-14, 1e-8]), ..Options::default() };
+        let opts = Options {
+            method,
+            rtol: 1e-6,
+            atol_vec: Some(vec![1e-8, 1e-14, 1e-8]),
+            ..Options::default()
+        };
         let res = integrate(&mut Robertson, 0.0, &y0, 1e11, &opts, no_observer).unwrap();
         let y = res.y();
-        eprintln!("Robertson t=1e11 {method:?}: y {:?}, {:?}", y.as_slice(), res.stats);
+        eprintln!(
+            "Robertson t=1e11 {method:?}: y {:?}, {:?}",
+            y.as_slice(),
+            res.stats
+        );
         assert!(matches!(res.stop, Stop::End { .. }), "{:?}", res.stop);
         assert!((y.sum() - 1.0).abs() < 1e-10);
         // Published values at 1e11 (Hairer's test set): y1 = 2.083340149701e-8,
         // y2 = 8.333360770334e-14; the error is bounded by the absolute tolerance 1e-8.
         assert!((y[0] - 2.083_340_149_701e-8).abs() < 1.5e-8, "{y}");
         assert!(y[1] > 0.0 && y[1] < 2e-13, "{y}");
-        assert!(res.stats.steps < 1500, "{method:?}: {} steps", res.stats.steps);
+        assert!(
+            res.stats.steps < 1500,
+            "{method:?}: {} steps",
+            res.stats.steps
+        );
     }
 }
 
@@ -117,17 +151,49 @@ fn van_der_pol_mu_1000() {
     let yr = *reference.y.last().unwrap();
     let y0 = DVector::from_vec(vec![2.0, 0.0]);
     // Our own method at much tighter tolerance agrees with Radau5.
-    let tight = integrate(&mut VanDerPol { mu }, 0.0, &y0, t_end, &Options { rtol: 1e-11, atol: 1e-11, ..Options::default() }, no_observer).unwrap();
-    eprintln!("VdP reference Radau5 {yr:?} ({} steps), RODAS4 1e-11 {:?}", reference.steps.total(), tight.y().as_slice());
+    let tight = integrate(
+        &mut VanDerPol { mu },
+        0.0,
+        &y0,
+        t_end,
+        &Options {
+            rtol: 1e-11,
+            atol: 1e-11,
+            ..Options::default()
+        },
+        no_observer,
+    )
+    .unwrap();
+    eprintln!(
+        "VdP reference Radau5 {yr:?} ({} steps), RODAS4 1e-11 {:?}",
+        reference.steps.total(),
+        tight.y().as_slice()
+    );
     assert!((tight.y()[0] - yr[0]).abs() < 1e-6 && (tight.y()[1] / yr[1] - 1.0).abs() < 1e-5);
     for method in [Method::Rodas4, Method::Ros34pw2] {
-        let opts = Options { method, rtol: 1e-6, atol: 1e-6, ..Options::default() };
+        let opts = Options {
+            method,
+            rtol: 1e-6,
+            atol: 1e-6,
+            ..Options::default()
+        };
         let res = integrate(&mut VanDerPol { mu }, 0.0, &y0, t_end, &opts, no_observer).unwrap();
         let y = res.y();
-        eprintln!("VdP {method:?} rtol 1e-6: y {:?}, {:?}", y.as_slice(), res.stats);
+        eprintln!(
+            "VdP {method:?} rtol 1e-6: y {:?}, {:?}",
+            y.as_slice(),
+            res.stats
+        );
         assert!((y[0] - yr[0]).abs() < 1e-3, "{method:?}: {y} vs {yr:?}");
-        assert!((y[1] / yr[1] - 1.0).abs() < 1e-2, "{method:?}: {y} vs {yr:?}");
-        assert!(res.stats.steps < 3000, "{method:?}: {} steps", res.stats.steps);
+        assert!(
+            (y[1] / yr[1] - 1.0).abs() < 1e-2,
+            "{method:?}: {y} vs {yr:?}"
+        );
+        assert!(
+            res.stats.steps < 3000,
+            "{method:?}: {} steps",
+            res.stats.steps
+        );
     }
 }
 

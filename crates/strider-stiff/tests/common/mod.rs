@@ -34,7 +34,11 @@ pub fn normal_force(d: f64, d_dot: f64) -> f64 {
 pub fn phi_over_s(s: f64) -> f64 {
     let mu = MU_C + (MU_ST - MU_C) * (-(s / V_ST).powi(2)).exp();
     let x = s / V_SL;
-    let tanh_over_s = if x < 1e-6 { (1.0 - x * x / 3.0) / V_SL } else { x.tanh() / s };
+    let tanh_over_s = if x < 1e-6 {
+        (1.0 - x * x / 3.0) / V_SL
+    } else {
+        x.tanh() / s
+    };
     mu * tanh_over_s + MU_V
 }
 
@@ -52,7 +56,10 @@ fn friction_dv(vx: f64, vy: f64) -> [[f64; 2]; 2] {
     let dp = (phi_over_s(s + ds) - phi_over_s((s - ds).max(0.0))) / (s + ds - (s - ds).max(0.0));
     // d/dv (p(s) v) = p I + p'(s) v vᵀ / s
     let q = if s > 0.0 { dp / s } else { 0.0 };
-    [[-(p + q * vx * vx), -q * vx * vy], [-q * vx * vy, -(p + q * vy * vy)]]
+    [
+        [-(p + q * vx * vx), -q * vx * vy],
+        [-q * vx * vy, -(p + q * vy * vy)],
+    ]
 }
 
 /// A 0.3 kg block on the compliant floor, pressed down by an extra load, sliding.
@@ -65,7 +72,10 @@ pub struct FrictionBlock {
 
 impl FrictionBlock {
     pub fn new() -> Self {
-        FrictionBlock { m: 0.3, load: 3.0 * G }
+        FrictionBlock {
+            m: 0.3,
+            load: 3.0 * G,
+        }
     }
     /// Normal force in static equilibrium.
     pub fn weight(&self) -> f64 {
@@ -136,8 +146,15 @@ pub const CHAIN_N: usize = 7;
 /// Nominal shape: an A-frame 0.9 m tall with slightly bent legs (so that the
 /// second-neighbour bars are not collinear and the truss is rigid), feet 0.3 m apart.
 fn chain_nominal(i: usize) -> (f64, f64) {
-    const P: [(f64, f64); CHAIN_N] =
-        [(0.0, 0.0), (0.09, 0.3), (0.06, 0.6), (0.15, 0.9), (0.24, 0.6), (0.21, 0.3), (0.3, 0.0)];
+    const P: [(f64, f64); CHAIN_N] = [
+        (0.0, 0.0),
+        (0.09, 0.3),
+        (0.06, 0.6),
+        (0.15, 0.9),
+        (0.24, 0.6),
+        (0.21, 0.3),
+        (0.3, 0.0),
+    ];
     P[i]
 }
 
@@ -157,7 +174,14 @@ impl Chain {
             let (xb, zb) = chain_nominal(b);
             rest.push((a, b, ((xb - xa).powi(2) + (zb - za).powi(2)).sqrt()));
         }
-        Chain { mass: [0.3, 1.0, 1.0, 1.0, 1.0, 1.0, 0.3], rest, k_spring: 1e4, c_spring: 100.0, jac_mode, extra_cost_ns: 0 }
+        Chain {
+            mass: [0.3, 1.0, 1.0, 1.0, 1.0, 1.0, 0.3],
+            rest,
+            k_spring: 1e4,
+            c_spring: 100.0,
+            jac_mode,
+            extra_cost_ns: 0,
+        }
     }
 
     /// Standing: nominal shape at rest, feet at the static penetration, the feet
@@ -235,7 +259,13 @@ impl StiffSystem for Chain {
     fn rhs(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
         self.eval(y.as_slice(), dy.as_mut_slice());
     }
-    fn jacobian(&mut self, _t: f64, y: &DVector<f64>, _f: &DVector<f64>, jac: &mut DMatrix<f64>) -> bool {
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        y: &DVector<f64>,
+        _f: &DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> bool {
         if self.jac_mode == ChainJacobian::FiniteDifferences {
             return false;
         }
@@ -246,16 +276,25 @@ impl StiffSystem for Chain {
         if self.jac_mode == ChainJacobian::Analytic {
             for &(a, b, l0) in &self.rest {
                 let r = [y[2 * b] - y[2 * a], y[2 * b + 1] - y[2 * a + 1]];
-                let w = [y[14 + 2 * b] - y[14 + 2 * a], y[14 + 2 * b + 1] - y[14 + 2 * a + 1]];
+                let w = [
+                    y[14 + 2 * b] - y[14 + 2 * a],
+                    y[14 + 2 * b + 1] - y[14 + 2 * a + 1],
+                ];
                 let len = (r[0] * r[0] + r[1] * r[1]).sqrt();
                 let u = [r[0] / len, r[1] / len];
-                let tension = self.k_spring * (len - l0) + self.c_spring * (w[0] * u[0] + w[1] * u[1]);
+                let tension =
+                    self.k_spring * (len - l0) + self.c_spring * (w[0] * u[0] + w[1] * u[1]);
                 // P = I − u uᵀ; d(T u)/dr = k u uᵀ + (c/len) u (P w)ᵀ + (T/len) P; d(T u)/dw = c u uᵀ.
                 let p = |i: usize, j: usize| if i == j { 1.0 } else { 0.0 } - u[i] * u[j];
-                let pw = [p(0, 0) * w[0] + p(0, 1) * w[1], p(1, 0) * w[0] + p(1, 1) * w[1]];
+                let pw = [
+                    p(0, 0) * w[0] + p(0, 1) * w[1],
+                    p(1, 0) * w[0] + p(1, 1) * w[1],
+                ];
                 for i in 0..2 {
                     for j in 0..2 {
-                        let kr = self.k_spring * u[i] * u[j] + self.c_spring / len * u[i] * pw[j] + tension / len * p(i, j);
+                        let kr = self.k_spring * u[i] * u[j]
+                            + self.c_spring / len * u[i] * pw[j]
+                            + tension / len * p(i, j);
                         let kw = self.c_spring * u[i] * u[j];
                         // F_a = T u (depends on r = x_b − x_a), F_b = −T u.
                         for (node, sign_f) in [(a, 1.0), (b, -1.0)] {
@@ -318,7 +357,13 @@ impl StiffSystem for Robertson {
         dy[2] = 3e7 * y[1] * y[1];
         dy[1] = -dy[0] - dy[2];
     }
-    fn jacobian(&mut self, _t: f64, y: &DVector<f64>, _f: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        y: &DVector<f64>,
+        _f: &DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> bool {
         j[(0, 0)] = -0.04;
         j[(0, 1)] = 1e4 * y[2];
         j[(0, 2)] = 1e4 * y[1];
@@ -348,7 +393,13 @@ impl StiffSystem for VanDerPol {
         dy[0] = y[1];
         dy[1] = self.mu * (1.0 - y[0] * y[0]) * y[1] - y[0];
     }
-    fn jacobian(&mut self, _t: f64, y: &DVector<f64>, _f: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        y: &DVector<f64>,
+        _f: &DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> bool {
         j[(0, 0)] = 0.0;
         j[(0, 1)] = 1.0;
         j[(1, 0)] = -2.0 * self.mu * y[0] * y[1] - 1.0;
