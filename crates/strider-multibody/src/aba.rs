@@ -6,7 +6,7 @@ use crate::data::Data;
 use crate::error::{check_fext, check_len};
 use crate::kinematics::{check_q, joint_motion, place_body};
 use crate::model::{JointKind, Model};
-use crate::spatial::{Force, Motion};
+use crate::spatial::{Force, Motion, SE3};
 use crate::ModelError;
 
 /// Forward dynamics: `dv/dt = M(q)^{-1} (tau - h(q, v))` with
@@ -24,7 +24,8 @@ use crate::ModelError;
 /// Errors: wrong lengths, a bad quaternion, or an articulated inertia that is
 /// singular about a joint (a body with no inertia about its axis).
 ///
-/// Implementation: the passes run in the world frame (as Pinocchio's), so
+/// Implementation: the passes run in the world axes (as Pinocchio's,
+/// but with the origin moved to body 0's origin), so
 /// articulated inertias of children add to their parent's without a change
 /// of frame; a revolute joint's motion subspace is one world-frame 6-vector.
 pub fn aba<'a>(
@@ -43,9 +44,16 @@ pub fn aba<'a>(
     let a_world = Motion::new(-model.gravity, Vector3::zeros());
 
     // Pass 1: poses, world twists, bias accelerations, world inertias and bias forces.
+    // "World" below is the world frame translated to body 0's origin (same
+    // axes, at rest): results are the same, but a model far from the world
+    // origin loses no precision.
+    let mut offset = Vector3::zeros();
     for i in 0..n {
         place_body(model, data, i, q)?;
-        let om = data.o_m_i[i];
+        if i == 0 {
+            offset = data.o_m_i[0].translation;
+        }
+        let om = shifted(&data.o_m_i[i], &offset);
         let iv = model.idx_v[i];
         let vj = match &model.joints[i] {
             JointKind::Revolute { axis } => {
@@ -107,7 +115,7 @@ pub fn aba<'a>(
             }
             JointKind::FreeFlyer => {
                 let tau_j = Force::from_vector(&tau.fixed_rows::<6>(iv).into_owned());
-                let f = data.o_m_i[i].act_force(&tau_j).to_vector();
+                let f = shifted(&data.o_m_i[i], &offset).act_force(&tau_j).to_vector();
                 // World spatial acceleration (minus gravity) of the body.
                 let x = match solve_spd6(&data.ia[i], &(f - data.pa[i])) {
                     Ok(x) => x,
@@ -143,7 +151,7 @@ pub fn aba<'a>(
             }
             JointKind::FreeFlyer => {
                 let x = Motion::from_vector(&data.u[i]);
-                let qdd = data.o_m_i[i].inv_act_motion(&(x - oa));
+                let qdd = shifted(&data.o_m_i[i], &offset).inv_act_motion(&(x - oa));
                 data.ddq.fixed_rows_mut::<6>(iv).copy_from(&qdd.to_vector());
                 oa = x;
             }
@@ -151,6 +159,15 @@ pub fn aba<'a>(
         data.oa[i] = oa;
     }
     Ok(&data.ddq)
+}
+
+/// `o_m_i` re-expressed in the world axes translated to `offset`.
+#[inline]
+pub(crate) fn shifted(o_m_i: &SE3, offset: &Vector3<f64>) -> SE3 {
+    SE3 {
+        rotation: o_m_i.rotation,
+        translation: o_m_i.translation - offset,
+    }
 }
 
 /// Solves `a x = b` for a symmetric positive-definite 6×6 `a` by Cholesky

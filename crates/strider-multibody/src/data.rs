@@ -41,7 +41,8 @@ pub struct Data {
     /// Joint-space inertia matrix of the last [`crate::crba`] (nv × nv, full, symmetric).
     pub mass_matrix: DMatrix<f64>,
     /// Composite rigid-body inertia of the subtree rooted at body `i`,
-    /// expressed in the world frame; written by [`crate::crba`].
+    /// expressed in the world axes about body 0's origin (the world frame
+    /// translated to `o_m_i[0].translation`); written by [`crate::crba`].
     pub ycrb: Vec<Inertia>,
     /// Body Jacobian of the last [`crate::body_jacobian`] (6 × nv).
     pub body_jacobian: Matrix6xX<f64>,

@@ -81,3 +81,33 @@ fn aba_matches_crba_on_biped_like() {
         assert!(rel_err(&got, &want) < 1e-10);
     }
 }
+
+/// Uniform gravity: translating the floating base by 10 km changes neither
+/// aba nor crba nor rnea beyond 1e-10 relative (poses 10 km out carry
+/// ~1e4·eps absolute rounding): the world-frame passes work about body 0.
+#[test]
+fn dynamics_are_translation_invariant() {
+    let mut r = ChaCha8Rng::seed_from_u64(77);
+    let model = random_tree(&mut r, 12, Vector3::new(0.0, 0.0, -9.81));
+    let mut data = Data::new(&model);
+    for _ in 0..5 {
+        let q = random_q(&mut r, &model);
+        let v = random_vec(&mut r, model.nv, 2.0);
+        let tau = random_vec(&mut r, model.nv, 10.0);
+        let fext = random_fext(&mut r, &model);
+        let mut far = q.clone();
+        far[0] += 1e4;
+        far[1] -= 3e3;
+        far[2] += 50.0;
+        let a0 = aba(&model, &mut data, &q, &v, &tau, &fext).unwrap().clone();
+        let a1 = aba(&model, &mut data, &far, &v, &tau, &fext).unwrap().clone();
+        assert!(rel_err(&a0, &a1) < 1e-10, "aba: {:e}", rel_err(&a0, &a1));
+        eprintln!("aba 10 km away: rel change {:e}", rel_err(&a0, &a1));
+        let m0 = crba(&model, &mut data, &q).unwrap().clone();
+        let m1 = crba(&model, &mut data, &far).unwrap().clone();
+        assert!((&m0 - &m1).amax() < 1e-10 * m0.amax(), "crba: {:e}", (&m0 - &m1).amax() / m0.amax());
+        let h0 = nonlinear_effects(&model, &mut data, &q, &v, &fext).unwrap().clone();
+        let h1 = nonlinear_effects(&model, &mut data, &far, &v, &fext).unwrap().clone();
+        assert!(rel_err(&h0, &h1) < 1e-10);
+    }
+}
