@@ -236,8 +236,11 @@ impl StepView<'_> {
         self.y1
     }
     /// Dense output at `t` in `[t0, t1]` (order 3; extrapolates outside) into `out`
-    /// (length `dim`).
+    /// (resized to `dim` if its length differs).
     pub fn eval(&self, t: f64, out: &mut DVector<f64>) {
+        if out.len() != self.dense.y0.len() {
+            *out = DVector::zeros(self.dense.y0.len());
+        }
         self.dense.eval(t, out);
     }
 }

@@ -15,6 +15,35 @@
 //! is why these methods suit mechanical systems whose stiffness comes from a few
 //! dissipative contact terms: the cost per step is one Jacobian (or none, for the
 //! W-method), one LU and one RHS evaluation per stage.
+//!
+//! ```
+//! use std::ops::ControlFlow;
+//! use nalgebra::DVector;
+//! use strider_stiff::{integrate, Options, StiffSystem, Stop};
+//!
+//! /// A stiff linear decay y' = −1e4 (y − cos t) with one event: y crosses 0.5.
+//! struct Decay;
+//! impl StiffSystem for Decay {
+//!     fn dim(&self) -> usize { 1 }
+//!     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+//!         dy[0] = -1e4 * (y[0] - t.cos());
+//!     }
+//!     fn n_events(&self) -> usize { 1 }
+//!     fn events(&mut self, _t: f64, y: &DVector<f64>, g: &mut [f64]) { g[0] = y[0] - 0.5; }
+//! }
+//!
+//! let y0 = DVector::from_element(1, 1.0);
+//! let mut steps = 0;
+//! let res = integrate(&mut Decay, 0.0, &y0, 2.0, &Options::default(), |_step| {
+//!     steps += 1;
+//!     ControlFlow::Continue(())
+//! })
+//! .unwrap();
+//! // y follows cos t closely, so it crosses 0.5 near t = π/3.
+//! let Stop::Event { index: 0, t, .. } = res.stop else { panic!("{:?}", res.stop) };
+//! assert!((t - std::f64::consts::FRAC_PI_3).abs() < 1e-3);
+//! assert!(res.stats.steps < 200 && steps == res.stats.steps);
+//! ```
 #![warn(missing_docs)]
 
 mod integrate;

@@ -2,8 +2,10 @@
 
 use crate::tableau::Method;
 
-/// Options of [`integrate`](crate::integrate). `Options::default()` is RODAS4 with
-/// `rtol = 1e-6`, `atol = 1e-8`.
+/// Options of [`integrate`](crate::integrate). `Options::default()` is the W-method
+/// ROS34PW2 with `rtol = 1e-6`, `atol = 1e-8`: with the default finite-difference
+/// Jacobian it was the cheapest of the two on the 29-dim contact benchmark (the Jacobian
+/// is reused across steps); choose [`Method::Rodas4`] when an exact Jacobian is cheap.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Options {
     /// The Rosenbrock-type method.
@@ -48,7 +50,7 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Options {
-            method: Method::Rodas4,
+            method: Method::Ros34pw2,
             rtol: 1e-6,
             atol: 1e-8,
             atol_vec: None,

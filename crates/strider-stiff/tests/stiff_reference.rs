@@ -157,6 +157,7 @@ fn van_der_pol_mu_1000() {
         &y0,
         t_end,
         &Options {
+            method: Method::Rodas4,
             rtol: 1e-11,
             atol: 1e-11,
             ..Options::default()
