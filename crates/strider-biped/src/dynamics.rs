@@ -12,7 +12,7 @@ use strider_multibody::{aba, forward_kinematics, kinetic_energy, potential_energ
 
 use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::sim::{Probe, Supervisor};
-use crate::submodels::{aligner_torque, end_stop_torque, Mode};
+use crate::submodels::{aligner_torque, end_stop_torque, Drive, Mode};
 use crate::BipedError;
 
 /// Rate (1/s) at which a quaternion norm error decays; slow beside the dynamics, fast beside
@@ -45,6 +45,9 @@ pub struct Workspace {
     pub aligner_torque: Vector3<f64>,
     /// Joint torques of the last evaluation, drives plus locks plus end stops (N m).
     pub joint_torques: [f64; 8],
+    /// The actuators' share of `joint_torques`: PD and balance drives and a supervisor's
+    /// torques (not holds, locks or end stops, which model mechanics) (N m).
+    pub actuator_torques: [f64; 8],
     /// Number of right-hand-side evaluations since creation.
     pub evaluations: u64,
 }
@@ -76,6 +79,7 @@ impl Workspace {
             feet: [FootReport::default(); 2],
             aligner_torque: Vector3::zeros(),
             joint_torques: [0.0; 8],
+            actuator_torques: [0.0; 8],
             evaluations: 0,
         }
     }
@@ -231,6 +235,12 @@ impl Biped {
         let pitch = torso[(0, 2)].atan2(torso[(2, 2)]);
         let pitch_rate = (torso * ws.data.v[0].angular).y;
         let mut tau = self.submodel_torques(mode, &q[7..], &v[6..], (pitch, pitch_rate));
+        let mut act = [0.0; 8];
+        for (j, a) in act.iter_mut().enumerate() {
+            if matches!(mode.drives[j], Drive::Pd { .. } | Drive::Balance { .. }) {
+                *a = mode.drives[j].torque(q[7 + j], v[6 + j], pitch, pitch_rate);
+            }
+        }
         if let Some((sup, t)) = control {
             let probe = Probe {
                 biped: self,
@@ -240,9 +250,15 @@ impl Biped {
                 data: &ws.data,
                 feet: &ws.feet,
             };
-            sup.torques(&probe, &mut tau);
+            let mut extra = [0.0; 8];
+            sup.torques(&probe, &mut extra);
+            for j in 0..8 {
+                tau[j] += extra[j];
+                act[j] += extra[j];
+            }
         }
         ws.joint_torques = tau;
+        ws.actuator_torques = act;
         ws.tau.fill(0.0);
         for j in 0..8 {
             ws.tau[6 + j] = tau[j];

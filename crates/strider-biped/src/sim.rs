@@ -7,7 +7,8 @@
 use std::ops::ControlFlow;
 
 use nalgebra::{DMatrix, DVector};
-use strider_stiff::{integrate, Direction, Method, Options, StiffSystem, Stop};
+pub use strider_stiff::Direction;
+use strider_stiff::{integrate, Method, Options, StiffSystem, Stop};
 
 use crate::dynamics::{Energy, FootReport};
 use crate::model::{Biped, Joint, Side, NQ, NV};
@@ -95,7 +96,8 @@ pub trait Supervisor {
         let _ = index;
         Direction::Both
     }
-    /// Adds continuous joint torques (N m, joint order) to the submodels' torques.
+    /// Writes continuous joint torques (N m, joint order; `tau` is zero on entry), added to
+    /// the submodels' torques and counted as actuator torques.
     fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
         let _ = (probe, tau);
     }
@@ -267,6 +269,10 @@ pub struct Sample {
     pub feet: [FootReport; 2],
     /// Joint torques of the submodels (N m), in joint order.
     pub joint_torques: [f64; 8],
+    /// The actuators' share of `joint_torques` (see [`Workspace::actuator_torques`]).
+    pub actuator_torques: [f64; 8],
+    /// The aligner's torque on the torso (world frame, N m).
+    pub aligner_torque: nalgebra::Vector3<f64>,
 }
 
 /// A running simulation: the biped, its discrete mode, its state and counters.
@@ -517,6 +523,8 @@ impl Simulation {
                             v: DVector::from_column_slice(v),
                             feet: obs_ws.feet,
                             joint_torques: obs_ws.joint_torques,
+                            actuator_torques: obs_ws.actuator_torques,
+                            aligner_torque: obs_ws.aligner_torque,
                         };
                         *next_sample = ts + dt;
                         if observer(&sample).is_break() {

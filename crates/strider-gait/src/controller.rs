@@ -1,0 +1,275 @@
+//! The four-state walking controller (thesis §2.5, Table 2.2) as a [`Supervisor`] of the
+//! biped simulation.
+//!
+//! States: 1 right stance, left foot behind; 2 right stance, left foot passed; 3 and 4
+//! mirrored. Transitions 1→2 (3→4) when the swing ankle passes the stance ankle along x;
+//! 2→3 (4→1) at swing-foot touchdown, detected when the swing foot's normal force reaches
+//! [`WalkParams::touchdown_force`]. Both are located events of the integrator, so a
+//! transition happens once, at its instant, and cannot chatter.
+
+use std::ops::ControlFlow;
+
+use serde::Serialize;
+use strider_biped::sim::{Probe, Supervisor};
+use strider_biped::{Drive, Joint, Mode, Side};
+use strider_contact::FloorSwitch;
+
+use crate::params::{WalkMode, WalkParams};
+use crate::placement::Placement;
+
+/// A state of the walking controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Phase {
+    /// 1: right stance, left foot behind.
+    One,
+    /// 2: right stance, left foot passed.
+    Two,
+    /// 3: left stance, right foot behind.
+    Three,
+    /// 4: left stance, right foot passed.
+    Four,
+}
+
+impl Phase {
+    /// The thesis' state number.
+    pub fn number(self) -> u8 {
+        match self {
+            Phase::One => 1,
+            Phase::Two => 2,
+            Phase::Three => 3,
+            Phase::Four => 4,
+        }
+    }
+
+    /// The stance side.
+    pub fn stance(self) -> Side {
+        match self {
+            Phase::One | Phase::Two => Side::Right,
+            Phase::Three | Phase::Four => Side::Left,
+        }
+    }
+
+    /// The swing side.
+    pub fn swing(self) -> Side {
+        self.stance().other()
+    }
+
+    /// Whether the swing foot is still behind (states 1 and 3).
+    pub fn early(self) -> bool {
+        matches!(self, Phase::One | Phase::Three)
+    }
+
+    /// The state that follows.
+    pub fn next(self) -> Phase {
+        match self {
+            Phase::One => Phase::Two,
+            Phase::Two => Phase::Three,
+            Phase::Three => Phase::Four,
+            Phase::Four => Phase::One,
+        }
+    }
+
+    /// The first state with `stance` as the stance leg.
+    pub fn starting(stance: Side) -> Phase {
+        match stance {
+            Side::Right => Phase::One,
+            Side::Left => Phase::Three,
+        }
+    }
+}
+
+/// A located controller transition.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Transition {
+    /// Time (s).
+    pub t: f64,
+    /// State left.
+    pub from: u8,
+    /// State entered.
+    pub to: u8,
+}
+
+/// What the controller knows at a touchdown (the end of one step, the start of the next).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Touchdown {
+    /// Time (s).
+    pub t: f64,
+    /// The new stance side (the foot that touched down).
+    pub stance: Side,
+    /// World position of the new stance ankle (m).
+    pub ankle: [f64; 3],
+    /// World position of the torso's centre (m).
+    pub torso: [f64; 3],
+    /// World velocity of the torso's centre (m/s).
+    pub torso_velocity: [f64; 3],
+}
+
+const EV_PASS: usize = 0;
+const EV_TOUCH: usize = 1;
+
+/// The walking controller.
+pub struct WalkingController {
+    /// Its parameters.
+    pub params: WalkParams,
+    /// Current state.
+    pub phase: Phase,
+    /// When the current state began (s).
+    pub phase_start: f64,
+    /// Sideways foot placement (3D), choosing the swing splay at mid-swing.
+    pub placement: Placement,
+    /// Splay setpoints of the two legs (rad), left then right.
+    pub splay_setpoints: [f64; 2],
+    /// Every transition so far, in order.
+    pub transitions: Vec<Transition>,
+    /// The last touchdown (the start of the current step).
+    pub last_touchdown: Option<Touchdown>,
+    /// Time of the last step's mid-swing decision and its predicted end-of-step torso y.
+    pub last_prediction: Option<(f64, f64)>,
+    /// Set at a touchdown; `walk` reads and clears it.
+    pub touchdown_pending: Option<Touchdown>,
+}
+
+impl WalkingController {
+    /// A controller entering `phase` at time `t`.
+    pub fn new(params: WalkParams, phase: Phase, t: f64, placement: Placement) -> Self {
+        WalkingController {
+            params,
+            phase,
+            phase_start: t,
+            placement,
+            splay_setpoints: [params.splay; 2],
+            transitions: Vec::new(),
+            last_touchdown: None,
+            last_prediction: None,
+            touchdown_pending: None,
+        }
+    }
+
+    /// Sets `mode` for the current state (Table 2.2), given what `probe` shows now.
+    pub fn apply(&self, probe: &Probe, mode: &mut Mode) {
+        let p = &self.params;
+        let joints = &probe.biped.config.joints;
+        let stance = self.phase.stance();
+        let swing = self.phase.swing();
+        let pd = |setpoint: f64, gains| Drive::Pd { setpoint, gains };
+        mode.drives[Joint::Hip.of(stance)] = pd(p.hip_angle, p.hip);
+        mode.drives[Joint::Hip.of(swing)] = pd(-p.hip_angle, p.hip);
+        mode.drives[Joint::Ankle.of(swing)] = pd(p.swing_ankle, p.ankle);
+        mode.drives[Joint::Ankle.of(stance)] = if self.phase.early() && p.speed.is_some() {
+            // The speed controller's torque comes from `torques`.
+            Drive::Passive
+        } else {
+            pd(p.stance_ankle, p.ankle)
+        };
+        for side in Side::BOTH {
+            let k = Joint::Knee.of(side);
+            mode.drives[k] = Drive::Passive;
+            let locked = side == stance || !self.phase.early();
+            mode.knee_locks[side.index()].request(locked, probe.joint(k));
+            let splay = Joint::Splay.of(side);
+            mode.drives[splay] = match p.mode {
+                WalkMode::TwoD => Drive::Hold {
+                    angle: 0.0,
+                    gains: joints.hold,
+                },
+                WalkMode::ThreeD => pd(self.splay_setpoints[side.index()], p.splay_gains),
+            };
+        }
+        let pen = |side: Side| {
+            probe.feet[side.index()]
+                .contact
+                .map_or(0.0, |c| c.penetration)
+        };
+        mode.floors[stance.index()].request(true, pen(stance));
+        let swing_on = !(self.phase.early() && p.swing_floor_off);
+        let sw: &mut FloorSwitch = &mut mode.floors[swing.index()];
+        sw.request(swing_on, pen(swing));
+        mode.aligner = p.aligner;
+    }
+
+    fn enter(&mut self, next: Phase, t: f64) {
+        self.transitions.push(Transition {
+            t,
+            from: self.phase.number(),
+            to: next.number(),
+        });
+        self.phase = next;
+        self.phase_start = t;
+    }
+}
+
+impl Supervisor for WalkingController {
+    fn n_events(&self) -> usize {
+        2
+    }
+
+    fn events(&self, probe: &Probe, out: &mut [f64]) {
+        let stance = self.phase.stance();
+        let swing = self.phase.swing();
+        out[EV_PASS] = if self.phase.early() {
+            probe.ankle(swing).x - probe.ankle(stance).x
+        } else {
+            -1.0
+        };
+        out[EV_TOUCH] = if self.phase.early() {
+            -1.0
+        } else {
+            // min(.) keeps the function continuous while holding off an early graze.
+            let ready = (probe.t - self.phase_start - self.params.min_swing_time) * 1e3;
+            (probe.feet[swing.index()].force.normal - self.params.touchdown_force).min(ready)
+        };
+    }
+
+    fn event_direction(&self, _index: usize) -> strider_biped::sim::Direction {
+        strider_biped::sim::Direction::Rising
+    }
+
+    fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
+        if let (Some(s), true) = (self.params.speed, self.phase.early()) {
+            let stance = self.phase.stance();
+            let j = Joint::Ankle.of(stance);
+            let v = probe.torso_velocity().x;
+            let alpha = (s.k * (v - s.v_ref)).clamp(-s.max_angle, s.max_angle);
+            let g = self.params.ankle;
+            tau[j] += g.kp * (alpha - probe.joint(j)) - g.kd * probe.joint_rate(j);
+        }
+    }
+
+    fn on_event(&mut self, index: usize, probe: &Probe, mode: &mut Mode) -> ControlFlow<()> {
+        match index {
+            EV_PASS => {
+                self.enter(self.phase.next(), probe.t);
+                if self.params.mode == WalkMode::ThreeD {
+                    let swing = self.phase.swing();
+                    if let Some((splay, y_end)) = self.placement.choose(
+                        probe,
+                        swing,
+                        self.last_touchdown.as_ref(),
+                        &self.params,
+                    ) {
+                        self.splay_setpoints[swing.index()] = splay;
+                        self.last_prediction = Some((probe.t, y_end));
+                    }
+                }
+                self.apply(probe, mode);
+                ControlFlow::Continue(())
+            }
+            EV_TOUCH => {
+                self.enter(self.phase.next(), probe.t);
+                self.apply(probe, mode);
+                let stance = self.phase.stance();
+                let td = Touchdown {
+                    t: probe.t,
+                    stance,
+                    ankle: probe.ankle(stance).into(),
+                    torso: probe.torso_position().into(),
+                    torso_velocity: probe.torso_velocity().into(),
+                };
+                self.last_touchdown = Some(td);
+                self.touchdown_pending = Some(td);
+                ControlFlow::Break(())
+            }
+            _ => ControlFlow::Continue(()),
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! Walking for the 8-DOF biped: the thesis' four-state controller (§2.5), ankle speed
+//! control (§2.5.2), sideways foot placement for 3D walking (§2.6 and beyond), gait metrics
+//! per step, and the periodic-gait finder.
+#![warn(missing_docs)]
+
+pub mod controller;
+pub mod params;
+pub mod placement;
+pub mod walk;
+
+pub use controller::{Phase, Touchdown, Transition, WalkingController};
+pub use params::{SpeedControl, WalkMode, WalkParams};
+pub use placement::Placement;
+pub use walk::{walk, Disturbances, StepMetrics, WalkOptions, WalkResult};
+
+/// Errors of the gait layer: bad parameters or bad input, naming the value and its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GaitError {
+    /// A controller or walk parameter is out of range.
+    #[error("walk parameters: {0}")]
+    Params(String),
+    /// The biped layer refused something.
+    #[error(transparent)]
+    Biped(#[from] strider_biped::BipedError),
+}

@@ -1,0 +1,466 @@
+//! Walking runs: start-up, the controller step by step, disturbances, and gait metrics per
+//! step (thesis Table 2.3's quantities).
+
+use std::ops::ControlFlow;
+
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use strider_biped::sim::{Advance, Fall, Sample, SimStats, Simulation};
+use strider_biped::{Biped, Joint, Mode, Side, NQ};
+
+use crate::controller::{Phase, Transition, WalkingController};
+use crate::params::WalkParams;
+use crate::placement::Placement;
+use crate::GaitError;
+
+/// A sideways (or any) push: a change of the torso's velocity at a chosen moment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Push {
+    /// The step during which it comes (0 = the first).
+    pub step: usize,
+    /// When, as a fraction of the previous step's duration after the step's touchdown.
+    pub phase: f64,
+    /// Change of the torso's world velocity (m/s).
+    pub delta_v: [f64; 3],
+}
+
+/// Disturbances of a walk.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+pub struct Disturbances {
+    /// Standard deviation of a random torso velocity kick at every touchdown, forward and
+    /// sideways alike (m/s); 0 = none.
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// One push, if any.
+    pub push: Option<Push>,
+}
+
+/// Options of a walk.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WalkOptions {
+    /// Steps to walk.
+    pub steps: usize,
+    /// Initial forward speed of the push start (m/s).
+    pub v0: f64,
+    /// Initial half angle between the legs (rad).
+    pub start_angle: f64,
+    /// Sideways foot placement (3D).
+    pub placement: Placement,
+    /// Disturbances.
+    pub disturbances: Disturbances,
+    /// Ramp the speed controller's `v_ref` linearly from the first to the second value over
+    /// the walk (needs speed control on).
+    pub v_ramp: Option<(f64, f64)>,
+    /// Output sample spacing (s).
+    pub sample_dt: f64,
+    /// Longest step (s) before the walker counts as stalled.
+    pub max_step_time: f64,
+}
+
+impl Default for WalkOptions {
+    fn default() -> Self {
+        WalkOptions {
+            steps: 20,
+            v0: 0.6,
+            start_angle: 0.22,
+            placement: Placement::Fixed,
+            disturbances: Disturbances::default(),
+            v_ramp: None,
+            sample_dt: 2e-3,
+            max_step_time: 3.0,
+        }
+    }
+}
+
+/// Metrics of one step (touchdown to touchdown).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
+pub struct StepMetrics {
+    /// Step number (1 = the first completed step).
+    pub step: usize,
+    /// The stance side during the step.
+    pub stance: Option<Side>,
+    /// Touchdown time that started the step (s).
+    pub t_start: f64,
+    /// Duration (s).
+    pub step_time: f64,
+    /// Distance along x between the two ankles' touchdown positions (m).
+    pub step_length: f64,
+    /// Torso's forward displacement over the step divided by its duration (m/s).
+    pub speed: f64,
+    /// Lowest height of the swing foot's sole while passing the stance foot (m; negative
+    /// = through a switched-off floor).
+    pub clearance: f64,
+    /// Mean actuator power `sum |tau omega|` (W).
+    pub mean_power: f64,
+    /// Mean positive actuator power `sum max(tau omega, 0)` (W).
+    pub positive_power: f64,
+    /// Peak of `sum |tau omega|` (W).
+    pub peak_power: f64,
+    /// `mean_power / (m g speed)`.
+    pub specific_resistance: f64,
+    /// Energy dissipated in the floor over the step (J, >= 0 for a dissipative floor).
+    pub floor_dissipation: f64,
+    /// Largest stance-foot penetration (m).
+    pub penetration: f64,
+    /// Largest height difference between the two hip joints (torso roll) (m).
+    pub hip_drop: f64,
+    /// Torso world y at the step's touchdown (m).
+    pub torso_y: f64,
+    /// Torso world sideways velocity at the step's touchdown (m/s).
+    pub torso_vy: f64,
+    /// Speed reference during the step (m/s), if speed control is on.
+    pub v_ref: Option<f64>,
+}
+
+/// A walk's outcome.
+#[derive(Clone, Debug, Serialize)]
+pub struct WalkResult {
+    /// Completed steps.
+    pub steps_taken: usize,
+    /// `None`, or why and when it fell.
+    pub fell: Option<Fall>,
+    /// Metrics of every step.
+    pub steps: Vec<StepMetrics>,
+    /// Controller transitions in order.
+    pub transitions: Vec<Transition>,
+    /// Integrator counters.
+    pub stats: SimStats,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Final state `[q; v]`.
+    pub final_state: Vec<f64>,
+}
+
+/// Averages over steps (skipping the first `skip`, the start-up transient).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
+pub struct GaitSummary {
+    /// Steps averaged.
+    pub steps: usize,
+    /// Mean step time (s).
+    pub step_time: f64,
+    /// Mean step length (m).
+    pub step_length: f64,
+    /// Mean speed (m/s).
+    pub speed: f64,
+    /// Mean clearance (m).
+    pub clearance: f64,
+    /// Mean actuator power (W).
+    pub mean_power: f64,
+    /// Mean positive actuator power (W).
+    pub positive_power: f64,
+    /// Largest peak power (W).
+    pub peak_power: f64,
+    /// Mean power / (m g speed).
+    pub specific_resistance: f64,
+    /// Mean floor dissipation per step (J).
+    pub floor_dissipation: f64,
+    /// Largest stance penetration (m).
+    pub penetration: f64,
+    /// Largest hip drop (m).
+    pub hip_drop: f64,
+}
+
+impl WalkResult {
+    /// Averages over the steps after the first `skip`.
+    pub fn summary(&self, skip: usize) -> GaitSummary {
+        let s: Vec<&StepMetrics> = self.steps.iter().skip(skip).collect();
+        let n = s.len();
+        if n == 0 {
+            return GaitSummary::default();
+        }
+        let mean = |f: &dyn Fn(&StepMetrics) -> f64| s.iter().map(|m| f(m)).sum::<f64>() / n as f64;
+        let max = |f: &dyn Fn(&StepMetrics) -> f64| s.iter().map(|m| f(m)).fold(f64::MIN, f64::max);
+        GaitSummary {
+            steps: n,
+            step_time: mean(&|m| m.step_time),
+            step_length: mean(&|m| m.step_length),
+            speed: mean(&|m| m.speed),
+            clearance: mean(&|m| m.clearance),
+            mean_power: mean(&|m| m.mean_power),
+            positive_power: mean(&|m| m.positive_power),
+            peak_power: max(&|m| m.peak_power),
+            specific_resistance: mean(&|m| m.specific_resistance),
+            floor_dissipation: mean(&|m| m.floor_dissipation),
+            penetration: max(&|m| m.penetration),
+            hip_drop: max(&|m| m.hip_drop),
+        }
+    }
+}
+
+/// The push start: right foot just touched down ahead, left foot behind, both level on
+/// the floor at their static penetration, the torso upright moving forward at `v0` with
+/// the stance leg rotating about its foot (state 1 begins).
+pub fn start_state(biped: &Biped, v0: f64, half_angle: f64) -> (Vec<f64>, Vec<f64>) {
+    let c = &biped.config;
+    let legs = c.upper_leg_length + c.lower_leg_length;
+    let d = c.floor.static_penetration(c.total_mass() * c.gravity / 2.0);
+    let mut q = biped.standing_q(d).as_slice().to_vec();
+    q[2] = c.foot.semi_axes[2] - d + legs * half_angle.cos();
+    let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
+    set(&mut q, Side::Right, Joint::Hip, -half_angle);
+    set(&mut q, Side::Right, Joint::Ankle, half_angle);
+    set(&mut q, Side::Left, Joint::Hip, half_angle);
+    set(&mut q, Side::Left, Joint::Ankle, -half_angle);
+    let mut v = vec![0.0; strider_biped::NV];
+    v[0] = v0;
+    v[2] = v0 * half_angle.tan();
+    let rate = v0 / (legs * half_angle.cos());
+    v[Biped::v_index(Joint::Hip.of(Side::Right))] = rate;
+    v[Biped::v_index(Joint::Ankle.of(Side::Right))] = -rate;
+    (q, v)
+}
+
+/// Accumulates a step's metrics from the output samples.
+#[derive(Default)]
+struct Accumulator {
+    last_t: Option<f64>,
+    abs_work: f64,
+    pos_work: f64,
+    peak: f64,
+    floor_work: f64,
+    clearance: f64,
+    penetration: f64,
+    hip_drop: f64,
+}
+
+impl Accumulator {
+    fn new() -> Self {
+        Accumulator {
+            clearance: f64::INFINITY,
+            ..Default::default()
+        }
+    }
+
+    fn add(&mut self, s: &Sample, stance: Side, hip_width: f64) {
+        let mut p_abs = 0.0;
+        let mut p_pos = 0.0;
+        for j in 0..8 {
+            let p = s.actuator_torques[j] * s.v[6 + j];
+            p_abs += p.abs();
+            p_pos += p.max(0.0);
+        }
+        let floor_p: f64 = s
+            .feet
+            .iter()
+            .filter_map(|f| f.contact.map(|c| f.force.force().dot(&c.velocity)))
+            .sum();
+        if let Some(t0) = self.last_t {
+            let dt = s.t - t0;
+            self.abs_work += p_abs * dt;
+            self.pos_work += p_pos * dt;
+            self.floor_work += floor_p * dt;
+        }
+        self.last_t = Some(s.t);
+        self.peak = self.peak.max(p_abs);
+        let swing = stance.other();
+        if let (Some(cs), Some(cw)) = (
+            s.feet[stance.index()].contact,
+            s.feet[swing.index()].contact,
+        ) {
+            if (cw.point.x - cs.point.x).abs() < 0.05 {
+                self.clearance = self.clearance.min(-cw.penetration);
+            }
+            self.penetration = self.penetration.max(cs.penetration);
+        }
+        let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            s.q[6], s.q[3], s.q[4], s.q[5],
+        ));
+        let y_axis = quat * Vector3::y();
+        self.hip_drop = self.hip_drop.max((y_axis.z * hip_width).abs());
+    }
+}
+
+/// Tilt of the torso's z axis from vertical (rad).
+fn tilt(q: &[f64]) -> f64 {
+    let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]));
+    (quat * Vector3::z()).z.clamp(-1.0, 1.0).acos()
+}
+
+/// Walks `options.steps` steps from the push start under the controller, calling
+/// `observer` with every output sample. Falling is an outcome (`fell`), not an error.
+pub fn walk<O>(
+    biped: &Biped,
+    params: &WalkParams,
+    options: &WalkOptions,
+    mut observer: O,
+) -> Result<WalkResult, GaitError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    params.validate()?;
+    if !(options.v0.is_finite() && options.v0 >= 0.0) {
+        return Err(GaitError::Params(format!(
+            "v0 = {}; accepted: >= 0 m/s",
+            options.v0
+        )));
+    }
+    if options.v_ramp.is_some() && params.speed.is_none() {
+        return Err(GaitError::Params(
+            "v_ramp needs speed control (params.speed) on".into(),
+        ));
+    }
+    let (q, v) = start_state(biped, options.v0, options.start_angle);
+    let mut sim = Simulation::new(biped.clone(), &q, &v, Mode::default())?;
+    sim.sample_dt = options.sample_dt;
+    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, options.placement);
+    {
+        let (q, v) = sim.y.as_slice().split_at(NQ);
+        let mut ws = strider_biped::Workspace::new(&sim.biped);
+        let _ = sim.biped.evaluate(&mut ws, &sim.mode, q, v);
+        let probe = strider_biped::sim::Probe {
+            biped: &sim.biped,
+            t: 0.0,
+            q: ws.q_normalised(),
+            v,
+            data: &ws.data,
+            feet: &ws.feet,
+        };
+        let mut mode = sim.mode;
+        ctrl.apply(&probe, &mut mode);
+        sim.mode = mode;
+    }
+    let m_g = biped.config.total_mass() * biped.config.gravity;
+    let hip_width = biped.config.hip_width;
+    let mut rng = ChaCha8Rng::seed_from_u64(options.disturbances.seed);
+    let noise = Normal::new(0.0, options.disturbances.noise.max(0.0))
+        .map_err(|e| GaitError::Params(e.to_string()))?;
+    let mut steps = Vec::new();
+    let mut fell = None;
+    let mut t_start = 0.0;
+    let mut torso_x0 = sim.y[0];
+    let mut ankle_prev = sim.feet()[Side::Right.index()]
+        .contact
+        .map_or(0.0, |c| c.point.x);
+    let mut last_step_time = 0.65;
+    let mut pushed = false;
+    let mut y_td = (sim.y[1], 0.0);
+    while steps.len() < options.steps {
+        let stance = ctrl.phase.stance();
+        let step_index = steps.len();
+        if let Some((a, b)) = options.v_ramp {
+            let f = if options.steps > 1 {
+                step_index as f64 / (options.steps - 1) as f64
+            } else {
+                0.0
+            };
+            if let Some(s) = ctrl.params.speed.as_mut() {
+                s.v_ref = a + (b - a) * f;
+            }
+        }
+        let mut acc = Accumulator::new();
+        let deadline = t_start + options.max_step_time;
+        let mut outcome;
+        loop {
+            let mut until = deadline;
+            let due = options
+                .disturbances
+                .push
+                .filter(|p| p.step == step_index && !pushed);
+            if let Some(p) = due {
+                until = until.min(t_start + p.phase * last_step_time);
+            }
+            outcome = sim.advance_with(until, &mut ctrl, |s| {
+                acc.add(s, stance, hip_width);
+                observer(s)
+            })?;
+            if let (Some(p), Advance::Reached) = (due, &outcome) {
+                if sim.t < deadline {
+                    let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                        sim.y[6], sim.y[3], sim.y[4], sim.y[5],
+                    ));
+                    let dv = r.inverse() * Vector3::from(p.delta_v);
+                    for k in 0..3 {
+                        sim.y[NQ + k] += dv[k];
+                    }
+                    pushed = true;
+                    continue;
+                }
+            }
+            break;
+        }
+        match outcome {
+            Advance::Stopped => {}
+            Advance::Fell(f) => {
+                fell = Some(f);
+                break;
+            }
+            Advance::Reached => {
+                fell = Some(Fall {
+                    reason: format!("no touchdown within {} s (stalled)", options.max_step_time),
+                    t: sim.t,
+                });
+                break;
+            }
+            Advance::Interrupted => break,
+        }
+        let td = ctrl
+            .touchdown_pending
+            .take()
+            .expect("a Stopped advance comes from a touchdown");
+        let step_time = td.t - t_start;
+        let speed = (td.torso[0] - torso_x0) / step_time;
+        let mean_power = acc.abs_work / step_time;
+        steps.push(StepMetrics {
+            step: step_index + 1,
+            stance: Some(stance),
+            t_start,
+            step_time,
+            step_length: td.ankle[0] - ankle_prev,
+            speed,
+            clearance: if acc.clearance.is_finite() {
+                acc.clearance
+            } else {
+                0.0
+            },
+            mean_power,
+            positive_power: acc.pos_work / step_time,
+            peak_power: acc.peak,
+            specific_resistance: if speed > 0.0 {
+                mean_power / (m_g * speed)
+            } else {
+                f64::INFINITY
+            },
+            floor_dissipation: -acc.floor_work,
+            penetration: acc.penetration,
+            hip_drop: acc.hip_drop,
+            torso_y: y_td.0,
+            torso_vy: y_td.1,
+            v_ref: ctrl.params.speed.map(|s| s.v_ref),
+        });
+        y_td = (td.torso[1], td.torso_velocity[1]);
+        last_step_time = step_time;
+        t_start = td.t;
+        torso_x0 = td.torso[0];
+        ankle_prev = td.ankle[0];
+        if tilt(sim.q()) > 1.0 {
+            fell = Some(Fall {
+                reason: "torso tilted more than 1 rad".into(),
+                t: sim.t,
+            });
+            break;
+        }
+        if options.disturbances.noise > 0.0 {
+            let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                sim.y[6], sim.y[3], sim.y[4], sim.y[5],
+            ));
+            let kick = Vector3::new(noise.sample(&mut rng), noise.sample(&mut rng), 0.0);
+            let dv = r.inverse() * kick;
+            for k in 0..3 {
+                sim.y[NQ + k] += dv[k];
+            }
+        }
+    }
+    Ok(WalkResult {
+        steps_taken: steps.len(),
+        fell,
+        steps,
+        transitions: std::mem::take(&mut ctrl.transitions),
+        stats: sim.stats,
+        duration: sim.t,
+        final_state: sim.y.as_slice().to_vec(),
+    })
+}
