@@ -44,7 +44,7 @@ fn model_json(m: &Model) -> String {
 fn main() {
     let path = std::env::args().nth(1).unwrap_or_else(|| "pinocchio_cases.json".into());
     let mut r = ChaCha8Rng::seed_from_u64(2024);
-    let models = vec![sample::biped_like(), common::random_tree(&mut r, 14, Vector3::new(0.2, -0.1, -9.81))];
+    let models = [sample::biped_like(), common::random_tree(&mut r, 14, Vector3::new(0.2, -0.1, -9.81))];
     let mut out = String::from("{\"models\": [");
     for (k, model) in models.iter().enumerate() {
         if k > 0 {

@@ -178,10 +178,7 @@ pub(crate) fn solve_spd6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f
     let mut l = [[0.0f64; 6]; 6];
     let mut inv = [0.0f64; 6];
     for j in 0..6 {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
+        let d = a[(j, j)] - l[j][..j].iter().map(|x| x * x).sum::<f64>();
         if !(d > 0.0 && d.is_finite()) {
             return Err(d);
         }
@@ -190,10 +187,7 @@ pub(crate) fn solve_spd6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f
         l[j][j] = dj;
         inv[j] = ij;
         for i in j + 1..6 {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
+            let s = a[(i, j)] - l[i][..j].iter().zip(&l[j][..j]).map(|(x, y)| x * y).sum::<f64>();
             l[i][j] = s * ij;
         }
     }

@@ -160,6 +160,7 @@ impl<'m> Dopri<'m> {
             }
             let mut ks = vec![k1.clone()];
             let mut y5 = y.clone();
+            #[allow(clippy::needless_range_loop)]
             for s in 0..6 {
                 let mut ys = y.clone();
                 for (j, kj) in ks.iter().enumerate() {
