@@ -79,6 +79,12 @@ fn aba_matches_crba_on_biped_like() {
         let want = m.cholesky().unwrap().solve(&(&tau - &h));
         let got = aba(&model, &mut data, &q, &v, &tau, &[]).unwrap().clone();
         assert!(rel_err(&got, &want) < 1e-10);
+        // aba leaves the body-frame twists of forward_kinematics in data.v.
+        let after_aba = data.v.clone();
+        strider_multibody::forward_kinematics(&model, &mut data, &q, &v).unwrap();
+        for (x, y) in after_aba.iter().zip(&data.v) {
+            assert!(x.is_approx(y, 1e-12));
+        }
     }
 }
 

@@ -26,6 +26,8 @@ fn force() -> impl Strategy<Value = Force> {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig { failure_persistence: None, ..ProptestConfig::default() })]
+
     /// (aMb ∘ bMc) acts like aMb after bMc, on motions, forces and points.
     #[test]
     fn composition(a in pose(), b in pose(), m in motion(), f in force(), p in vec3(2.0)) {
