@@ -4,26 +4,45 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use strider_multibody::{aba, configuration, crba, forward_kinematics, nonlinear_effects, rnea, sample, Data};
+use strider_multibody::{
+    aba, configuration, crba, forward_kinematics, nonlinear_effects, rnea, sample, Data,
+};
 
 fn bench(c: &mut Criterion) {
     let model = sample::biped_like();
     let mut data = Data::new(&model);
     let mut r = ChaCha8Rng::seed_from_u64(7);
     let mut rv = |n: usize, s: f64| DVector::from_fn(n, |_, _| r.gen_range(-s..s));
-    let q = configuration::integrate(&model, &configuration::neutral(&model), &rv(model.nv, 1.0)).unwrap();
+    let q = configuration::integrate(&model, &configuration::neutral(&model), &rv(model.nv, 1.0))
+        .unwrap();
     let v = rv(model.nv, 2.0);
     let tau = rv(model.nv, 5.0);
     let a = rv(model.nv, 5.0);
 
     c.bench_function("aba (biped_like, nv = 14)", |b| {
         b.iter(|| {
-            aba(&model, &mut data, black_box(&q), black_box(&v), black_box(&tau), &[]).unwrap();
+            aba(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&v),
+                black_box(&tau),
+                &[],
+            )
+            .unwrap();
         })
     });
     c.bench_function("rnea (biped_like, nv = 14)", |b| {
         b.iter(|| {
-            rnea(&model, &mut data, black_box(&q), black_box(&v), black_box(&a), &[]).unwrap();
+            rnea(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&v),
+                black_box(&a),
+                &[],
+            )
+            .unwrap();
         })
     });
     c.bench_function("crba (biped_like, nv = 14)", |b| {

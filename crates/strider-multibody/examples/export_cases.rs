@@ -10,7 +10,9 @@ use std::fmt::Write as _;
 use nalgebra::{DVector, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use strider_multibody::{aba, crba, kinetic_energy, nonlinear_effects, rnea, sample, Data, Force, JointKind, Model};
+use strider_multibody::{
+    aba, crba, kinetic_energy, nonlinear_effects, rnea, sample, Data, Force, JointKind, Model,
+};
 
 fn list(x: impl IntoIterator<Item = f64>) -> String {
     let v: Vec<String> = x.into_iter().map(|f| format!("{f:e}")).collect();
@@ -38,13 +40,22 @@ fn model_json(m: &Model) -> String {
             list(inr.rotational.transpose().iter().copied()),
         ));
     }
-    format!("{{\"gravity\": {}, \"bodies\": [{}]}}", list(m.gravity.iter().copied()), bodies.join(", "))
+    format!(
+        "{{\"gravity\": {}, \"bodies\": [{}]}}",
+        list(m.gravity.iter().copied()),
+        bodies.join(", ")
+    )
 }
 
 fn main() {
-    let path = std::env::args().nth(1).unwrap_or_else(|| "pinocchio_cases.json".into());
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "pinocchio_cases.json".into());
     let mut r = ChaCha8Rng::seed_from_u64(2024);
-    let models = [sample::biped_like(), common::random_tree(&mut r, 14, Vector3::new(0.2, -0.1, -9.81))];
+    let models = [
+        sample::biped_like(),
+        common::random_tree(&mut r, 14, Vector3::new(0.2, -0.1, -9.81)),
+    ];
     let mut out = String::from("{\"models\": [");
     for (k, model) in models.iter().enumerate() {
         if k > 0 {
@@ -56,11 +67,17 @@ fn main() {
             let q = common::random_q(&mut r, model);
             let v = common::random_vec(&mut r, model.nv, 2.0);
             let tau = common::random_vec(&mut r, model.nv, 10.0);
-            let fext: Vec<Force> = if c % 2 == 0 { common::random_fext(&mut r, model) } else { vec![Force::zero(); model.nbodies()] };
+            let fext: Vec<Force> = if c % 2 == 0 {
+                common::random_fext(&mut r, model)
+            } else {
+                vec![Force::zero(); model.nbodies()]
+            };
             let ddq = aba(model, &mut data, &q, &v, &tau, &fext).unwrap().clone();
             let a: DVector<f64> = common::random_vec(&mut r, model.nv, 3.0);
             let tau_rnea = rnea(model, &mut data, &q, &v, &a, &fext).unwrap().clone();
-            let nle = nonlinear_effects(model, &mut data, &q, &v, &[]).unwrap().clone();
+            let nle = nonlinear_effects(model, &mut data, &q, &v, &[])
+                .unwrap()
+                .clone();
             let mm = crba(model, &mut data, &q).unwrap().clone();
             let ke = kinetic_energy(model, &mut data, &q, &v).unwrap();
             let mut s = String::new();
@@ -81,7 +98,13 @@ fn main() {
             .unwrap();
             cases.push(s);
         }
-        write!(out, "{{\"model\": {}, \"cases\": [{}]}}", model_json(model), cases.join(", ")).unwrap();
+        write!(
+            out,
+            "{{\"model\": {}, \"cases\": [{}]}}",
+            model_json(model),
+            cases.join(", ")
+        )
+        .unwrap();
     }
     out.push_str("]}");
     std::fs::write(&path, out).unwrap();

@@ -6,7 +6,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use nalgebra::DVector;
-use strider_multibody::{aba, configuration, crba, forward_kinematics, rnea, sample, update_placements, Data};
+use strider_multibody::{
+    aba, configuration, crba, forward_kinematics, rnea, sample, update_placements, Data,
+};
 
 fn min_ns(mut f: impl FnMut()) -> f64 {
     let batch = 2000;
@@ -29,10 +31,26 @@ fn main() {
     let v = DVector::from_fn(model.nv, |i, _| ((i as f64) * 0.9).cos());
     let tau = DVector::from_fn(model.nv, |i, _| ((i as f64) * 2.3).sin());
     let t_aba = min_ns(|| {
-        aba(&model, &mut data, black_box(&q), black_box(&v), black_box(&tau), &[]).unwrap();
+        aba(
+            &model,
+            &mut data,
+            black_box(&q),
+            black_box(&v),
+            black_box(&tau),
+            &[],
+        )
+        .unwrap();
     });
     let t_rnea = min_ns(|| {
-        rnea(&model, &mut data, black_box(&q), black_box(&v), black_box(&tau), &[]).unwrap();
+        rnea(
+            &model,
+            &mut data,
+            black_box(&q),
+            black_box(&v),
+            black_box(&tau),
+            &[],
+        )
+        .unwrap();
     });
     let t_crba = min_ns(|| {
         crba(&model, &mut data, black_box(&q)).unwrap();

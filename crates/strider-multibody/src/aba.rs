@@ -115,7 +115,9 @@ pub fn aba<'a>(
             }
             JointKind::FreeFlyer => {
                 let tau_j = Force::from_vector(&tau.fixed_rows::<6>(iv).into_owned());
-                let f = shifted(&data.o_m_i[i], &offset).act_force(&tau_j).to_vector();
+                let f = shifted(&data.o_m_i[i], &offset)
+                    .act_force(&tau_j)
+                    .to_vector();
                 // World spatial acceleration (minus gravity) of the body.
                 let x = match solve_spd6(&data.ia[i], &(f - data.pa[i])) {
                     Ok(x) => x,
@@ -187,7 +189,12 @@ pub(crate) fn solve_spd6(a: &Matrix6<f64>, b: &Vector6<f64>) -> Result<Vector6<f
         l[j][j] = dj;
         inv[j] = ij;
         for i in j + 1..6 {
-            let s = a[(i, j)] - l[i][..j].iter().zip(&l[j][..j]).map(|(x, y)| x * y).sum::<f64>();
+            let s = a[(i, j)]
+                - l[i][..j]
+                    .iter()
+                    .zip(&l[j][..j])
+                    .map(|(x, y)| x * y)
+                    .sum::<f64>();
             l[i][j] = s * ij;
         }
     }

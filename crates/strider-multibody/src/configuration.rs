@@ -16,7 +16,12 @@ use crate::model::{JointKind, Model};
 use crate::ModelError;
 
 /// Quaternion `(x, y, z, w)` as a `Vector4`, normalised; refuses zero/non-finite.
-fn unit_quat(model: &Model, i: usize, q: &DVector<f64>, iq: usize) -> Result<Vector4<f64>, ModelError> {
+fn unit_quat(
+    model: &Model,
+    i: usize,
+    q: &DVector<f64>,
+    iq: usize,
+) -> Result<Vector4<f64>, ModelError> {
     let v = Vector4::new(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]);
     let n = v.norm();
     if !(n.is_finite() && n > 0.0) {
@@ -44,7 +49,10 @@ fn quat_exp(w: &Vector3<f64>) -> Vector4<f64> {
     let t2 = w.norm_squared();
     let t = t2.sqrt();
     let (k, c) = if t < 1e-4 {
-        (0.5 - t2 / 48.0 + t2 * t2 / 3840.0, 1.0 - t2 / 8.0 + t2 * t2 / 384.0)
+        (
+            0.5 - t2 / 48.0 + t2 * t2 / 3840.0,
+            1.0 - t2 / 8.0 + t2 * t2 / 384.0,
+        )
     } else {
         let (s, c) = (0.5 * t).sin_cos();
         (s / t, c)
@@ -100,14 +108,23 @@ pub fn neutral(model: &Model) -> DVector<f64> {
 /// `q ⊕ v` (length nq): `q` (length nq) moved along the tangent vector `v`
 /// (length nv, e.g. velocity × dt) for unit time; exact SE(3) exponential
 /// for free flyers (quaternion renormalised), addition for revolute joints.
-pub fn integrate(model: &Model, q: &DVector<f64>, v: &DVector<f64>) -> Result<DVector<f64>, ModelError> {
+pub fn integrate(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+) -> Result<DVector<f64>, ModelError> {
     let mut out = DVector::zeros(model.nq);
     integrate_into(model, q, v, &mut out)?;
     Ok(out)
 }
 
 /// [`integrate`] writing into `out` (length nq), without allocation.
-pub fn integrate_into(model: &Model, q: &DVector<f64>, v: &DVector<f64>, out: &mut DVector<f64>) -> Result<(), ModelError> {
+pub fn integrate_into(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    out: &mut DVector<f64>,
+) -> Result<(), ModelError> {
     check_len("q", q.len(), model.nq)?;
     check_len("v", v.len(), model.nv)?;
     check_len("out", out.len(), model.nq)?;
@@ -138,7 +155,11 @@ pub fn integrate_into(model: &Model, q: &DVector<f64>, v: &DVector<f64>, out: &m
 /// `q1 ⊖ q0` (length nv): the tangent vector `v` with
 /// `integrate(q0, v) == q1` (free flyer: `log(M0⁻¹ M1)`, rotation angle in
 /// `[0, π]`; revolute: `q1 - q0`). Arguments of length nq.
-pub fn difference(model: &Model, q0: &DVector<f64>, q1: &DVector<f64>) -> Result<DVector<f64>, ModelError> {
+pub fn difference(
+    model: &Model,
+    q0: &DVector<f64>,
+    q1: &DVector<f64>,
+) -> Result<DVector<f64>, ModelError> {
     check_len("q0", q0.len(), model.nq)?;
     check_len("q1", q1.len(), model.nq)?;
     let mut out = DVector::zeros(model.nv);
@@ -162,7 +183,11 @@ pub fn difference(model: &Model, q0: &DVector<f64>, q1: &DVector<f64>) -> Result
                     Vector3::zeros()
                 };
                 let r0 = quat_rotation(model, i, a[0], a[1], a[2], a[3])?;
-                let dp = Vector3::new(q1[iq] - q0[iq], q1[iq + 1] - q0[iq + 1], q1[iq + 2] - q0[iq + 2]);
+                let dp = Vector3::new(
+                    q1[iq] - q0[iq],
+                    q1[iq + 1] - q0[iq + 1],
+                    q1[iq + 2] - q0[iq + 2],
+                );
                 let vl = v_inv_apply(&w, &r0.tr_mul(&dp));
                 for k in 0..3 {
                     out[iv + k] = vl[k];
@@ -194,14 +219,23 @@ pub fn normalize(model: &Model, q: &mut DVector<f64>) -> Result<(), ModelError> 
 /// that `(q, v)` may be integrated as a plain ODE (then renormalised with
 /// [`normalize`]): revolute `dq/dt = v`; free flyer `dp/dt = R v_lin`,
 /// `dQ/dt = ½ Q ⊗ (ω, 0)` with `Q` as stored (not normalised).
-pub fn q_dot(model: &Model, q: &DVector<f64>, v: &DVector<f64>) -> Result<DVector<f64>, ModelError> {
+pub fn q_dot(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+) -> Result<DVector<f64>, ModelError> {
     let mut out = DVector::zeros(model.nq);
     q_dot_into(model, q, v, &mut out)?;
     Ok(out)
 }
 
 /// [`q_dot`] writing into `out` (length nq), without allocation.
-pub fn q_dot_into(model: &Model, q: &DVector<f64>, v: &DVector<f64>, out: &mut DVector<f64>) -> Result<(), ModelError> {
+pub fn q_dot_into(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    out: &mut DVector<f64>,
+) -> Result<(), ModelError> {
     check_len("q", q.len(), model.nq)?;
     check_len("v", v.len(), model.nv)?;
     check_len("out", out.len(), model.nq)?;

@@ -2,8 +2,8 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use crate::data::Data;
 use crate::aba::shifted;
+use crate::data::Data;
 use crate::kinematics::{check_q, place_body};
 use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Motion};
@@ -19,7 +19,11 @@ use crate::ModelError;
 /// Implementation: world axes (as Pinocchio's, origin at body 0's): `F =
 /// Yc_i S_i` for each column of joint `i`, then `M[j, i] = S_jᵀ F` for `j`
 /// = `i` and its ancestors.
-pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &DVector<f64>) -> Result<&'a DMatrix<f64>, ModelError> {
+pub fn crba<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    q: &DVector<f64>,
+) -> Result<&'a DMatrix<f64>, ModelError> {
     check_q(model, data, q)?;
     let n = model.nbodies();
     // World axes, origin at body 0's origin (see aba): no precision is lost
@@ -68,7 +72,14 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &DVector<f64>) -> Result<&
 /// `M[j-rows, col] = S_jᵀ f` (and the symmetric entries) for body `i` and
 /// every ancestor `j`, `f` a world-frame wrench.
 #[inline]
-fn fill_column(model: &Model, data: &mut Data, i: usize, col: usize, f: &Force, offset: &Vector3<f64>) {
+fn fill_column(
+    model: &Model,
+    data: &mut Data,
+    i: usize,
+    col: usize,
+    f: &Force,
+    offset: &Vector3<f64>,
+) {
     let mut j = Some(i);
     while let Some(b) = j {
         let jv = model.idx_v[b];

@@ -97,8 +97,7 @@ impl Data {
     /// Refuses a `Data` built for another model.
     pub(crate) fn check(&self, model: &Model) -> Result<(), ModelError> {
         // (tau / nle are briefly moved out while RNEA fills them: not checked.)
-        if self.li_m_i.len() == model.nbodies() && self.mass_matrix.nrows() == model.nv
-        {
+        if self.li_m_i.len() == model.nbodies() && self.mass_matrix.nrows() == model.nv {
             Ok(())
         } else {
             Err(ModelError::DataMismatch {

@@ -12,7 +12,12 @@ use crate::ModelError;
 ///
 /// Arguments: `q` (length nq), `v` (length nv). Runs
 /// [`forward_kinematics`] (so writes `li_m_i`, `o_m_i`, `v`).
-pub fn kinetic_energy(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) -> Result<f64, ModelError> {
+pub fn kinetic_energy(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+) -> Result<f64, ModelError> {
     forward_kinematics(model, data, q, v)?;
     Ok(model
         .inertias
@@ -26,7 +31,11 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVec
 /// position of body `i`'s centre of mass (zero at the world origin).
 ///
 /// Arguments: `q` (length nq). Runs [`update_placements`].
-pub fn potential_energy(model: &Model, data: &mut Data, q: &DVector<f64>) -> Result<f64, ModelError> {
+pub fn potential_energy(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+) -> Result<f64, ModelError> {
     update_placements(model, data, q)?;
     Ok(model
         .inertias
@@ -40,7 +49,11 @@ pub fn potential_energy(model: &Model, data: &mut Data, q: &DVector<f64>) -> Res
 ///
 /// Arguments: `q` (length nq). Runs [`update_placements`]; result also in
 /// `data.com`.
-pub fn center_of_mass(model: &Model, data: &mut Data, q: &DVector<f64>) -> Result<Vector3<f64>, ModelError> {
+pub fn center_of_mass(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+) -> Result<Vector3<f64>, ModelError> {
     update_placements(model, data, q)?;
     let mut s = Vector3::zeros();
     for (i, m) in model.inertias.iter().zip(&data.o_m_i) {
@@ -55,7 +68,12 @@ pub fn center_of_mass(model: &Model, data: &mut Data, q: &DVector<f64>) -> Resul
 /// `Σ o_m_i.act_force(I_i v_i)`.
 ///
 /// Arguments: `q` (length nq), `v` (length nv). Runs [`forward_kinematics`].
-pub fn momentum(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) -> Result<Force, ModelError> {
+pub fn momentum(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+) -> Result<Force, ModelError> {
     forward_kinematics(model, data, q, v)?;
     let mut h = Force::zero();
     for ((i, m), vi) in model.inertias.iter().zip(&data.o_m_i).zip(&data.v) {

@@ -21,7 +21,10 @@ fn for_each_column(model: &Model, j: usize, x: &SE3, mut f: impl FnMut(usize, Mo
     let iv = model.idx_v[j];
     match &model.joints[j] {
         JointKind::Revolute { axis } => {
-            f(iv, x.act_motion(&Motion::new(Vector3::zeros(), axis.into_inner())));
+            f(
+                iv,
+                x.act_motion(&Motion::new(Vector3::zeros(), axis.into_inner())),
+            );
         }
         JointKind::FreeFlyer => {
             for k in 0..6 {
@@ -43,7 +46,11 @@ fn for_each_column(model: &Model, j: usize, x: &SE3, mut f: impl FnMut(usize, Mo
 /// Needs the poses of the current `q` in `data` (see the module doc).
 /// Result in `data.body_jacobian` (columns of joints that do not move body
 /// `i` are zero). Error: `i` out of range.
-pub fn body_jacobian<'a>(model: &Model, data: &'a mut Data, i: usize) -> Result<&'a Matrix6xX<f64>, ModelError> {
+pub fn body_jacobian<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    i: usize,
+) -> Result<&'a Matrix6xX<f64>, ModelError> {
     data.check(model)?;
     model.check_body(i)?;
     data.body_jacobian.as_mut_slice().fill(0.0);
@@ -95,7 +102,12 @@ pub fn point_jacobian<'a>(
 ///
 /// Needs [`crate::forward_kinematics`] (or any algorithm taking `q`, `v`)
 /// first. Error: `i` out of range.
-pub fn point_velocity(model: &Model, data: &Data, i: usize, p_body: &Vector3<f64>) -> Result<Vector3<f64>, ModelError> {
+pub fn point_velocity(
+    model: &Model,
+    data: &Data,
+    i: usize,
+    p_body: &Vector3<f64>,
+) -> Result<Vector3<f64>, ModelError> {
     data.check(model)?;
     model.check_body(i)?;
     let v = &data.v[i];
@@ -107,7 +119,12 @@ pub fn point_velocity(model: &Model, data: &Data, i: usize, p_body: &Vector3<f64
 ///
 /// Needs [`crate::forward_kinematics_acc`] first (it reads `data.a`, which
 /// [`crate::aba`] and [`crate::rnea`] do not write). Error: `i` out of range.
-pub fn point_acceleration(model: &Model, data: &Data, i: usize, p_body: &Vector3<f64>) -> Result<Vector3<f64>, ModelError> {
+pub fn point_acceleration(
+    model: &Model,
+    data: &Data,
+    i: usize,
+    p_body: &Vector3<f64>,
+) -> Result<Vector3<f64>, ModelError> {
     data.check(model)?;
     model.check_body(i)?;
     let v = &data.v[i];

@@ -13,7 +13,14 @@ use crate::ModelError;
 /// Rotation matrix of the quaternion `(x, y, z, w)` after normalisation;
 /// refuses a zero or non-finite one.
 #[inline]
-pub(crate) fn quat_rotation(model: &Model, i: usize, x: f64, y: f64, z: f64, w: f64) -> Result<Matrix3<f64>, ModelError> {
+pub(crate) fn quat_rotation(
+    model: &Model,
+    i: usize,
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+) -> Result<Matrix3<f64>, ModelError> {
     let n2 = x * x + y * y + z * z + w * w;
     if !(n2.is_finite() && n2 > 0.0) {
         return Err(ModelError::InvalidQuaternion {
@@ -43,7 +50,12 @@ pub(crate) fn quat_rotation(model: &Model, i: usize, x: f64, y: f64, z: f64, w: 
 /// `r * Rot(axis, angle)` given `sin`/`cos` of the angle: 12 multiplications
 /// when `axis` is ±x, ±y or ±z (a column rotation), a full product otherwise.
 #[inline]
-pub(crate) fn rotate_by_joint(r: &Matrix3<f64>, axis: &Vector3<f64>, s: f64, c: f64) -> Matrix3<f64> {
+pub(crate) fn rotate_by_joint(
+    r: &Matrix3<f64>,
+    axis: &Vector3<f64>,
+    s: f64,
+    c: f64,
+) -> Matrix3<f64> {
     let m = r.as_slice();
     let r0 = Vector3::new(m[0], m[1], m[2]);
     let r1 = Vector3::new(m[3], m[4], m[5]);
@@ -66,7 +78,12 @@ pub(crate) fn rotate_by_joint(r: &Matrix3<f64>, axis: &Vector3<f64>, s: f64, c: 
 /// Writes `li_m_i` and `o_m_i` of body `i` at configuration `q` (length
 /// already checked; its parent already done).
 #[inline]
-pub(crate) fn place_body(model: &Model, data: &mut Data, i: usize, q: &DVector<f64>) -> Result<(), ModelError> {
+pub(crate) fn place_body(
+    model: &Model,
+    data: &mut Data,
+    i: usize,
+    q: &DVector<f64>,
+) -> Result<(), ModelError> {
     let pl = &model.placements[i];
     let iq = model.idx_q[i];
     match &model.joints[i] {
@@ -141,7 +158,11 @@ pub(crate) fn check_q(model: &Model, data: &Data, q: &DVector<f64>) -> Result<()
 /// Arguments: `q` (length `model.nq`). Writes `data.li_m_i[i]` (pose of
 /// body `i` in its parent's frame) and `data.o_m_i[i]` (pose in the world
 /// frame) for every body.
-pub fn update_placements(model: &Model, data: &mut Data, q: &DVector<f64>) -> Result<(), ModelError> {
+pub fn update_placements(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+) -> Result<(), ModelError> {
     check_q(model, data, q)?;
     for i in 0..model.nbodies() {
         place_body(model, data, i, q)?;
@@ -156,7 +177,12 @@ pub fn update_placements(model: &Model, data: &mut Data, q: &DVector<f64>) -> Re
 /// the twist of body `i` in its own frame. Must be called (with the current
 /// `q`, `v`) before [`crate::body_jacobian`], [`crate::point_jacobian`],
 /// [`crate::point_velocity`].
-pub fn forward_kinematics(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) -> Result<(), ModelError> {
+pub fn forward_kinematics(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+) -> Result<(), ModelError> {
     check_q(model, data, q)?;
     check_len("v", v.len(), model.nv)?;
     for i in 0..model.nbodies() {

@@ -74,7 +74,10 @@ fn rnea_into(
         let li = data.li_m_i[i];
         let vj = joint_motion(model, i, v);
         let (vp, ap) = match model.parents[i] {
-            Some(p) => (li.inv_act_motion(&data.v[p]), li.inv_act_motion(&data.a_gf[p])),
+            Some(p) => (
+                li.inv_act_motion(&data.v[p]),
+                li.inv_act_motion(&data.a_gf[p]),
+            ),
             None => (Motion::zero(), li.inv_act_motion(&a_world)),
         };
         let vi = vp + vj;

@@ -39,7 +39,10 @@ fn difference_inverts_integrate() {
     }
     eprintln!("difference(integrate) round trip: worst abs err {worst:e}");
     let q = random_q(&mut r, &model);
-    assert_eq!(configuration::difference(&model, &q, &q).unwrap().amax(), 0.0);
+    assert_eq!(
+        configuration::difference(&model, &q, &q).unwrap().amax(),
+        0.0
+    );
 }
 
 /// integrate is the SE(3) exponential of the body twist: the free-flyer
@@ -99,7 +102,9 @@ fn q_dot_and_normalize() {
     assert_eq!(quat_norms(&model, &n), vec![1.0]);
     let mut zero_quat = n.clone();
     zero_quat[6] = 0.0;
-    let e = configuration::normalize(&model, &mut zero_quat).unwrap_err().to_string();
+    let e = configuration::normalize(&model, &mut zero_quat)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("base") && e.contains("non-zero"), "{e}");
     assert!(configuration::integrate(&model, &n, &DVector::zeros(3)).is_err());
 }

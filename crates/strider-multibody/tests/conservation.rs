@@ -7,8 +7,8 @@ mod common;
 use common::*;
 use nalgebra::{DVector, Matrix3, Unit, Vector3};
 use strider_multibody::{
-    configuration, kinetic_energy, momentum, potential_energy, BodyDesc, Data, Force, Inertia, JointKind, Model,
-    ModelBuilder, SE3,
+    configuration, kinetic_energy, momentum, potential_energy, BodyDesc, Data, Force, Inertia,
+    JointKind, Model, ModelBuilder, SE3,
 };
 
 fn rod(mass: f64, length: f64, dir: Vector3<f64>) -> Inertia {
@@ -16,8 +16,14 @@ fn rod(mass: f64, length: f64, dir: Vector3<f64>) -> Inertia {
     let d = dir.normalize();
     let z = Vector3::z();
     let axis = z.cross(&d);
-    let rot = if axis.norm() < 1e-12 { Matrix3::identity() } else { SE3::from_axis_angle(&Unit::new_normalize(axis), z.dot(&d).acos()).rotation };
-    Inertia::from_cylinder(mass, 0.02, length).unwrap().transform(&SE3::new(rot, d * (length / 2.0)))
+    let rot = if axis.norm() < 1e-12 {
+        Matrix3::identity()
+    } else {
+        SE3::from_axis_angle(&Unit::new_normalize(axis), z.dot(&d).acos()).rotation
+    };
+    Inertia::from_cylinder(mass, 0.02, length)
+        .unwrap()
+        .transform(&SE3::new(rot, d * (length / 2.0)))
 }
 
 /// A free-floating 3-link chain (free-flyer base + 2 revolute joints on
@@ -35,7 +41,9 @@ fn passive_tree(gravity: Vector3<f64>, with_pendulum: bool) -> Model {
     b.add_body(BodyDesc {
         name: "link1".into(),
         parent: Some(0),
-        joint: JointKind::Revolute { axis: Unit::new_normalize(Vector3::new(0.3, 1.0, 0.2)) },
+        joint: JointKind::Revolute {
+            axis: Unit::new_normalize(Vector3::new(0.3, 1.0, 0.2)),
+        },
         placement: SE3::from_translation(Vector3::new(0.15, 0.0, 0.0)),
         inertia: rod(1.0, 0.4, Vector3::x()),
     })
@@ -44,7 +52,10 @@ fn passive_tree(gravity: Vector3<f64>, with_pendulum: bool) -> Model {
         name: "link2".into(),
         parent: Some(1),
         joint: JointKind::revolute_z(),
-        placement: SE3::new(SE3::from_axis_angle(&Vector3::x_axis(), 0.4).rotation, Vector3::new(0.4, 0.0, 0.0)),
+        placement: SE3::new(
+            SE3::from_axis_angle(&Vector3::x_axis(), 0.4).rotation,
+            Vector3::new(0.4, 0.0, 0.0),
+        ),
         inertia: rod(0.6, 0.3, Vector3::new(1.0, 0.2, 0.0)),
     })
     .unwrap();
@@ -113,7 +124,13 @@ fn run(model: &Model, normalize: bool, t_end: f64) -> Run {
         max_ke = max_ke.max(k);
         quat_dev = quat_dev.max((q.rows(3, 4).norm() - 1.0).abs());
     });
-    Run { energy_drift: drift, max_ke, e0, quat_dev, steps: integ.steps }
+    Run {
+        energy_drift: drift,
+        max_ke,
+        e0,
+        quat_dev,
+        steps: integ.steps,
+    }
 }
 
 /// Zero gravity: E = kinetic energy, |ΔE|/E < 1e-6 over 10 s; quaternion
@@ -128,9 +145,16 @@ fn passive_tree_conserves_energy_zero_gravity() {
     assert!(r.quat_dev < 1e-12);
     let r2 = run(&model, false, 10.0);
     let rel2 = r2.energy_drift / r2.e0;
-    eprintln!("zero-g passive tree (not normalised): max |dE|/E = {rel2:e}, max |‖Q‖-1| = {:e}, {} steps", r2.quat_dev, r2.steps);
+    eprintln!(
+        "zero-g passive tree (not normalised): max |dE|/E = {rel2:e}, max |‖Q‖-1| = {:e}, {} steps",
+        r2.quat_dev, r2.steps
+    );
     assert!(rel2 < 1e-6);
-    assert!(r2.quat_dev < 1e-6, "quaternion drifted by {:e} without normalisation", r2.quat_dev);
+    assert!(
+        r2.quat_dev < 1e-6,
+        "quaternion drifted by {:e} without normalisation",
+        r2.quat_dev
+    );
 }
 
 /// Gravity 9.81: the free chain falls and the pendulum swings; the total
@@ -141,7 +165,10 @@ fn passive_tree_conserves_energy_with_gravity() {
     let model = passive_tree(Vector3::new(0.0, 0.0, -9.81), true);
     let r = run(&model, true, 10.0);
     let rel = r.energy_drift / r.max_ke;
-    eprintln!("gravity passive tree: max |dE| = {:e} J, max K = {:.3} J, ratio {rel:e}, {} steps", r.energy_drift, r.max_ke, r.steps);
+    eprintln!(
+        "gravity passive tree: max |dE| = {:e} J, max K = {:.3} J, ratio {rel:e}, {} steps",
+        r.energy_drift, r.max_ke, r.steps
+    );
     assert!(rel < 1e-6);
     assert!(r.quat_dev < 1e-12);
 }
@@ -152,18 +179,36 @@ fn passive_tree_conserves_energy_with_gravity() {
 #[test]
 fn double_pendulum_conserves_energy_in_gravity() {
     let mut b = ModelBuilder::new(Vector3::new(0.0, 0.0, -9.81));
-    b.add_body(BodyDesc { name: "pend1".into(), parent: None, joint: JointKind::revolute_y(), placement: SE3::identity(), inertia: rod(1.5, 0.5, -Vector3::z()) }).unwrap();
-    b.add_body(BodyDesc { name: "pend2".into(), parent: Some(0), joint: JointKind::revolute_y(), placement: SE3::from_translation(Vector3::new(0.0, 0.0, -0.5)), inertia: rod(0.8, 0.4, -Vector3::z()) }).unwrap();
+    b.add_body(BodyDesc {
+        name: "pend1".into(),
+        parent: None,
+        joint: JointKind::revolute_y(),
+        placement: SE3::identity(),
+        inertia: rod(1.5, 0.5, -Vector3::z()),
+    })
+    .unwrap();
+    b.add_body(BodyDesc {
+        name: "pend2".into(),
+        parent: Some(0),
+        joint: JointKind::revolute_y(),
+        placement: SE3::from_translation(Vector3::new(0.0, 0.0, -0.5)),
+        inertia: rod(0.8, 0.4, -Vector3::z()),
+    })
+    .unwrap();
     let model = b.build().unwrap();
     let mut d = Data::new(&model);
     let q0 = DVector::from_row_slice(&[2.0, -1.0]);
     let v0 = DVector::from_row_slice(&[1.5, -2.0]);
     let u_rest = potential_energy(&model, &mut d, &DVector::zeros(2)).unwrap();
-    let e = |d: &mut Data, q: &DVector<f64>, v: &DVector<f64>| kinetic_energy(&model, d, q, v).unwrap() + potential_energy(&model, d, q).unwrap();
+    let e = |d: &mut Data, q: &DVector<f64>, v: &DVector<f64>| {
+        kinetic_energy(&model, d, q, v).unwrap() + potential_energy(&model, d, q).unwrap()
+    };
     let e0 = e(&mut d, &q0, &v0);
     let mut drift = 0.0f64;
     let mut integ = Dopri::new(&model, 1e-11, 1e-12, true);
-    integ.run(&q0, &v0, 10.0, |_, q, v| drift = drift.max((e(&mut d, q, v) - e0).abs()));
+    integ.run(&q0, &v0, 10.0, |_, q, v| {
+        drift = drift.max((e(&mut d, q, v) - e0).abs())
+    });
     let rel = drift / (e0 - u_rest);
     eprintln!("double pendulum in gravity: E0 - U_rest = {:.4} J, max |dE|/(E0 - U_rest) = {rel:e}, {} steps", e0 - u_rest, integ.steps);
     assert!(rel < 1e-6);
@@ -190,8 +235,18 @@ fn free_bodies_conserve_momentum() {
     let mut b = ModelBuilder::new(Vector3::zeros());
     let inertia = Inertia::from_box(1.7, 0.2, 0.5, 0.3)
         .unwrap()
-        .transform(&SE3::new(SE3::from_axis_angle(&Unit::new_normalize(Vector3::new(1.0, 2.0, 3.0)), 0.8).rotation, Vector3::new(0.1, -0.2, 0.05)));
-    b.add_body(BodyDesc { name: "box".into(), parent: None, joint: JointKind::FreeFlyer, placement: SE3::identity(), inertia }).unwrap();
+        .transform(&SE3::new(
+            SE3::from_axis_angle(&Unit::new_normalize(Vector3::new(1.0, 2.0, 3.0)), 0.8).rotation,
+            Vector3::new(0.1, -0.2, 0.05),
+        ));
+    b.add_body(BodyDesc {
+        name: "box".into(),
+        parent: None,
+        joint: JointKind::FreeFlyer,
+        placement: SE3::identity(),
+        inertia,
+    })
+    .unwrap();
     let single = b.build().unwrap();
     let mut q = configuration::neutral(&single);
     q[0] = 0.3;

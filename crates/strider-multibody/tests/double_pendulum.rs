@@ -3,7 +3,10 @@
 use nalgebra::{DVector, Matrix2, Matrix3, Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use strider_multibody::{aba, crba, nonlinear_effects, rnea, BodyDesc, Data, Inertia, JointKind, Model, ModelBuilder, SE3};
+use strider_multibody::{
+    aba, crba, nonlinear_effects, rnea, BodyDesc, Data, Inertia, JointKind, Model, ModelBuilder,
+    SE3,
+};
 
 const G: f64 = 9.81;
 
@@ -26,8 +29,17 @@ impl Pendulum {
                 name: format!("link{k}"),
                 parent: if k == 0 { None } else { Some(0) },
                 joint: JointKind::revolute_y(),
-                placement: if k == 0 { SE3::identity() } else { SE3::from_translation(Vector3::new(0.0, 0.0, -self.l[0])) },
-                inertia: Inertia::new(self.m[k], Vector3::new(0.0, 0.0, -self.c[k]), Matrix3::from_diagonal(&Vector3::new(ik, ik, 0.0))).unwrap(),
+                placement: if k == 0 {
+                    SE3::identity()
+                } else {
+                    SE3::from_translation(Vector3::new(0.0, 0.0, -self.l[0]))
+                },
+                inertia: Inertia::new(
+                    self.m[k],
+                    Vector3::new(0.0, 0.0, -self.c[k]),
+                    Matrix3::from_diagonal(&Vector3::new(ik, ik, 0.0)),
+                )
+                .unwrap(),
             })
             .unwrap();
         }
@@ -46,7 +58,9 @@ impl Pendulum {
         let m12 = i2 + m2 * (c2 * c2 + l1 * c2 * co2);
         let m22 = i2 + m2 * c2 * c2;
         let k = m2 * l1 * c2 * s2;
-        let h1 = -k * (2.0 * v[0] * v[1] + v[1] * v[1]) + (m1 * c1 + m2 * l1) * G * q[0].sin() + m2 * c2 * G * (q[0] + q[1]).sin();
+        let h1 = -k * (2.0 * v[0] * v[1] + v[1] * v[1])
+            + (m1 * c1 + m2 * l1) * G * q[0].sin()
+            + m2 * c2 * G * (q[0] + q[1]).sin();
         let h2 = k * v[0] * v[0] + m2 * c2 * G * (q[0] + q[1]).sin();
         (Matrix2::new(m11, m12, m12, m22), Vector2::new(h1, h2))
     }
@@ -63,12 +77,21 @@ fn check(p: &Pendulum, seed: u64) -> f64 {
         let tau = [r.gen_range(-5.0..5.0), r.gen_range(-5.0..5.0)];
         let (mm, h) = p.textbook(q, v);
         let want = mm.try_inverse().unwrap() * (Vector2::new(tau[0], tau[1]) - h);
-        let (qd, vd, td) = (DVector::from_row_slice(&q), DVector::from_row_slice(&v), DVector::from_row_slice(&tau));
+        let (qd, vd, td) = (
+            DVector::from_row_slice(&q),
+            DVector::from_row_slice(&v),
+            DVector::from_row_slice(&tau),
+        );
         let got = aba(&model, &mut data, &qd, &vd, &td, &[]).unwrap().clone();
         for k in 0..2 {
             let e = (got[k] - want[k]).abs() / want[k].abs().max(1.0);
             worst = worst.max(e);
-            assert!(e < 1e-12, "aba qdd[{k}] = {} vs textbook {}: rel err {e:e}", got[k], want[k]);
+            assert!(
+                e < 1e-12,
+                "aba qdd[{k}] = {} vs textbook {}: rel err {e:e}",
+                got[k],
+                want[k]
+            );
         }
         let m = crba(&model, &mut data, &qd).unwrap().clone();
         for a in 0..2 {
@@ -76,8 +99,13 @@ fn check(p: &Pendulum, seed: u64) -> f64 {
                 assert!((m[(a, b)] - mm[(a, b)]).abs() < 1e-12 * mm.amax());
             }
         }
-        let hh = nonlinear_effects(&model, &mut data, &qd, &vd, &[]).unwrap().clone();
-        assert!((hh[0] - h[0]).abs() < 1e-12 * h.amax().max(1.0) && (hh[1] - h[1]).abs() < 1e-12 * h.amax().max(1.0));
+        let hh = nonlinear_effects(&model, &mut data, &qd, &vd, &[])
+            .unwrap()
+            .clone();
+        assert!(
+            (hh[0] - h[0]).abs() < 1e-12 * h.amax().max(1.0)
+                && (hh[1] - h[1]).abs() < 1e-12 * h.amax().max(1.0)
+        );
         let back = rnea(&model, &mut data, &qd, &vd, &got, &[]).unwrap();
         assert!((back - &td).amax() < 1e-12 * 5.0);
     }
@@ -87,7 +115,12 @@ fn check(p: &Pendulum, seed: u64) -> f64 {
 /// Point masses on massless rods.
 #[test]
 fn point_mass_double_pendulum_matches_textbook() {
-    let p = Pendulum { m: [1.3, 0.7], l: [0.9, 0.6], c: [0.9, 0.6], i: [0.0, 0.0] };
+    let p = Pendulum {
+        m: [1.3, 0.7],
+        l: [0.9, 0.6],
+        c: [0.9, 0.6],
+        i: [0.0, 0.0],
+    };
     let w = check(&p, 1);
     eprintln!("point-mass double pendulum: worst rel err {w:e}");
 }
@@ -96,7 +129,12 @@ fn point_mass_double_pendulum_matches_textbook() {
 #[test]
 fn rod_double_pendulum_matches_textbook() {
     let (m, l) = ([2.0, 1.1], [1.0, 0.8]);
-    let p = Pendulum { m, l, c: [l[0] / 2.0, l[1] / 2.0], i: [m[0] * l[0] * l[0] / 12.0, m[1] * l[1] * l[1] / 12.0] };
+    let p = Pendulum {
+        m,
+        l,
+        c: [l[0] / 2.0, l[1] / 2.0],
+        i: [m[0] * l[0] * l[0] / 12.0, m[1] * l[1] * l[1] / 12.0],
+    };
     let w = check(&p, 2);
     eprintln!("rod double pendulum: worst rel err {w:e}");
 }

@@ -22,7 +22,8 @@ fn aba_matches_crba_and_rnea_on_random_trees() {
         let model = random_tree(&mut r, n_rev, Vector3::new(0.3, -0.2, -9.81));
         assert!(model.nbodies() >= 11);
         // Branching: some body has two children.
-        let branching = (0..model.nbodies()).any(|p| model.parents.iter().filter(|&&x| x == Some(p)).count() >= 2);
+        let branching = (0..model.nbodies())
+            .any(|p| model.parents.iter().filter(|&&x| x == Some(p)).count() >= 2);
         assert!(branching, "seed {seed}: tree does not branch");
         let mut data = Data::new(&model);
         for _ in 0..5 {
@@ -32,25 +33,34 @@ fn aba_matches_crba_and_rnea_on_random_trees() {
             let fext = random_fext(&mut r, &model);
 
             let m = crba(&model, &mut data, &q).unwrap().clone();
-            assert!((&m - m.transpose()).amax() <= 1e-14 * m.amax(), "M not symmetric");
+            assert!(
+                (&m - m.transpose()).amax() <= 1e-14 * m.amax(),
+                "M not symmetric"
+            );
             let chol = m.clone().cholesky().expect("M is not positive definite");
             let eig = m.clone().symmetric_eigen().eigenvalues;
             assert!(eig.min() > 0.0);
 
-            let h = nonlinear_effects(&model, &mut data, &q, &v, &fext).unwrap().clone();
+            let h = nonlinear_effects(&model, &mut data, &q, &v, &fext)
+                .unwrap()
+                .clone();
             let want = chol.solve(&(&tau - &h));
             let got = aba(&model, &mut data, &q, &v, &tau, &fext).unwrap().clone();
             let e = rel_err(&got, &want);
             worst_aba = worst_aba.max(e);
             assert!(e < 1e-10, "seed {seed}: aba vs crba rel err {e:e}");
 
-            let back = rnea(&model, &mut data, &q, &v, &got, &fext).unwrap().clone();
+            let back = rnea(&model, &mut data, &q, &v, &got, &fext)
+                .unwrap()
+                .clone();
             let e2 = rel_err(&back, &tau);
             worst_rnea = worst_rnea.max(e2);
             assert!(e2 < 1e-10, "seed {seed}: rnea(aba) vs tau rel err {e2:e}");
 
             // Without external forces as well (empty slice).
-            let h0 = nonlinear_effects(&model, &mut data, &q, &v, &[]).unwrap().clone();
+            let h0 = nonlinear_effects(&model, &mut data, &q, &v, &[])
+                .unwrap()
+                .clone();
             let got0 = aba(&model, &mut data, &q, &v, &tau, &[]).unwrap().clone();
             assert!(rel_err(&got0, &chol.solve(&(&tau - &h0))) < 1e-10);
 
@@ -75,7 +85,9 @@ fn aba_matches_crba_on_biped_like() {
         let v = random_vec(&mut r, model.nv, 3.0);
         let tau = random_vec(&mut r, model.nv, 10.0);
         let m = crba(&model, &mut data, &q).unwrap().clone();
-        let h = nonlinear_effects(&model, &mut data, &q, &v, &[]).unwrap().clone();
+        let h = nonlinear_effects(&model, &mut data, &q, &v, &[])
+            .unwrap()
+            .clone();
         let want = m.cholesky().unwrap().solve(&(&tau - &h));
         let got = aba(&model, &mut data, &q, &v, &tau, &[]).unwrap().clone();
         assert!(rel_err(&got, &want) < 1e-10);
@@ -106,14 +118,24 @@ fn dynamics_are_translation_invariant() {
         far[1] -= 3e3;
         far[2] += 50.0;
         let a0 = aba(&model, &mut data, &q, &v, &tau, &fext).unwrap().clone();
-        let a1 = aba(&model, &mut data, &far, &v, &tau, &fext).unwrap().clone();
+        let a1 = aba(&model, &mut data, &far, &v, &tau, &fext)
+            .unwrap()
+            .clone();
         assert!(rel_err(&a0, &a1) < 1e-10, "aba: {:e}", rel_err(&a0, &a1));
         eprintln!("aba 10 km away: rel change {:e}", rel_err(&a0, &a1));
         let m0 = crba(&model, &mut data, &q).unwrap().clone();
         let m1 = crba(&model, &mut data, &far).unwrap().clone();
-        assert!((&m0 - &m1).amax() < 1e-10 * m0.amax(), "crba: {:e}", (&m0 - &m1).amax() / m0.amax());
-        let h0 = nonlinear_effects(&model, &mut data, &q, &v, &fext).unwrap().clone();
-        let h1 = nonlinear_effects(&model, &mut data, &far, &v, &fext).unwrap().clone();
+        assert!(
+            (&m0 - &m1).amax() < 1e-10 * m0.amax(),
+            "crba: {:e}",
+            (&m0 - &m1).amax() / m0.amax()
+        );
+        let h0 = nonlinear_effects(&model, &mut data, &q, &v, &fext)
+            .unwrap()
+            .clone();
+        let h1 = nonlinear_effects(&model, &mut data, &far, &v, &fext)
+            .unwrap()
+            .clone();
         assert!(rel_err(&h0, &h1) < 1e-10);
     }
 }

@@ -4,7 +4,9 @@ mod common;
 
 use common::Dopri;
 use nalgebra::{DVector, Vector3};
-use strider_multibody::{configuration, momentum, BodyDesc, Data, Inertia, JointKind, Model, ModelBuilder, SE3};
+use strider_multibody::{
+    configuration, momentum, BodyDesc, Data, Inertia, JointKind, Model, ModelBuilder, SE3,
+};
 
 /// Box 0.1 × 0.2 × 0.4 m: Ixx (largest) > Iyy (intermediate) > Izz (smallest).
 fn box_model() -> Model {
@@ -67,8 +69,15 @@ fn intermediate_axis_spin_flips() {
 /// perturbation stay inside a 0.01 rad cone about their axis for 6 s.
 #[test]
 fn extreme_axis_spins_are_stable() {
-    for (axis, w0) in [("x", Vector3::new(10.0, 1e-2, 1e-2)), ("z", Vector3::new(1e-2, 1e-2, 10.0))] {
-        let e = if axis == "x" { Vector3::x() } else { Vector3::z() };
+    for (axis, w0) in [
+        ("x", Vector3::new(10.0, 1e-2, 1e-2)),
+        ("z", Vector3::new(1e-2, 1e-2, 10.0)),
+    ] {
+        let e = if axis == "x" {
+            Vector3::x()
+        } else {
+            Vector3::z()
+        };
         let traj = spin(w0, 6.0);
         let cone = traj.iter().map(|(_, w)| angle(w, &e)).fold(0.0, f64::max);
         eprintln!("spin about {axis}: max angle of omega to the axis {cone:e} rad");

@@ -6,7 +6,10 @@ use common::*;
 use nalgebra::{DVector, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use strider_multibody::{center_of_mass, configuration, crba, kinetic_energy, momentum, nonlinear_effects, potential_energy, Data};
+use strider_multibody::{
+    center_of_mass, configuration, crba, kinetic_energy, momentum, nonlinear_effects,
+    potential_energy, Data,
+};
 
 /// T = ½ vᵀ M v; g(q) = h(q, 0) = ∂U/∂q (central differences along
 /// integrate); U = -m g·com; linear momentum = m · d(com)/dt.
@@ -23,15 +26,31 @@ fn energy_identities() {
         let t = kinetic_energy(&model, &mut data, &q, &v).unwrap();
         assert!((t - 0.5 * v.dot(&(&m * &v))).abs() < 1e-12 * t);
 
-        let grav = nonlinear_effects(&model, &mut data, &q, &DVector::zeros(model.nv), &[]).unwrap().clone();
+        let grav = nonlinear_effects(&model, &mut data, &q, &DVector::zeros(model.nv), &[])
+            .unwrap()
+            .clone();
         let eps = 1e-6;
         for k in 0..model.nv {
             let mut dv = DVector::zeros(model.nv);
             dv[k] = eps;
-            let up = potential_energy(&model, &mut data, &configuration::integrate(&model, &q, &dv).unwrap()).unwrap();
-            let um = potential_energy(&model, &mut data, &configuration::integrate(&model, &q, &(-&dv)).unwrap()).unwrap();
+            let up = potential_energy(
+                &model,
+                &mut data,
+                &configuration::integrate(&model, &q, &dv).unwrap(),
+            )
+            .unwrap();
+            let um = potential_energy(
+                &model,
+                &mut data,
+                &configuration::integrate(&model, &q, &(-&dv)).unwrap(),
+            )
+            .unwrap();
             let fd = (up - um) / (2.0 * eps);
-            assert!((fd - grav[k]).abs() < 1e-6 * grav.amax().max(1.0), "k = {k}: dU/dq {fd} vs g {}", grav[k]);
+            assert!(
+                (fd - grav[k]).abs() < 1e-6 * grav.amax().max(1.0),
+                "k = {k}: dU/dq {fd} vs g {}",
+                grav[k]
+            );
         }
 
         let com = center_of_mass(&model, &mut data, &q).unwrap();
@@ -40,8 +59,18 @@ fn energy_identities() {
         assert!((u + model.total_mass() * g.dot(&com)).abs() < 1e-12 * u.abs().max(1.0));
 
         let h = 1e-6;
-        let cp = center_of_mass(&model, &mut data, &configuration::integrate(&model, &q, &(&v * h)).unwrap()).unwrap();
-        let cm = center_of_mass(&model, &mut data, &configuration::integrate(&model, &q, &(&v * -h)).unwrap()).unwrap();
+        let cp = center_of_mass(
+            &model,
+            &mut data,
+            &configuration::integrate(&model, &q, &(&v * h)).unwrap(),
+        )
+        .unwrap();
+        let cm = center_of_mass(
+            &model,
+            &mut data,
+            &configuration::integrate(&model, &q, &(&v * -h)).unwrap(),
+        )
+        .unwrap();
         let vcom = (cp - cm) / (2.0 * h);
         let p = momentum(&model, &mut data, &q, &v).unwrap();
         assert!((p.linear - vcom * model.total_mass()).amax() < 1e-6 * p.linear.amax().max(1.0));

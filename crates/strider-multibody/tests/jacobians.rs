@@ -7,11 +7,17 @@ use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use strider_multibody::{
-    body_jacobian, configuration, forward_kinematics, forward_kinematics_acc, point_acceleration, point_jacobian,
-    point_velocity, update_placements, Data, Model,
+    body_jacobian, configuration, forward_kinematics, forward_kinematics_acc, point_acceleration,
+    point_jacobian, point_velocity, update_placements, Data, Model,
 };
 
-fn world_point(model: &Model, data: &mut Data, q: &DVector<f64>, i: usize, p: &Vector3<f64>) -> Vector3<f64> {
+fn world_point(
+    model: &Model,
+    data: &mut Data,
+    q: &DVector<f64>,
+    i: usize,
+    p: &Vector3<f64>,
+) -> Vector3<f64> {
     update_placements(model, data, q).unwrap();
     data.o_m_i[i].act_point(p)
 }
@@ -31,7 +37,10 @@ fn jacobians_times_v_equal_velocities() {
             let p = v3(&mut r, 0.5);
             let jv = point_jacobian(&model, &mut data, i, &p).unwrap() * &v;
             let pv = point_velocity(&model, &data, i, &p).unwrap();
-            assert!((jv - pv).amax() < 1e-12 * pv.amax().max(1.0), "body {i}: {jv} vs {pv}");
+            assert!(
+                (jv - pv).amax() < 1e-12 * pv.amax().max(1.0),
+                "body {i}: {jv} vs {pv}"
+            );
             let jb = body_jacobian(&model, &mut data, i).unwrap().clone();
             let bv = &jb * &v;
             assert!((bv - data.v[i].to_vector()).amax() < 1e-12 * bv.amax().max(1.0));
@@ -66,10 +75,16 @@ fn point_jacobian_matches_finite_differences() {
                 dv[k] = eps;
                 let qp = configuration::integrate(&model, &q, &dv).unwrap();
                 let qm = configuration::integrate(&model, &q, &(-&dv)).unwrap();
-                let fd = (world_point(&model, &mut data, &qp, i, &p) - world_point(&model, &mut data, &qm, i, &p)) / (2.0 * eps);
+                let fd = (world_point(&model, &mut data, &qp, i, &p)
+                    - world_point(&model, &mut data, &qm, i, &p))
+                    / (2.0 * eps);
                 let e = (fd - jac.column(k)).amax();
                 worst = worst.max(e);
-                assert!(e < 1e-6, "body {i}, column {k}: fd {fd} vs J {}", jac.column(k));
+                assert!(
+                    e < 1e-6,
+                    "body {i}, column {k}: fd {fd} vs J {}",
+                    jac.column(k)
+                );
             }
         }
     }
@@ -99,7 +114,10 @@ fn point_acceleration_matches_finite_differences() {
             point_velocity(&model, &data, i, &p).unwrap()
         };
         let fd = (vel(1.0) - vel(-1.0)) / (2.0 * h);
-        assert!((fd - acc).amax() < 1e-6 * acc.amax().max(1.0), "body {i}: fd {fd} vs {acc}");
+        assert!(
+            (fd - acc).amax() < 1e-6 * acc.amax().max(1.0),
+            "body {i}: fd {fd} vs {acc}"
+        );
     }
 }
 

@@ -2,11 +2,18 @@
 
 use nalgebra::{DVector, Matrix3, Unit, Vector3};
 use strider_multibody::{
-    aba, crba, forward_kinematics, rnea, sample, BodyDesc, Data, Force, Inertia, JointKind, ModelBuilder, ModelError, SE3,
+    aba, crba, forward_kinematics, rnea, sample, BodyDesc, Data, Force, Inertia, JointKind,
+    ModelBuilder, ModelError, SE3,
 };
 
 fn body(name: &str, parent: Option<usize>, joint: JointKind) -> BodyDesc {
-    BodyDesc { name: name.into(), parent, joint, placement: SE3::identity(), inertia: Inertia::from_box(1.0, 0.1, 0.1, 0.1).unwrap() }
+    BodyDesc {
+        name: name.into(),
+        parent,
+        joint,
+        placement: SE3::identity(),
+        inertia: Inertia::from_box(1.0, 0.1, 0.1, 0.1).unwrap(),
+    }
 }
 
 fn msg(e: ModelError) -> String {
@@ -16,23 +23,42 @@ fn msg(e: ModelError) -> String {
 #[test]
 fn bad_descriptions_are_refused() {
     let mut b = ModelBuilder::new(Vector3::new(0.0, 0.0, -9.81));
-    assert_eq!(b.add_body(body("root", None, JointKind::FreeFlyer)).unwrap(), 0);
+    assert_eq!(
+        b.add_body(body("root", None, JointKind::FreeFlyer))
+            .unwrap(),
+        0
+    );
 
-    let e = msg(b.add_body(body("x", Some(3), JointKind::revolute_x())).unwrap_err());
+    let e = msg(b
+        .add_body(body("x", Some(3), JointKind::revolute_x()))
+        .unwrap_err());
     assert!(e.contains("parent index 3") && e.contains("0..1"), "{e}");
 
-    let e = msg(b.add_body(body("ff", Some(0), JointKind::FreeFlyer)).unwrap_err());
+    let e = msg(b
+        .add_body(body("ff", Some(0), JointKind::FreeFlyer))
+        .unwrap_err());
     assert!(e.contains("FreeFlyer") && e.contains("root"), "{e}");
 
-    let e = msg(b.add_body(body("root", Some(0), JointKind::revolute_x())).unwrap_err());
+    let e = msg(b
+        .add_body(body("root", Some(0), JointKind::revolute_x()))
+        .unwrap_err());
     assert!(e.contains("'root'"), "{e}");
-    assert!(b.add_body(body("", Some(0), JointKind::revolute_x())).is_err());
+    assert!(b
+        .add_body(body("", Some(0), JointKind::revolute_x()))
+        .is_err());
 
-    let zero_axis = JointKind::Revolute { axis: Unit::new_unchecked(Vector3::zeros()) };
+    let zero_axis = JointKind::Revolute {
+        axis: Unit::new_unchecked(Vector3::zeros()),
+    };
     let e = msg(b.add_body(body("z", Some(0), zero_axis)).unwrap_err());
     assert!(e.contains("norm 0") && e.contains("unit"), "{e}");
-    let long_axis = JointKind::Revolute { axis: Unit::new_unchecked(Vector3::new(2.0, 0.0, 0.0)) };
-    assert!(matches!(b.add_body(body("l", Some(0), long_axis)), Err(ModelError::InvalidAxis { .. })));
+    let long_axis = JointKind::Revolute {
+        axis: Unit::new_unchecked(Vector3::new(2.0, 0.0, 0.0)),
+    };
+    assert!(matches!(
+        b.add_body(body("l", Some(0), long_axis)),
+        Err(ModelError::InvalidAxis { .. })
+    ));
 
     let mut neg = body("neg", Some(0), JointKind::revolute_y());
     neg.inertia.mass = -1.0;
@@ -42,7 +68,10 @@ fn bad_descriptions_are_refused() {
     let mut npd = body("npd", Some(0), JointKind::revolute_y());
     npd.inertia.rotational = Matrix3::from_diagonal(&Vector3::new(1.0, -0.5, 1.0));
     let e = msg(b.add_body(npd).unwrap_err());
-    assert!(e.contains("positive semi-definite") && e.contains("-0.5"), "{e}");
+    assert!(
+        e.contains("positive semi-definite") && e.contains("-0.5"),
+        "{e}"
+    );
 
     let mut badpl = body("pl", Some(0), JointKind::revolute_y());
     badpl.placement.rotation *= 1.1;
@@ -52,9 +81,13 @@ fn bad_descriptions_are_refused() {
     // The refused bodies were not added.
     assert_eq!(b.clone().build().unwrap().nbodies(), 1);
 
-    assert!(matches!(ModelBuilder::new(Vector3::zeros()).build(), Err(ModelError::EmptyModel)));
+    assert!(matches!(
+        ModelBuilder::new(Vector3::zeros()).build(),
+        Err(ModelError::EmptyModel)
+    ));
     let mut g = ModelBuilder::new(Vector3::new(f64::NAN, 0.0, 0.0));
-    g.add_body(body("a", None, JointKind::revolute_x())).unwrap();
+    g.add_body(body("a", None, JointKind::revolute_x()))
+        .unwrap();
     assert!(matches!(g.build(), Err(ModelError::InvalidGravity { .. })));
 }
 
@@ -82,17 +115,22 @@ fn bad_arguments_are_refused() {
     assert!((m1 - m0).amax() < 1e-15);
     // Data of another model.
     let mut b = ModelBuilder::new(Vector3::zeros());
-    b.add_body(body("a", None, JointKind::revolute_x())).unwrap();
+    b.add_body(body("a", None, JointKind::revolute_x()))
+        .unwrap();
     let other = b.build().unwrap();
     let mut od = Data::new(&other);
-    assert!(matches!(forward_kinematics(&model, &mut od, &q, &v), Err(ModelError::DataMismatch { .. })));
+    assert!(matches!(
+        forward_kinematics(&model, &mut od, &q, &v),
+        Err(ModelError::DataMismatch { .. })
+    ));
 }
 
 /// A massless-about-its-axis leaf (point mass on the axis) gives an error, not NaN.
 #[test]
 fn singular_articulated_inertia_is_reported() {
     let mut b = ModelBuilder::new(Vector3::new(0.0, 0.0, -9.81));
-    b.add_body(body("base", None, JointKind::revolute_y())).unwrap();
+    b.add_body(body("base", None, JointKind::revolute_y()))
+        .unwrap();
     let mut leaf = body("leaf", Some(0), JointKind::revolute_z());
     leaf.inertia = Inertia::point_mass(1.0, Vector3::new(0.0, 0.0, 0.3)).unwrap();
     b.add_body(leaf).unwrap();

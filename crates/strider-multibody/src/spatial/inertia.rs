@@ -43,7 +43,11 @@ impl Default for Inertia {
 
 impl Inertia {
     /// An inertia from its parts, checked by [`Inertia::validate`].
-    pub fn new(mass: f64, lever: Vector3<f64>, rotational: Matrix3<f64>) -> Result<Self, ModelError> {
+    pub fn new(
+        mass: f64,
+        lever: Vector3<f64>,
+        rotational: Matrix3<f64>,
+    ) -> Result<Self, ModelError> {
         let i = Self {
             mass,
             lever,

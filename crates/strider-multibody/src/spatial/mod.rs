@@ -15,8 +15,8 @@ mod serde_impl;
 pub use force::Force;
 pub use inertia::Inertia;
 pub use motion::Motion;
-pub use se3::SE3;
 pub(crate) use se3::axis_rotation;
+pub use se3::SE3;
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -194,7 +194,12 @@ impl SE3 {
     /// Why this is not a proper rigid transform, if it is not (tolerance
     /// `1e-9` on `R^T R - I` and on `det R - 1`).
     pub(crate) fn rigidity_error(&self) -> Option<String> {
-        if self.rotation.iter().chain(self.translation.iter()).any(|x| !x.is_finite()) {
+        if self
+            .rotation
+            .iter()
+            .chain(self.translation.iter())
+            .any(|x| !x.is_finite())
+        {
             return Some(format!(
                 "non-finite entry in rotation {:?} or translation {:?}",
                 self.rotation.as_slice(),

@@ -54,7 +54,10 @@ impl Serialize for Motion {
 impl<'de> Deserialize<'de> for Motion {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let r = PairRepr::deserialize(d)?;
-        Ok(Motion::new(Vector3::from(r.linear), Vector3::from(r.angular)))
+        Ok(Motion::new(
+            Vector3::from(r.linear),
+            Vector3::from(r.angular),
+        ))
     }
 }
 
@@ -71,7 +74,10 @@ impl Serialize for Force {
 impl<'de> Deserialize<'de> for Force {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let r = PairRepr::deserialize(d)?;
-        Ok(Force::new(Vector3::from(r.linear), Vector3::from(r.angular)))
+        Ok(Force::new(
+            Vector3::from(r.linear),
+            Vector3::from(r.angular),
+        ))
     }
 }
 
@@ -88,7 +94,10 @@ impl Serialize for SE3 {
 impl<'de> Deserialize<'de> for SE3 {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let r = Se3Repr::deserialize(d)?;
-        Ok(SE3::new(from_rows(&r.rotation), Vector3::from(r.translation)))
+        Ok(SE3::new(
+            from_rows(&r.rotation),
+            Vector3::from(r.translation),
+        ))
     }
 }
 

@@ -5,7 +5,11 @@ use rand_chacha::ChaCha8Rng;
 use super::*;
 
 fn v3(r: &mut ChaCha8Rng) -> Vector3<f64> {
-    Vector3::new(r.gen_range(-1.0..1.0), r.gen_range(-1.0..1.0), r.gen_range(-1.0..1.0))
+    Vector3::new(
+        r.gen_range(-1.0..1.0),
+        r.gen_range(-1.0..1.0),
+        r.gen_range(-1.0..1.0),
+    )
 }
 fn motion(r: &mut ChaCha8Rng) -> Motion {
     Motion::new(v3(r), v3(r))
@@ -18,7 +22,13 @@ fn se3(r: &mut ChaCha8Rng) -> SE3 {
     SE3::from_axis_angle(&axis, r.gen_range(-3.0..3.0)) * SE3::from_translation(v3(r) * 2.0)
 }
 fn inertia(r: &mut ChaCha8Rng) -> Inertia {
-    let b = Inertia::from_box(r.gen_range(0.1..5.0), r.gen_range(0.1..1.0), r.gen_range(0.1..1.0), r.gen_range(0.1..1.0)).unwrap();
+    let b = Inertia::from_box(
+        r.gen_range(0.1..5.0),
+        r.gen_range(0.1..1.0),
+        r.gen_range(0.1..1.0),
+        r.gen_range(0.1..1.0),
+    )
+    .unwrap();
     b.transform(&se3(r))
 }
 
@@ -39,7 +49,10 @@ fn dual_action_is_inverse_transpose() {
         assert!((xs * ff.to_vector() - m.act_force(&ff).to_vector()).amax() < 1e-13);
         assert!(m.inv_act_motion(&m.act_motion(&mm)).is_approx(&mm, 1e-13));
         assert!(m.inv_act_force(&m.act_force(&ff)).is_approx(&ff, 1e-13));
-        assert!(m.inverse().act_motion(&mm).is_approx(&m.inv_act_motion(&mm), 1e-13));
+        assert!(m
+            .inverse()
+            .act_motion(&mm)
+            .is_approx(&m.inv_act_motion(&mm), 1e-13));
         let h = m.to_homogeneous();
         let p = v3(&mut r);
         let ph = h * nalgebra::Vector4::new(p.x, p.y, p.z, 1.0);
@@ -54,16 +67,26 @@ fn composition_acts_as_successive_actions() {
     for _ in 0..N {
         let (a, b) = (se3(&mut r), se3(&mut r));
         let (m, f) = (motion(&mut r), force(&mut r));
-        assert!((a * b).act_motion(&m).is_approx(&a.act_motion(&b.act_motion(&m)), 1e-12));
-        assert!((a * b).act_force(&f).is_approx(&a.act_force(&b.act_force(&f)), 1e-12));
-        assert!((a * b).is_approx(&SE3::from_homogeneous_for_test(a.to_homogeneous() * b.to_homogeneous()), 1e-13));
+        assert!((a * b)
+            .act_motion(&m)
+            .is_approx(&a.act_motion(&b.act_motion(&m)), 1e-12));
+        assert!((a * b)
+            .act_force(&f)
+            .is_approx(&a.act_force(&b.act_force(&f)), 1e-12));
+        assert!((a * b).is_approx(
+            &SE3::from_homogeneous_for_test(a.to_homogeneous() * b.to_homogeneous()),
+            1e-13
+        ));
         assert!((a * a.inverse()).is_approx(&SE3::identity(), 1e-13));
     }
 }
 
 impl SE3 {
     fn from_homogeneous_for_test(h: nalgebra::Matrix4<f64>) -> SE3 {
-        SE3::new(h.fixed_view::<3, 3>(0, 0).into_owned(), h.fixed_view::<3, 1>(0, 3).into_owned())
+        SE3::new(
+            h.fixed_view::<3, 3>(0, 0).into_owned(),
+            h.fixed_view::<3, 1>(0, 3).into_owned(),
+        )
     }
 }
 
@@ -83,21 +106,32 @@ fn cross_products() {
     for _ in 0..N {
         let (a, b, c) = (motion(&mut r), motion(&mut r), motion(&mut r));
         // Jacobi identity.
-        let j = a.cross_motion(&b.cross_motion(&c)) + b.cross_motion(&c.cross_motion(&a)) + c.cross_motion(&a.cross_motion(&b));
+        let j = a.cross_motion(&b.cross_motion(&c))
+            + b.cross_motion(&c.cross_motion(&a))
+            + c.cross_motion(&a.cross_motion(&b));
         assert!(j.is_approx(&Motion::zero(), 1e-14));
         // Antisymmetry.
         assert!(a.cross_motion(&b).is_approx(&-b.cross_motion(&a), 1e-15));
         // v×* = -(v×)^T, and matrices agree with the methods.
         let f = force(&mut r);
         assert!((a.cross_force_matrix() + a.cross_motion_matrix().transpose()).amax() < 1e-15);
-        assert!((a.cross_motion_matrix() * b.to_vector() - a.cross_motion(&b).to_vector()).amax() < 1e-14);
-        assert!((a.cross_force_matrix() * f.to_vector() - a.cross_force(&f).to_vector()).amax() < 1e-14);
+        assert!(
+            (a.cross_motion_matrix() * b.to_vector() - a.cross_motion(&b).to_vector()).amax()
+                < 1e-14
+        );
+        assert!(
+            (a.cross_force_matrix() * f.to_vector() - a.cross_force(&f).to_vector()).amax() < 1e-14
+        );
         // Duality: (a × b)·f = -b·(a ×* f).
         assert!((a.cross_motion(&b).dot(&f) + b.dot(&a.cross_force(&f))).abs() < 1e-14);
         // Cross products commute with frame changes.
         let x = se3(&mut r);
-        assert!(x.act_motion(&a.cross_motion(&b)).is_approx(&x.act_motion(&a).cross_motion(&x.act_motion(&b)), 1e-12));
-        assert!(x.act_force(&a.cross_force(&f)).is_approx(&x.act_motion(&a).cross_force(&x.act_force(&f)), 1e-12));
+        assert!(x
+            .act_motion(&a.cross_motion(&b))
+            .is_approx(&x.act_motion(&a).cross_motion(&x.act_motion(&b)), 1e-12));
+        assert!(x
+            .act_force(&a.cross_force(&f))
+            .is_approx(&x.act_motion(&a).cross_force(&x.act_force(&f)), 1e-12));
     }
 }
 
@@ -122,7 +156,9 @@ fn inertia_algebra() {
         assert!((t.kinetic_energy(&x.act_motion(&v)) - i1.kinetic_energy(&v)).abs() < 1e-11);
         assert!(i1.kinetic_energy(&v) > 0.0);
         assert!(i1.to_matrix().cholesky().is_some());
-        assert!((i1.rotational_about_origin() - i1.to_matrix().fixed_view::<3, 3>(3, 3)).amax() < 1e-12);
+        assert!(
+            (i1.rotational_about_origin() - i1.to_matrix().fixed_view::<3, 3>(3, 3)).amax() < 1e-12
+        );
     }
 }
 
@@ -131,14 +167,21 @@ fn inertia_validation() {
     assert!(Inertia::new(-1.0, Vector3::zeros(), Matrix3::identity()).is_err());
     assert!(Inertia::new(0.0, Vector3::zeros(), Matrix3::identity()).is_err());
     assert!(Inertia::new(1.0, Vector3::zeros(), -Matrix3::identity()).is_err());
-    assert!(Inertia::new(1.0, Vector3::zeros(), Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 3.0))).is_err());
+    assert!(Inertia::new(
+        1.0,
+        Vector3::zeros(),
+        Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 3.0))
+    )
+    .is_err());
     let mut asym = Matrix3::identity();
     asym[(0, 1)] = 0.1;
     assert!(Inertia::new(1.0, Vector3::zeros(), asym).is_err());
     assert!(Inertia::new(1.0, Vector3::new(f64::NAN, 0.0, 0.0), Matrix3::identity()).is_err());
     assert!(Inertia::point_mass(1.0, Vector3::x()).is_ok());
     assert!(Inertia::from_cylinder(1.0, 0.0, 1.0).is_ok());
-    let e = Inertia::new(-2.5, Vector3::zeros(), Matrix3::identity()).unwrap_err().to_string();
+    let e = Inertia::new(-2.5, Vector3::zeros(), Matrix3::identity())
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("-2.5") && e.contains("> 0"), "{e}");
 }
 

@@ -5,7 +5,9 @@
 use nalgebra::{DVector, Unit, Vector3};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use strider_multibody::{configuration, BodyDesc, Data, Force, Inertia, JointKind, Model, ModelBuilder, SE3};
+use strider_multibody::{
+    configuration, BodyDesc, Data, Force, Inertia, JointKind, Model, ModelBuilder, SE3,
+};
 
 pub fn v3(r: &mut ChaCha8Rng, s: f64) -> Vector3<f64> {
     Vector3::new(r.gen_range(-s..s), r.gen_range(-s..s), r.gen_range(-s..s))
@@ -83,7 +85,9 @@ pub fn random_q(r: &mut ChaCha8Rng, model: &Model) -> DVector<f64> {
 }
 
 pub fn random_fext(r: &mut ChaCha8Rng, model: &Model) -> Vec<Force> {
-    (0..model.nbodies()).map(|_| Force::new(v3(r, 5.0), v3(r, 2.0))).collect()
+    (0..model.nbodies())
+        .map(|_| Force::new(v3(r, 5.0), v3(r, 2.0)))
+        .collect()
 }
 
 pub fn rel_err(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
@@ -107,9 +111,30 @@ const A: [[f64; 6]; 6] = [
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 const B4: [f64; 7] = [
     5179.0 / 57600.0,
@@ -123,7 +148,14 @@ const B4: [f64; 7] = [
 
 impl<'m> Dopri<'m> {
     pub fn new(model: &'m Model, rtol: f64, atol: f64, normalize: bool) -> Self {
-        Self { model, data: Data::new(model), rtol, atol, normalize, steps: 0 }
+        Self {
+            model,
+            data: Data::new(model),
+            rtol,
+            atol,
+            normalize,
+            steps: 0,
+        }
     }
 
     fn rhs(&mut self, y: &DVector<f64>) -> DVector<f64> {
@@ -132,7 +164,9 @@ impl<'m> Dopri<'m> {
         let v = y.rows(nq, nv).into_owned();
         let tau = DVector::zeros(nv);
         let qd = configuration::q_dot(self.model, &q, &v).unwrap();
-        let a = strider_multibody::aba(self.model, &mut self.data, &q, &v, &tau, &[]).unwrap().clone();
+        let a = strider_multibody::aba(self.model, &mut self.data, &q, &v, &tau, &[])
+            .unwrap()
+            .clone();
         let mut out = DVector::zeros(nq + nv);
         out.rows_mut(0, nq).copy_from(&qd);
         out.rows_mut(nq, nv).copy_from(&a);
@@ -201,7 +235,11 @@ impl<'m> Dopri<'m> {
                 let v = y.rows(nq, nv).into_owned();
                 observe(t, &q, &v);
             }
-            let fac = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
+            let fac = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
             h *= fac;
         }
         (y.rows(0, nq).into_owned(), y.rows(nq, nv).into_owned())
