@@ -366,7 +366,7 @@ impl Simulation {
         Biped::check_state(q, v)?;
         let it = biped.config.integrator;
         let options = Options {
-            method: Method::Rodas4,
+            method: Method::Ros34pw2,
             rtol: it.rtol,
             atol: it.atol,
             max_step: it.max_step,

@@ -15,6 +15,41 @@ fn main() {
     let v0 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.6);
     let angle = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(0.22);
     let mut params = params;
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    if let Some(x) = env("HIP") {
+        params.hip_angle = x;
+    }
+    if let Some(x) = env("HKP") {
+        params.hip.kp = x;
+    }
+    if let Some(x) = env("HKD") {
+        params.hip.kd = x;
+    }
+    if let Some(x) = env("AKP") {
+        params.ankle.kp = x;
+    }
+    if let Some(x) = env("AKD") {
+        params.ankle.kd = x;
+    }
+    if let Some(x) = env("SWA") {
+        params.swing_ankle = x;
+    }
+    if let Some(x) = env("STA") {
+        params.stance_ankle = x;
+    }
+    if let Some(x) = env("MST") {
+        params.min_swing_time = x;
+    }
+    if let Some(x) = env("TDF") {
+        params.touchdown_force = x;
+    }
+    if let Some(k) = env("SPK") {
+        params.speed = Some(strider_gait::SpeedControl {
+            k,
+            v_ref: env("VREF").unwrap_or(0.66),
+            max_angle: env("SPMAX").unwrap_or(0.4),
+        });
+    }
     if let Some(off) = args.get(5) {
         params.swing_floor_off = off == "1";
     }

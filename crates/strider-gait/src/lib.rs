@@ -6,6 +6,8 @@
 pub mod controller;
 pub mod params;
 pub mod placement;
+pub mod search;
+pub mod tuning;
 pub mod walk;
 
 pub use controller::{Phase, Touchdown, Transition, WalkingController};

@@ -76,7 +76,12 @@ impl Default for WalkParams {
 }
 
 impl WalkParams {
-    /// The thesis' 2D gait (§2.5.1, Table 2.2/2.3).
+    /// The 2D gait (§2.5.1): Table 2.2's hip setpoints and gains, swing ankle, aligner and
+    /// optional floor switching, with the parameters the thesis leaves unstated (ankle
+    /// gains, stance ankle setpoint, speed controller, touchdown detection) from the CMA-ES
+    /// search `strider biped tune --mode 2d` (seed 7, 14 generations of 12; see
+    /// docs/biped.md). With them the push start settles onto a periodic gait within about
+    /// five steps.
     pub fn two_d() -> Self {
         WalkParams {
             mode: WalkMode::TwoD,
@@ -86,18 +91,25 @@ impl WalkParams {
                 kd: 100.0,
             },
             swing_ankle: -0.25,
-            stance_ankle: 0.0,
-            ankle: Gains { kp: 200.0, kd: 2.0 },
+            stance_ankle: -0.3,
+            ankle: Gains {
+                kp: 366.3,
+                kd: 18.45,
+            },
             splay: 0.0,
             splay_gains: Gains {
                 kp: 300.0,
                 kd: 20.0,
             },
             swing_floor_off: true,
-            touchdown_force: 5.0,
-            min_swing_time: 0.05,
+            touchdown_force: 2.362,
+            min_swing_time: 0.043,
             aligner: AlignerParams::WALK_2D,
-            speed: None,
+            speed: Some(SpeedControl {
+                k: 2.237,
+                v_ref: 0.656,
+                max_angle: 0.196,
+            }),
         }
     }
 

@@ -65,8 +65,9 @@ impl Default for WalkOptions {
     fn default() -> Self {
         WalkOptions {
             steps: 20,
-            v0: 0.6,
-            start_angle: 0.22,
+            // From the same search as `WalkParams::two_d`.
+            v0: 0.533,
+            start_angle: 0.189,
             placement: Placement::Fixed,
             disturbances: Disturbances::default(),
             v_ramp: None,
@@ -191,26 +192,37 @@ impl WalkResult {
     }
 }
 
-/// The push start: right foot just touched down ahead, left foot behind, both level on
-/// the floor at their static penetration, the torso upright moving forward at `v0` with
-/// the stance leg rotating about its foot (state 1 begins).
-pub fn start_state(biped: &Biped, v0: f64, half_angle: f64) -> (Vec<f64>, Vec<f64>) {
+/// The push start, at the instant state 1 begins: the right foot has just touched down
+/// ahead with its ankle at the stance setpoint (so it lands on its heel, tilted with the
+/// leg), the left foot is behind with its ankle at the swing setpoint; the torso is
+/// upright and moves forward at `v0` with the stance leg rotating about its foot.
+pub fn start_state(
+    biped: &Biped,
+    params: &WalkParams,
+    v0: f64,
+    half_angle: f64,
+) -> (Vec<f64>, Vec<f64>) {
     let c = &biped.config;
     let legs = c.upper_leg_length + c.lower_leg_length;
-    let d = c.floor.static_penetration(c.total_mass() * c.gravity / 2.0);
+    let d = c.floor.static_penetration(c.total_mass() * c.gravity);
     let mut q = biped.standing_q(d).as_slice().to_vec();
-    q[2] = c.foot.semi_axes[2] - d + legs * half_angle.cos();
+    // The stance foot is pitched by -half_angle + stance ankle; its centre sits at the
+    // support distance of the tilted ellipsoid above the floor.
+    let [a, _, cz] = c.foot.semi_axes;
+    let tilt = -half_angle + params.stance_ankle;
+    let centre = (a * a * tilt.sin().powi(2) + cz * cz * tilt.cos().powi(2)).sqrt();
+    q[2] = centre - d + legs * half_angle.cos();
     let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
     set(&mut q, Side::Right, Joint::Hip, -half_angle);
-    set(&mut q, Side::Right, Joint::Ankle, half_angle);
+    set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
     set(&mut q, Side::Left, Joint::Hip, half_angle);
-    set(&mut q, Side::Left, Joint::Ankle, -half_angle);
+    set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle);
+    set(&mut q, Side::Left, Joint::Splay, 0.0);
     let mut v = vec![0.0; strider_biped::NV];
     v[0] = v0;
     v[2] = v0 * half_angle.tan();
     let rate = v0 / (legs * half_angle.cos());
     v[Biped::v_index(Joint::Hip.of(Side::Right))] = rate;
-    v[Biped::v_index(Joint::Ankle.of(Side::Right))] = -rate;
     (q, v)
 }
 
@@ -303,7 +315,7 @@ where
             "v_ramp needs speed control (params.speed) on".into(),
         ));
     }
-    let (q, v) = start_state(biped, options.v0, options.start_angle);
+    let (q, v) = start_state(biped, params, options.v0, options.start_angle);
     let mut sim = Simulation::new(biped.clone(), &q, &v, Mode::default())?;
     sim.sample_dt = options.sample_dt;
     let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, options.placement);
