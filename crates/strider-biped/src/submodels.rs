@@ -85,14 +85,25 @@ impl KneeLock {
     }
 }
 
-/// One-sided PD end stops pushing a joint back into `[lo, hi]`. The torque never pulls the
-/// joint outward (a stop cannot be sticky), so it is clamped at zero on the way out.
+/// Penetration of an end stop (rad) at which its damping reaches the stop's `kd`.
+pub const END_STOP_DAMPING_DEPTH: f64 = 0.01;
+
+/// One-sided end stops pushing a joint back into `[lo, hi]`, in the Hunt–Crossley form of
+/// the floor: with `delta` the depth past the stop, `tau = kp delta + (kd / delta0) delta
+/// (-q_dot_into_stop)`, clamped so it never pulls (`delta0` =
+/// [`END_STOP_DAMPING_DEPTH`]). The damping grows with the depth, so the torque is
+/// continuous when the joint arrives at the stop with speed; a plain `kp delta - kd q_dot`
+/// would jump by `kd |q_dot|` there, which an error-controlled integrator can only cross
+/// with vanishing steps.
 pub fn end_stop_torque(range: [f64; 2], gains: Gains, q: f64, qd: f64) -> f64 {
     let [lo, hi] = range;
+    let lambda = gains.kd / END_STOP_DAMPING_DEPTH;
     if q < lo {
-        (gains.kp * (lo - q) - gains.kd * qd).max(0.0)
+        let d = lo - q;
+        (d * (gains.kp - lambda * qd)).max(0.0)
     } else if q > hi {
-        (gains.kp * (hi - q) - gains.kd * qd).min(0.0)
+        let d = q - hi;
+        -(d * (gains.kp + lambda * qd)).max(0.0)
     } else {
         0.0
     }
@@ -160,6 +171,14 @@ mod tests {
         assert_eq!(end_stop_torque([0.0, 1.6], g, 0.5, -3.0), 0.0);
         // Leaving the stop fast: the damper would pull, so the torque is clamped.
         assert_eq!(end_stop_torque([0.0, 1.6], g, -1e-4, 10.0), 0.0);
+        // Arriving fast: continuous at the stop (no jump of kd |q_dot|).
+        let tiny = end_stop_torque([0.0, 1.6], g, -1e-12, -5.0);
+        assert!(tiny > 0.0 && tiny < 1e-6, "{tiny}");
+        // At the damping depth the damping is kd.
+        let d = END_STOP_DAMPING_DEPTH;
+        let slope =
+            end_stop_torque([0.0, 1.6], g, -d, -1.0) - end_stop_torque([0.0, 1.6], g, -d, 0.0);
+        assert!((slope - g.kd).abs() < 1e-9, "{slope}");
     }
 
     #[test]

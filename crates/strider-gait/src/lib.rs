@@ -4,6 +4,7 @@
 #![warn(missing_docs)]
 
 pub mod controller;
+pub mod gait;
 pub mod params;
 pub mod placement;
 pub mod search;

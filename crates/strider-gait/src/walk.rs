@@ -226,6 +226,25 @@ pub fn start_state(
     (q, v)
 }
 
+/// Sets the simulation's mode for the controller's current state (what the controller
+/// would have switched to at the touchdown that began it).
+pub fn apply_initial(sim: &mut Simulation, ctrl: &WalkingController) {
+    let (q, v) = sim.y.as_slice().split_at(NQ);
+    let mut ws = strider_biped::Workspace::new(&sim.biped);
+    let _ = sim.biped.evaluate(&mut ws, &sim.mode, q, v);
+    let probe = strider_biped::sim::Probe {
+        biped: &sim.biped,
+        t: sim.t,
+        q: ws.q_normalised(),
+        v,
+        data: &ws.data,
+        feet: &ws.feet,
+    };
+    let mut mode = sim.mode;
+    ctrl.apply(&probe, &mut mode);
+    sim.mode = mode;
+}
+
 /// Accumulates a step's metrics from the output samples.
 #[derive(Default)]
 struct Accumulator {
@@ -319,22 +338,7 @@ where
     let mut sim = Simulation::new(biped.clone(), &q, &v, Mode::default())?;
     sim.sample_dt = options.sample_dt;
     let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, options.placement);
-    {
-        let (q, v) = sim.y.as_slice().split_at(NQ);
-        let mut ws = strider_biped::Workspace::new(&sim.biped);
-        let _ = sim.biped.evaluate(&mut ws, &sim.mode, q, v);
-        let probe = strider_biped::sim::Probe {
-            biped: &sim.biped,
-            t: 0.0,
-            q: ws.q_normalised(),
-            v,
-            data: &ws.data,
-            feet: &ws.feet,
-        };
-        let mut mode = sim.mode;
-        ctrl.apply(&probe, &mut mode);
-        sim.mode = mode;
-    }
+    apply_initial(&mut sim, &ctrl);
     let m_g = biped.config.total_mass() * biped.config.gravity;
     let hip_width = biped.config.hip_width;
     let mut rng = ChaCha8Rng::seed_from_u64(options.disturbances.seed);

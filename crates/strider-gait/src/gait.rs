@@ -1,0 +1,364 @@
+//! The periodic-gait finder: the 8-DOF counterpart of the simple walker's limit cycle.
+//!
+//! The Poincaré section is swing-foot touchdown. The *step map* takes the biped's full state
+//! at the touchdown that starts state 1 (right stance), simulates one step to the touchdown
+//! that starts state 3, and mirrors the result left↔right so it is again a state-1 start.
+//! A periodic (left-right symmetric) gait is a fixed point of that map. Newton's method on
+//! it uses central-difference Jacobians whose columns run in parallel (rayon); the
+//! eigenvalues of the map's Jacobian at the fixed point are the gait's step-to-step Floquet
+//! multipliers (a stride's are their squares).
+//!
+//! Coordinates of the map (27): torso `y, z` (the forward position `x` is dropped: walking
+//! is invariant under it, so it would be a unit multiplier), the torso orientation as a
+//! rotation vector (3), the 8 joint angles and the 14 velocities. Mirroring flips `y`, so the
+//! sideways translation invariance shows up as a multiplier of -1, not 1.
+
+use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
+use rayon::prelude::*;
+use serde::Serialize;
+use strider_biped::sim::{Advance, Simulation};
+use strider_biped::{Biped, Mode, NQ, NV};
+
+use crate::controller::{Phase, WalkingController};
+use crate::params::WalkParams;
+use crate::placement::Placement;
+use crate::GaitError;
+
+/// Dimension of the step map's coordinates.
+pub const MAP_DIM: usize = 27;
+
+/// A state at a state-1 touchdown: continuous state and the discrete state that goes
+/// with it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GaitState {
+    /// `[q; v]` (29), torso `x = 0`.
+    pub y: Vec<f64>,
+    /// Submodel mode at the touchdown (after the controller's switch).
+    pub mode: Mode,
+    /// The controller's splay setpoints, left then right.
+    pub splay: [f64; 2],
+}
+
+fn quat(y: &[f64]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(y[6], y[3], y[4], y[5]))
+}
+
+/// Left-right mirror image (reflection through the x-z plane) of a full state.
+pub fn mirror_state(y: &[f64]) -> Vec<f64> {
+    let mut m = y.to_vec();
+    m[1] = -y[1];
+    // A reflection maps a rotation's axis as a pseudo-vector: (ax, ay, az) -> (-ax, ay, -az).
+    m[3] = -y[3];
+    m[5] = -y[5];
+    for j in 0..4 {
+        m[7 + j] = y[11 + j];
+        m[11 + j] = y[7 + j];
+    }
+    let v = NQ;
+    m[v + 1] = -y[v + 1];
+    m[v + 3] = -y[v + 3];
+    m[v + 5] = -y[v + 5];
+    for j in 0..4 {
+        m[v + 6 + j] = y[v + 10 + j];
+        m[v + 10 + j] = y[v + 6 + j];
+    }
+    m
+}
+
+fn mirror_mode(mode: &Mode) -> Mode {
+    let mut m = *mode;
+    for j in 0..4 {
+        m.drives[j] = mode.drives[4 + j];
+        m.drives[4 + j] = mode.drives[j];
+    }
+    m.knee_locks = [mode.knee_locks[1], mode.knee_locks[0]];
+    m.floors = [mode.floors[1], mode.floors[0]];
+    m
+}
+
+/// Map coordinates of a full state.
+pub fn to_map(y: &[f64]) -> DVector<f64> {
+    let mut r = DVector::zeros(MAP_DIM);
+    r[0] = y[1];
+    r[1] = y[2];
+    let rv = quat(y).scaled_axis();
+    r[2] = rv.x;
+    r[3] = rv.y;
+    r[4] = rv.z;
+    for j in 0..8 {
+        r[5 + j] = y[7 + j];
+    }
+    for k in 0..NV {
+        r[13 + k] = y[NQ + k];
+    }
+    r
+}
+
+/// Full state (torso `x = 0`) from map coordinates.
+pub fn from_map(r: &DVector<f64>) -> Vec<f64> {
+    let mut y = vec![0.0; NQ + NV];
+    y[1] = r[0];
+    y[2] = r[1];
+    let q = UnitQuaternion::from_scaled_axis(Vector3::new(r[2], r[3], r[4]));
+    y[3] = q.i;
+    y[4] = q.j;
+    y[5] = q.k;
+    y[6] = q.w;
+    for j in 0..8 {
+        y[7 + j] = r[5 + j];
+    }
+    for k in 0..NV {
+        y[NQ + k] = r[13 + k];
+    }
+    y
+}
+
+/// One step of the map: from a state-1 touchdown to the next (state-3) touchdown, mirrored.
+/// Returns the next state-1 start and the step's duration; a fall or a stall is an error
+/// naming it (the map is undefined there).
+pub fn step_map(
+    biped: &Biped,
+    params: &WalkParams,
+    start: &GaitState,
+    max_step_time: f64,
+) -> Result<(GaitState, f64), GaitError> {
+    let (q, v) = start.y.split_at(NQ);
+    let mut sim = Simulation::new(biped.clone(), q, v, start.mode)?;
+    sim.sample_dt = f64::INFINITY;
+    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, Placement::Fixed);
+    ctrl.splay_setpoints = start.splay;
+    match sim.advance_with(max_step_time, &mut ctrl, |_| {
+        std::ops::ControlFlow::Continue(())
+    })? {
+        Advance::Stopped => {}
+        other => {
+            return Err(GaitError::Params(format!(
+                "step map: the step did not end in a touchdown ({other:?})"
+            )))
+        }
+    }
+    let t = sim.t;
+    let mut y = mirror_state(sim.y.as_slice());
+    y[0] = 0.0;
+    // Renormalise the quaternion the integrator carried.
+    let n = (y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]).sqrt();
+    for k in 3..7 {
+        y[k] /= n;
+    }
+    let splay = [ctrl.splay_setpoints[1], ctrl.splay_setpoints[0]];
+    Ok((
+        GaitState {
+            y,
+            mode: mirror_mode(&sim.mode),
+            splay,
+        },
+        t,
+    ))
+}
+
+/// A periodic gait and its multipliers.
+#[derive(Clone, Debug, Serialize)]
+pub struct PeriodicGait {
+    /// The state at the state-1 touchdown.
+    pub state: GaitState,
+    /// Step time (s).
+    pub step_time: f64,
+    /// `|mirror(P(x)) - x|_inf` at the returned state.
+    pub residual: f64,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// Step-to-step Floquet multipliers `[re, im]`, largest modulus first.
+    pub multipliers: Vec<[f64; 2]>,
+    /// The map's Jacobian at the fixed point (27 x 27, row-major).
+    #[serde(skip)]
+    pub jacobian: DMatrix<f64>,
+}
+
+/// Options of the gait finder.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaitOptions {
+    /// Newton stops when the residual is below this.
+    pub tol: f64,
+    /// Most Newton iterations.
+    pub max_iter: usize,
+    /// Central-difference step in map coordinates.
+    pub eps: f64,
+    /// Longest step allowed (s).
+    pub max_step_time: f64,
+}
+
+impl Default for GaitOptions {
+    fn default() -> Self {
+        GaitOptions {
+            tol: 1e-8,
+            max_iter: 8,
+            eps: 1e-5,
+            max_step_time: 3.0,
+        }
+    }
+}
+
+fn residual_of(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+) -> Result<(DVector<f64>, GaitState, f64), GaitError> {
+    let start = GaitState {
+        y: from_map(r),
+        mode: base.mode,
+        splay: base.splay,
+    };
+    let (next, t) = step_map(biped, params, &start, opts.max_step_time)?;
+    Ok((to_map(&next.y) - r, next, t))
+}
+
+/// The map's Jacobian at `r` by central differences, columns in parallel.
+pub fn map_jacobian(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+) -> Result<DMatrix<f64>, GaitError> {
+    let cols: Vec<Result<DVector<f64>, GaitError>> = (0..MAP_DIM)
+        .into_par_iter()
+        .map(|k| {
+            let mut rp = r.clone();
+            let mut rm = r.clone();
+            rp[k] += opts.eps;
+            rm[k] -= opts.eps;
+            let (gp, sp, _) = residual_of(biped, params, base, &rp, opts)?;
+            let (gm, sm, _) = residual_of(biped, params, base, &rm, opts)?;
+            let _ = (sp, sm);
+            // Map Jacobian = d(g + r)/dr.
+            Ok((gp + rp - gm - rm) / (2.0 * opts.eps))
+        })
+        .collect();
+    let mut j = DMatrix::zeros(MAP_DIM, MAP_DIM);
+    for (k, c) in cols.into_iter().enumerate() {
+        j.set_column(k, &c?);
+    }
+    Ok(j)
+}
+
+/// Finds the periodic gait near `guess` by Newton's method on `mirror(P(x)) - x = 0`.
+pub fn find_gait(
+    biped: &Biped,
+    params: &WalkParams,
+    guess: &GaitState,
+    opts: &GaitOptions,
+) -> Result<PeriodicGait, GaitError> {
+    let mut r = to_map(&guess.y);
+    let mut base = guess.clone();
+    let (mut g, _, mut t) = residual_of(biped, params, &base, &r, opts)?;
+    let mut iterations = 0;
+    let mut jac = map_jacobian(biped, params, &base, &r, opts)?;
+    while g.amax() > opts.tol && iterations < opts.max_iter {
+        iterations += 1;
+        let a = &jac - DMatrix::identity(MAP_DIM, MAP_DIM);
+        // Least squares through the SVD: the section direction makes (J - I) nearly
+        // singular along time shifts, which a plain solve would amplify.
+        let svd = a.svd(true, true);
+        let dx = svd
+            .solve(&(-&g), 1e-10 * svd.singular_values.max())
+            .map_err(|e| GaitError::Params(format!("gait Newton step: {e}")))?;
+        let mut lambda = 1.0;
+        loop {
+            let trial = &r + &dx * lambda;
+            match residual_of(biped, params, &base, &trial, opts) {
+                Ok((gt, nt, tt)) if gt.amax() < g.amax() => {
+                    r = trial;
+                    g = gt;
+                    t = tt;
+                    // The discrete state that comes with the new point.
+                    base.mode = nt.mode;
+                    base.splay = nt.splay;
+                    break;
+                }
+                _ if lambda > 1.0 / 64.0 => lambda /= 2.0,
+                _ => {
+                    return Err(GaitError::Params(format!(
+                        "gait Newton: no decrease from residual {:.3e} (iteration {iterations})",
+                        g.amax()
+                    )))
+                }
+            }
+        }
+        jac = map_jacobian(biped, params, &base, &r, opts)?;
+    }
+    let ev = jac.complex_eigenvalues();
+    let mut multipliers: Vec<[f64; 2]> = ev.iter().map(|c| [c.re, c.im]).collect();
+    multipliers.sort_by(|a, b| (b[0].hypot(b[1])).total_cmp(&a[0].hypot(a[1])));
+    Ok(PeriodicGait {
+        state: GaitState {
+            y: from_map(&r),
+            mode: base.mode,
+            splay: base.splay,
+        },
+        step_time: t,
+        residual: g.amax(),
+        iterations,
+        multipliers,
+        jacobian: jac,
+    })
+}
+
+/// A starting guess: walk `steps` steps from the push start and take the last state-1
+/// touchdown.
+pub fn guess_from_walk(
+    biped: &Biped,
+    params: &WalkParams,
+    steps: usize,
+) -> Result<GaitState, GaitError> {
+    let options = crate::walk::WalkOptions {
+        steps,
+        sample_dt: f64::INFINITY,
+        ..Default::default()
+    };
+    let (q, v) = crate::walk::start_state(biped, params, options.v0, options.start_angle);
+    let mut state = GaitState {
+        y: [q, v].concat(),
+        mode: Mode::default(),
+        splay: [params.splay; 2],
+    };
+    // The walk's own first touchdown state: run the controller from the push start.
+    let mut sim = Simulation::new(
+        biped.clone(),
+        &state.y[..NQ],
+        &state.y[NQ..],
+        Mode::default(),
+    )?;
+    sim.sample_dt = f64::INFINITY;
+    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, Placement::Fixed);
+    crate::walk::apply_initial(&mut sim, &ctrl);
+    let mut taken = 0;
+    while taken < steps {
+        match sim.advance_with(sim.t + 3.0, &mut ctrl, |_| {
+            std::ops::ControlFlow::Continue(())
+        })? {
+            Advance::Stopped => taken += 1,
+            other => {
+                return Err(GaitError::Params(format!(
+                    "guess walk ended after {taken} steps: {other:?}"
+                )))
+            }
+        }
+        if ctrl.phase == Phase::One && taken + 2 > steps {
+            break;
+        }
+    }
+    if ctrl.phase != Phase::One {
+        // Take one more step so the section is a state-1 start.
+        sim.advance_with(sim.t + 3.0, &mut ctrl, |_| {
+            std::ops::ControlFlow::Continue(())
+        })?;
+    }
+    let mut y = sim.y.as_slice().to_vec();
+    y[0] = 0.0;
+    state.y = y;
+    state.mode = sim.mode;
+    state.splay = ctrl.splay_setpoints;
+    Ok(state)
+}
