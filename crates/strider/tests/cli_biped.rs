@@ -635,3 +635,20 @@ fn simulate_bad_config_and_flags_exit_2_naming_the_value() {
         assert!(err.contains(value), "{flag}: {err}");
     }
 }
+
+#[test]
+#[ignore = "src bug: `biped aba` accepts a non-finite tau (exit 0, qdd all null); \
+            crates/strider/src/biped.rs aba() checks only q and v"]
+fn aba_non_finite_torque_exits_2_naming_the_value() {
+    let dir = scratch("aba_tau_nan");
+    let (q, v, _) = generic_state();
+    let text = format!(
+        "q = {:?}\nv = {:?}\ntau = [0.0, 0.0, nan, 0.0, 0.0, 0.0, 0.0, 0.0]\n",
+        q.as_slice(),
+        v.as_slice()
+    );
+    let p = write_state(&dir, "tau_nan.toml", &text);
+    let (code, out, err) = strider(&["biped", "aba", "--state", s(&p), "--json"]);
+    assert_eq!(code, 2, "exit {code}, stdout {out}");
+    assert!(err.contains("tau[2] = NaN"), "{err}");
+}
