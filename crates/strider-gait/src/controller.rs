@@ -125,6 +125,9 @@ pub struct WalkingController {
     pub last_touchdown: Option<Touchdown>,
     /// Time of the last step's mid-swing decision and its predicted end-of-step torso y.
     pub last_prediction: Option<(f64, f64)>,
+    /// Every foot-placement decision: (time, swing side, chosen splay, predicted
+    /// end-of-step centre-of-mass y).
+    pub placements: Vec<(f64, Side, f64, f64)>,
     /// Set at a touchdown; `walk` reads and clears it.
     pub touchdown_pending: Option<Touchdown>,
 }
@@ -141,6 +144,7 @@ impl WalkingController {
             transitions: Vec::new(),
             last_touchdown: None,
             last_prediction: None,
+            placements: Vec::new(),
             touchdown_pending: None,
         }
     }
@@ -172,6 +176,12 @@ impl WalkingController {
                     angle: 0.0,
                     gains: joints.hold,
                 },
+                // The roll controller's torque comes from `torques`.
+                WalkMode::ThreeD if side == stance && p.roll.is_some() => Drive::Passive,
+                // So does the continuous symmetry rule's.
+                WalkMode::ThreeD if side == swing && self.placement.is_continuous() => {
+                    Drive::Passive
+                }
                 WalkMode::ThreeD => pd(self.splay_setpoints[side.index()], p.splay_gains),
             };
         }
@@ -225,6 +235,23 @@ impl Supervisor for WalkingController {
     }
 
     fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
+        if self.params.mode == WalkMode::ThreeD && self.placement.is_continuous() {
+            let swing = self.phase.swing();
+            let j = Joint::Splay.of(swing);
+            let setpoint = self
+                .placement
+                .continuous_setpoint(probe, swing, &self.params);
+            let g = self.params.splay_gains;
+            tau[j] += g.kp * (setpoint - probe.joint(j)) - g.kd * probe.joint_rate(j);
+        }
+        if let (Some(g), WalkMode::ThreeD) = (self.params.roll, self.params.mode) {
+            let stance = self.phase.stance();
+            let r = probe.torso_rotation();
+            let roll = r[(2, 1)].atan2(r[(1, 1)]);
+            let roll_rate = probe.torso_angular_velocity().x;
+            // The joint torque's reaction on the torso is -tau about side * x.
+            tau[Joint::Splay.of(stance)] += stance.sign() * (g.kp * roll + g.kd * roll_rate);
+        }
         if let (Some(s), true) = (self.params.speed, self.phase.early()) {
             let stance = self.phase.stance();
             let j = Joint::Ankle.of(stance);
@@ -239,7 +266,7 @@ impl Supervisor for WalkingController {
         match index {
             EV_PASS => {
                 self.enter(self.phase.next(), probe.t);
-                if self.params.mode == WalkMode::ThreeD {
+                if self.params.mode == WalkMode::ThreeD && !self.placement.is_continuous() {
                     let swing = self.phase.swing();
                     if let Some((splay, y_end)) = self.placement.choose(
                         probe,
@@ -249,6 +276,7 @@ impl Supervisor for WalkingController {
                     ) {
                         self.splay_setpoints[swing.index()] = splay;
                         self.last_prediction = Some((probe.t, y_end));
+                        self.placements.push((probe.t, swing, splay, y_end));
                     }
                 }
                 self.apply(probe, mode);

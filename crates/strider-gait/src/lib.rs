@@ -14,7 +14,7 @@ pub mod walk;
 pub use controller::{Phase, Touchdown, Transition, WalkingController};
 pub use params::{SpeedControl, WalkMode, WalkParams};
 pub use placement::Placement;
-pub use walk::{walk, Disturbances, StepMetrics, WalkOptions, WalkResult};
+pub use walk::{walk, AlignerRamp, Disturbances, StepMetrics, WalkOptions, WalkResult};
 
 /// Errors of the gait layer: bad parameters or bad input, naming the value and its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

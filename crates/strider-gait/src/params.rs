@@ -67,6 +67,10 @@ pub struct WalkParams {
     pub aligner: AlignerParams,
     /// Ankle speed control, if on.
     pub speed: Option<SpeedControl>,
+    /// Beyond the thesis (3D): the stance leg's splay keeps the torso level in the world
+    /// (`tau = side (kp roll + kd roll_rate)`, the hip abductors' job in human walking)
+    /// instead of holding a splay angle. `None` keeps the thesis' splay PD.
+    pub roll: Option<Gains>,
 }
 
 impl Default for WalkParams {
@@ -110,15 +114,15 @@ impl WalkParams {
                 v_ref: 0.656,
                 max_angle: 0.196,
             }),
+            roll: None,
         }
     }
 
-    /// The thesis' 3D setting (§2.6): heel walking (toes up on both feet), splays at -0.2,
-    /// aligner 100/13.
+    /// The thesis' 3D setting (§2.6): heel walking (toes up on both feet: the 2D gait's
+    /// stance ankle is already -0.3), splays at -0.2, aligner 100/13.
     pub fn three_d() -> Self {
         WalkParams {
             mode: WalkMode::ThreeD,
-            stance_ankle: -0.25,
             splay: -0.2,
             aligner: AlignerParams::WALK_3D,
             ..WalkParams::two_d()

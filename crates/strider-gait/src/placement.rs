@@ -36,6 +36,30 @@ pub enum Placement {
         /// Position-correction gain (1/s^0; 0 disables).
         gain: f64,
     },
+    /// The symmetry rule in its linear form, as the simple walker's linear controller: at
+    /// mid-stance (the ankles passing) a symmetric step has zero sideways velocity of the
+    /// centre of mass; whatever velocity `v` there is, the swing foot is placed further
+    /// out on the side it moves to: `splay_swing = nominal + gain * side_swing * v +
+    /// position_gain * side_swing * (y - y_line)`.
+    SymmetryLinear {
+        /// Splay change per sideways velocity (rad per m/s).
+        gain: f64,
+        /// Splay change per sideways offset from the walking line (rad per m).
+        position_gain: f64,
+        /// Walking line (m, world y).
+        y_line: f64,
+    },
+    /// The same linear rule applied continuously through the swing (the swing splay's
+    /// setpoint follows the centre of mass's sideways state at every instant), so a
+    /// disturbance late in the step is still answered by that step's foot placement.
+    SymmetryContinuous {
+        /// Splay change per sideways velocity (rad per m/s).
+        gain: f64,
+        /// Splay change per sideways offset from the walking line (rad per m).
+        position_gain: f64,
+        /// Walking line (m, world y).
+        y_line: f64,
+    },
     /// Capture point plus a sideways offset: `p = y + v/w + side * offset`.
     CapturePoint {
         /// Offset outward from the capture point (m).
@@ -64,6 +88,29 @@ fn lip(y0: f64, v0: f64, p: f64, w: f64, t: f64) -> (f64, f64) {
 }
 
 impl Placement {
+    /// Whether the rule acts continuously (through [`Placement::continuous_setpoint`])
+    /// rather than once at mid-swing.
+    pub fn is_continuous(&self) -> bool {
+        matches!(self, Placement::SymmetryContinuous { .. })
+    }
+
+    /// The swing splay setpoint of a continuous rule at this instant (rad).
+    pub fn continuous_setpoint(&self, probe: &Probe, swing: Side, params: &WalkParams) -> f64 {
+        match *self {
+            Placement::SymmetryContinuous {
+                gain,
+                position_gain,
+                y_line,
+            } => {
+                let (com, vcom) = com_state(probe);
+                let side = swing.sign();
+                (params.splay + side * (gain * vcom[1] + position_gain * (com[1] - y_line)))
+                    .clamp(-0.6, 0.6)
+            }
+            _ => params.splay,
+        }
+    }
+
     /// At mid-swing of `swing`: the splay setpoint for the swing leg and the predicted
     /// centre-of-mass y at the end of the current step; `None` keeps the current setpoint.
     pub fn choose(
@@ -73,11 +120,24 @@ impl Placement {
         last: Option<&Touchdown>,
         params: &WalkParams,
     ) -> Option<(f64, f64)> {
-        if matches!(self, Placement::Fixed) {
+        if matches!(
+            self,
+            Placement::Fixed | Placement::SymmetryContinuous { .. }
+        ) {
             return None;
         }
         let stance = swing.other();
         let (com, vcom) = com_state(probe);
+        if let Placement::SymmetryLinear {
+            gain,
+            position_gain,
+            y_line,
+        } = *self
+        {
+            let side = swing.sign();
+            let splay = params.splay + side * (gain * vcom[1] + position_gain * (com[1] - y_line));
+            return Some((splay.clamp(-0.6, 0.6), com[1]));
+        }
         let g = probe.biped.config.gravity;
         let h = (com[2] - probe.ankle(stance).z + probe.biped.config.foot.semi_axes[2]).max(0.3);
         let w = (g / h).sqrt();
@@ -89,7 +149,9 @@ impl Placement {
         let p_stance = probe.ankle(stance).y;
         let (y_end, v_end) = lip(com[1], vcom[1], p_stance, w, remaining);
         let p = match *self {
-            Placement::Fixed => unreachable!(),
+            Placement::Fixed
+            | Placement::SymmetryLinear { .. }
+            | Placement::SymmetryContinuous { .. } => return None,
             Placement::Predictor { y_desired } => {
                 let ch = (w * step_time).cosh();
                 let sh = (w * step_time).sinh();

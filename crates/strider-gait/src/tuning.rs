@@ -58,6 +58,17 @@ pub fn apply(
             "splay.kp" => p.splay_gains.kp = x,
             "splay.kd" => p.splay_gains.kd = x,
             "touchdown_force" => p.touchdown_force = x,
+            "roll.kp" | "roll.kd" => {
+                let g = p.roll.get_or_insert(strider_biped::Gains {
+                    kp: 300.0,
+                    kd: 30.0,
+                });
+                if k.name == "roll.kp" {
+                    g.kp = x
+                } else {
+                    g.kd = x
+                }
+            }
             "min_swing_time" => p.min_swing_time = x,
             "speed.k" | "speed.v_ref" | "speed.max_angle" => {
                 let s = p.speed.get_or_insert(SpeedControl {

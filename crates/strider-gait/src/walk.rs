@@ -59,6 +59,20 @@ pub struct WalkOptions {
     pub sample_dt: f64,
     /// Longest step (s) before the walker counts as stalled.
     pub max_step_time: f64,
+    /// Weaken the aligner step by step: over the first `steps` steps its gains go linearly
+    /// from the controller's to `(kp, kd)`, then stay there.
+    pub aligner_ramp: Option<AlignerRamp>,
+}
+
+/// A step-by-step change of the aligner's gains (see [`WalkOptions::aligner_ramp`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AlignerRamp {
+    /// Steps over which the gains change.
+    pub steps: usize,
+    /// Final stiffness (N m/rad).
+    pub kp: f64,
+    /// Final damping (N m s/rad).
+    pub kd: f64,
 }
 
 impl Default for WalkOptions {
@@ -73,6 +87,7 @@ impl Default for WalkOptions {
             v_ramp: None,
             sample_dt: 2e-3,
             max_step_time: 3.0,
+            aligner_ramp: None,
         }
     }
 }
@@ -115,6 +130,8 @@ pub struct StepMetrics {
     pub torso_vy: f64,
     /// Speed reference during the step (m/s), if speed control is on.
     pub v_ref: Option<f64>,
+    /// Aligner stiffness during the step (N m/rad).
+    pub aligner_kp: f64,
 }
 
 /// A walk's outcome.
@@ -128,6 +145,10 @@ pub struct WalkResult {
     pub steps: Vec<StepMetrics>,
     /// Controller transitions in order.
     pub transitions: Vec<Transition>,
+    /// Every touchdown (the footprints), in order.
+    pub touchdowns: Vec<crate::controller::Touchdown>,
+    /// Foot-placement decisions (time, swing side, splay, predicted y).
+    pub placements: Vec<(f64, Side, f64, f64)>,
     /// Integrator counters.
     pub stats: SimStats,
     /// Simulated time (s).
@@ -345,6 +366,7 @@ where
     let noise = Normal::new(0.0, options.disturbances.noise.max(0.0))
         .map_err(|e| GaitError::Params(e.to_string()))?;
     let mut steps = Vec::new();
+    let mut touchdowns = Vec::new();
     let mut fell = None;
     let mut t_start = 0.0;
     let mut torso_x0 = sim.y[0];
@@ -366,6 +388,16 @@ where
             if let Some(s) = ctrl.params.speed.as_mut() {
                 s.v_ref = a + (b - a) * f;
             }
+        }
+        if let Some(r) = options.aligner_ramp {
+            let f = if r.steps == 0 {
+                1.0
+            } else {
+                (step_index as f64 / r.steps as f64).min(1.0)
+            };
+            ctrl.params.aligner.kp = params.aligner.kp + (r.kp - params.aligner.kp) * f;
+            ctrl.params.aligner.kd = params.aligner.kd + (r.kd - params.aligner.kd) * f;
+            sim.mode.aligner = ctrl.params.aligner;
         }
         let mut acc = Accumulator::new();
         let deadline = t_start + options.max_step_time;
@@ -413,10 +445,15 @@ where
             }
             Advance::Interrupted => break,
         }
-        let td = ctrl
-            .touchdown_pending
-            .take()
-            .expect("a Stopped advance comes from a touchdown");
+        let Some(td) = ctrl.touchdown_pending.take() else {
+            // Only a touchdown stops the controller; anything else is a stall.
+            fell = Some(Fall {
+                reason: "controller stopped without a touchdown".into(),
+                t: sim.t,
+            });
+            break;
+        };
+        touchdowns.push(td);
         let step_time = td.t - t_start;
         let speed = (td.torso[0] - torso_x0) / step_time;
         let mean_power = acc.abs_work / step_time;
@@ -446,6 +483,7 @@ where
             torso_y: y_td.0,
             torso_vy: y_td.1,
             v_ref: ctrl.params.speed.map(|s| s.v_ref),
+            aligner_kp: ctrl.params.aligner.kp,
         });
         y_td = (td.torso[1], td.torso_velocity[1]);
         last_step_time = step_time;
@@ -475,6 +513,8 @@ where
         fell,
         steps,
         transitions: std::mem::take(&mut ctrl.transitions),
+        placements: std::mem::take(&mut ctrl.placements),
+        touchdowns,
         stats: sim.stats,
         duration: sim.t,
         final_state: sim.y.as_slice().to_vec(),

@@ -11,7 +11,7 @@ use strider_biped::output::TrajectoryWriter;
 use strider_biped::scenarios::{run_scenario, Scenario, Summary};
 use strider_biped::{Biped, BipedConfig, BODY_NAMES, JOINT_NAMES};
 
-use crate::output::{print_json, write_json};
+use crate::output::{print_json, write_json, UsageError};
 
 #[derive(Subcommand, Debug)]
 pub enum BipedCommand {
@@ -21,6 +21,10 @@ pub enum BipedCommand {
     Aba(AbaArgs),
     /// Simulate a ready-made scenario on the compliant floor.
     Simulate(SimulateArgs),
+    /// Walk under the thesis' state-machine controller (2D with the aligner, or 3D).
+    Walk(crate::biped_walk::WalkArgs),
+    /// Find the periodic 2D gait and its Floquet multipliers.
+    Gait(crate::biped_walk::GaitArgs),
 }
 
 #[derive(Args, Debug)]
@@ -119,6 +123,8 @@ pub fn run(c: BipedCommand) -> anyhow::Result<()> {
         BipedCommand::Model(a) => model(&a),
         BipedCommand::Aba(a) => aba(&a),
         BipedCommand::Simulate(a) => simulate(&a),
+        BipedCommand::Walk(a) => crate::biped_walk::walk_cmd(&a),
+        BipedCommand::Gait(a) => crate::biped_walk::gait_cmd(&a),
     }
 }
 
@@ -199,6 +205,9 @@ fn aba(a: &AbaArgs) -> anyhow::Result<()> {
     let biped = a.config.load()?;
     let s = read_state(&a.state)?;
     Biped::check_state(&s.q, &s.v)?;
+    if let Some(i) = s.tau.iter().position(|x| !x.is_finite()) {
+        return Err(UsageError(format!("tau[{i}] = {}; accepted: finite (N m)", s.tau[i])).into());
+    }
     let mut ws = strider_biped::Workspace::new(&biped);
     let qdd = biped.free_dynamics(&mut ws, &s.q, &s.v, &s.tau)?;
     let out = serde_json::json!({ "qdd": qdd.as_slice() });

@@ -300,7 +300,7 @@ fn follow(pb: &ProgressBar) -> impl Fn(usize, usize) -> bool + Sync + '_ {
     }
 }
 
-fn bar(total: usize, msg: &str) -> ProgressBar {
+pub(crate) fn bar(total: usize, msg: &str) -> ProgressBar {
     let pb = ProgressBar::new(total as u64);
     pb.set_style(
         ProgressStyle::with_template(
@@ -310,6 +310,14 @@ fn bar(total: usize, msg: &str) -> ProgressBar {
         .progress_chars("=> "),
     );
     pb.set_message(msg.to_string());
+    pb
+}
+
+/// A spinner for a job of unknown length (over a second).
+pub(crate) fn spinner(msg: &str) -> ProgressBar {
+    let pb = ProgressBar::new_spinner();
+    pb.set_message(msg.to_string());
+    pb.enable_steady_tick(std::time::Duration::from_millis(200));
     pb
 }
 

@@ -6,6 +6,7 @@
 
 mod args;
 mod biped;
+mod biped_walk;
 mod control;
 mod demo;
 mod output;
