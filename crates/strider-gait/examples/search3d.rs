@@ -1,6 +1,7 @@
-//! CMA-ES over the 3D foot-placement controller with the aligner weakened to off.
+//! CMA-ES over the 3D controller with the aligner weakened to off: the continuous symmetry
+//! rule, splay nominal and gains, stance roll control, hip angle.
 //! `cargo run --release -p strider-gait --example search3d -- [gens] [pop] [steps] [seeds]`.
-use strider_biped::{Biped, BipedConfig};
+use strider_biped::{Biped, BipedConfig, Gains};
 use strider_gait::search::{search, Knob, SearchOptions};
 use strider_gait::tuning::try_walk;
 use strider_gait::{AlignerRamp, Disturbances, Placement, WalkOptions, WalkParams};
@@ -23,10 +24,14 @@ fn main() {
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let knobs = vec![
         knob("splay", -0.2, 0.15, 0.0),
-        knob("gain", -1.0, 3.0, 1.0),
+        knob("gain", -1.0, 4.0, 1.0),
         knob("position_gain", -3.0, 3.0, 0.0),
         knob("splay.kp", 100.0, 1500.0, 300.0),
         knob("splay.kd", 5.0, 100.0, 20.0),
+        knob("roll.kp", 0.0, 600.0, 0.0),
+        knob("roll.kd", 0.0, 60.0, 0.0),
+        knob("stance_ankle", -0.6, 0.0, -0.3),
+        knob("hip_angle", 0.2, 0.4, 0.3),
     ];
     let t0 = std::time::Instant::now();
     let cost = |x: &[f64]| {
@@ -34,8 +39,14 @@ fn main() {
         p.aligner.kp = 500.0;
         p.aligner.kd = 50.0;
         p.splay = x[0];
-        p.splay_gains.kp = x[3];
-        p.splay_gains.kd = x[4];
+        p.splay_gains = Gains { kp: x[3], kd: x[4] };
+        p.roll = if x[5] > 20.0 {
+            Some(Gains { kp: x[5], kd: x[6] })
+        } else {
+            None
+        };
+        p.stance_ankle = x[7];
+        p.hip_angle = x[8];
         let mut total = 0.0;
         for seed in 0..seeds {
             let o = WalkOptions {

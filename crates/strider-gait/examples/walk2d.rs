@@ -84,6 +84,13 @@ fn main() {
             kd: env("RKD").unwrap_or(0.0),
         });
     }
+    if let Some(dv) = env("PUSHDV") {
+        opts.disturbances.push = Some(strider_gait::walk::Push {
+            step: env("PUSHSTEP").unwrap_or(10.0) as usize,
+            phase: env("PUSHPHASE").unwrap_or(0.3),
+            delta_v: [0.0, dv, 0.0],
+        });
+    }
     set(&mut opts.v0, "V0");
     set(&mut opts.start_angle, "ANGLE");
     set(&mut opts.disturbances.noise, "NOISE");

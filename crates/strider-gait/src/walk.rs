@@ -238,7 +238,10 @@ pub fn start_state(
     set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
     set(&mut q, Side::Left, Joint::Hip, half_angle);
     set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle);
-    set(&mut q, Side::Left, Joint::Splay, 0.0);
+    // Splays start at their setpoint: a splay PD pulling a loaded stance leg at t = 0
+    // would throw the torso sideways.
+    set(&mut q, Side::Left, Joint::Splay, params.splay);
+    set(&mut q, Side::Right, Joint::Splay, params.splay);
     let mut v = vec![0.0; strider_biped::NV];
     v[0] = v0;
     v[2] = v0 * half_angle.tan();
