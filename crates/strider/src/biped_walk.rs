@@ -299,6 +299,82 @@ fn write_steps(path: &Path, r: &WalkResult) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Runs a walk, streaming to `out` (trajectory, steps, summary, configs, figures) if given.
+pub fn run_walk(
+    biped: &Biped,
+    params: &WalkParams,
+    options: &WalkOptions,
+    out: Option<&Path>,
+) -> anyhow::Result<(WalkResult, serde_json::Value)> {
+    let mut rec = Recorder {
+        recent: VecDeque::new(),
+        keep: 4.0,
+        path: Vec::new(),
+        last_path_t: f64::NEG_INFINITY,
+        power: Vec::new(),
+    };
+    let bar = crate::control::spinner("walking");
+    let result = if let Some(dir) = out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let path = dir.join("trajectory.csv");
+        let file =
+            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+        let mut w = TrajectoryWriter::new(BufWriter::new(file))?;
+        let mut io_err = None;
+        let r = walk(biped, params, options, |s| {
+            rec.add(s);
+            match w.write(s) {
+                Ok(()) => ControlFlow::Continue(()),
+                Err(e) => {
+                    io_err = Some(e);
+                    ControlFlow::Break(())
+                }
+            }
+        })?;
+        if let Some(e) = io_err {
+            return Err(e).with_context(|| format!("writing {}", path.display()));
+        }
+        w.finish()?;
+        r
+    } else {
+        walk(biped, params, options, |s| {
+            rec.add(s);
+            ControlFlow::Continue(())
+        })?
+    };
+    bar.finish_and_clear();
+    let g = result.summary(result.steps.len().min(4));
+    let summary = serde_json::json!({
+        "mode": if params.mode == WalkMode::TwoD { "2d" } else { "3d" },
+        "steps_taken": result.steps_taken,
+        "fell": result.fell,
+        "duration": result.duration,
+        "step_time": g.step_time,
+        "step_length": g.step_length,
+        "speed": g.speed,
+        "clearance": g.clearance,
+        "mean_power": g.mean_power,
+        "positive_power": g.positive_power,
+        "peak_power": g.peak_power,
+        "specific_resistance": g.specific_resistance,
+        "floor_dissipation": g.floor_dissipation,
+        "penetration": g.penetration,
+        "hip_drop": g.hip_drop,
+        "averaged_steps": g.steps,
+        "integrator": result.stats,
+    });
+    if let Some(dir) = out {
+        write_steps(&dir.join("steps.csv"), &result)?;
+        write_json(&dir.join("summary.json"), &summary)?;
+        std::fs::write(dir.join("config.toml"), biped.config.to_toml())?;
+        std::fs::write(dir.join("walk.toml"), toml::to_string_pretty(params)?)?;
+        if !result.steps.is_empty() {
+            figures(dir, &rec, &result)?;
+        }
+    }
+    Ok((result, summary))
+}
+
 pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     let mut biped: Biped = a.config.load()?;
     let mut params = load_params(a.mode, &a.walk_config)?;
@@ -393,72 +469,8 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             after: dz,
         };
     }
-    let mut rec = Recorder {
-        recent: VecDeque::new(),
-        keep: 4.0,
-        path: Vec::new(),
-        last_path_t: f64::NEG_INFINITY,
-        power: Vec::new(),
-    };
-    let bar = crate::control::spinner("walking");
-    let result = if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let path = dir.join("trajectory.csv");
-        let file =
-            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-        let mut w = TrajectoryWriter::new(BufWriter::new(file))?;
-        let mut io_err = None;
-        let r = walk(&biped, &params, &options, |s| {
-            rec.add(s);
-            match w.write(s) {
-                Ok(()) => ControlFlow::Continue(()),
-                Err(e) => {
-                    io_err = Some(e);
-                    ControlFlow::Break(())
-                }
-            }
-        })?;
-        if let Some(e) = io_err {
-            return Err(e).with_context(|| format!("writing {}", path.display()));
-        }
-        w.finish()?;
-        r
-    } else {
-        walk(&biped, &params, &options, |s| {
-            rec.add(s);
-            ControlFlow::Continue(())
-        })?
-    };
-    bar.finish_and_clear();
+    let (result, summary) = run_walk(&biped, &params, &options, a.out.as_deref())?;
     let g = result.summary(result.steps.len().min(4));
-    let summary = serde_json::json!({
-        "mode": if params.mode == WalkMode::TwoD { "2d" } else { "3d" },
-        "steps_taken": result.steps_taken,
-        "fell": result.fell,
-        "duration": result.duration,
-        "step_time": g.step_time,
-        "step_length": g.step_length,
-        "speed": g.speed,
-        "clearance": g.clearance,
-        "mean_power": g.mean_power,
-        "positive_power": g.positive_power,
-        "peak_power": g.peak_power,
-        "specific_resistance": g.specific_resistance,
-        "floor_dissipation": g.floor_dissipation,
-        "penetration": g.penetration,
-        "hip_drop": g.hip_drop,
-        "averaged_steps": g.steps,
-        "integrator": result.stats,
-    });
-    if let Some(dir) = &a.out {
-        write_steps(&dir.join("steps.csv"), &result)?;
-        write_json(&dir.join("summary.json"), &summary)?;
-        std::fs::write(dir.join("config.toml"), biped.config.to_toml())?;
-        std::fs::write(dir.join("walk.toml"), toml::to_string_pretty(&params)?)?;
-        if !result.steps.is_empty() {
-            figures(dir, &rec, &result)?;
-        }
-    }
     if a.json {
         return print_json(&summary);
     }
@@ -537,5 +549,43 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         println!("  {:+.6} {:+.6}i   |{:.6}|", m[0], m[1], m[0].hypot(m[1]));
     }
     println!("(-1 is the sideways translation, mirrored every step; the rest are the gait's own)");
+    Ok(())
+}
+
+/// `strider demo`'s biped part: a short 2D walk and a short 3D walk with the aligner at the
+/// thesis' 3D setting, each with its files and figures under `out`.
+pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
+    let biped = Biped::new(strider_biped::BipedConfig::default())?;
+    let p2 = WalkParams::two_d();
+    let o = WalkOptions {
+        steps: 12,
+        sample_dt: 2e-3,
+        ..Default::default()
+    };
+    let (r2, _) = run_walk(&biped, &p2, &o, Some(&out.join("biped_2d")))?;
+    let g = r2.summary(4);
+    println!(
+        "8-DOF biped, 2D with the aligner: {} steps, step time {:.3} s, length {:.3} m, speed {:.3} m/s",
+        r2.steps_taken, g.step_time, g.step_length, g.speed
+    );
+    let mut p3 = WalkParams::three_d();
+    p3.splay = -0.1;
+    let (r3, _) = run_walk(&biped, &p3, &o, Some(&out.join("biped_3d")))?;
+    let g = r3.summary(4);
+    println!(
+        "8-DOF biped, 3D, aligner {}/{}: {} steps{}, step time {:.3} s, hip drop {:.1} mm",
+        p3.aligner.kp,
+        p3.aligner.kd,
+        r3.steps_taken,
+        r3.fell
+            .as_ref()
+            .map_or(String::new(), |f| format!(" (fell: {})", f.reason)),
+        g.step_time,
+        1e3 * g.hip_drop
+    );
+    println!(
+        "wrote {0}/biped_2d/ and {0}/biped_3d/ (trajectory, steps, figures)",
+        out.display()
+    );
     Ok(())
 }

@@ -75,7 +75,8 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
         a.out.display()
     );
     cycle_phase_planes(a, &w, &c)?;
-    controlled(a, &w, &c)
+    controlled(a, &w, &c)?;
+    crate::biped_walk::demo_walks(&a.out)
 }
 
 /// The limit cycle in its two phase planes, one step from impact to impact.
