@@ -637,8 +637,6 @@ fn simulate_bad_config_and_flags_exit_2_naming_the_value() {
 }
 
 #[test]
-#[ignore = "src bug: `biped aba` accepts a non-finite tau (exit 0, qdd all null); \
-            crates/strider/src/biped.rs aba() checks only q and v"]
 fn aba_non_finite_torque_exits_2_naming_the_value() {
     let dir = scratch("aba_tau_nan");
     let (q, v, _) = generic_state();
