@@ -40,6 +40,7 @@ fn main() {
             k,
             v_ref: env("VREF").unwrap_or(0.66),
             max_angle: env("SPMAX").unwrap_or(0.4),
+            profile: None,
         });
     }
     if let Some(kp) = env("ROLLKP") {

@@ -33,6 +33,38 @@ pub struct SpeedControl {
     pub v_ref: f64,
     /// Bound on `|alpha|` (rad), so a large error does not tip the foot onto its toe.
     pub max_angle: f64,
+    /// Beyond the thesis: the gait's own forward-velocity profile over a step, so the
+    /// reference follows the speed's natural rise and fall within the step instead of
+    /// fighting it: `v_ref(tau) = v_ref * shape(tau / step_time)` with `tau` the time since
+    /// touchdown. `None` = constant `v_ref` (the thesis).
+    #[serde(default)]
+    pub profile: Option<SpeedProfile>,
+}
+
+/// A forward-velocity shape over one step, mean 1, sampled at equal phase steps
+/// (see [`SpeedControl::profile`]); from [`crate::walk::velocity_profile`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpeedProfile {
+    /// The nominal step time the phase is measured against (s).
+    pub step_time: f64,
+    /// `shape(k / (N - 1))`, `k = 0 .. N`, mean 1.
+    pub shape: [f64; 24],
+}
+
+impl SpeedControl {
+    /// The speed reference `tau` seconds after touchdown (m/s).
+    pub fn reference(&self, tau: f64) -> f64 {
+        match &self.profile {
+            None => self.v_ref,
+            Some(p) => {
+                let n = p.shape.len();
+                let x = (tau / p.step_time).clamp(0.0, 1.0) * (n - 1) as f64;
+                let i = (x.floor() as usize).min(n - 2);
+                let f = x - i as f64;
+                self.v_ref * (p.shape[i] * (1.0 - f) + p.shape[i + 1] * f)
+            }
+        }
+    }
 }
 
 /// The walking controller's parameters.
@@ -113,6 +145,7 @@ impl WalkParams {
                 k: 2.237,
                 v_ref: 0.656,
                 max_angle: 0.196,
+                profile: None,
             }),
             roll: None,
         }
@@ -193,6 +226,19 @@ impl WalkParams {
             ">= 0",
         )?;
         if let Some(s) = self.speed {
+            if let Some(p) = s.profile {
+                fin(
+                    "speed.profile.step_time",
+                    p.step_time,
+                    p.step_time > 0.0,
+                    "> 0 s",
+                )?;
+                if p.shape.iter().any(|x| !x.is_finite()) {
+                    return Err(GaitError::Params(
+                        "speed.profile.shape has a non-finite entry; accepted: finite".into(),
+                    ));
+                }
+            }
             fin("speed.k", s.k, true, "finite")?;
             fin("speed.v_ref", s.v_ref, s.v_ref >= 0.0, ">= 0 m/s")?;
             fin("speed.max_angle", s.max_angle, s.max_angle > 0.0, "> 0 rad")?;

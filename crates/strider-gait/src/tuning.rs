@@ -75,6 +75,7 @@ pub fn apply(
                     k: 0.0,
                     v_ref: 0.66,
                     max_angle: 0.4,
+                    profile: None,
                 });
                 match k.name.as_str() {
                     "speed.k" => s.k = x,

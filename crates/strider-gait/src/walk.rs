@@ -523,3 +523,54 @@ where
         final_state: sim.y.as_slice().to_vec(),
     })
 }
+
+/// The gait's own forward-velocity shape over a step (mean 1), from the last `average`
+/// steps of a `steps`-step walk: the reference for [`crate::params::SpeedControl::profile`].
+pub fn velocity_profile(
+    biped: &Biped,
+    params: &WalkParams,
+    steps: usize,
+    average: usize,
+) -> Result<crate::params::SpeedProfile, GaitError> {
+    if average == 0 || average >= steps {
+        return Err(GaitError::Params(format!(
+            "velocity profile: average = {average} of steps = {steps}; accepted: 0 < average < steps"
+        )));
+    }
+    let options = WalkOptions {
+        steps,
+        sample_dt: 1e-3,
+        ..Default::default()
+    };
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let r = walk(biped, params, &options, |s| {
+        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            s.q[6], s.q[3], s.q[4], s.q[5],
+        ));
+        samples.push((s.t, (q * Vector3::new(s.v[0], s.v[1], s.v[2])).x));
+        ControlFlow::Continue(())
+    })?;
+    if let Some(f) = r.fell {
+        return Err(GaitError::Params(format!(
+            "velocity profile: the walk fell ({})",
+            f.reason
+        )));
+    }
+    let last = &r.steps[r.steps.len() - average..];
+    let step_time = last.iter().map(|m| m.step_time).sum::<f64>() / average as f64;
+    let n = 24;
+    let mut shape = [0.0; 24];
+    for m in last {
+        for (k, v) in shape.iter_mut().enumerate() {
+            let t = m.t_start + m.step_time * k as f64 / (n - 1) as f64;
+            // Nearest sample (1 ms spacing).
+            let i = samples.partition_point(|s| s.0 < t).min(samples.len() - 1);
+            *v += samples[i].1 / average as f64;
+        }
+    }
+    let mean = shape.iter().sum::<f64>() / n as f64;
+    for v in shape.iter_mut() {
+        *v /= mean;
+    }
+    Ok(crate::params::SpeedProfile { step_time, shape })
+}

@@ -401,6 +401,7 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             k: 2.237,
             v_ref: v,
             max_angle: 0.196,
+            profile: None,
         });
         s.v_ref = v;
     }
@@ -410,6 +411,7 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             k: 2.237,
             v_ref: v0,
             max_angle: 0.196,
+            profile: None,
         });
         options.v_ramp = Some((v0, v1));
     }
