@@ -256,7 +256,8 @@ impl Supervisor for WalkingController {
             let stance = self.phase.stance();
             let j = Joint::Ankle.of(stance);
             let v = probe.torso_velocity().x;
-            let alpha = (s.k * (v - s.v_ref)).clamp(-s.max_angle, s.max_angle);
+            let alpha = (s.k * (v - s.reference(probe.t - self.phase_start)))
+                .clamp(-s.max_angle, s.max_angle);
             let g = self.params.ankle;
             tau[j] += g.kp * (alpha - probe.joint(j)) - g.kd * probe.joint_rate(j);
         }
