@@ -19,19 +19,28 @@ fn knob(name: &str, lo: f64, hi: f64, start: f64) -> Knob {
 }
 
 /// The 2D gait's knobs that the thesis leaves unstated (ankle gains, stance ankle, speed
-/// controller, touchdown detection, start-up); Table 2.2's hip and swing-ankle values stay.
+/// controller, touchdown detection, start-up), starting from the current defaults;
+/// Table 2.2's hip and swing-ankle values stay.
 pub fn knobs_2d() -> Vec<Knob> {
+    let p = WalkParams::two_d();
+    let o = WalkOptions::default();
+    let s = p.speed.unwrap_or(SpeedControl {
+        k: 1.0,
+        v_ref: 0.66,
+        max_angle: 0.4,
+        profile: None,
+    });
     vec![
-        knob("ankle.kp", 20.0, 500.0, 200.0),
-        knob("ankle.kd", 0.5, 20.0, 2.0),
-        knob("stance_ankle", -0.3, 0.3, 0.0),
-        knob("speed.k", 0.0, 3.0, 1.0),
-        knob("speed.v_ref", 0.3, 1.2, 0.66),
-        knob("speed.max_angle", 0.05, 0.8, 0.4),
-        knob("touchdown_force", 1.0, 30.0, 5.0),
-        knob("min_swing_time", 0.0, 0.3, 0.05),
-        knob("v0", 0.3, 1.2, 0.6),
-        knob("start_angle", 0.1, 0.3, 0.2),
+        knob("ankle.kp", 20.0, 500.0, p.ankle.kp),
+        knob("ankle.kd", 0.5, 20.0, p.ankle.kd),
+        knob("stance_ankle", -0.3, 0.3, p.stance_ankle),
+        knob("speed.k", 0.0, 3.0, s.k),
+        knob("speed.v_ref", 0.3, 1.2, s.v_ref),
+        knob("speed.max_angle", 0.05, 0.8, s.max_angle),
+        knob("touchdown_force", 1.0, 30.0, p.touchdown_force),
+        knob("min_swing_time", 0.0, 0.3, p.min_swing_time),
+        knob("v0", 0.3, 1.2, o.v0),
+        knob("start_angle", 0.1, 0.3, o.start_angle),
     ]
 }
 

@@ -25,6 +25,8 @@ pub enum BipedCommand {
     Walk(crate::biped_walk::WalkArgs),
     /// Find the periodic 2D gait and its Floquet multipliers.
     Gait(crate::biped_walk::GaitArgs),
+    /// Search the walking controller's unstated parameters with CMA-ES over seeded walks.
+    Tune(crate::biped_walk::TuneArgs),
 }
 
 #[derive(Args, Debug)]
@@ -125,6 +127,7 @@ pub fn run(c: BipedCommand) -> anyhow::Result<()> {
         BipedCommand::Simulate(a) => simulate(&a),
         BipedCommand::Walk(a) => crate::biped_walk::walk_cmd(&a),
         BipedCommand::Gait(a) => crate::biped_walk::gait_cmd(&a),
+        BipedCommand::Tune(a) => crate::biped_walk::tune_cmd(&a),
     }
 }
 

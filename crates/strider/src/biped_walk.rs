@@ -591,3 +591,131 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
     );
     Ok(())
 }
+
+#[derive(Args, Debug)]
+pub struct TuneArgs {
+    #[command(flatten)]
+    config: ConfigArg,
+    /// Which gait's unstated parameters to search (2D: ankle gains, stance ankle, speed
+    /// controller, touchdown detection, start-up).
+    #[arg(long, value_enum, default_value = "2d")]
+    mode: ModeArg,
+    /// CMA-ES generations.
+    #[arg(long, default_value_t = 10)]
+    generations: usize,
+    /// Candidates per generation.
+    #[arg(long, default_value_t = 20)]
+    population: usize,
+    /// Seeded noisy walks per candidate.
+    #[arg(long, default_value_t = 10)]
+    seeds: u64,
+    /// Steps per walk.
+    #[arg(long, default_value_t = 12)]
+    steps: usize,
+    /// Torso velocity kick at every touchdown, standard deviation (m/s).
+    #[arg(long, default_value_t = 0.01)]
+    noise: f64,
+    /// Seed of the search (and base of the walks' seeds).
+    #[arg(long, default_value_t = 7)]
+    seed: u64,
+    /// Folder for walk.toml (the best parameters, usable with --walk-config) and history.csv.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use strider_gait::search::{search, SearchOptions};
+    use strider_gait::tuning::{apply, cost_2d, knobs_2d, try_walk};
+    if a.mode != ModeArg::TwoD {
+        return Err(UsageError(
+            "tune searches the 2D gait's unstated parameters; use --mode 2d".into(),
+        )
+        .into());
+    }
+    if a.seeds == 0 || a.steps < 2 || !(a.noise.is_finite() && a.noise >= 0.0) {
+        return Err(UsageError(format!(
+            "--seeds {} --steps {} --noise {}; accepted: seeds >= 1, steps >= 2, noise >= 0",
+            a.seeds, a.steps, a.noise
+        ))
+        .into());
+    }
+    let biped = a.config.load()?;
+    let base = WalkParams::two_d();
+    let options = WalkOptions {
+        steps: a.steps,
+        sample_dt: f64::INFINITY,
+        ..Default::default()
+    };
+    let knobs = knobs_2d();
+    let total = a.generations * a.population * a.seeds as usize;
+    let pb = crate::control::bar(total, "walks");
+    let done = AtomicUsize::new(0);
+    let opts = SearchOptions {
+        population: a.population,
+        generations: a.generations,
+        sigma: 0.25,
+        seed: a.seed,
+    };
+    let result = search(
+        &knobs,
+        &opts,
+        |x| {
+            let (p, o) = apply(&knobs, x, &base, &options);
+            let mut c = 0.0;
+            for k in 0..a.seeds {
+                let o = WalkOptions {
+                    disturbances: Disturbances {
+                        noise: a.noise,
+                        seed: a.seed * 1000 + k,
+                        push: None,
+                    },
+                    ..o
+                };
+                c += try_walk(&biped, &p, &o).map_or(0.0, |r| cost_2d(&r, a.steps));
+                pb.set_position(done.fetch_add(1, Ordering::Relaxed) as u64 + 1);
+            }
+            c / a.seeds as f64
+        },
+        |_| {},
+    )?;
+    pb.finish_and_clear();
+    let (best, best_options) = apply(&knobs, &result.best, &base, &options);
+    let out = serde_json::json!({
+        "best_cost": result.best_cost,
+        "knobs": result.knobs.iter().zip(&result.best).map(|(k, v)| (k.name.clone(), *v)).collect::<std::collections::BTreeMap<_, _>>(),
+        "v0": best_options.v0,
+        "start_angle": best_options.start_angle,
+        "walks": total,
+    });
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::write(dir.join("walk.toml"), toml::to_string_pretty(&best)?)?;
+        let mut h = String::from("generation,evaluations,best_cost\n");
+        for g in &result.history {
+            h.push_str(&format!(
+                "{},{},{}\n",
+                g.generation, g.evaluations, g.best_cost
+            ));
+        }
+        std::fs::write(dir.join("history.csv"), h)?;
+        write_json(&dir.join("result.json"), &out)?;
+    }
+    if a.json {
+        return print_json(&out);
+    }
+    println!("best cost {:.4} (minus mean steps survived, plus distance to the thesis gait) after {total} walks", result.best_cost);
+    for (k, v) in result.knobs.iter().zip(&result.best) {
+        println!("  {:<18} {v:.6}", k.name);
+    }
+    if let Some(dir) = &a.out {
+        println!(
+            "wrote {}/{{walk.toml, history.csv, result.json}}",
+            dir.display()
+        );
+    }
+    Ok(())
+}
