@@ -17,7 +17,7 @@ use crate::BipedError;
 
 /// Rate (1/s) at which a quaternion norm error decays; slow beside the dynamics, fast beside
 /// the drift it corrects.
-const QUAT_STABILISATION: f64 = 10.0;
+pub(crate) const QUAT_STABILISATION: f64 = 10.0;
 
 /// The floor's action on one foot at one evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -35,10 +35,13 @@ pub struct FootReport {
 pub struct Workspace {
     /// Multibody scratch and results.
     pub data: Data,
-    q: DVector<f64>,
-    v: DVector<f64>,
-    tau: DVector<f64>,
-    f_ext: Vec<Force>,
+    pub(crate) q: DVector<f64>,
+    pub(crate) v: DVector<f64>,
+    pub(crate) tau: DVector<f64>,
+    /// External wrenches of the last evaluation, each in its body's frame.
+    pub(crate) f_ext: Vec<Force>,
+    /// The supervisor's share of `joint_torques` in the last evaluation (N m).
+    pub(crate) supervisor_torques: [f64; 8],
     /// Floor reports of the last evaluation, left then right.
     pub feet: [FootReport; 2],
     /// Aligner torque of the last evaluation (world frame, N m).
@@ -80,6 +83,7 @@ impl Workspace {
             aligner_torque: Vector3::zeros(),
             joint_torques: [0.0; 8],
             actuator_torques: [0.0; 8],
+            supervisor_torques: [0.0; 8],
             evaluations: 0,
         }
     }
@@ -120,7 +124,7 @@ fn check_len(q: &[f64], v: &[f64]) -> Result<(), BipedError> {
 
 impl Biped {
     /// Copies `y`'s configuration into `ws.q` with the quaternion normalised, and `v`.
-    fn load(&self, ws: &mut Workspace, q: &[f64], v: &[f64]) {
+    pub(crate) fn load(&self, ws: &mut Workspace, q: &[f64], v: &[f64]) {
         ws.q.as_mut_slice().copy_from_slice(q);
         ws.v.as_mut_slice().copy_from_slice(v);
         let n = (q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6]).sqrt();
@@ -157,8 +161,19 @@ impl Biped {
     }
 
     /// Runs forward kinematics on the loaded state and fills the floor and aligner wrenches.
-    fn external_forces(&self, ws: &mut Workspace, mode: &Mode) -> Result<(), BipedError> {
+    pub(crate) fn external_forces(
+        &self,
+        ws: &mut Workspace,
+        mode: &Mode,
+    ) -> Result<(), BipedError> {
         forward_kinematics(&self.model, &mut ws.data, &ws.q, &ws.v).map_err(model_err)?;
+        self.floor_and_aligner(ws, mode);
+        Ok(())
+    }
+
+    /// The floor and aligner wrenches (and the floor reports) from the kinematics already
+    /// in `ws.data`.
+    pub(crate) fn floor_and_aligner(&self, ws: &mut Workspace, mode: &Mode) {
         for f in ws.f_ext.iter_mut() {
             *f = Force::zero();
         }
@@ -202,7 +217,6 @@ impl Biped {
         let t = aligner_torque(mode.aligner, &torso.rotation, &omega);
         ws.aligner_torque = t;
         ws.f_ext[0].angular += torso.rotation.transpose() * t;
-        Ok(())
     }
 
     /// Forward dynamics with every submodel of `mode` and the floor: `dv/dt` at `(q, v)`.
@@ -228,6 +242,27 @@ impl Biped {
         v: &[f64],
         control: Option<(&dyn Supervisor, f64)>,
     ) -> Result<Evaluation<'w>, BipedError> {
+        self.prepare_forces(ws, mode, q, v, control)?;
+        ws.evaluations += 1;
+        let v_dot =
+            aba(&self.model, &mut ws.data, &ws.q, &ws.v, &ws.tau, &ws.f_ext).map_err(model_err)?;
+        Ok(Evaluation {
+            v_dot,
+            feet: &ws.feet,
+        })
+    }
+
+    /// Everything of [`Biped::evaluate_controlled`] but the forward dynamics: loads the
+    /// state, runs the kinematics, fills the external wrenches, the joint torques (with
+    /// the supervisor's share kept apart) and `ws.tau`. The analytic Jacobian starts here.
+    pub(crate) fn prepare_forces(
+        &self,
+        ws: &mut Workspace,
+        mode: &Mode,
+        q: &[f64],
+        v: &[f64],
+        control: Option<(&dyn Supervisor, f64)>,
+    ) -> Result<(), BipedError> {
         check_len(q, v)?;
         self.load(ws, q, v);
         self.external_forces(ws, mode)?;
@@ -241,6 +276,7 @@ impl Biped {
                 *a = mode.drives[j].torque(q[7 + j], v[6 + j], pitch, pitch_rate);
             }
         }
+        let mut extra = [0.0; 8];
         if let Some((sup, t)) = control {
             let probe = Probe {
                 biped: self,
@@ -250,26 +286,20 @@ impl Biped {
                 data: &ws.data,
                 feet: &ws.feet,
             };
-            let mut extra = [0.0; 8];
             sup.torques(&probe, &mut extra);
             for j in 0..8 {
                 tau[j] += extra[j];
                 act[j] += extra[j];
             }
         }
+        ws.supervisor_torques = extra;
         ws.joint_torques = tau;
         ws.actuator_torques = act;
         ws.tau.fill(0.0);
         for j in 0..8 {
             ws.tau[6 + j] = tau[j];
         }
-        ws.evaluations += 1;
-        let v_dot =
-            aba(&self.model, &mut ws.data, &ws.q, &ws.v, &ws.tau, &ws.f_ext).map_err(model_err)?;
-        Ok(Evaluation {
-            v_dot,
-            feet: &ws.feet,
-        })
+        Ok(())
     }
 
     /// Forward dynamics with the floor and all submodels off, for joint torques `tau` (8):

@@ -22,6 +22,7 @@
 pub mod config;
 pub mod dynamics;
 pub mod export;
+pub mod jacobian;
 pub mod model;
 pub mod output;
 pub mod scenarios;

@@ -11,6 +11,7 @@ pub use strider_stiff::Direction;
 use strider_stiff::{integrate, Method, Options, StiffSystem, Stop};
 
 use crate::dynamics::{Energy, FootReport};
+use crate::jacobian::JacobianWorkspace;
 use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::submodels::Mode;
 use crate::{BipedError, Workspace};
@@ -113,10 +114,24 @@ pub trait Supervisor {
 pub struct NoSupervisor;
 impl Supervisor for NoSupervisor {}
 
+/// How the integrator gets the Jacobian `∂f/∂y` of the biped's right-hand side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianKind {
+    /// [`Biped::analytic_jacobian`]: exact up to the differenced force laws, for a few
+    /// right-hand sides' cost. The default.
+    #[default]
+    Analytic,
+    /// Forward differences by the integrator (29 right-hand sides), kept for cross-checks.
+    FiniteDifference,
+}
+
 /// The biped as a [`StiffSystem`] under a fixed mode.
 struct BipedOde<'a> {
     biped: &'a Biped,
     ws: &'a mut Workspace,
+    /// `None`: finite differences.
+    jw: Option<&'a mut JacobianWorkspace>,
     mode: &'a Mode,
     fall_height: f64,
     sup: &'a dyn Supervisor,
@@ -137,14 +152,23 @@ impl StiffSystem for BipedOde<'_> {
         );
     }
 
-    fn jacobian(
-        &mut self,
-        _t: f64,
-        _y: &DVector<f64>,
-        _f: &DVector<f64>,
-        _j: &mut DMatrix<f64>,
-    ) -> bool {
-        false
+    fn jacobian(&mut self, t: f64, y: &DVector<f64>, f: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
+        match self.jw.as_deref_mut() {
+            // A failure (wrong lengths cannot happen here) falls back on differences.
+            Some(jw) => self
+                .biped
+                .analytic_jacobian(
+                    self.ws,
+                    jw,
+                    self.mode,
+                    y.as_slice(),
+                    f.as_slice(),
+                    Some((self.sup, t)),
+                    j,
+                )
+                .is_ok(),
+            None => false,
+        }
     }
 
     fn n_events(&self) -> usize {
@@ -153,14 +177,14 @@ impl StiffSystem for BipedOde<'_> {
 
     fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
         let (q, v) = y.as_slice().split_at(NQ);
-        let feet =
-            match self
-                .biped
-                .evaluate_controlled(self.ws, self.mode, q, v, Some((self.sup, t)))
-            {
-                Ok(e) => *e.feet,
-                Err(_) => [FootReport::default(); 2],
-            };
+        // Events need the kinematics and the floor's reports, not the accelerations.
+        let feet = match self
+            .biped
+            .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t)))
+        {
+            Ok(()) => self.ws.feet,
+            Err(_) => [FootReport::default(); 2],
+        };
         {
             let probe = Probe {
                 biped: self.biped,
@@ -295,7 +319,11 @@ pub struct Simulation {
     /// Spacing of output samples (s); samples are taken from the dense output.
     pub sample_dt: f64,
     options: Options,
+    jacobian: JacobianKind,
+    restart_with_h_next: bool,
+    h_next: Option<f64>,
     ws: Workspace,
+    jac_ws: JacobianWorkspace,
     obs_ws: Workspace,
     next_sample: f64,
     touching: [bool; 2],
@@ -366,7 +394,9 @@ impl Simulation {
         Biped::check_state(q, v)?;
         let it = biped.config.integrator;
         let options = Options {
-            method: Method::Ros34pw2,
+            // With the exact analytic Jacobian the classical method takes far fewer steps
+            // than the W-method (whose reused Jacobian goes stale at contact changes).
+            method: Method::Rodas4,
             rtol: it.rtol,
             atol: it.atol,
             max_step: it.max_step,
@@ -376,6 +406,7 @@ impl Simulation {
         y.as_mut_slice()[..NQ].copy_from_slice(q);
         y.as_mut_slice()[NQ..].copy_from_slice(v);
         let ws = Workspace::new(&biped);
+        let jac_ws = JacobianWorkspace::new(&biped);
         let obs_ws = Workspace::new(&biped);
         let fall_height = 0.5 * biped.config.standing_hip_height();
         let mut sim = Simulation {
@@ -388,7 +419,11 @@ impl Simulation {
             fall_height,
             sample_dt: 1e-3,
             options,
+            jacobian: JacobianKind::default(),
+            restart_with_h_next: true,
+            h_next: None,
             ws,
+            jac_ws,
             obs_ws,
             next_sample: 0.0,
             touching: [false; 2],
@@ -402,6 +437,30 @@ impl Simulation {
     /// Uses `method` for the following segments.
     pub fn set_method(&mut self, method: Method) {
         self.options.method = method;
+    }
+
+    /// The integration method in use.
+    pub fn method(&self) -> Method {
+        self.options.method
+    }
+
+    /// Uses `kind` of Jacobian for the following segments.
+    pub fn set_jacobian(&mut self, kind: JacobianKind) {
+        self.jacobian = kind;
+    }
+
+    /// The kind of Jacobian in use.
+    pub fn jacobian(&self) -> JacobianKind {
+        self.jacobian
+    }
+
+    /// Whether a segment after an event starts with the step size the integrator would
+    /// have tried next (`true`, the default) or with a fresh initial-step estimate.
+    pub fn set_restart_with_h_next(&mut self, on: bool) {
+        self.restart_with_h_next = on;
+        if !on {
+            self.h_next = None;
+        }
     }
 
     /// Configuration now.
@@ -502,12 +561,18 @@ impl Simulation {
                 let mut ode = BipedOde {
                     biped,
                     ws: &mut self.ws,
+                    jw: match self.jacobian {
+                        JacobianKind::Analytic => Some(&mut self.jac_ws),
+                        JacobianKind::FiniteDifference => None,
+                    },
                     mode: &mode,
                     fall_height: self.fall_height,
                     sup: sup_ref,
                 };
                 let mut buf = DVector::zeros(NY);
-                integrate(&mut ode, self.t, &self.y, t_end, &self.options, |step| {
+                let mut options = self.options.clone();
+                options.h0 = self.h_next.filter(|_| self.restart_with_h_next);
+                integrate(&mut ode, self.t, &self.y, t_end, &options, |step| {
                     while *next_sample <= step.t1() + 1e-12 {
                         let ts = *next_sample;
                         if ts < step.t0() - 1e-12 {
@@ -536,11 +601,12 @@ impl Simulation {
                 })
                 .map_err(|e| BipedError::State(e.to_string()))?
             };
+            self.h_next = Some(integration.h_next).filter(|h| *h > 0.0 && h.is_finite());
             let st = integration.stats;
             self.stats.steps += st.steps;
             self.stats.rejected += st.rejected;
             self.stats.rhs_evaluations += st.rhs_evals;
-            self.stats.jacobians += st.jac_evals + st.fd_jacobians;
+            self.stats.jacobians += st.jac_evals;
             self.stats.segments += 1;
             match integration.stop {
                 Stop::End { t, y } => {

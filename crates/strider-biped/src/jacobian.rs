@@ -1,0 +1,774 @@
+//! The analytic Jacobian `∂f/∂y` of the biped's right-hand side, for the stiff integrator.
+//!
+//! A classical Rosenbrock method (RODAS4) needs the exact Jacobian at every step; forward
+//! differences cost one full right-hand side per state component (29). This module gets
+//! the same matrix for a few right-hand sides' worth of work:
+//!
+//! - The kinematic rows (`dq/dt`) are differentiated by hand.
+//! - The dynamic rows use the inverse-dynamics identity: with `a*` the current `dv/dt`,
+//!   `G(y) = RNEA(q, v, a*) - J^T f_ext(y) - tau(y)` vanishes, so
+//!   `∂(dv/dt)/∂y = -M^{-1} ∂G/∂y`. `∂G/∂y` is propagated through a world-frame
+//!   Newton–Euler pass by the product rule (the "rigid-body" part, exact), and `M` comes
+//!   from CRBA + Cholesky.
+//! - The force laws are differentiated where they are small, by forward differences of
+//!   the law itself: each foot's floor wrench against a perturbation of that foot's pose
+//!   and twist (12 cheap evaluations), the aligner against the torso's rotation and
+//!   angular velocity, the joint submodels against their joint's angle and rate and the
+//!   torso pitch. Differencing the laws rather than differentiating them by hand keeps
+//!   this module right when a law changes.
+//! - A supervisor's continuous torques are opaque ([`Supervisor::torques`] sees a
+//!   [`Probe`]), so they are differenced in each state component with the kinematics
+//!   re-run, unless they are exactly zero at the state (a controller that is not acting
+//!   then is taken to have no slope).
+//!
+//! Frames: everything below is in the world axes about the point `O` = the torso origin
+//! at the state being differentiated (as the multibody code, so no precision is lost far
+//! from the world origin); spatial vectors are `[linear; angular]` ([`Motion`], [`Force`]).
+//! The derivative directions are: the torso pose as a body-frame screw (3 translations,
+//! 3 rotations), the 8 joint angles, and the 14 velocity coordinates; they are mapped to
+//! the state's coordinates (world position, quaternion) at the end.
+
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
+use strider_contact::{contact_force, ContactPoint};
+use strider_multibody::{crba, Force, Inertia, JointKind, Motion};
+
+use crate::dynamics::Workspace;
+use crate::model::{Biped, Side, NQ, NV};
+use crate::sim::{Probe, Supervisor};
+use crate::submodels::{aligner_torque, Mode};
+
+/// Dimension of the state.
+const NY: usize = NQ + NV;
+/// Number of bodies of the biped.
+const NB: usize = 9;
+/// Derivative directions: torso pose (6), joint angles (8), velocities (14).
+const ND: usize = 6 + 8 + NV;
+
+/// Rate (1/s) of the quaternion-norm stabilisation, as in the right-hand side.
+use crate::dynamics::QUAT_STABILISATION;
+
+/// Scratch space of the analytic Jacobian, allocated once.
+#[derive(Clone, Debug)]
+pub struct JacobianWorkspace {
+    /// A second biped workspace for the supervisor's differences (the main one keeps the
+    /// base state).
+    probe_ws: Workspace,
+    s: [Motion; NB],
+    s0: [Motion; 6],
+    vel: [Motion; NB],
+    acc: [Motion; NB],
+    inertia: [Inertia; NB],
+    h: [Force; NB],
+    force: [Force; NB],
+    fext: [Force; NB],
+    /// `subtree[b][i]`: body `i` is in the subtree of body `b` (itself included).
+    subtree: [[bool; NB]; NB],
+    /// Per foot: the floor wrench's derivative against a world screw of the foot's pose
+    /// (columns 0..6) and against its world twist (columns 6..12).
+    foot_jac: [[Force; 12]; 2],
+    /// Bodies with an external wrench law (feet, torso).
+    has_fext: [bool; NB],
+    /// Each foot's centre relative to O.
+    center: [Vector3<f64>; 2],
+    /// Aligner torque's derivative against a world rotation of the torso (0..3) and its
+    /// world angular velocity (3..6).
+    aligner_jac: [Vector3<f64>; 6],
+    /// `∂G/∂direction`, one 14-column per direction.
+    g_dir: [[f64; NV]; ND],
+    /// `∂G/∂y`, row-major (a row per generalized force), then overwritten by
+    /// `M^{-1} ∂G/∂y`: the solves run along rows of 29 (vectorizable).
+    g_y: [[f64; NY]; NV],
+    y_pert: Vec<f64>,
+}
+
+impl JacobianWorkspace {
+    /// Scratch space for `biped`.
+    pub fn new(biped: &Biped) -> Self {
+        let mut subtree = [[false; NB]; NB];
+        for (b, row) in subtree.iter_mut().enumerate() {
+            for (i, cell) in row.iter_mut().enumerate() {
+                let mut k = Some(i);
+                while let Some(j) = k {
+                    if j == b {
+                        *cell = true;
+                        break;
+                    }
+                    k = biped.model.parents[j];
+                }
+            }
+        }
+        JacobianWorkspace {
+            probe_ws: Workspace::new(biped),
+            s: [Motion::zero(); NB],
+            s0: [Motion::zero(); 6],
+            vel: [Motion::zero(); NB],
+            acc: [Motion::zero(); NB],
+            inertia: [Inertia::zero(); NB],
+            h: [Force::zero(); NB],
+            force: [Force::zero(); NB],
+            fext: [Force::zero(); NB],
+            subtree,
+            foot_jac: [[Force::zero(); 12]; 2],
+            center: [Vector3::zeros(); 2],
+            has_fext: std::array::from_fn(|i| {
+                i == 0 || i == Biped::foot_body(Side::Left) || i == Biped::foot_body(Side::Right)
+            }),
+            aligner_jac: [Vector3::zeros(); 6],
+            g_dir: [[0.0; NV]; ND],
+            g_y: [[0.0; NY]; NV],
+            y_pert: vec![0.0; NY],
+        }
+    }
+}
+
+fn motion6(v: &[f64; 6]) -> Motion {
+    Motion::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]))
+}
+
+fn unit_screw(m: usize) -> Motion {
+    let mut e = [0.0; 6];
+    e[m] = 1.0;
+    motion6(&e)
+}
+
+fn force_scaled(f: &Force, k: f64) -> Force {
+    Force::new(f.linear * k, f.angular * k)
+}
+
+fn force_sub(a: &Force, b: &Force) -> Force {
+    Force::new(a.linear - b.linear, a.angular - b.angular)
+}
+
+fn force_add(a: &Force, b: &Force) -> Force {
+    Force::new(a.linear + b.linear, a.angular + b.angular)
+}
+
+fn motion_add(a: &Motion, b: &Motion) -> Motion {
+    Motion::new(a.linear + b.linear, a.angular + b.angular)
+}
+
+fn motion_sub(a: &Motion, b: &Motion) -> Motion {
+    Motion::new(a.linear - b.linear, a.angular - b.angular)
+}
+
+fn motion_scaled(m: &Motion, k: f64) -> Motion {
+    Motion::new(m.linear * k, m.angular * k)
+}
+
+/// Forward-difference step for a quantity of size `x` (as the integrator's FD Jacobian).
+fn fd_step(x: f64) -> f64 {
+    let d = f64::EPSILON.sqrt() * x.abs().max(1.0);
+    (x + d) - x
+}
+
+impl Biped {
+    /// The floor's wrench on `side`'s foot (world axes, about `origin`) with the foot at
+    /// rotation `r`, centre `center` (world), centre velocity `vel` and angular velocity
+    /// `omega` (world).
+    #[allow(clippy::too_many_arguments)]
+    fn floor_wrench(
+        &self,
+        mode: &Mode,
+        side: Side,
+        r: &Matrix3<f64>,
+        center: &Vector3<f64>,
+        vel: &Vector3<f64>,
+        omega: &Vector3<f64>,
+        origin: &Vector3<f64>,
+    ) -> Force {
+        if !mode.floors[side.index()].active {
+            return Force::zero();
+        }
+        let contact =
+            ContactPoint::locate(&self.foot, center, r, vel, omega, &self.config.floor_shape);
+        let force = contact_force(&self.config.floor, &contact, omega.z);
+        if force.normal > 0.0 {
+            let f = force.force();
+            let torque = force.torque_about(&contact.point, center) + (center - origin).cross(&f);
+            Force::new(f, torque)
+        } else {
+            Force::zero()
+        }
+    }
+
+    /// Writes `∂f/∂y` at `(t, y)` into `jac` (29 × 29), given `f = f(t, y)`.
+    ///
+    /// `ws` is left at the state `y` (kinematics, feet, torques). Errors only on a state of
+    /// the wrong length.
+    #[allow(clippy::too_many_arguments)]
+    pub fn analytic_jacobian(
+        &self,
+        ws: &mut Workspace,
+        jw: &mut JacobianWorkspace,
+        mode: &Mode,
+        y: &[f64],
+        f: &[f64],
+        control: Option<(&dyn Supervisor, f64)>,
+        jac: &mut DMatrix<f64>,
+    ) -> Result<(), crate::BipedError> {
+        if y.len() != NY || f.len() != NY || jac.nrows() != NY || jac.ncols() != NY {
+            return Err(crate::BipedError::State(format!(
+                "y has {}, f {} entries and the Jacobian is {}x{}; accepted: {NY} and {NY}x{NY}",
+                y.len(),
+                f.len(),
+                jac.nrows(),
+                jac.ncols()
+            )));
+        }
+        let (q, v) = y.split_at(NQ);
+        self.prepare_forces(ws, mode, q, v, control)?;
+        let model = &self.model;
+        let origin = ws.data.o_m_i[0].translation;
+        let r0 = ws.data.o_m_i[0].rotation;
+        let a_star = &f[NQ..];
+        let a_world = Motion::new(-model.gravity, Vector3::zeros());
+
+        // --- Base quantities: world (about O) motion subspaces, twists, accelerations,
+        // inertias, momenta, external wrenches and body wrenches.
+        for i in 0..NB {
+            let pose = &ws.data.o_m_i[i];
+            let p = pose.translation - origin;
+            let shifted = strider_multibody::SE3::new(pose.rotation, p);
+            jw.inertia[i] = model.inertias[i].transform(&shifted);
+            jw.fext[i] = shifted.act_force(&ws.f_ext[i]);
+            let iv = model.idx_v[i];
+            match &model.joints[i] {
+                JointKind::FreeFlyer => {
+                    let mut vel = Motion::zero();
+                    let mut acc = a_world;
+                    for m in 0..6 {
+                        let s = shifted.act_motion(&unit_screw(m));
+                        jw.s0[m] = s;
+                        vel = motion_add(&vel, &motion_scaled(&s, v[iv + m]));
+                        acc = motion_add(&acc, &motion_scaled(&s, a_star[iv + m]));
+                    }
+                    jw.s[i] = Motion::zero();
+                    jw.vel[i] = vel;
+                    jw.acc[i] = acc;
+                }
+                JointKind::Revolute { axis } => {
+                    let w = pose.rotation * axis.into_inner();
+                    let s = Motion::new(p.cross(&w), w);
+                    jw.s[i] = s;
+                    let parent = model.parents[i].unwrap_or(0);
+                    let (vp, ap) = (jw.vel[parent], jw.acc[parent]);
+                    let vj = motion_scaled(&s, v[iv]);
+                    let vel = motion_add(&vp, &vj);
+                    jw.vel[i] = vel;
+                    jw.acc[i] = motion_add(
+                        &motion_add(&ap, &motion_scaled(&s, a_star[iv])),
+                        &vel.cross_motion(&vj),
+                    );
+                }
+            }
+            jw.h[i] = jw.inertia[i] * jw.vel[i];
+            let ia = jw.inertia[i] * jw.acc[i];
+            jw.force[i] = force_sub(&force_add(&ia, &jw.vel[i].cross_force(&jw.h[i])), &jw.fext[i]);
+        }
+        // Composite wrenches (leaves to root).
+        let mut composite = jw.force;
+        for i in (1..NB).rev() {
+            if let Some(p) = model.parents[i] {
+                composite[p] = force_add(&composite[p], &composite[i]);
+            }
+        }
+
+        // --- Force-law derivatives by differences of the laws.
+        // The foot's law is differenced against its pose at fixed centre velocity and
+        // angular velocity (so a rigid transport of the foot, which leaves them turned but
+        // not changed in size, does not appear as two large cancelling terms).
+        for side in Side::BOTH {
+            let b = Biped::foot_body(side);
+            let k = side.index();
+            let pose = ws.data.o_m_i[b];
+            let omega = jw.vel[b].angular;
+            jw.center[k] = pose.translation - origin;
+            let vel = jw.vel[b].linear + omega.cross(&(pose.translation - origin));
+            let base = self.floor_wrench(
+                mode,
+                side,
+                &pose.rotation,
+                &pose.translation,
+                &vel,
+                &omega,
+                &origin,
+            );
+            for m in 0..12 {
+                let mut r = pose.rotation;
+                let mut c = pose.translation;
+                let (mut vc, mut om) = (vel, omega);
+                let d;
+                if m < 6 {
+                    let z = unit_screw(m);
+                    d = fd_step(0.0);
+                    r = Rotation3::new(z.angular * d).into_inner() * r;
+                    c += (z.linear + z.angular.cross(&(c - origin))) * d;
+                } else if m < 9 {
+                    d = fd_step(vel[m - 6]);
+                    vc[m - 6] += d;
+                } else {
+                    d = fd_step(omega[m - 9]);
+                    om[m - 9] += d;
+                }
+                let w = self.floor_wrench(mode, side, &r, &c, &vc, &om, &origin);
+                jw.foot_jac[k][m] = force_scaled(&force_sub(&w, &base), 1.0 / d);
+            }
+        }
+        let omega0 = jw.vel[0].angular;
+        let t_al = aligner_torque(mode.aligner, &r0, &omega0);
+        for m in 0..6 {
+            let d = if m < 3 { fd_step(0.0) } else { fd_step(omega0[m - 3]) };
+            let mut e = Vector3::zeros();
+            e[m % 3] = d;
+            let t = if m < 3 {
+                aligner_torque(mode.aligner, &(Rotation3::new(e).into_inner() * r0), &omega0)
+            } else {
+                aligner_torque(mode.aligner, &r0, &(omega0 + e))
+            };
+            jw.aligner_jac[m] = (t - t_al) / d;
+        }
+        // Joint submodels: each joint's torque depends on its own angle and rate (and the
+        // torso pitch for balance drives), so one difference per argument serves all eight.
+        let qj = &q[7..];
+        let vj = &v[6..];
+        let pitch = r0[(0, 2)].atan2(r0[(2, 2)]);
+        let pitch_rate = omega0.y;
+        let tau0 = self.submodel_torques(mode, qj, vj, (pitch, pitch_rate));
+        let mut dtau_dq = [0.0; 8];
+        let mut dtau_dv = [0.0; 8];
+        {
+            let mut qp = [0.0; 8];
+            let mut vp = [0.0; 8];
+            let mut dq = [0.0; 8];
+            let mut dv = [0.0; 8];
+            for j in 0..8 {
+                dq[j] = fd_step(qj[j]);
+                dv[j] = fd_step(vj[j]);
+                qp[j] = qj[j] + dq[j];
+                vp[j] = vj[j] + dv[j];
+            }
+            let tq = self.submodel_torques(mode, &qp, vj, (pitch, pitch_rate));
+            let tv = self.submodel_torques(mode, qj, &vp, (pitch, pitch_rate));
+            for j in 0..8 {
+                dtau_dq[j] = (tq[j] - tau0[j]) / dq[j];
+                dtau_dv[j] = (tv[j] - tau0[j]) / dv[j];
+            }
+        }
+        let dp = fd_step(pitch);
+        let dpr = fd_step(pitch_rate);
+        let tp = self.submodel_torques(mode, qj, vj, (pitch + dp, pitch_rate));
+        let tpr = self.submodel_torques(mode, qj, vj, (pitch, pitch_rate + dpr));
+        let dtau_dpitch: [f64; 8] = std::array::from_fn(|j| (tp[j] - tau0[j]) / dp);
+        let dtau_dpr: [f64; 8] = std::array::from_fn(|j| (tpr[j] - tau0[j]) / dpr);
+        let c2 = Vector3::new(r0[(0, 2)], r0[(1, 2)], r0[(2, 2)]);
+        let pitch_den = r0[(0, 2)].powi(2) + r0[(2, 2)].powi(2);
+
+        // --- ∂G/∂direction, one column per direction.
+        let mut dv_b = [Motion::zero(); NB];
+        let mut da_b = [Motion::zero(); NB];
+        let mut df_c = [Force::zero(); NB];
+        let mut ds = [Motion::zero(); NB];
+        for d in 0..ND {
+            df_c.fill(Force::zero());
+            ds.fill(Motion::zero());
+            let mut dpitch = 0.0;
+            let mut dpitch_rate = 0.0;
+            let mut own_joint: Option<(usize, f64)> = None;
+            // The body whose subtree the direction moves.
+            let b;
+            if d < 6 {
+                // Torso pose: the whole tree moves rigidly with the screw z. Everything is
+                // carried along (and the generalized forces, being invariant, do not
+                // change) except gravity, which stays put, and the external wrenches, whose
+                // change differs from a rigid transport: only those two terms remain.
+                b = 0;
+                let z = jw.s0[d];
+                let da_w = motion_scaled(&z.cross_motion(&a_world), -1.0);
+                let turns = z.angular != Vector3::zeros();
+                for i in 0..NB {
+                    let mut df = if turns {
+                        jw.inertia[i] * da_w
+                    } else {
+                        Force::zero()
+                    };
+                    if jw.has_fext[i] {
+                        let dvi = z.cross_motion(&jw.vel[i]);
+                        let dext = self.dfext(jw, i, &z, &dvi);
+                        let transported = z.cross_force(&jw.fext[i]);
+                        df = force_sub(&df, &force_sub(&dext, &transported));
+                    }
+                    df_c[i] = df;
+                }
+                let zc = z.angular.cross(&c2);
+                dpitch = (r0[(2, 2)] * zc.x - r0[(0, 2)] * zc.z) / pitch_den;
+                dpitch_rate = z.angular.cross(&omega0).y;
+            } else if d < 14 {
+                // Joint angle: the subtree of the joint's body turns about its axis z.
+                b = 1 + (d - 6);
+                let z = jw.s[b];
+                own_joint = Some((model.idx_v[b] - 6, dtau_dq[model.idx_v[b] - 6]));
+                for i in b..NB {
+                    if !jw.subtree[b][i] {
+                        continue;
+                    }
+                    let iv = model.idx_v[i];
+                    let (dvp, dap) = if i == b {
+                        (Motion::zero(), Motion::zero())
+                    } else {
+                        let p = model.parents[i].unwrap_or(0);
+                        (dv_b[p], da_b[p])
+                    };
+                    let dsi = z.cross_motion(&jw.s[i]);
+                    ds[i] = dsi;
+                    let dsq = motion_scaled(&dsi, v[iv]);
+                    let dvi = motion_add(&dvp, &dsq);
+                    let sq = motion_scaled(&jw.s[i], v[iv]);
+                    let dai = motion_add(
+                        &motion_add(&dap, &motion_scaled(&dsi, a_star[iv])),
+                        &motion_add(&dvi.cross_motion(&sq), &jw.vel[i].cross_motion(&dsq)),
+                    );
+                    dv_b[i] = dvi;
+                    da_b[i] = dai;
+                    df_c[i] = self.body_force_derivative(jw, i, Some(&z), &dvi, &dai);
+                }
+            } else {
+                // Velocity coordinate c.
+                let c = d - 14;
+                b = if c < 6 { 0 } else { 1 + (c - 6) };
+                if c >= 6 {
+                    own_joint = Some((c - 6, dtau_dv[c - 6]));
+                } else if c >= 3 {
+                    dpitch_rate = jw.s0[c].angular.y;
+                }
+                for i in b..NB {
+                    if !jw.subtree[b][i] {
+                        continue;
+                    }
+                    let iv = model.idx_v[i];
+                    let (dvi, dai) = if i == b {
+                        if b == 0 {
+                            // d(v_0 × v_0) = 0: the torso's own acceleration is unchanged.
+                            (jw.s0[c], Motion::zero())
+                        } else {
+                            // d(v_b × S_b q̇_b) = v_b × S_b for a unit rate change.
+                            (jw.s[b], jw.vel[b].cross_motion(&jw.s[b]))
+                        }
+                    } else {
+                        let p = model.parents[i].unwrap_or(0);
+                        let dvi = dv_b[p];
+                        let sq = motion_scaled(&jw.s[i], v[iv]);
+                        (dvi, motion_add(&da_b[p], &dvi.cross_motion(&sq)))
+                    };
+                    dv_b[i] = dvi;
+                    da_b[i] = dai;
+                    df_c[i] = self.body_force_derivative(jw, i, None, &dvi, &dai);
+                }
+            }
+            // Backward: composite wrench derivatives (the subtree, then b's ancestors).
+            for i in (1..NB).rev() {
+                if jw.subtree[b][i] && i != b {
+                    if let Some(p) = model.parents[i] {
+                        df_c[p] = force_add(&df_c[p], &df_c[i]);
+                    }
+                }
+            }
+            let mut k = b;
+            while let Some(p) = model.parents[k] {
+                df_c[p] = force_add(&df_c[p], &df_c[k]);
+                k = p;
+            }
+            let col = &mut jw.g_dir[d];
+            for m in 0..6 {
+                col[m] = jw.s0[m].dot(&df_c[0]);
+            }
+            for i in 1..NB {
+                let row = model.idx_v[i];
+                let j = row - 6;
+                let mut val = jw.s[i].dot(&df_c[i]) + ds[i].dot(&composite[i])
+                    - dtau_dpitch[j] * dpitch
+                    - dtau_dpr[j] * dpitch_rate;
+                if let Some((oj, slope)) = own_joint {
+                    if oj == j {
+                        val -= slope;
+                    }
+                }
+                col[row] = val;
+            }
+        }
+
+        // --- Map the directions onto the state's coordinates.
+        let (x, yq, z, w) = (y[3], y[4], y[5], y[6]);
+        let n2 = x * x + yq * yq + z * z + w * w;
+        let u = Vector3::new(x, yq, z);
+        let th: [Vector3<f64>; 4] = std::array::from_fn(|k| quat_rotation_direction(&u, w, n2, k));
+        for row in 0..NV {
+            let g = |d: usize| jw.g_dir[d][row];
+            let out = &mut jw.g_y[row];
+            for k in 0..3 {
+                out[k] = r0[(k, 0)] * g(0) + r0[(k, 1)] * g(1) + r0[(k, 2)] * g(2);
+            }
+            for (k, t) in th.iter().enumerate() {
+                out[3 + k] = t[0] * g(3) + t[1] * g(4) + t[2] * g(5);
+            }
+            for k in 0..8 {
+                out[7 + k] = g(6 + k);
+            }
+            for k in 0..NV {
+                out[NQ + k] = g(14 + k);
+            }
+        }
+        // The supervisor's torques, by differences with the kinematics re-run.
+        if let Some((sup, t)) = control {
+            let base = ws.supervisor_torques;
+            if base.iter().any(|&x| x != 0.0) {
+                jw.y_pert.copy_from_slice(y);
+                for k in 0..NY {
+                    let yk = y[k];
+                    let d = fd_step(yk);
+                    jw.y_pert[k] = yk + d;
+                    let (qp, vp) = jw.y_pert.split_at(NQ);
+                    let pw = &mut jw.probe_ws;
+                    self.load(pw, qp, vp);
+                    if k < 3 {
+                        // A translation of the torso moves every pose by the same amount.
+                        for i in 0..NB {
+                            pw.data.o_m_i[i] = ws.data.o_m_i[i];
+                            pw.data.o_m_i[i].translation[k] += d;
+                            pw.data.li_m_i[i] = ws.data.li_m_i[i];
+                            pw.data.v[i] = ws.data.v[i];
+                        }
+                        pw.data.li_m_i[0].translation[k] += d;
+                        self.floor_and_aligner(pw, mode);
+                    } else if k >= NQ {
+                        // A velocity changes the twists only: no new poses.
+                        for i in 0..NB {
+                            pw.data.o_m_i[i] = ws.data.o_m_i[i];
+                            pw.data.li_m_i[i] = ws.data.li_m_i[i];
+                            let iv = model.idx_v[i];
+                            let vj = match &model.joints[i] {
+                                JointKind::FreeFlyer => motion6(&[
+                                    vp[iv], vp[iv + 1], vp[iv + 2], vp[iv + 3], vp[iv + 4], vp[iv + 5],
+                                ]),
+                                JointKind::Revolute { axis } => {
+                                    Motion::new(Vector3::zeros(), axis.into_inner() * vp[iv])
+                                }
+                            };
+                            pw.data.v[i] = match model.parents[i] {
+                                Some(p) => motion_add(
+                                    &pw.data.li_m_i[i].inv_act_motion(&pw.data.v[p]),
+                                    &vj,
+                                ),
+                                None => vj,
+                            };
+                        }
+                        self.floor_and_aligner(pw, mode);
+                    } else if self.external_forces(pw, mode).is_err() {
+                        jw.y_pert[k] = yk;
+                        continue;
+                    }
+                    let mut extra = [0.0; 8];
+                    let probe = Probe {
+                        biped: self,
+                        t,
+                        q: pw.q.as_slice(),
+                        v: pw.v.as_slice(),
+                        data: &pw.data,
+                        feet: &pw.feet,
+                    };
+                    sup.torques(&probe, &mut extra);
+                    jw.y_pert[k] = yk;
+                    for j in 0..8 {
+                        jw.g_y[6 + j][k] -= (extra[j] - base[j]) / d;
+                    }
+                }
+            }
+        }
+
+        // --- Dynamic rows: -M^{-1} ∂G/∂y, by a Cholesky factorization of M on plain
+        // arrays (the generic triangular solves cost more than the rest of this step).
+        let m = crba(model, &mut ws.data, &ws.q)
+            .map_err(|e| crate::BipedError::Model(e.to_string()))?;
+        let mut l = [[0.0f64; NV]; NV];
+        let mut inv = [0.0f64; NV];
+        for j in 0..NV {
+            let mut dd = m[(j, j)];
+            for k in 0..j {
+                dd -= l[j][k] * l[j][k];
+            }
+            if !(dd > 0.0 && dd.is_finite()) {
+                return Err(crate::BipedError::Model(format!(
+                    "mass matrix not positive definite (pivot {dd} at {j})"
+                )));
+            }
+            let dj = dd.sqrt();
+            l[j][j] = dj;
+            inv[j] = 1.0 / dj;
+            for i in j + 1..NV {
+                let mut s = m[(i, j)];
+                for k in 0..j {
+                    s -= l[i][k] * l[j][k];
+                }
+                l[i][j] = s / dj;
+            }
+        }
+        // L X = G, then L^T X' = X, a row of 29 at a time.
+        let xs = &mut jw.g_y;
+        for i in 0..NV {
+            for k in 0..i {
+                let lik = l[i][k];
+                let (lo, hi) = xs.split_at_mut(i);
+                for (a, b) in hi[0].iter_mut().zip(lo[k].iter()) {
+                    *a -= lik * b;
+                }
+            }
+            for a in xs[i].iter_mut() {
+                *a *= inv[i];
+            }
+        }
+        for i in (0..NV).rev() {
+            for k in i + 1..NV {
+                let lki = l[k][i];
+                let (lo, hi) = xs.split_at_mut(k);
+                for (a, b) in lo[i].iter_mut().zip(hi[0].iter()) {
+                    *a -= lki * b;
+                }
+            }
+            for a in xs[i].iter_mut() {
+                *a *= inv[i];
+            }
+        }
+        let js = jac.as_mut_slice();
+        for c in 0..NY {
+            let col = &mut js[c * NY..(c + 1) * NY];
+            col[..NQ].fill(0.0);
+            for r in 0..NV {
+                col[NQ + r] = -xs[r][c];
+            }
+        }
+
+        // --- Kinematic rows (zeroed above).
+        // Torso position rate R v_lin: R depends on the (normalised) quaternion.
+        let vlin = Vector3::new(v[0], v[1], v[2]);
+        for (k, t) in th.iter().enumerate() {
+            let d = r0 * t.cross(&vlin);
+            for r in 0..3 {
+                jac[(r, 3 + k)] = d[r];
+            }
+        }
+        for r in 0..3 {
+            for c in 0..3 {
+                jac[(r, NQ + c)] = r0[(r, c)];
+            }
+        }
+        // Quaternion rate 1/2 quat ⊗ (omega, 0) + K (1 - |q|^2) q.
+        let (wx, wy, wz) = (v[3], v[4], v[5]);
+        let s = QUAT_STABILISATION * (1.0 - n2);
+        let qv = [x, yq, z, w];
+        // ∂/∂(x, y, z, w) of the bilinear part.
+        let bil = [
+            [0.0, 0.5 * wz, -0.5 * wy, 0.5 * wx],
+            [-0.5 * wz, 0.0, 0.5 * wx, 0.5 * wy],
+            [0.5 * wy, -0.5 * wx, 0.0, 0.5 * wz],
+            [-0.5 * wx, -0.5 * wy, -0.5 * wz, 0.0],
+        ];
+        for r in 0..4 {
+            for c in 0..4 {
+                let mut val = bil[r][c] - 2.0 * QUAT_STABILISATION * qv[r] * qv[c];
+                if r == c {
+                    val += s;
+                }
+                jac[(3 + r, 3 + c)] = val;
+            }
+        }
+        // ∂/∂omega.
+        let dom = [
+            [0.5 * w, -0.5 * z, 0.5 * yq],
+            [0.5 * z, 0.5 * w, -0.5 * x],
+            [-0.5 * yq, 0.5 * x, 0.5 * w],
+            [-0.5 * x, -0.5 * yq, -0.5 * z],
+        ];
+        for r in 0..4 {
+            for c in 0..3 {
+                jac[(3 + r, NQ + 3 + c)] = dom[r][c];
+            }
+        }
+        for j in 0..8 {
+            jac[(7 + j, NQ + 6 + j)] = 1.0;
+        }
+        Ok(())
+    }
+
+    /// External-wrench derivative of body `i` for a pose screw `z` of it (world, about O;
+    /// zero for none) and a twist change `dv`.
+    fn dfext(&self, jw: &JacobianWorkspace, i: usize, z: &Motion, dv: &Motion) -> Force {
+        let mut out = Force::zero();
+        for side in Side::BOTH {
+            if i == Biped::foot_body(side) {
+                let a = &jw.foot_jac[side.index()];
+                // Centre velocity and angular velocity changes from the twist change and
+                // the centre's displacement.
+                let rc = jw.center[side.index()];
+                let omega = jw.vel[i].angular;
+                let dc = z.linear + z.angular.cross(&rc);
+                let dvc = dv.linear + dv.angular.cross(&rc) + omega.cross(&dc);
+                let zs = [z.linear.x, z.linear.y, z.linear.z, z.angular.x, z.angular.y, z.angular.z];
+                let ds = [dvc.x, dvc.y, dvc.z, dv.angular.x, dv.angular.y, dv.angular.z];
+                for m in 0..6 {
+                    out = force_add(&out, &force_scaled(&a[m], zs[m]));
+                    out = force_add(&out, &force_scaled(&a[6 + m], ds[m]));
+                }
+            }
+        }
+        if i == 0 {
+            let a = &jw.aligner_jac;
+            let mut t = Vector3::zeros();
+            for m in 0..3 {
+                t += a[m] * z.angular[m] + a[3 + m] * dv.angular[m];
+            }
+            out = force_add(&out, &Force::new(Vector3::zeros(), t));
+        }
+        out
+    }
+
+    /// `df_i` for body `i` with twist change `dv`, acceleration change `da`, and, if the
+    /// body turns with a screw `z`, the change of its world inertia.
+    fn body_force_derivative(
+        &self,
+        jw: &JacobianWorkspace,
+        i: usize,
+        z: Option<&Motion>,
+        dv: &Motion,
+        da: &Motion,
+    ) -> Force {
+        let inertia = &jw.inertia[i];
+        let v = &jw.vel[i];
+        let zero = Motion::zero();
+        let zz = z.unwrap_or(&zero);
+        // With dI x = z ×* (I x) - I (z × x):
+        // df = dI a + I da + dv ×* h + v ×* (dI v + I dv) - dfext.
+        let ia = *inertia * jw.acc[i];
+        let t1 = force_add(&zz.cross_force(&ia), &(*inertia * motion_sub(da, &zz.cross_motion(&jw.acc[i]))));
+        let dh = force_add(&zz.cross_force(&jw.h[i]), &(*inertia * motion_sub(dv, &zz.cross_motion(v))));
+        let t2 = force_add(&dv.cross_force(&jw.h[i]), &v.cross_force(&dh));
+        let df = force_add(&t1, &t2);
+        if jw.has_fext[i] {
+            force_sub(&df, &self.dfext(jw, i, zz, dv))
+        } else {
+            df
+        }
+    }
+}
+
+/// The body-frame rotation `δθ` produced by a unit change of quaternion component `k`
+/// (`x, y, z, w` = 0..3) of the (unnormalised) quaternion `(u, w)` with `|q|^2 = n2`:
+/// `δθ = 2 vec(conj(q) ⊗ δq) / |q|^2` (the scaling part of `δq` turns nothing).
+fn quat_rotation_direction(u: &Vector3<f64>, w: f64, n2: f64, k: usize) -> Vector3<f64> {
+    let th = if k < 3 {
+        let mut e = Vector3::zeros();
+        e[k] = 1.0;
+        e * w - u.cross(&e)
+    } else {
+        -u
+    };
+    th * (2.0 / n2)
+}

@@ -1,0 +1,188 @@
+//! The analytic Jacobian against forward differences of the right-hand side.
+
+use nalgebra::{DMatrix, DVector, UnitQuaternion};
+use strider_biped::jacobian::JacobianWorkspace;
+use strider_biped::scenarios::Scenario;
+use strider_biped::sim::{Probe, Supervisor};
+use strider_biped::{Biped, BipedConfig, Drive, Gains, Joint, Mode, Side, Workspace, NQ, NV};
+use strider_stiff::{finite_difference_jacobian, StiffSystem};
+
+const NY: usize = NQ + NV;
+
+/// A controller torque that reads the torso's world velocity, a joint and its rate (as the
+/// walking controller's speed control does).
+struct SpeedLike;
+impl Supervisor for SpeedLike {
+    fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
+        let j = Joint::Ankle.of(Side::Right);
+        let v = probe.torso_velocity().x;
+        let alpha = (2.0 * (v - 0.6)).clamp(-0.3, 0.3);
+        tau[j] += 300.0 * (alpha - probe.joint(j)) - 20.0 * probe.joint_rate(j);
+        let k = Joint::Hip.of(Side::Left);
+        tau[k] += 5.0 * probe.torso_angular_velocity().z + probe.ankle(Side::Left).z;
+    }
+}
+
+struct Rhs<'a> {
+    biped: &'a Biped,
+    ws: Workspace,
+    mode: Mode,
+    sup: Option<&'a dyn Supervisor>,
+}
+
+impl StiffSystem for Rhs<'_> {
+    fn dim(&self) -> usize {
+        NY
+    }
+    fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        let control = self.sup.map(|s| (s, t));
+        self.biped
+            .rhs(&mut self.ws, &self.mode, y.as_slice(), dy.as_mut_slice(), control);
+    }
+}
+
+/// Largest entry error relative to the column's largest FD entry (plus a floor), and
+/// where.
+fn compare(biped: &Biped, mode: Mode, y: &[f64], sup: Option<&dyn Supervisor>) -> (f64, usize, usize) {
+    let mut sys = Rhs {
+        biped,
+        ws: Workspace::new(biped),
+        mode,
+        sup,
+    };
+    let y = DVector::from_column_slice(y);
+    let mut f = DVector::zeros(NY);
+    sys.rhs(0.3, &y, &mut f);
+    // Central differences: the forward differences of the integrator are too noisy
+    // (rounding of the stiff accelerations over a 1.5e-8 step) to judge 1e-6 agreement.
+    let mut fd = DMatrix::zeros(NY, NY);
+    let (mut yp, mut fp, mut fm) = (y.clone(), DVector::zeros(NY), DVector::zeros(NY));
+    for c in 0..NY {
+        let d = 1e-6 * y[c].abs().max(1.0);
+        yp[c] = y[c] + d;
+        sys.rhs(0.3, &yp, &mut fp);
+        yp[c] = y[c] - d;
+        sys.rhs(0.3, &yp, &mut fm);
+        yp[c] = y[c];
+        for r in 0..NY {
+            fd[(r, c)] = (fp[r] - fm[r]) / (2.0 * d);
+        }
+    }
+    // The integrator's own forward differences agree to their noise.
+    let mut fwd = DMatrix::zeros(NY, NY);
+    finite_difference_jacobian(&mut sys, 0.3, &y, &f, 1.0, &mut fwd);
+    assert!(
+        (&fwd - &fd).amax() < 1e-5 * fd.amax(),
+        "forward and central differences disagree"
+    );
+    let mut an = DMatrix::zeros(NY, NY);
+    let mut ws = Workspace::new(biped);
+    let mut jw = JacobianWorkspace::new(biped);
+    biped
+        .analytic_jacobian(
+            &mut ws,
+            &mut jw,
+            &mode,
+            y.as_slice(),
+            f.as_slice(),
+            sup.map(|s| (s, 0.3)),
+            &mut an,
+        )
+        .unwrap();
+    let mut worst = (0.0, 0, 0);
+    for c in 0..NY {
+        // Columns whose entries are all small (translations on a flat floor) are compared
+        // against a floor of 100 1/s^2 per unit: below that both sides are rounding noise.
+        let scale = fd.column(c).amax().max(100.0);
+        for r in 0..NY {
+            let e = (an[(r, c)] - fd[(r, c)]).abs() / scale;
+            if e > worst.0 {
+                worst = (e, r, c);
+            }
+        }
+    }
+    if worst.0 > 1e-4 {
+        let (_, r, c) = worst;
+        eprintln!(
+            "worst ({r}, {c}): analytic {} fd {} (column max {})",
+            an[(r, c)],
+            fd[(r, c)],
+            fd.column(c).amax()
+        );
+        for rr in 0..NY {
+            let e = (an[(rr, c)] - fd[(rr, c)]).abs();
+            if e > 1e-4 * fd.column(c).amax().max(1.0) {
+                eprintln!("  row {rr}: analytic {:.6e} fd {:.6e}", an[(rr, c)], fd[(rr, c)]);
+            }
+        }
+    }
+    worst
+}
+
+fn stand_state(biped: &Biped) -> (Vec<f64>, Mode) {
+    let (q, mut v, mode) = biped.scenario(Scenario::Stand);
+    for (i, x) in v.iter_mut().enumerate() {
+        *x = 0.02 * ((i * 7 % 5) as f64 - 2.0);
+    }
+    let mut y = q;
+    y.extend(v);
+    // Knees off the end stop's kink at 0, where one-sided slopes differ (central
+    // differences would average them).
+    for side in Side::BOTH {
+        y[Biped::q_index(Joint::Knee.of(side))] = 0.002;
+    }
+    (y, mode)
+}
+
+#[test]
+fn standing_on_both_feet() {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (y, mode) = stand_state(&biped);
+    let (e, r, c) = compare(&biped, mode, &y, None);
+    assert!(e < 1e-5, "error {e} at ({r}, {c})");
+}
+
+#[test]
+fn tilted_sliding_with_holds_end_stop_and_supervisor() {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (mut y, mut mode) = stand_state(&biped);
+    // A generic orientation, a knee past its stop, one foot sliding fast, one slowly.
+    let quat = UnitQuaternion::from_euler_angles(0.05, 0.1, 0.2);
+    y[3] = quat.i;
+    y[4] = quat.j;
+    y[5] = quat.k;
+    y[6] = quat.w;
+    y[Biped::q_index(Joint::Knee.of(Side::Left))] = -0.01;
+    y[NQ] = 0.3;
+    y[NQ + 1] = -0.1;
+    y[NQ + 3] = 0.4;
+    y[NQ + 5] = -0.2;
+    mode.knee_locks[0].engaged = false;
+    mode.knee_locks[0].locked = false;
+    mode.drives[Joint::Splay.of(Side::Right)] = Drive::Hold {
+        angle: 0.02,
+        gains: Gains { kp: 1e4, kd: 100.0 },
+    };
+    mode.drives[Joint::Hip.of(Side::Left)] = Drive::Pd {
+        setpoint: -0.3,
+        gains: Gains { kp: 300.0, kd: 100.0 },
+    };
+    let (e, r, c) = compare(&biped, mode, &y, Some(&SpeedLike));
+    assert!(e < 1e-5, "error {e} at ({r}, {c})");
+}
+
+#[test]
+fn one_foot_off_one_floor_off_swinging() {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (mut y, mut mode) = stand_state(&biped);
+    y[Biped::q_index(Joint::Hip.of(Side::Left))] = 0.3;
+    y[Biped::q_index(Joint::Knee.of(Side::Left))] = 0.4;
+    y[Biped::q_index(Joint::Ankle.of(Side::Left))] = -0.2;
+    y[NQ + 6] = 2.0;
+    y[NQ + 8] = -3.0;
+    y[NQ + 9] = 1.5;
+    y[2] -= 0.002;
+    mode.floors[0].active = false;
+    let (e, r, c) = compare(&biped, mode, &y, Some(&SpeedLike));
+    assert!(e < 1e-5, "error {e} at ({r}, {c})");
+}
