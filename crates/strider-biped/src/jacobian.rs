@@ -79,6 +79,13 @@ pub struct JacobianWorkspace {
     /// `M^{-1} ∂G/∂y`: the solves run along rows of 29 (vectorizable).
     g_y: [[f64; NY]; NV],
     y_pert: Vec<f64>,
+    /// Cholesky factor of the last mass matrix (lower) and its inverse diagonal.
+    chol: [[f64; NV]; NV],
+    chol_inv: [f64; NV],
+    /// The supervisor acted (non-zero torques) at the last Jacobian's state.
+    sup_active: bool,
+    /// The last Jacobian call succeeded (its factor and state can be used).
+    valid: bool,
 }
 
 impl JacobianWorkspace {
@@ -117,6 +124,10 @@ impl JacobianWorkspace {
             g_dir: [[0.0; NV]; ND],
             g_y: [[0.0; NY]; NV],
             y_pert: vec![0.0; NY],
+            chol: [[0.0; NV]; NV],
+            chol_inv: [0.0; NV],
+            sup_active: false,
+            valid: false,
         }
     }
 }
@@ -215,6 +226,7 @@ impl Biped {
                 jac.ncols()
             )));
         }
+        jw.valid = false;
         let (q, v) = y.split_at(NQ);
         self.prepare_forces(ws, mode, q, v, control)?;
         let model = &self.model;
@@ -518,9 +530,11 @@ impl Biped {
             }
         }
         // The supervisor's torques, by differences with the kinematics re-run.
+        jw.sup_active = false;
         if let Some((sup, t)) = control {
             let base = ws.supervisor_torques;
-            if base.iter().any(|&x| x != 0.0) {
+            jw.sup_active = base.iter().any(|&x| x != 0.0);
+            if jw.sup_active {
                 jw.y_pert.copy_from_slice(y);
                 for k in 0..NY {
                     let yk = y[k];
@@ -611,6 +625,9 @@ impl Biped {
                 l[i][j] = s / dj;
             }
         }
+        jw.chol = l;
+        jw.chol_inv = inv;
+        jw.valid = true;
         // L X = G, then L^T X' = X, a row of 29 at a time.
         let xs = &mut jw.g_y;
         for i in 0..NV {
@@ -756,6 +773,62 @@ impl Biped {
         } else {
             df
         }
+    }
+}
+
+impl Biped {
+    /// Writes `∂f/∂t` at the state of the last [`Biped::analytic_jacobian`] call (which
+    /// left `ws` and `jw` there) into `ft`: the right-hand side depends on time only
+    /// through the supervisor's torques, so this is `M^{-1} ∂tau/∂t` in the velocity rows
+    /// (one supervisor call) and zero elsewhere. Returns `false` (and writes nothing) if
+    /// that call failed or `ft` has the wrong length.
+    pub fn analytic_time_derivative(
+        &self,
+        ws: &Workspace,
+        jw: &JacobianWorkspace,
+        control: Option<(&dyn Supervisor, f64)>,
+        ft: &mut [f64],
+    ) -> bool {
+        if !jw.valid || ft.len() != NY {
+            return false;
+        }
+        ft.fill(0.0);
+        let Some((sup, t)) = control else { return true };
+        if !jw.sup_active {
+            return true;
+        }
+        let dt = fd_step(t);
+        let probe = Probe {
+            biped: self,
+            t: t + dt,
+            q: ws.q.as_slice(),
+            v: ws.v.as_slice(),
+            data: &ws.data,
+            feet: &ws.feet,
+        };
+        let mut extra = [0.0; 8];
+        sup.torques(&probe, &mut extra);
+        let mut x = [0.0f64; NV];
+        for j in 0..8 {
+            x[6 + j] = (extra[j] - ws.supervisor_torques[j]) / dt;
+        }
+        let (l, inv) = (&jw.chol, &jw.chol_inv);
+        for i in 0..NV {
+            let mut s = x[i];
+            for k in 0..i {
+                s -= l[i][k] * x[k];
+            }
+            x[i] = s * inv[i];
+        }
+        for i in (0..NV).rev() {
+            let mut s = x[i];
+            for k in i + 1..NV {
+                s -= l[k][i] * x[k];
+            }
+            x[i] = s * inv[i];
+        }
+        ft[NQ..].copy_from_slice(&x);
+        true
     }
 }
 

@@ -171,6 +171,25 @@ impl StiffSystem for BipedOde<'_> {
         }
     }
 
+    fn time_derivative(
+        &mut self,
+        t: f64,
+        _y: &DVector<f64>,
+        _f: &DVector<f64>,
+        ft: &mut DVector<f64>,
+    ) -> bool {
+        // Only after an analytic Jacobian at the same state (the integrator's order).
+        match self.jw.as_deref() {
+            Some(jw) => self.biped.analytic_time_derivative(
+                self.ws,
+                jw,
+                Some((self.sup, t)),
+                ft.as_mut_slice(),
+            ),
+            None => false,
+        }
+    }
+
     fn n_events(&self) -> usize {
         N_EVENTS + self.sup.n_events()
     }

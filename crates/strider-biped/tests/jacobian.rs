@@ -186,3 +186,40 @@ fn one_foot_off_one_floor_off_swinging() {
     let (e, r, c) = compare(&biped, mode, &y, Some(&SpeedLike));
     assert!(e < 1e-5, "error {e} at ({r}, {c})");
 }
+
+/// A supervisor whose torque depends on time.
+struct Clocked;
+impl Supervisor for Clocked {
+    fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
+        tau[Joint::Hip.of(Side::Right)] += 3.0 * (7.0 * probe.t).sin() - probe.joint(0);
+    }
+}
+
+#[test]
+fn time_derivative_of_a_clocked_supervisor() {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (y, mode) = stand_state(&biped);
+    let t = 0.3;
+    let mut ws = Workspace::new(&biped);
+    let rhs = |ws: &mut Workspace, t: f64| {
+        let mut f = vec![0.0; NY];
+        biped.rhs(ws, &mode, &y, &mut f, Some((&Clocked, t)));
+        f
+    };
+    let f = rhs(&mut ws, t);
+    let dt = 1e-6;
+    let (fp, fm) = (rhs(&mut ws, t + dt), rhs(&mut ws, t - dt));
+    let mut jw = JacobianWorkspace::new(&biped);
+    let mut jac = DMatrix::zeros(NY, NY);
+    biped
+        .analytic_jacobian(&mut ws, &mut jw, &mode, &y, &f, Some((&Clocked, t)), &mut jac)
+        .unwrap();
+    let mut ft = vec![0.0; NY];
+    assert!(biped.analytic_time_derivative(&ws, &jw, Some((&Clocked, t)), &mut ft));
+    let scale = ft.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(scale > 1.0);
+    for i in 0..NY {
+        let fd = (fp[i] - fm[i]) / (2.0 * dt);
+        assert!((ft[i] - fd).abs() < 1e-5 * scale, "row {i}: {} vs {fd}", ft[i]);
+    }
+}

@@ -3,7 +3,9 @@
 
 use std::ops::ControlFlow;
 
-use nalgebra::{DMatrix, DVector, Dyn, LU};
+use nalgebra::{DMatrix, DVector};
+
+use crate::linalg::DenseLu;
 
 use crate::options::{Options, OptionsError};
 use crate::system::{fd_jacobian_into, Direction, StiffSystem};
@@ -338,7 +340,9 @@ struct Driver<'s, S: StiffSystem + ?Sized> {
     jac_age: Option<usize>,
     /// The Jacobian was formed at the current state.
     jac_fresh: bool,
-    lu: Option<LU<f64, Dyn, Dyn>>,
+    lu: DenseLu,
+    /// `lu` holds valid factors (for `lu_h`).
+    lu_ok: bool,
     lu_h: f64,
     u: Vec<DVector<f64>>,
     ytmp: DVector<f64>,
@@ -386,7 +390,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             ft: z(),
             jac_age: None,
             jac_fresh: false,
-            lu: None,
+            lu: DenseLu::new(n),
+            lu_ok: false,
             lu_h: f64::NAN,
             ytmp: z(),
             ftmp: z(),
@@ -443,6 +448,13 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         }
         if self.sys.is_autonomous() {
             self.ft.fill(0.0);
+        } else if self
+            .sys
+            .time_derivative(t, &self.dense.y1, &self.dense.f1, &mut self.ft)
+        {
+            if !self.ft.iter().all(|x| x.is_finite()) {
+                self.ft.fill(0.0);
+            }
         } else {
             let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
             let dt = (t + dt) - t;
@@ -459,21 +471,16 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         }
         self.jac_age = Some(0);
         self.jac_fresh = true;
-        self.lu = None;
+        self.lu_ok = false;
         Ok(())
     }
 
     /// Factorizes `I/(γh) − J`; `false` if singular.
     fn factorize(&mut self, h: f64) -> bool {
-        let mut m = -&self.jac;
         let diag = 1.0 / (self.tab.gamma * h);
-        for i in 0..self.n {
-            m[(i, i)] += diag;
-        }
         self.stats.lu_factorizations += 1;
-        let lu = m.lu();
-        let ok = lu.is_invertible();
-        self.lu = if ok { Some(lu) } else { None };
+        let ok = self.lu.factor_shifted(&self.jac, diag);
+        self.lu_ok = ok;
         self.lu_h = h;
         ok
     }
@@ -511,8 +518,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 ui.axpy(h * d, &self.ft, 1.0);
             }
             self.stats.lin_solves += 1;
-            let lu = self.lu.as_ref().expect("factorized before the stages");
-            if !lu.solve_mut(ui) || first_non_finite(ui).is_some() {
+            // Factorized before the stages (the caller checks `lu_ok`).
+            if !self.lu_ok || !self.lu.solve_mut(ui) {
                 return Attempt::NonFinite;
             }
         }
@@ -700,7 +707,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 }
             }
             // The LU is kept while h is unchanged (W-method step holding, rejections).
-            if (self.lu.is_none() || self.lu_h != h) && !self.factorize(h) {
+            if (!self.lu_ok || self.lu_h != h) && !self.factorize(h) {
                 self.stats.rejected += 1;
                 last_rejected = true;
                 h *= 0.5;

@@ -47,6 +47,7 @@
 #![warn(missing_docs)]
 
 mod integrate;
+mod linalg;
 mod options;
 mod system;
 mod tableau;

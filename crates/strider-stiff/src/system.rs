@@ -72,6 +72,21 @@ pub trait StiffSystem {
         false
     }
 
+    /// Writes `∂f/∂t (t, y)` into `ft` (length `dim()`) and returns `true`; or returns
+    /// `false` (the default) to have it formed by one forward difference in `t`. Called
+    /// right after [`jacobian`](StiffSystem::jacobian) at the same `(t, y)`, and only for a
+    /// system that is not [autonomous](StiffSystem::is_autonomous).
+    fn time_derivative(
+        &mut self,
+        t: f64,
+        y: &DVector<f64>,
+        f_y: &DVector<f64>,
+        ft: &mut DVector<f64>,
+    ) -> bool {
+        let _ = (t, y, f_y, ft);
+        false
+    }
+
     /// `true` if `f` does not depend on `t` explicitly (skips the `∂f/∂t` difference).
     fn is_autonomous(&self) -> bool {
         false
