@@ -28,6 +28,9 @@
 //! 3 rotations), the 8 joint angles, and the 14 velocity coordinates; they are mapped to
 //! the state's coordinates (world position, quaternion) at the end.
 
+// Index loops over the small fixed blocks read closer to the formulas than iterators.
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 use strider_contact::{contact_force, ContactPoint};
 use strider_multibody::{crba, Force, Inertia, JointKind, Motion};
@@ -86,6 +89,8 @@ pub struct JacobianWorkspace {
     sup_active: bool,
     /// The last Jacobian call succeeded (its factor and state can be used).
     valid: bool,
+    /// The structured stage-system solver.
+    pub(crate) solver: ShiftedSolver,
 }
 
 impl JacobianWorkspace {
@@ -128,12 +133,16 @@ impl JacobianWorkspace {
             chol_inv: [0.0; NV],
             sup_active: false,
             valid: false,
+            solver: ShiftedSolver::default(),
         }
     }
 }
 
 fn motion6(v: &[f64; 6]) -> Motion {
-    Motion::new(Vector3::new(v[0], v[1], v[2]), Vector3::new(v[3], v[4], v[5]))
+    Motion::new(
+        Vector3::new(v[0], v[1], v[2]),
+        Vector3::new(v[3], v[4], v[5]),
+    )
 }
 
 fn unit_screw(m: usize) -> Motion {
@@ -275,7 +284,10 @@ impl Biped {
             }
             jw.h[i] = jw.inertia[i] * jw.vel[i];
             let ia = jw.inertia[i] * jw.acc[i];
-            jw.force[i] = force_sub(&force_add(&ia, &jw.vel[i].cross_force(&jw.h[i])), &jw.fext[i]);
+            jw.force[i] = force_sub(
+                &force_add(&ia, &jw.vel[i].cross_force(&jw.h[i])),
+                &jw.fext[i],
+            );
         }
         // Composite wrenches (leaves to root).
         let mut composite = jw.force;
@@ -329,11 +341,19 @@ impl Biped {
         let omega0 = jw.vel[0].angular;
         let t_al = aligner_torque(mode.aligner, &r0, &omega0);
         for m in 0..6 {
-            let d = if m < 3 { fd_step(0.0) } else { fd_step(omega0[m - 3]) };
+            let d = if m < 3 {
+                fd_step(0.0)
+            } else {
+                fd_step(omega0[m - 3])
+            };
             let mut e = Vector3::zeros();
             e[m % 3] = d;
             let t = if m < 3 {
-                aligner_torque(mode.aligner, &(Rotation3::new(e).into_inner() * r0), &omega0)
+                aligner_torque(
+                    mode.aligner,
+                    &(Rotation3::new(e).into_inner() * r0),
+                    &omega0,
+                )
             } else {
                 aligner_torque(mode.aligner, &r0, &(omega0 + e))
             };
@@ -561,7 +581,12 @@ impl Biped {
                             let iv = model.idx_v[i];
                             let vj = match &model.joints[i] {
                                 JointKind::FreeFlyer => motion6(&[
-                                    vp[iv], vp[iv + 1], vp[iv + 2], vp[iv + 3], vp[iv + 4], vp[iv + 5],
+                                    vp[iv],
+                                    vp[iv + 1],
+                                    vp[iv + 2],
+                                    vp[iv + 3],
+                                    vp[iv + 4],
+                                    vp[iv + 5],
                                 ]),
                                 JointKind::Revolute { axis } => {
                                     Motion::new(Vector3::zeros(), axis.into_inner() * vp[iv])
@@ -728,8 +753,22 @@ impl Biped {
                 let omega = jw.vel[i].angular;
                 let dc = z.linear + z.angular.cross(&rc);
                 let dvc = dv.linear + dv.angular.cross(&rc) + omega.cross(&dc);
-                let zs = [z.linear.x, z.linear.y, z.linear.z, z.angular.x, z.angular.y, z.angular.z];
-                let ds = [dvc.x, dvc.y, dvc.z, dv.angular.x, dv.angular.y, dv.angular.z];
+                let zs = [
+                    z.linear.x,
+                    z.linear.y,
+                    z.linear.z,
+                    z.angular.x,
+                    z.angular.y,
+                    z.angular.z,
+                ];
+                let ds = [
+                    dvc.x,
+                    dvc.y,
+                    dvc.z,
+                    dv.angular.x,
+                    dv.angular.y,
+                    dv.angular.z,
+                ];
                 for m in 0..6 {
                     out = force_add(&out, &force_scaled(&a[m], zs[m]));
                     out = force_add(&out, &force_scaled(&a[6 + m], ds[m]));
@@ -764,8 +803,14 @@ impl Biped {
         // With dI x = z ×* (I x) - I (z × x):
         // df = dI a + I da + dv ×* h + v ×* (dI v + I dv) - dfext.
         let ia = *inertia * jw.acc[i];
-        let t1 = force_add(&zz.cross_force(&ia), &(*inertia * motion_sub(da, &zz.cross_motion(&jw.acc[i]))));
-        let dh = force_add(&zz.cross_force(&jw.h[i]), &(*inertia * motion_sub(dv, &zz.cross_motion(v))));
+        let t1 = force_add(
+            &zz.cross_force(&ia),
+            &(*inertia * motion_sub(da, &zz.cross_motion(&jw.acc[i]))),
+        );
+        let dh = force_add(
+            &zz.cross_force(&jw.h[i]),
+            &(*inertia * motion_sub(dv, &zz.cross_motion(v))),
+        );
         let t2 = force_add(&dv.cross_force(&jw.h[i]), &v.cross_force(&dh));
         let df = force_add(&t1, &t2);
         if jw.has_fext[i] {
@@ -844,4 +889,199 @@ fn quat_rotation_direction(u: &Vector3<f64>, w: f64, n2: f64, k: usize) -> Vecto
         -u
     };
     th * (2.0 / n2)
+}
+
+/// LU with partial pivoting of a small row-major matrix in place; `false` if singular.
+fn lu_factor<const N: usize>(a: &mut [[f64; N]; N], piv: &mut [usize; N]) -> bool {
+    for k in 0..N {
+        let mut p = k;
+        for i in k + 1..N {
+            if a[i][k].abs() > a[p][k].abs() {
+                p = i;
+            }
+        }
+        let pivot = a[p][k];
+        if !(pivot != 0.0 && pivot.is_finite()) {
+            return false;
+        }
+        piv[k] = p;
+        a.swap(k, p);
+        let inv = 1.0 / a[k][k];
+        let rk = a[k];
+        for row in a.iter_mut().skip(k + 1) {
+            let l = row[k] * inv;
+            row[k] = l;
+            if l != 0.0 {
+                for j in k + 1..N {
+                    row[j] -= l * rk[j];
+                }
+            }
+        }
+    }
+    true
+}
+
+/// Solves with the factors of [`lu_factor`] in place.
+fn lu_solve<const N: usize>(a: &[[f64; N]; N], piv: &[usize; N], b: &mut [f64; N]) {
+    for k in 0..N {
+        b.swap(k, piv[k]);
+    }
+    for i in 0..N {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i][k] * b[k];
+        }
+        b[i] = s;
+    }
+    for i in (0..N).rev() {
+        let mut s = b[i];
+        for k in i + 1..N {
+            s -= a[i][k] * b[k];
+        }
+        b[i] = s / a[i][i];
+    }
+}
+
+/// Solver of the integrator's stage systems `(c I − J) x = b` for the analytic Jacobian's
+/// structure: the kinematic rows are `c x_p − J_pq x_quat − R z_lin` (torso position),
+/// `(c I − J_qq) x_quat − J_qω z_ω` (quaternion) and `c x_j − z_j` (joints), so `x` is
+/// eliminated and only the 14 × 14 Schur complement on the velocities `z` is factorized
+/// (a 29 × 29 LU costs about six times as much).
+#[derive(Clone, Debug)]
+pub struct ShiftedSolver {
+    c: f64,
+    q_lu: [[f64; 4]; 4],
+    q_piv: [usize; 4],
+    jpq: [[f64; 4]; 3],
+    rot: [[f64; 3]; 3],
+    jqw: [[f64; 3]; 4],
+    cm: [[f64; NQ]; NV],
+    s_lu: [[f64; NV]; NV],
+    s_piv: [usize; NV],
+}
+
+impl Default for ShiftedSolver {
+    fn default() -> Self {
+        ShiftedSolver {
+            c: 0.0,
+            q_lu: [[0.0; 4]; 4],
+            q_piv: [0; 4],
+            jpq: [[0.0; 4]; 3],
+            rot: [[0.0; 3]; 3],
+            jqw: [[0.0; 3]; 4],
+            cm: [[0.0; NQ]; NV],
+            s_lu: [[0.0; NV]; NV],
+            s_piv: [0; NV],
+        }
+    }
+}
+
+impl ShiftedSolver {
+    /// Factorizes `c I − jac` for a `jac` with the structure of
+    /// [`Biped::analytic_jacobian`]; `false` if singular or of the wrong size.
+    pub fn factor(&mut self, c: f64, jac: &DMatrix<f64>) -> bool {
+        if jac.nrows() != NY || jac.ncols() != NY || !(c.is_finite() && c > 0.0) {
+            return false;
+        }
+        let j = |r: usize, k: usize| jac[(r, k)];
+        self.c = c;
+        for r in 0..4 {
+            for k in 0..4 {
+                self.q_lu[r][k] = if r == k { c } else { 0.0 } - j(3 + r, 3 + k);
+            }
+            for k in 0..3 {
+                self.jqw[r][k] = j(3 + r, NQ + 3 + k);
+            }
+        }
+        for r in 0..3 {
+            for k in 0..4 {
+                self.jpq[r][k] = j(r, 3 + k);
+            }
+            for k in 0..3 {
+                self.rot[r][k] = j(r, NQ + k);
+            }
+        }
+        if !lu_factor(&mut self.q_lu, &mut self.q_piv) {
+            return false;
+        }
+        // x_quat = Q J_qω z_ω; x_p = (J_pq x_quat + R z_lin) / c; x_j = z_j / c.
+        let mut qj = [[0.0f64; 3]; 4];
+        for k in 0..3 {
+            let mut col = [
+                self.jqw[0][k],
+                self.jqw[1][k],
+                self.jqw[2][k],
+                self.jqw[3][k],
+            ];
+            lu_solve(&self.q_lu, &self.q_piv, &mut col);
+            for r in 0..4 {
+                qj[r][k] = col[r];
+            }
+        }
+        let mut pw = [[0.0f64; 3]; 3];
+        for r in 0..3 {
+            for k in 0..3 {
+                pw[r][k] = (0..4).map(|m| self.jpq[r][m] * qj[m][k]).sum::<f64>() / c;
+            }
+        }
+        for i in 0..NV {
+            for k in 0..NQ {
+                self.cm[i][k] = j(NQ + i, k);
+            }
+            let ci = &self.cm[i];
+            let row = &mut self.s_lu[i];
+            for k in 0..NV {
+                row[k] = if i == k { c } else { 0.0 } - j(NQ + i, NQ + k);
+            }
+            for k in 0..3 {
+                row[k] -= (0..3).map(|m| ci[m] * self.rot[m][k]).sum::<f64>() / c;
+                row[3 + k] -= (0..3).map(|m| ci[m] * pw[m][k]).sum::<f64>()
+                    + (0..4).map(|m| ci[3 + m] * qj[m][k]).sum::<f64>();
+            }
+            for jj in 0..8 {
+                row[6 + jj] -= ci[7 + jj] / c;
+            }
+        }
+        lu_factor(&mut self.s_lu, &mut self.s_piv)
+    }
+
+    /// Solves `(c I − jac) x = b` in place with the last factors; `false` if not finite.
+    pub fn solve(&self, b: &mut [f64]) -> bool {
+        if b.len() != NY {
+            return false;
+        }
+        let c = self.c;
+        let mut xq = [b[3], b[4], b[5], b[6]];
+        lu_solve(&self.q_lu, &self.q_piv, &mut xq);
+        let mut x0 = [0.0f64; NQ];
+        for r in 0..3 {
+            x0[r] = (b[r] + (0..4).map(|m| self.jpq[r][m] * xq[m]).sum::<f64>()) / c;
+        }
+        x0[3..7].copy_from_slice(&xq);
+        for k in 7..NQ {
+            x0[k] = b[k] / c;
+        }
+        let mut z = [0.0f64; NV];
+        for i in 0..NV {
+            z[i] = b[NQ + i] + (0..NQ).map(|k| self.cm[i][k] * x0[k]).sum::<f64>();
+        }
+        lu_solve(&self.s_lu, &self.s_piv, &mut z);
+        let mut xquat = [b[3], b[4], b[5], b[6]];
+        for r in 0..4 {
+            xquat[r] += (0..3).map(|k| self.jqw[r][k] * z[3 + k]).sum::<f64>();
+        }
+        lu_solve(&self.q_lu, &self.q_piv, &mut xquat);
+        for r in 0..3 {
+            b[r] = (b[r]
+                + (0..4).map(|m| self.jpq[r][m] * xquat[m]).sum::<f64>()
+                + (0..3).map(|k| self.rot[r][k] * z[k]).sum::<f64>())
+                / c;
+        }
+        b[3..7].copy_from_slice(&xquat);
+        for jj in 0..8 {
+            b[7 + jj] = (b[7 + jj] + z[6 + jj]) / c;
+        }
+        b[NQ..].copy_from_slice(&z);
+        b.iter().all(|x| x.is_finite())
+    }
 }

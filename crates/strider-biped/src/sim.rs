@@ -152,7 +152,13 @@ impl StiffSystem for BipedOde<'_> {
         );
     }
 
-    fn jacobian(&mut self, t: f64, y: &DVector<f64>, f: &DVector<f64>, j: &mut DMatrix<f64>) -> bool {
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &DVector<f64>,
+        f: &DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> bool {
         match self.jw.as_deref_mut() {
             // A failure (wrong lengths cannot happen here) falls back on differences.
             Some(jw) => self
@@ -186,6 +192,18 @@ impl StiffSystem for BipedOde<'_> {
                 Some((self.sup, t)),
                 ft.as_mut_slice(),
             ),
+            None => false,
+        }
+    }
+
+    fn factor_shifted(&mut self, c: f64, jac: &DMatrix<f64>) -> Option<bool> {
+        // The structure is that of the analytic Jacobian; differences use the dense LU.
+        self.jw.as_deref_mut().map(|jw| jw.solver.factor(c, jac))
+    }
+
+    fn solve_shifted(&mut self, b: &mut DVector<f64>) -> bool {
+        match self.jw.as_deref() {
+            Some(jw) => jw.solver.solve(b.as_mut_slice()),
             None => false,
         }
     }

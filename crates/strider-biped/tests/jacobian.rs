@@ -36,14 +36,24 @@ impl StiffSystem for Rhs<'_> {
     }
     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
         let control = self.sup.map(|s| (s, t));
-        self.biped
-            .rhs(&mut self.ws, &self.mode, y.as_slice(), dy.as_mut_slice(), control);
+        self.biped.rhs(
+            &mut self.ws,
+            &self.mode,
+            y.as_slice(),
+            dy.as_mut_slice(),
+            control,
+        );
     }
 }
 
 /// Largest entry error relative to the column's largest FD entry (plus a floor), and
 /// where.
-fn compare(biped: &Biped, mode: Mode, y: &[f64], sup: Option<&dyn Supervisor>) -> (f64, usize, usize) {
+fn compare(
+    biped: &Biped,
+    mode: Mode,
+    y: &[f64],
+    sup: Option<&dyn Supervisor>,
+) -> (f64, usize, usize) {
     let mut sys = Rhs {
         biped,
         ws: Workspace::new(biped),
@@ -112,7 +122,11 @@ fn compare(biped: &Biped, mode: Mode, y: &[f64], sup: Option<&dyn Supervisor>) -
         for rr in 0..NY {
             let e = (an[(rr, c)] - fd[(rr, c)]).abs();
             if e > 1e-4 * fd.column(c).amax().max(1.0) {
-                eprintln!("  row {rr}: analytic {:.6e} fd {:.6e}", an[(rr, c)], fd[(rr, c)]);
+                eprintln!(
+                    "  row {rr}: analytic {:.6e} fd {:.6e}",
+                    an[(rr, c)],
+                    fd[(rr, c)]
+                );
             }
         }
     }
@@ -165,7 +179,10 @@ fn tilted_sliding_with_holds_end_stop_and_supervisor() {
     };
     mode.drives[Joint::Hip.of(Side::Left)] = Drive::Pd {
         setpoint: -0.3,
-        gains: Gains { kp: 300.0, kd: 100.0 },
+        gains: Gains {
+            kp: 300.0,
+            kd: 100.0,
+        },
     };
     let (e, r, c) = compare(&biped, mode, &y, Some(&SpeedLike));
     assert!(e < 1e-5, "error {e} at ({r}, {c})");
@@ -212,7 +229,15 @@ fn time_derivative_of_a_clocked_supervisor() {
     let mut jw = JacobianWorkspace::new(&biped);
     let mut jac = DMatrix::zeros(NY, NY);
     biped
-        .analytic_jacobian(&mut ws, &mut jw, &mode, &y, &f, Some((&Clocked, t)), &mut jac)
+        .analytic_jacobian(
+            &mut ws,
+            &mut jw,
+            &mode,
+            &y,
+            &f,
+            Some((&Clocked, t)),
+            &mut jac,
+        )
         .unwrap();
     let mut ft = vec![0.0; NY];
     assert!(biped.analytic_time_derivative(&ws, &jw, Some((&Clocked, t)), &mut ft));
@@ -220,6 +245,80 @@ fn time_derivative_of_a_clocked_supervisor() {
     assert!(scale > 1.0);
     for i in 0..NY {
         let fd = (fp[i] - fm[i]) / (2.0 * dt);
-        assert!((ft[i] - fd).abs() < 1e-5 * scale, "row {i}: {} vs {fd}", ft[i]);
+        assert!(
+            (ft[i] - fd).abs() < 1e-5 * scale,
+            "row {i}: {} vs {fd}",
+            ft[i]
+        );
     }
+}
+
+#[test]
+fn structured_solver_matches_a_dense_solve() {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (y, mode) = stand_state(&biped);
+    let mut ws = Workspace::new(&biped);
+    let mut f = vec![0.0; NY];
+    biped.rhs(&mut ws, &mode, &y, &mut f, Some((&SpeedLike, 0.3)));
+    let mut jw = JacobianWorkspace::new(&biped);
+    let mut jac = DMatrix::zeros(NY, NY);
+    biped
+        .analytic_jacobian(
+            &mut ws,
+            &mut jw,
+            &mode,
+            &y,
+            &f,
+            Some((&SpeedLike, 0.3)),
+            &mut jac,
+        )
+        .unwrap();
+    for c in [1e2, 1e4, 1e7] {
+        let mut solver = strider_biped::jacobian::ShiftedSolver::default();
+        assert!(solver.factor(c, &jac));
+        let m = DMatrix::identity(NY, NY) * c - &jac;
+        let b = DVector::from_fn(NY, |i, _| (i as f64 * 0.37).sin());
+        let mut x = b.clone();
+        assert!(solver.solve(x.as_mut_slice()));
+        let res = (&m * &x - &b).amax();
+        assert!(
+            res < 1e-9 * b.amax() * (1.0 + m.amax() * x.amax() / b.amax()),
+            "c = {c}: residual {res}"
+        );
+    }
+}
+
+#[test]
+fn analytic_and_difference_jacobians_give_the_same_motion() {
+    use std::ops::ControlFlow;
+    use strider_biped::sim::{Advance, JacobianKind, Simulation};
+    use strider_stiff::Method;
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (q, v, mode) = biped.scenario(Scenario::Stand);
+    let run = |kind: JacobianKind, method: Method| {
+        let mut sim = Simulation::new(biped.clone(), &q, &v, mode).unwrap();
+        sim.set_jacobian(kind);
+        sim.set_method(method);
+        // Knocked, so the feet roll and the knee locks and floor work.
+        sim.y[NQ + 4] = 0.5;
+        let out = sim
+            .advance_with(0.5, &mut SpeedLike, |_| ControlFlow::Continue(()))
+            .unwrap();
+        assert_eq!(out, Advance::Reached);
+        (sim.y.clone(), sim.stats)
+    };
+    let (ya, sa) = run(JacobianKind::Analytic, Method::Rodas4);
+    let (yf, sf) = run(JacobianKind::FiniteDifference, Method::Rodas4);
+    let (yw, _) = run(JacobianKind::FiniteDifference, Method::Ros34pw2);
+    // Same trajectory within the integration tolerance (rtol 1e-6 over 0.5 s); with the
+    // same method the two Jacobians give nearly the same steps (measured 7e-10 apart).
+    assert!((&ya - &yf).amax() < 1e-7, "{}", (&ya - &yf).amax());
+    assert!((&ya - &yw).amax() < 1e-5, "{}", (&ya - &yw).amax());
+    // The analytic Jacobian saves the differences' right-hand sides.
+    assert!(
+        sa.rhs_evaluations * 3 < sf.rhs_evaluations,
+        "{sa:?} vs {sf:?}"
+    );
+    // Deterministic.
+    assert_eq!(run(JacobianKind::Analytic, Method::Rodas4).0, ya);
 }

@@ -341,8 +341,10 @@ struct Driver<'s, S: StiffSystem + ?Sized> {
     /// The Jacobian was formed at the current state.
     jac_fresh: bool,
     lu: DenseLu,
-    /// `lu` holds valid factors (for `lu_h`).
+    /// `lu` (or the system's own solver) holds valid factors (for `lu_h`).
     lu_ok: bool,
+    /// The system factorized the last matrix itself ([`StiffSystem::factor_shifted`]).
+    own_solver: bool,
     lu_h: f64,
     u: Vec<DVector<f64>>,
     ytmp: DVector<f64>,
@@ -392,6 +394,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             jac_fresh: false,
             lu: DenseLu::new(n),
             lu_ok: false,
+            own_solver: false,
             lu_h: f64::NAN,
             ytmp: z(),
             ftmp: z(),
@@ -479,7 +482,16 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     fn factorize(&mut self, h: f64) -> bool {
         let diag = 1.0 / (self.tab.gamma * h);
         self.stats.lu_factorizations += 1;
-        let ok = self.lu.factor_shifted(&self.jac, diag);
+        let ok = match self.sys.factor_shifted(diag, &self.jac) {
+            Some(ok) => {
+                self.own_solver = true;
+                ok
+            }
+            None => {
+                self.own_solver = false;
+                self.lu.factor_shifted(&self.jac, diag)
+            }
+        };
         self.lu_ok = ok;
         self.lu_h = h;
         ok
@@ -519,7 +531,12 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             }
             self.stats.lin_solves += 1;
             // Factorized before the stages (the caller checks `lu_ok`).
-            if !self.lu_ok || !self.lu.solve_mut(ui) {
+            let solved = if self.own_solver {
+                self.sys.solve_shifted(ui)
+            } else {
+                self.lu.solve_mut(ui)
+            };
+            if !self.lu_ok || !solved {
                 return Attempt::NonFinite;
             }
         }

@@ -87,6 +87,24 @@ pub trait StiffSystem {
         false
     }
 
+    /// Factorizes `c·I − jac` (`jac` as formed at the last Jacobian) with a solver that
+    /// knows the system's structure, returning `Some(true)`, or `Some(false)` if the
+    /// matrix is singular; `None` (the default) has the integrator use its dense LU.
+    /// A mechanical system whose first rows are the kinematics `dq/dt = K(q) v` can
+    /// eliminate them and factorize a matrix of the velocity dimension only.
+    fn factor_shifted(&mut self, c: f64, jac: &DMatrix<f64>) -> Option<bool> {
+        let _ = (c, jac);
+        None
+    }
+
+    /// Solves `(c·I − jac) x = b` in place with the factors of the last
+    /// [`factor_shifted`](StiffSystem::factor_shifted) that returned `Some(true)`;
+    /// `false` if the result is not finite. Only called after such a factorization.
+    fn solve_shifted(&mut self, b: &mut DVector<f64>) -> bool {
+        let _ = b;
+        false
+    }
+
     /// `true` if `f` does not depend on `t` explicitly (skips the `∂f/∂t` difference).
     fn is_autonomous(&self) -> bool {
         false
