@@ -91,9 +91,27 @@ pub struct JacobianWorkspace {
     valid: bool,
     /// The structured stage-system solver.
     pub(crate) solver: ShiftedSolver,
+    /// State components the supervisor's torques were seen to depend on, and how many
+    /// Jacobians ago that was looked at in full (see [`JacobianWorkspace::reset_supervisor_pattern`]).
+    sup_pattern: [bool; NY],
+    sup_pattern_age: usize,
 }
 
+/// Jacobians after which the supervisor's dependence pattern is looked at in full again
+/// (a clamp in a controller can hide a dependence for a while).
+const SUP_PATTERN_REFRESH: usize = 16;
+
 impl JacobianWorkspace {
+    /// Forgets which state components the supervisor's torques depend on, so the next
+    /// Jacobian differences them in all 29. Call when the supervisor or the mode may have
+    /// changed (a new integration segment); within a segment a controller's torques
+    /// (`&self`) read the same components, so only those are differenced, with a full
+    /// look every few Jacobians. Only the Jacobian's cost depends on this, not the
+    /// solution (the integrator's error control does not trust the Jacobian).
+    pub fn reset_supervisor_pattern(&mut self) {
+        self.sup_pattern_age = usize::MAX;
+    }
+
     /// Scratch space for `biped`.
     pub fn new(biped: &Biped) -> Self {
         let mut subtree = [[false; NB]; NB];
@@ -134,6 +152,8 @@ impl JacobianWorkspace {
             sup_active: false,
             valid: false,
             solver: ShiftedSolver::default(),
+            sup_pattern: [true; NY],
+            sup_pattern_age: usize::MAX,
         }
     }
 }
@@ -308,6 +328,13 @@ impl Biped {
             let omega = jw.vel[b].angular;
             jw.center[k] = pose.translation - origin;
             let vel = jw.vel[b].linear + omega.cross(&(pose.translation - origin));
+            // A foot without floor, or clearly above it (the perturbations below move it by
+            // nanometres), has a zero law in a neighbourhood.
+            let clear = ws.feet[k].contact.is_none_or(|c| c.penetration < -1e-6);
+            if !mode.floors[k].active || clear {
+                jw.foot_jac[k] = [Force::zero(); 12];
+                continue;
+            }
             let base = self.floor_wrench(
                 mode,
                 side,
@@ -556,7 +583,16 @@ impl Biped {
             jw.sup_active = base.iter().any(|&x| x != 0.0);
             if jw.sup_active {
                 jw.y_pert.copy_from_slice(y);
+                let full = jw.sup_pattern_age >= SUP_PATTERN_REFRESH;
+                if full {
+                    jw.sup_pattern_age = 0;
+                } else {
+                    jw.sup_pattern_age += 1;
+                }
                 for k in 0..NY {
+                    if !full && !jw.sup_pattern[k] {
+                        continue;
+                    }
                     let yk = y[k];
                     let d = fd_step(yk);
                     jw.y_pert[k] = yk + d;
@@ -616,8 +652,14 @@ impl Biped {
                     };
                     sup.torques(&probe, &mut extra);
                     jw.y_pert[k] = yk;
+                    let mut any = false;
                     for j in 0..8 {
-                        jw.g_y[6 + j][k] -= (extra[j] - base[j]) / d;
+                        let slope = (extra[j] - base[j]) / d;
+                        any |= slope != 0.0;
+                        jw.g_y[6 + j][k] -= slope;
+                    }
+                    if full {
+                        jw.sup_pattern[k] = any;
                     }
                 }
             }

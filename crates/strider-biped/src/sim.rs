@@ -588,6 +588,8 @@ impl Simulation {
                 return Ok(Advance::Reached);
             }
             let mut broke = false;
+            // The supervisor or the mode may have changed since the last segment.
+            self.jac_ws.reset_supervisor_pattern();
             let integration = {
                 let biped = &self.biped;
                 let mode = self.mode;
@@ -618,7 +620,8 @@ impl Simulation {
                         }
                         step.eval(ts.min(step.t1()), &mut buf);
                         let (q, v) = buf.as_slice().split_at(NQ);
-                        let _ = biped.evaluate_controlled(obs_ws, &mode, q, v, Some((sup_ref, ts)));
+                        // A sample reports forces and torques, not accelerations: no ABA.
+                        let _ = biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)));
                         let sample = Sample {
                             t: ts,
                             q: DVector::from_column_slice(q),
