@@ -356,6 +356,8 @@ struct Driver<'s, S: StiffSystem + ?Sized> {
     g_prev: Vec<f64>,
     g_new: Vec<f64>,
     g_tmp: Vec<f64>,
+    /// Scratch state for the event functions.
+    ev_y: DVector<f64>,
 }
 
 impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
@@ -404,6 +406,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             g_prev: vec![0.0; ne],
             g_new: vec![0.0; ne],
             g_tmp: vec![0.0; ne],
+            ev_y: z(),
         }
     }
 
@@ -600,7 +603,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     /// After an accepted step [t_a, t_b] with dense output set: the earliest event, if any.
     fn locate_events(&mut self, t_a: f64, t_b: f64) -> Option<(usize, Direction, f64)> {
         let mut best: Option<(usize, Direction, f64)> = None;
-        let mut y = DVector::zeros(self.n);
+        let mut y = std::mem::take(&mut self.ev_y);
         let mut g = std::mem::take(&mut self.g_tmp);
         for i in 0..self.ne {
             let (ga, gb) = (self.g_prev[i], self.g_new[i]);
@@ -646,6 +649,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             }
         }
         self.g_tmp = g;
+        self.ev_y = y;
         best
     }
 
@@ -819,10 +823,13 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             // Events.
             let mut event = None;
             if self.ne > 0 {
-                let y1 = self.dense.y1.clone();
+                // Scratch copies, not allocations: this runs at every step.
+                let mut y1 = std::mem::take(&mut self.ev_y);
+                y1.copy_from(&self.dense.y1);
                 let mut g = std::mem::take(&mut self.g_new);
                 self.events_at(t_new, &y1, &mut g);
                 self.g_new = g;
+                self.ev_y = y1;
                 event = self.locate_events(t, t_new);
                 std::mem::swap(&mut self.g_prev, &mut self.g_new);
             }
