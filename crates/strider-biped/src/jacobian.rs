@@ -88,7 +88,7 @@ pub struct JacobianWorkspace {
     /// The supervisor acted (non-zero torques) at the last Jacobian's state.
     sup_active: bool,
     /// The last Jacobian call succeeded (its factor and state can be used).
-    valid: bool,
+    pub(crate) valid: bool,
     /// The structured stage-system solver.
     pub(crate) solver: ShiftedSolver,
     /// State components the supervisor's torques were seen to depend on, and how many
@@ -123,7 +123,14 @@ impl JacobianWorkspace {
                         *cell = true;
                         break;
                     }
-                    k = biped.model.parents[j];
+                    // A parent always has a smaller index; anything else ends the walk.
+                    k = biped
+                        .model
+                        .parents
+                        .get(j)
+                        .copied()
+                        .flatten()
+                        .filter(|&p| p < j);
                 }
             }
         }
@@ -231,6 +238,24 @@ impl Biped {
         }
     }
 
+    /// Whether `self.model` is the tree [`Biped::new`] builds (free-flying torso, then two
+    /// chains of four revolute joints in joint order), which this module's indexing
+    /// assumes. The fields are public, so a replaced model is refused, not trusted.
+    fn has_biped_tree(&self) -> bool {
+        let m = &self.model;
+        m.nbodies() == NB
+            && m.nv == NV
+            && m.nq == NQ
+            && matches!(m.joints[0], JointKind::FreeFlyer)
+            && m.parents[0].is_none()
+            && m.idx_v[0] == 0
+            && (1..NB).all(|i| {
+                matches!(m.joints[i], JointKind::Revolute { .. })
+                    && m.idx_v[i] == 5 + i
+                    && m.parents[i].is_some_and(|p| p < i)
+            })
+    }
+
     /// Writes `∂f/∂y` at `(t, y)` into `jac` (29 × 29), given `f = f(t, y)`.
     ///
     /// `ws` is left at the state `y` (kinematics, feet, torques). Errors only on a state of
@@ -256,6 +281,11 @@ impl Biped {
             )));
         }
         jw.valid = false;
+        if !self.has_biped_tree() {
+            return Err(crate::BipedError::Model(
+                "the analytic Jacobian needs the biped's own tree (Biped::new)".into(),
+            ));
+        }
         let (q, v) = y.split_at(NQ);
         self.prepare_forces(ws, mode, q, v, control)?;
         let model = &self.model;

@@ -197,8 +197,12 @@ impl StiffSystem for BipedOde<'_> {
     }
 
     fn factor_shifted(&mut self, c: f64, jac: &DMatrix<f64>) -> Option<bool> {
-        // The structure is that of the analytic Jacobian; differences use the dense LU.
-        self.jw.as_deref_mut().map(|jw| jw.solver.factor(c, jac))
+        // The structure is that of the analytic Jacobian; after differences (or a failed
+        // analytic Jacobian) the integrator's dense LU is used.
+        self.jw
+            .as_deref_mut()
+            .filter(|jw| jw.valid)
+            .map(|jw| jw.solver.factor(c, jac))
     }
 
     fn solve_shifted(&mut self, b: &mut DVector<f64>) -> bool {
