@@ -238,9 +238,12 @@ impl Supervisor for WalkingController {
         if self.params.mode == WalkMode::ThreeD && self.placement.is_continuous() {
             let swing = self.phase.swing();
             let j = Joint::Splay.of(swing);
-            let setpoint = self
-                .placement
-                .continuous_setpoint(probe, swing, &self.params);
+            let setpoint = self.placement.continuous_setpoint_after(
+                probe,
+                swing,
+                self.last_touchdown.as_ref(),
+                &self.params,
+            );
             let g = self.params.splay_gains;
             tau[j] += g.kp * (setpoint - probe.joint(j)) - g.kd * probe.joint_rate(j);
         }
@@ -285,6 +288,12 @@ impl Supervisor for WalkingController {
             }
             EV_TOUCH => {
                 self.enter(self.phase.next(), probe.t);
+                if self.params.mode == WalkMode::ThreeD && self.placement.is_continuous() {
+                    // The landed leg's splay PD holds the angle it landed with: pulling it
+                    // back to the nominal splay would push the torso sideways.
+                    let j = Joint::Splay.of(self.phase.stance());
+                    self.splay_setpoints[self.phase.stance().index()] = probe.joint(j);
+                }
                 self.apply(probe, mode);
                 let stance = self.phase.stance();
                 let td = Touchdown {

@@ -65,6 +65,28 @@ pub enum Placement {
         /// Offset outward from the capture point (m).
         offset: f64,
     },
+    /// Extrapolated centre of mass (Hof's XCoM, the capture point) in the heading frame,
+    /// applied continuously through the swing. At every instant the LIP about the stance
+    /// foot's contact point predicts the centre of mass at touchdown (`horizon` =
+    /// `step_time` minus the time since the last touchdown, at most `max_horizon`); the
+    /// swing foot's target is `p = y_td + gain * v_td / w + side_swing * offset` (`gain` = 1:
+    /// the capture point). Positions are lateral (world y; the torso's yaw oscillates by up
+    /// to +-0.5 rad a step without the aligner, too much to serve as the heading), the
+    /// centre of mass leaves the swing leg out (its own motion would feed back into its
+    /// torque), and the target becomes a splay through the swing hip's predicted position
+    /// and the hip body's actual rotation (torso roll and pitch, hip angle), in closed form.
+    /// Experimental: with the aligner below about 50 it does not yet walk (see the report
+    /// of `examples/sweep_xcom.rs`).
+    Xcom {
+        /// Foot outward of the predicted capture point (m).
+        offset: f64,
+        /// Weight of the velocity term (1 = capture point).
+        gain: f64,
+        /// Expected step duration (s).
+        step_time: f64,
+        /// Longest prediction horizon (s).
+        max_horizon: f64,
+    },
 }
 
 /// Centre of mass and its velocity (world) from a probe's kinematics.
@@ -72,6 +94,26 @@ pub fn com_state(probe: &Probe) -> ([f64; 3], [f64; 3]) {
     let m = &probe.biped.model;
     let (mut c, mut v, mut total) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros(), 0.0);
     for i in 0..m.nbodies() {
+        let inr = &m.inertias[i];
+        let pose = &probe.data.o_m_i[i];
+        let tw = &probe.data.v[i];
+        c += inr.mass * pose.act_point(&inr.lever);
+        v += inr.mass * (pose.rotation * (tw.linear + tw.angular.cross(&inr.lever)));
+        total += inr.mass;
+    }
+    ((c / total).into(), (v / total).into())
+}
+
+/// Centre of mass and its velocity (world) of every body but `side`'s upper leg, lower leg
+/// and foot: what a swing-leg law may feed back without its own motion entering it.
+pub fn com_state_without_leg(probe: &Probe, side: Side) -> ([f64; 3], [f64; 3]) {
+    let m = &probe.biped.model;
+    let foot = Biped::foot_body(side);
+    let (mut c, mut v, mut total) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros(), 0.0);
+    for i in 0..m.nbodies() {
+        if (foot - 2..=foot).contains(&i) {
+            continue;
+        }
         let inr = &m.inertias[i];
         let pose = &probe.data.o_m_i[i];
         let tw = &probe.data.v[i];
@@ -91,12 +133,43 @@ impl Placement {
     /// Whether the rule acts continuously (through [`Placement::continuous_setpoint`])
     /// rather than once at mid-swing.
     pub fn is_continuous(&self) -> bool {
-        matches!(self, Placement::SymmetryContinuous { .. })
+        matches!(
+            self,
+            Placement::SymmetryContinuous { .. } | Placement::Xcom { .. }
+        )
     }
 
     /// The swing splay setpoint of a continuous rule at this instant (rad).
     pub fn continuous_setpoint(&self, probe: &Probe, swing: Side, params: &WalkParams) -> f64 {
+        self.continuous_setpoint_after(probe, swing, None, params)
+    }
+
+    /// [`Placement::continuous_setpoint`] knowing the touchdown that began the step (the
+    /// [`Placement::Xcom`] horizon needs it; without it the step counts from `t = 0`).
+    pub fn continuous_setpoint_after(
+        &self,
+        probe: &Probe,
+        swing: Side,
+        last: Option<&Touchdown>,
+        params: &WalkParams,
+    ) -> f64 {
         match *self {
+            Placement::Xcom {
+                offset,
+                gain,
+                step_time,
+                max_horizon,
+            } => xcom_splay(
+                probe,
+                swing,
+                last,
+                params,
+                offset,
+                gain,
+                step_time,
+                max_horizon,
+                None,
+            ),
             Placement::SymmetryContinuous {
                 gain,
                 position_gain,
@@ -120,10 +193,7 @@ impl Placement {
         last: Option<&Touchdown>,
         params: &WalkParams,
     ) -> Option<(f64, f64)> {
-        if matches!(
-            self,
-            Placement::Fixed | Placement::SymmetryContinuous { .. }
-        ) {
+        if matches!(self, Placement::Fixed) || self.is_continuous() {
             return None;
         }
         let stance = swing.other();
@@ -151,7 +221,8 @@ impl Placement {
         let p = match *self {
             Placement::Fixed
             | Placement::SymmetryLinear { .. }
-            | Placement::SymmetryContinuous { .. } => return None,
+            | Placement::SymmetryContinuous { .. }
+            | Placement::Xcom { .. } => return None,
             Placement::Predictor { y_desired } => {
                 let ch = (w * step_time).cosh();
                 let sh = (w * step_time).sinh();
@@ -171,5 +242,80 @@ impl Placement {
         let splay = swing.sign() * (s.asin() - roll);
         let _ = (Joint::Splay, params);
         Some((splay.clamp(-0.6, 0.6), y_end))
+    }
+}
+
+/// The torso's heading (yaw, rad) and its roll about the heading's forward axis (rad, > 0
+/// left side up).
+pub fn heading_and_roll(probe: &Probe) -> (f64, f64) {
+    let r = probe.torso_rotation();
+    let yaw = r[(1, 0)].atan2(r[(0, 0)]);
+    let roll = r[(2, 1)].atan2(r[(0, 1)].hypot(r[(1, 1)]));
+    (yaw, roll)
+}
+
+/// The point the stance foot pivots about: its contact point, or the ankle in the air.
+fn pivot(probe: &Probe, stance: Side) -> nalgebra::Vector3<f64> {
+    let ankle = probe.ankle(stance);
+    probe.feet[stance.index()].contact.map_or(
+        nalgebra::Vector3::new(
+            ankle.x,
+            ankle.y,
+            ankle.z - probe.biped.config.foot.semi_axes[2],
+        ),
+        |c| c.point,
+    )
+}
+
+/// The splay (rad) that puts `swing`'s straight leg's ankle at `dy` along `lateral` from
+/// its hip, with the hip body's current rotation (torso and hip pitch): the reach
+/// `A sin s + B cos s = dy` solved in closed form (smooth in its inputs, which a stiff
+/// integrator needs of a torque law).
+fn splay_for(probe: &Probe, swing: Side, lateral: &nalgebra::Vector3<f64>, dy: f64) -> f64 {
+    let rot = probe.data.o_m_i[Biped::foot_body(swing) - 3].rotation;
+    let legs = probe.biped.config.upper_leg_length + probe.biped.config.lower_leg_length;
+    let side = swing.sign();
+    // Multiplied through by `side`: a = L (n . R e_y) > 0 for a level torso, so the branch
+    // of the arcsine is the one near zero splay.
+    let a = legs * lateral.dot(&(rot * nalgebra::Vector3::y()));
+    let b = -side * legs * lateral.dot(&(rot * nalgebra::Vector3::z()));
+    let r = a.hypot(b).max(1e-6);
+    (side * dy / r).clamp(-0.95, 0.95).asin() - b.atan2(a)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn xcom_splay(
+    probe: &Probe,
+    swing: Side,
+    last: Option<&Touchdown>,
+    params: &WalkParams,
+    offset: f64,
+    gain: f64,
+    step_time: f64,
+    max_horizon: f64,
+    heading: Option<f64>,
+) -> f64 {
+    let stance = swing.other();
+    let yaw = heading.unwrap_or(0.0);
+    let lateral = nalgebra::Vector3::new(-yaw.sin(), yaw.cos(), 0.0);
+    let (com, vcom) = com_state_without_leg(probe, swing);
+    let (com, vcom) = (nalgebra::Vector3::from(com), nalgebra::Vector3::from(vcom));
+    let o = pivot(probe, stance);
+    let d = lateral.dot(&(com - o));
+    let v = lateral.dot(&vcom);
+    let h = (com.z - o.z).max(0.3);
+    let w = (probe.biped.config.gravity / h).sqrt();
+    let elapsed = probe.t - last.map_or(0.0, |td| td.t);
+    let tau = (step_time - elapsed).clamp(0.0, max_horizon.max(0.0));
+    let (d_td, v_td) = lip(d, v, 0.0, w, tau);
+    let side = swing.sign();
+    let p = d_td + gain * v_td / w + side * offset;
+    let hip = probe.data.o_m_i[Biped::foot_body(swing) - 3].translation;
+    let hip_td = lateral.dot(&(hip - o)) + (d_td - d);
+    let splay = splay_for(probe, swing, &lateral, p - hip_td);
+    if splay.is_finite() {
+        splay.clamp(-0.6, 0.6)
+    } else {
+        params.splay
     }
 }
