@@ -3,6 +3,16 @@
 //!
 //! The discrete state ([`Mode`]) only changes at located events or between calls, so every
 //! integration segment is smooth apart from the floor's kinks, which are events too.
+//!
+//! Integration: RODAS4 with the analytic Jacobian ([`crate::jacobian`]) and the stage
+//! systems solved on the 14 velocities ([`crate::jacobian::ShiftedSolver`]). In walking the
+//! step size is set by accuracy, not stability: the stiff joint holds and knee locks
+//! (kp 1e4), the aligner and the stance foot's friction ring down after every controller
+//! event and are resolved to `atol` in the velocities. The W-method ROS34PW2 reuses its
+//! Jacobian across steps, which went stale at every contact change (18% of its steps were
+//! rejected); RODAS4 needs an exact Jacobian at every step, which differences (29 right-hand
+//! sides) made too dear and the analytic one does not. A segment after an event starts
+//! with the step size the integrator would have tried next.
 
 use std::ops::ControlFlow;
 
@@ -430,7 +440,9 @@ impl Biped {
 
 impl Simulation {
     /// A simulation from `(q, v)` at `t = 0` under `mode`. Floor switches armed in `mode`
-    /// are completed at once if the foot is already out of the floor.
+    /// are completed at once if the foot is already out of the floor. Integrates with
+    /// [`Method::Rodas4`] and [`JacobianKind::Analytic`] (see [`Simulation::set_method`] and
+    /// [`Simulation::set_jacobian`]) to the configuration's tolerances.
     pub fn new(biped: Biped, q: &[f64], v: &[f64], mode: Mode) -> Result<Self, BipedError> {
         Biped::check_state(q, v)?;
         let it = biped.config.integrator;

@@ -3,7 +3,8 @@
 //! actuators).
 //!
 //! * [`StiffSystem`]: the system (`f`, optional analytic Jacobian — finite differences
-//!   otherwise —, event functions).
+//!   otherwise —, optional `∂f/∂t` and a structure-aware solver for the stage systems —
+//!   a dense LU otherwise —, event functions).
 //! * [`integrate`]: advances with a linearly implicit Rosenbrock-type method
 //!   ([`Method::Rodas4`], order 4(3), or the W-method [`Method::Ros34pw2`], order 3(2),
 //!   which reuses its Jacobian across steps), calls an observer per accepted step with
