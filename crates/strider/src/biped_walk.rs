@@ -39,6 +39,9 @@ pub enum ControllerArg {
     Symmetry,
     /// Capture point plus an outward offset.
     Capture,
+    /// Extrapolated centre of mass (capture point at touchdown) about the stance contact,
+    /// applied through the swing.
+    Xcom,
 }
 
 #[derive(Args, Debug)]
@@ -424,6 +427,12 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             y_line: 0.0,
         },
         ControllerArg::Capture => Placement::CapturePoint { offset: 0.05 },
+        ControllerArg::Xcom => Placement::Xcom {
+            offset: 0.01,
+            gain: 1.0,
+            step_time: 0.8,
+            max_horizon: 0.4,
+        },
     };
     if a.controller != ControllerArg::None && params.mode == WalkMode::TwoD {
         return Err(
