@@ -152,11 +152,14 @@ impl WalkParams {
     }
 
     /// The thesis' 3D setting (§2.6): heel walking (toes up on both feet: the 2D gait's
-    /// stance ankle is already -0.3), splays at -0.2, aligner 100/13.
+    /// stance ankle is already -0.3), aligner 100/13, splays actuated. The thesis' splay
+    /// setpoint of -0.2 puts each foot 5 cm across the midline with this model's geometry
+    /// (hips +-0.15 m, legs 1 m) and the walker falls in its first step; the default is
+    /// -0.1 (feet 5 cm inside the hips), which walks (docs/biped.md).
     pub fn three_d() -> Self {
         WalkParams {
             mode: WalkMode::ThreeD,
-            splay: -0.2,
+            splay: -0.1,
             aligner: AlignerParams::WALK_3D,
             ..WalkParams::two_d()
         }

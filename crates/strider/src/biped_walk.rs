@@ -579,8 +579,7 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         "8-DOF biped, 2D with the aligner: {} steps, step time {:.3} s, length {:.3} m, speed {:.3} m/s",
         r2.steps_taken, g.step_time, g.step_length, g.speed
     );
-    let mut p3 = WalkParams::three_d();
-    p3.splay = -0.1;
+    let p3 = WalkParams::three_d();
     let (r3, _) = run_walk(&biped, &p3, &o, Some(&out.join("biped_3d")))?;
     let g = r3.summary(4);
     println!(
