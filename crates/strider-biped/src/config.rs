@@ -369,8 +369,8 @@ mod tests {
             m * (a * a + c2 * c2),
             m * (a * a + b2 * b2),
         ];
-        for k in 0..3 {
-            assert!((e[k] - c.foot.inertia[k]).abs() < 1e-12);
+        for (ek, ik) in e.iter().zip(c.foot.inertia) {
+            assert!((ek - ik).abs() < 1e-12);
         }
         c.validate().unwrap();
     }

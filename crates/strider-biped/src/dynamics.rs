@@ -296,9 +296,7 @@ impl Biped {
         ws.joint_torques = tau;
         ws.actuator_torques = act;
         ws.tau.fill(0.0);
-        for j in 0..8 {
-            ws.tau[6 + j] = tau[j];
-        }
+        ws.tau.as_mut_slice()[6..].copy_from_slice(&tau);
         Ok(())
     }
 
@@ -320,9 +318,7 @@ impl Biped {
         }
         self.load(ws, q, v);
         ws.tau.fill(0.0);
-        for j in 0..8 {
-            ws.tau[6 + j] = tau[j];
-        }
+        ws.tau.as_mut_slice()[6..].copy_from_slice(tau);
         for f in ws.f_ext.iter_mut() {
             *f = Force::zero();
         }

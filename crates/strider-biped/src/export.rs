@@ -122,7 +122,7 @@ impl Biped {
             let _ = writeln!(s, "    </visual>");
             let _ = writeln!(s, "  </link>");
         }
-        for i in 1..m.nbodies() {
+        for (i, name) in BODY_NAMES.iter().enumerate().take(m.nbodies()).skip(1) {
             let parent = m.parents[i].map(|p| BODY_NAMES[p]).unwrap_or("world");
             let pl = &m.placements[i];
             let JointKind::Revolute { axis } = m.joints[i] else {
@@ -134,7 +134,7 @@ impl Biped {
             // Pinocchio (nq = 2), which would break the one-angle-per-joint layout.
             let _ = writeln!(s, "  <joint name=\"{jname}\" type=\"revolute\">");
             let _ = writeln!(s, "    <parent link=\"{parent}\"/>");
-            let _ = writeln!(s, "    <child link=\"{}\"/>", BODY_NAMES[i]);
+            let _ = writeln!(s, "    <child link=\"{name}\"/>");
             let _ = writeln!(
                 s,
                 "    <origin xyz=\"{}\" rpy=\"{}\"/>",

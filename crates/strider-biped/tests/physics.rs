@@ -237,8 +237,10 @@ fn without_floor_and_damping_energy_is_conserved() {
     v[5] = -0.7;
     v[6] = 2.0;
     v[10] = -1.0;
-    let mut mode = Mode::default();
-    mode.floors = [strider_contact::FloorSwitch::default(); 2];
+    let mode = Mode {
+        floors: [strider_contact::FloorSwitch::default(); 2],
+        ..Mode::default()
+    };
     // Knee end stops are dissipative; move their range out of reach for this test.
     let mut sim = Simulation::new(biped, &q, &v, mode).unwrap();
     sim.biped.config.joints.knee_range = [-10.0, 10.0];
@@ -258,8 +260,10 @@ fn knee_lock_engages_at_full_extension_and_holds() {
     let knee = Biped::q_index(Joint::Knee.of(Side::Left));
     q[knee] = 0.6;
     let v = vec![0.0; NV];
-    let mut mode = Mode::default();
-    mode.floors = [strider_contact::FloorSwitch::default(); 2];
+    let mut mode = Mode {
+        floors: [strider_contact::FloorSwitch::default(); 2],
+        ..Mode::default()
+    };
     // Hold everything but the left knee, which falls open under gravity? No: with the
     // torso held upright the lower leg hangs, so drive the knee towards extension.
     for j in 0..8 {

@@ -50,18 +50,14 @@ pub fn mirror_state(y: &[f64]) -> Vec<f64> {
     // A reflection maps a rotation's axis as a pseudo-vector: (ax, ay, az) -> (-ax, ay, -az).
     m[3] = -y[3];
     m[5] = -y[5];
-    for j in 0..4 {
-        m[7 + j] = y[11 + j];
-        m[11 + j] = y[7 + j];
-    }
+    m[7..11].copy_from_slice(&y[11..15]);
+    m[11..15].copy_from_slice(&y[7..11]);
     let v = NQ;
     m[v + 1] = -y[v + 1];
     m[v + 3] = -y[v + 3];
     m[v + 5] = -y[v + 5];
-    for j in 0..4 {
-        m[v + 6 + j] = y[v + 10 + j];
-        m[v + 10 + j] = y[v + 6 + j];
-    }
+    m[v + 6..v + 10].copy_from_slice(&y[v + 10..v + 14]);
+    m[v + 10..v + 14].copy_from_slice(&y[v + 6..v + 10]);
     m
 }
 
@@ -142,8 +138,8 @@ pub fn step_map(
     y[0] = 0.0;
     // Renormalise the quaternion the integrator carried.
     let n = (y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]).sqrt();
-    for k in 3..7 {
-        y[k] /= n;
+    for c in &mut y[3..7] {
+        *c /= n;
     }
     let splay = [ctrl.splay_setpoints[1], ctrl.splay_setpoints[0]];
     Ok((
