@@ -18,8 +18,16 @@
 //!   this module right when a law changes.
 //! - A supervisor's continuous torques are opaque ([`Supervisor::torques`] sees a
 //!   [`Probe`]), so they are differenced in each state component with the kinematics
-//!   re-run, unless they are exactly zero at the state (a controller that is not acting
-//!   then is taken to have no slope).
+//!   re-run (velocities and torso translations without new poses), unless they are
+//!   exactly zero at the state (a controller that is not acting then is taken to have no
+//!   slope). Within an integration segment only the components seen to matter at the
+//!   last full look are differenced (see [`JacobianWorkspace::reset_supervisor_pattern`]).
+//! - `∂f/∂t` ([`Biped::analytic_time_derivative`]) comes from the supervisor alone, and
+//!   the stage systems are solved on the velocities only ([`ShiftedSolver`]).
+//!
+//! Cost at a loaded standing state: about 8 right-hand sides (14 µs against 50 µs for
+//! forward differences; `examples/integrator_cost.rs`). Checked against central
+//! differences in `tests/jacobian.rs`.
 //!
 //! Frames: everything below is in the world axes about the point `O` = the torso origin
 //! at the state being differentiated (as the multibody code, so no precision is lost far
