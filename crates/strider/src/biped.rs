@@ -244,25 +244,11 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
     let duration = a.duration.unwrap_or(scenario.default_duration());
     let config_text = biped.config.to_toml();
     let summary: Summary = if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let path = dir.join("trajectory.csv");
-        let file =
-            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-        let mut w = TrajectoryWriter::new(BufWriter::new(file))?;
-        let mut io_err = None;
-        let s = run_scenario(biped, scenario, duration, a.sample_dt, |sample| {
-            match w.write(sample) {
-                Ok(()) => ControlFlow::Continue(()),
-                Err(e) => {
-                    io_err = Some(e);
-                    ControlFlow::Break(())
-                }
-            }
-        })?;
-        if let Some(e) = io_err {
-            return Err(e).with_context(|| format!("writing {}", path.display()));
-        }
-        w.finish()?;
+        let s = with_trajectory(
+            dir,
+            |_| {},
+            |obs| Ok(run_scenario(biped, scenario, duration, a.sample_dt, obs)?),
+        )?;
         write_json(&dir.join("summary.json"), &s)?;
         std::fs::write(dir.join("config.toml"), &config_text)?;
         s
@@ -310,4 +296,36 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Runs `run` with an observer that streams every sample to `dir/trajectory.csv` (after
+/// handing it to `also`). A write error stops the run at that sample and is returned.
+pub fn with_trajectory<T>(
+    dir: &Path,
+    mut also: impl FnMut(&strider_biped::sim::Sample),
+    run: impl FnOnce(
+        &mut dyn FnMut(&strider_biped::sim::Sample) -> ControlFlow<()>,
+    ) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join("trajectory.csv");
+    let file =
+        std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = TrajectoryWriter::new(BufWriter::new(file))?;
+    let mut io_err = None;
+    let out = run(&mut |sample| {
+        also(sample);
+        match w.write(sample) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                io_err = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    })?;
+    if let Some(e) = io_err {
+        return Err(e).with_context(|| format!("writing {}", path.display()));
+    }
+    w.finish()?;
+    Ok(out)
 }

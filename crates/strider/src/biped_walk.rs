@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use strider_biped::output::TrajectoryWriter;
 use strider_biped::sim::Sample;
 use strider_biped::{AlignerParams, Biped, JOINT_NAMES};
 use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions};
@@ -318,27 +317,11 @@ pub fn run_walk(
     };
     let bar = crate::control::spinner("walking");
     let result = if let Some(dir) = out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let path = dir.join("trajectory.csv");
-        let file =
-            std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-        let mut w = TrajectoryWriter::new(BufWriter::new(file))?;
-        let mut io_err = None;
-        let r = walk(biped, params, options, |s| {
-            rec.add(s);
-            match w.write(s) {
-                Ok(()) => ControlFlow::Continue(()),
-                Err(e) => {
-                    io_err = Some(e);
-                    ControlFlow::Break(())
-                }
-            }
-        })?;
-        if let Some(e) = io_err {
-            return Err(e).with_context(|| format!("writing {}", path.display()));
-        }
-        w.finish()?;
-        r
+        crate::biped::with_trajectory(
+            dir,
+            |s| rec.add(s),
+            |obs| Ok(walk(biped, params, options, obs)?),
+        )?
     } else {
         walk(biped, params, options, |s| {
             rec.add(s);
