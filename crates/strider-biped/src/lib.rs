@@ -33,7 +33,7 @@ pub use config::{
     AlignerParams, BipedConfig, BoxBody, FootBody, Gains, IntegratorParams, JointParams,
 };
 pub use dynamics::{Evaluation, FootReport, Workspace};
-pub use model::{Biped, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV};
+pub use model::{torso_orientation, Biped, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV};
 pub use submodels::{Drive, KneeLock, Mode};
 
 /// Errors of the biped layer: bad configuration or bad input, each message naming the value

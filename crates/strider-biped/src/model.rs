@@ -37,6 +37,13 @@ pub const JOINT_NAMES: [&str; 8] = [
     "right_ankle",
 ];
 
+/// The torso's orientation (torso-to-world) from a configuration `q` (at least 7 entries),
+/// whose quaternion is stored `x, y, z, w` at `q[3..7]` (nalgebra's constructor takes
+/// `w` first: this is the one place that reorders it). Normalised.
+pub fn torso_orientation(q: &[f64]) -> nalgebra::UnitQuaternion<f64> {
+    nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]))
+}
+
 /// A side of the biped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -487,6 +487,15 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// Adds `dv` (world frame, m/s) to the torso's velocity: a push or a kick. The state
+    /// stores the torso's linear velocity in the torso frame, so `dv` is rotated into it.
+    pub fn kick_torso(&mut self, dv: nalgebra::Vector3<f64>) {
+        let body = crate::model::torso_orientation(self.q()).inverse() * dv;
+        for k in 0..3 {
+            self.y[NQ + k] += body[k];
+        }
+    }
+
     /// Uses `method` for the following segments.
     pub fn set_method(&mut self, method: Method) {
         self.options.method = method;

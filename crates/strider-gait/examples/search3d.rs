@@ -2,18 +2,9 @@
 //! rule, splay nominal and gains, stance roll control, hip angle.
 //! `cargo run --release -p strider-gait --example search3d -- [gens] [pop] [steps] [seeds]`.
 use strider_biped::{Biped, BipedConfig, Gains};
-use strider_gait::search::{search, Knob, SearchOptions};
-use strider_gait::tuning::try_walk;
+use strider_gait::search::{search, SearchOptions};
+use strider_gait::tuning::{knob, try_walk};
 use strider_gait::{AlignerRamp, Disturbances, Placement, WalkOptions, WalkParams};
-
-fn knob(name: &str, lo: f64, hi: f64, start: f64) -> Knob {
-    Knob {
-        name: name.into(),
-        lo,
-        hi,
-        start,
-    }
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

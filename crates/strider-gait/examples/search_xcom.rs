@@ -3,19 +3,10 @@
 //! gains and hip angle. Cost: minus mean steps walked over seeded noisy runs.
 //! `RAYON_NUM_THREADS=1 cargo run --release -p strider-gait --example search_xcom -- [gens] [pop] [steps] [seeds]`
 use strider_biped::{AlignerParams, Biped, BipedConfig, Gains};
-use strider_gait::search::{search, Knob, SearchOptions};
-use strider_gait::tuning::try_walk;
+use strider_gait::search::{search, SearchOptions};
+use strider_gait::tuning::{knob, try_walk};
 use strider_gait::walk::Push;
 use strider_gait::{Disturbances, Placement, WalkOptions, WalkParams};
-
-fn knob(name: &str, lo: f64, hi: f64, start: f64) -> Knob {
-    Knob {
-        name: name.into(),
-        lo,
-        hi,
-        start,
-    }
-}
 
 /// The candidate's parameters and options from knob values.
 pub fn candidate(x: &[f64], steps: usize, seed: u64, noise: f64) -> (WalkParams, WalkOptions) {

@@ -39,10 +39,6 @@ pub struct GaitState {
     pub splay: [f64; 2],
 }
 
-fn quat(y: &[f64]) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(y[6], y[3], y[4], y[5]))
-}
-
 /// Left-right mirror image (reflection through the x-z plane) of a full state.
 pub fn mirror_state(y: &[f64]) -> Vec<f64> {
     let mut m = y.to_vec();
@@ -77,7 +73,7 @@ pub fn to_map(y: &[f64]) -> DVector<f64> {
     let mut r = DVector::zeros(MAP_DIM);
     r[0] = y[1];
     r[1] = y[2];
-    let rv = quat(y).scaled_axis();
+    let rv = strider_biped::torso_orientation(y).scaled_axis();
     r[2] = rv.x;
     r[3] = rv.y;
     r[4] = rv.z;

@@ -52,6 +52,16 @@ pub struct SpeedProfile {
 }
 
 impl SpeedControl {
+    /// The 2D gait's tuned controller (see [`WalkParams::two_d`]) toward `v_ref` (m/s).
+    pub fn tuned(v_ref: f64) -> Self {
+        SpeedControl {
+            k: 2.237,
+            v_ref,
+            max_angle: 0.196,
+            profile: None,
+        }
+    }
+
     /// The speed reference `tau` seconds after touchdown (m/s).
     pub fn reference(&self, tau: f64) -> f64 {
         match &self.profile {
@@ -141,12 +151,7 @@ impl WalkParams {
             touchdown_force: 2.362,
             min_swing_time: 0.043,
             aligner: AlignerParams::WALK_2D,
-            speed: Some(SpeedControl {
-                k: 2.237,
-                v_ref: 0.656,
-                max_angle: 0.196,
-                profile: None,
-            }),
+            speed: Some(SpeedControl::tuned(0.656)),
             roll: None,
         }
     }

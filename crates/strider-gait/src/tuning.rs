@@ -9,7 +9,8 @@ use crate::params::{SpeedControl, WalkParams};
 use crate::search::Knob;
 use crate::walk::{walk, WalkOptions, WalkResult};
 
-fn knob(name: &str, lo: f64, hi: f64, start: f64) -> Knob {
+/// A knob named `name` searched over `[lo, hi]` from `start`.
+pub fn knob(name: &str, lo: f64, hi: f64, start: f64) -> Knob {
     Knob {
         name: name.into(),
         lo,
@@ -24,12 +25,7 @@ fn knob(name: &str, lo: f64, hi: f64, start: f64) -> Knob {
 pub fn knobs_2d() -> Vec<Knob> {
     let p = WalkParams::two_d();
     let o = WalkOptions::default();
-    let s = p.speed.unwrap_or(SpeedControl {
-        k: 1.0,
-        v_ref: 0.66,
-        max_angle: 0.4,
-        profile: None,
-    });
+    let s = p.speed.unwrap_or(SpeedControl::tuned(0.656));
     vec![
         knob("ankle.kp", 20.0, 500.0, p.ankle.kp),
         knob("ankle.kd", 0.5, 20.0, p.ankle.kd),

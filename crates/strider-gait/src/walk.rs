@@ -3,13 +3,13 @@
 
 use std::ops::ControlFlow;
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::{Advance, Fall, Sample, SimStats, Simulation};
-use strider_biped::{Biped, Joint, Mode, Side, NQ};
+use strider_biped::{torso_orientation, Biped, Joint, Mode, Side, NQ};
 
 use crate::controller::{Phase, Transition, WalkingController};
 use crate::params::WalkParams;
@@ -321,18 +321,17 @@ impl Accumulator {
             }
             self.penetration = self.penetration.max(cs.penetration);
         }
-        let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            s.q[6], s.q[3], s.q[4], s.q[5],
-        ));
-        let y_axis = quat * Vector3::y();
+        let y_axis = torso_orientation(s.q.as_slice()) * Vector3::y();
         self.hip_drop = self.hip_drop.max((y_axis.z * hip_width).abs());
     }
 }
 
 /// Tilt of the torso's z axis from vertical (rad).
 fn tilt(q: &[f64]) -> f64 {
-    let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]));
-    (quat * Vector3::z()).z.clamp(-1.0, 1.0).acos()
+    (torso_orientation(q) * Vector3::z())
+        .z
+        .clamp(-1.0, 1.0)
+        .acos()
 }
 
 /// Walks `options.steps` steps from the push start under the controller, calling
@@ -366,8 +365,13 @@ where
     let m_g = biped.config.total_mass() * biped.config.gravity;
     let hip_width = biped.config.hip_width;
     let mut rng = ChaCha8Rng::seed_from_u64(options.disturbances.seed);
-    let noise = Normal::new(0.0, options.disturbances.noise.max(0.0))
-        .map_err(|e| GaitError::Params(e.to_string()))?;
+    let sigma = options.disturbances.noise;
+    if !(sigma.is_finite() && sigma >= 0.0) {
+        return Err(GaitError::Params(format!(
+            "disturbances.noise = {sigma}; accepted: finite and >= 0 m/s"
+        )));
+    }
+    let noise = Normal::new(0.0, sigma).map_err(|e| GaitError::Params(e.to_string()))?;
     let mut steps = Vec::new();
     let mut touchdowns = Vec::new();
     let mut fell = None;
@@ -420,13 +424,7 @@ where
             })?;
             if let (Some(p), Advance::Reached) = (due, &outcome) {
                 if sim.t < deadline {
-                    let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                        sim.y[6], sim.y[3], sim.y[4], sim.y[5],
-                    ));
-                    let dv = r.inverse() * Vector3::from(p.delta_v);
-                    for k in 0..3 {
-                        sim.y[NQ + k] += dv[k];
-                    }
+                    sim.kick_torso(Vector3::from(p.delta_v));
                     pushed = true;
                     continue;
                 }
@@ -501,14 +499,11 @@ where
             break;
         }
         if options.disturbances.noise > 0.0 {
-            let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                sim.y[6], sim.y[3], sim.y[4], sim.y[5],
+            sim.kick_torso(Vector3::new(
+                noise.sample(&mut rng),
+                noise.sample(&mut rng),
+                0.0,
             ));
-            let kick = Vector3::new(noise.sample(&mut rng), noise.sample(&mut rng), 0.0);
-            let dv = r.inverse() * kick;
-            for k in 0..3 {
-                sim.y[NQ + k] += dv[k];
-            }
         }
     }
     Ok(WalkResult {
@@ -544,9 +539,7 @@ pub fn velocity_profile(
     };
     let mut samples: Vec<(f64, f64)> = Vec::new();
     let r = walk(biped, params, &options, |s| {
-        let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-            s.q[6], s.q[3], s.q[4], s.q[5],
-        ));
+        let q = torso_orientation(s.q.as_slice());
         samples.push((s.t, (q * Vector3::new(s.v[0], s.v[1], s.v[2])).x));
         ControlFlow::Continue(())
     })?;

@@ -383,22 +383,12 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         params.aligner = AlignerParams { kp: kp0, kd: kd0 };
     }
     if let Some(v) = a.v_ref {
-        let s = params.speed.get_or_insert(SpeedControl {
-            k: 2.237,
-            v_ref: v,
-            max_angle: 0.196,
-            profile: None,
-        });
+        let s = params.speed.get_or_insert(SpeedControl::tuned(v));
         s.v_ref = v;
     }
     if let Some(s) = &a.v_ramp {
         let (v0, v1) = pair("--v-ramp", s)?;
-        params.speed.get_or_insert(SpeedControl {
-            k: 2.237,
-            v_ref: v0,
-            max_angle: 0.196,
-            profile: None,
-        });
+        params.speed.get_or_insert(SpeedControl::tuned(v0));
         options.v_ramp = Some((v0, v1));
     }
     options.placement = match a.controller {
