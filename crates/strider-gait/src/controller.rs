@@ -130,6 +130,11 @@ pub struct WalkingController {
     pub placements: Vec<(f64, Side, f64, f64)>,
     /// Set at a touchdown; `walk` reads and clears it.
     pub touchdown_pending: Option<Touchdown>,
+    /// Also stop the integration at the mid-stance pass (1→2, 3→4), for a step-to-step
+    /// controller that decides there.
+    pub break_at_pass: bool,
+    /// Set at a pass when [`WalkingController::break_at_pass`]; `walk` reads and clears it.
+    pub pass_pending: bool,
 }
 
 impl WalkingController {
@@ -146,6 +151,8 @@ impl WalkingController {
             last_prediction: None,
             placements: Vec::new(),
             touchdown_pending: None,
+            break_at_pass: false,
+            pass_pending: false,
         }
     }
 
@@ -284,6 +291,10 @@ impl Supervisor for WalkingController {
                     }
                 }
                 self.apply(probe, mode);
+                if self.break_at_pass {
+                    self.pass_pending = true;
+                    return ControlFlow::Break(());
+                }
                 ControlFlow::Continue(())
             }
             EV_TOUCH => {

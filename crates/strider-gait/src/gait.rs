@@ -8,14 +8,23 @@
 //! eigenvalues of the map's Jacobian at the fixed point are the gait's step-to-step Floquet
 //! multipliers (a stride's are their squares).
 //!
-//! Coordinates of the map (27): torso `y, z` (the forward position `x` is dropped: walking
-//! is invariant under it, so it would be a unit multiplier), the torso orientation as a
-//! rotation vector (3), the 8 joint angles and the 14 velocities. Mirroring flips `y`, so the
-//! sideways translation invariance shows up as a multiplier of -1, not 1.
+//! Two choices of the map's coordinates ([`Section`]):
+//! - [`Section::World`] (27, the 2D gait's): torso `y, z` (the forward position `x` is
+//!   dropped: walking is invariant under it, so it would be a unit multiplier), the torso
+//!   orientation as a rotation vector (3), the 8 joint angles and the 14 velocities.
+//!   Mirroring flips `y`, so the sideways translation invariance shows up as a multiplier
+//!   of -1, not 1.
+//! - [`Section::Heading`] (26, for 3D): torso `z`, the torso's roll, pitch and yaw (ZYX
+//!   Euler angles: `R = Rz(yaw) Ry(pitch) Rx(roll)`), the joint angles and the velocities.
+//!   Both horizontal positions are dropped (the floor is flat and friction depends on slip
+//!   velocity only, so nothing depends on them). With `free_heading` (no aligner), the yaw
+//!   is a symmetry too: every state is first turned about the vertical so its yaw is zero,
+//!   and the walker's heading drops out of the map (its column and row are zero). The
+//!   velocities are body-frame twists and do not change under that turn.
 
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use strider_biped::sim::{Advance, Simulation};
 use strider_biped::{Biped, Mode, NQ, NV};
 
@@ -24,12 +33,98 @@ use crate::params::WalkParams;
 use crate::placement::Placement;
 use crate::GaitError;
 
-/// Dimension of the step map's coordinates.
+/// Dimension of the step map's [`Section::World`] coordinates.
 pub const MAP_DIM: usize = 27;
+
+/// Dimension of the step map's [`Section::Heading`] coordinates.
+pub const HEADING_DIM: usize = 26;
+
+/// Where the step map's Poincaré section lies: at the touchdown that begins state 1, or at
+/// the mid-stance pass that begins state 2 (the swing ankle passing the stance ankle,
+/// where the simple walker's symmetry controller decides).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SectionEvent {
+    /// Swing-foot touchdown (state 1 begins).
+    #[default]
+    Touchdown,
+    /// Mid-stance pass (state 2 begins).
+    Pass,
+}
+
+/// Coordinates of the step map (module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Section {
+    /// Torso `y, z`, rotation vector, joints, velocities (27).
+    #[default]
+    World,
+    /// Torso `z`, roll, pitch, yaw, joints, velocities (26); with `free_heading` the yaw
+    /// is turned to zero (use it when the aligner is off, which is what anchors the yaw).
+    Heading {
+        /// Quotient out the heading (aligner off).
+        free_heading: bool,
+    },
+}
+
+impl Section {
+    /// Number of coordinates.
+    pub fn dim(self) -> usize {
+        match self {
+            Section::World => MAP_DIM,
+            Section::Heading { .. } => HEADING_DIM,
+        }
+    }
+
+    /// Coordinates of a full state `[q; v]`.
+    pub fn coords(self, y: &[f64]) -> DVector<f64> {
+        match self {
+            Section::World => to_map(y),
+            Section::Heading { free_heading } => {
+                let mut r = DVector::zeros(HEADING_DIM);
+                r[0] = y[2];
+                let (roll, pitch, yaw) = strider_biped::torso_orientation(y).euler_angles();
+                r[1] = roll;
+                r[2] = pitch;
+                r[3] = if free_heading { 0.0 } else { yaw };
+                for j in 0..8 {
+                    r[4 + j] = y[7 + j];
+                }
+                for k in 0..NV {
+                    r[12 + k] = y[NQ + k];
+                }
+                r
+            }
+        }
+    }
+
+    /// Full state (torso `x = 0`, and `y = 0` for [`Section::Heading`]) from coordinates.
+    pub fn state(self, r: &DVector<f64>) -> Vec<f64> {
+        match self {
+            Section::World => from_map(r),
+            Section::Heading { .. } => {
+                let mut y = vec![0.0; NQ + NV];
+                y[2] = r[0];
+                let q = UnitQuaternion::from_euler_angles(r[1], r[2], r[3]);
+                y[3] = q.i;
+                y[4] = q.j;
+                y[5] = q.k;
+                y[6] = q.w;
+                for j in 0..8 {
+                    y[7 + j] = r[4 + j];
+                }
+                for k in 0..NV {
+                    y[NQ + k] = r[12 + k];
+                }
+                y
+            }
+        }
+    }
+}
 
 /// A state at a state-1 touchdown: continuous state and the discrete state that goes
 /// with it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GaitState {
     /// `[q; v]` (29), torso `x = 0`.
     pub y: Vec<f64>,
@@ -114,19 +209,40 @@ pub fn step_map(
     start: &GaitState,
     max_step_time: f64,
 ) -> Result<(GaitState, f64), GaitError> {
+    step_map_at(biped, params, start, max_step_time, SectionEvent::Touchdown)
+}
+
+/// [`step_map`] with its section at `at`: from a state-1 touchdown or a state-2 pass to
+/// the next state-3 touchdown or state-4 pass, mirrored.
+pub fn step_map_at(
+    biped: &Biped,
+    params: &WalkParams,
+    start: &GaitState,
+    max_step_time: f64,
+    at: SectionEvent,
+) -> Result<(GaitState, f64), GaitError> {
     let (q, v) = start.y.split_at(NQ);
     let mut sim = Simulation::new(biped.clone(), q, v, start.mode)?;
     sim.sample_dt = f64::INFINITY;
-    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, Placement::Fixed);
+    let (phase, end) = match at {
+        SectionEvent::Touchdown => (Phase::One, Phase::Three),
+        SectionEvent::Pass => (Phase::Two, Phase::Four),
+    };
+    let mut ctrl = WalkingController::new(*params, phase, 0.0, Placement::Fixed);
     ctrl.splay_setpoints = start.splay;
-    match sim.advance_with(max_step_time, &mut ctrl, |_| {
-        std::ops::ControlFlow::Continue(())
-    })? {
-        Advance::Stopped => {}
-        other => {
-            return Err(GaitError::Params(format!(
-                "step map: the step did not end in a touchdown ({other:?})"
-            )))
+    ctrl.break_at_pass = at == SectionEvent::Pass;
+    // The splay drives take this step's setpoints (the map's inputs) from the section on.
+    crate::walk::apply_initial(&mut sim, &ctrl);
+    while ctrl.phase != end {
+        match sim.advance_with(max_step_time, &mut ctrl, |_| {
+            std::ops::ControlFlow::Continue(())
+        })? {
+            Advance::Stopped => {}
+            other => {
+                return Err(GaitError::Params(format!(
+                    "step map: the step did not reach its section ({other:?})"
+                )))
+            }
         }
     }
     let t = sim.t;
@@ -177,6 +293,10 @@ pub struct GaitOptions {
     pub eps: f64,
     /// Longest step allowed (s).
     pub max_step_time: f64,
+    /// The map's coordinates.
+    pub section: Section,
+    /// Where the section lies.
+    pub at: SectionEvent,
 }
 
 impl Default for GaitOptions {
@@ -186,6 +306,8 @@ impl Default for GaitOptions {
             max_iter: 8,
             eps: 1e-5,
             max_step_time: 3.0,
+            section: Section::World,
+            at: SectionEvent::Touchdown,
         }
     }
 }
@@ -198,12 +320,12 @@ fn residual_of(
     opts: &GaitOptions,
 ) -> Result<(DVector<f64>, GaitState, f64), GaitError> {
     let start = GaitState {
-        y: from_map(r),
+        y: opts.section.state(r),
         mode: base.mode,
         splay: base.splay,
     };
-    let (next, t) = step_map(biped, params, &start, opts.max_step_time)?;
-    Ok((to_map(&next.y) - r, next, t))
+    let (next, t) = step_map_at(biped, params, &start, opts.max_step_time, opts.at)?;
+    Ok((opts.section.coords(&next.y) - r, next, t))
 }
 
 /// The map's Jacobian at `r` by central differences, columns in parallel.
@@ -214,7 +336,8 @@ pub fn map_jacobian(
     r: &DVector<f64>,
     opts: &GaitOptions,
 ) -> Result<DMatrix<f64>, GaitError> {
-    let cols: Vec<Result<DVector<f64>, GaitError>> = (0..MAP_DIM)
+    let n = opts.section.dim();
+    let cols: Vec<Result<DVector<f64>, GaitError>> = (0..n)
         .into_par_iter()
         .map(|k| {
             let mut rp = r.clone();
@@ -228,11 +351,41 @@ pub fn map_jacobian(
             Ok((gp + rp - gm - rm) / (2.0 * opts.eps))
         })
         .collect();
-    let mut j = DMatrix::zeros(MAP_DIM, MAP_DIM);
+    let mut j = DMatrix::zeros(n, n);
     for (k, c) in cols.into_iter().enumerate() {
         j.set_column(k, &c?);
     }
     Ok(j)
+}
+
+/// The map's sensitivity to its inputs, the splay setpoints of the step (columns: swing
+/// then stance leg, i.e. `base.splay` left then right for a state-1 start), by central
+/// differences of `eps` rad.
+pub fn input_jacobian(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+) -> Result<DMatrix<f64>, GaitError> {
+    let n = opts.section.dim();
+    let cols: Vec<Result<DVector<f64>, GaitError>> = (0..2)
+        .into_par_iter()
+        .map(|k| {
+            let mut bp = base.clone();
+            let mut bm = base.clone();
+            bp.splay[k] += opts.eps;
+            bm.splay[k] -= opts.eps;
+            let (gp, _, _) = residual_of(biped, params, &bp, r, opts)?;
+            let (gm, _, _) = residual_of(biped, params, &bm, r, opts)?;
+            Ok((gp - gm) / (2.0 * opts.eps))
+        })
+        .collect();
+    let mut b = DMatrix::zeros(n, 2);
+    for (k, c) in cols.into_iter().enumerate() {
+        b.set_column(k, &c?);
+    }
+    Ok(b)
 }
 
 /// Finds the periodic gait near `guess` by Newton's method on `mirror(P(x)) - x = 0`.
@@ -242,14 +395,14 @@ pub fn find_gait(
     guess: &GaitState,
     opts: &GaitOptions,
 ) -> Result<PeriodicGait, GaitError> {
-    let mut r = to_map(&guess.y);
+    let mut r = opts.section.coords(&guess.y);
     let mut base = guess.clone();
     let (mut g, _, mut t) = residual_of(biped, params, &base, &r, opts)?;
     let mut iterations = 0;
     let mut jac = map_jacobian(biped, params, &base, &r, opts)?;
     while g.amax() > opts.tol && iterations < opts.max_iter {
         iterations += 1;
-        let a = &jac - DMatrix::identity(MAP_DIM, MAP_DIM);
+        let a = &jac - DMatrix::identity(r.len(), r.len());
         // Least squares through the SVD: the section direction makes (J - I) nearly
         // singular along time shifts, which a plain solve would amplify.
         let svd = a.svd(true, true);
@@ -264,9 +417,9 @@ pub fn find_gait(
                     r = trial;
                     g = gt;
                     t = tt;
-                    // The discrete state that comes with the new point.
+                    // The discrete state that comes with the new point; the splay
+                    // setpoints are the map's inputs and stay as given.
                     base.mode = nt.mode;
-                    base.splay = nt.splay;
                     break;
                 }
                 _ if lambda > 1.0 / 64.0 => lambda /= 2.0,
@@ -285,7 +438,7 @@ pub fn find_gait(
     multipliers.sort_by(|a, b| (b[0].hypot(b[1])).total_cmp(&a[0].hypot(a[1])));
     Ok(PeriodicGait {
         state: GaitState {
-            y: from_map(&r),
+            y: opts.section.state(&r),
             mode: base.mode,
             splay: base.splay,
         },
@@ -353,4 +506,38 @@ pub fn guess_from_walk(
     state.mode = sim.mode;
     state.splay = ctrl.splay_setpoints;
     Ok(state)
+}
+
+/// The state at the mid-stance pass (state 2 begins) that follows a state-1 touchdown,
+/// with the same splay setpoints: a start for the gait finder at [`SectionEvent::Pass`].
+pub fn pass_after(
+    biped: &Biped,
+    params: &WalkParams,
+    touchdown: &GaitState,
+    max_step_time: f64,
+) -> Result<GaitState, GaitError> {
+    let (q, v) = touchdown.y.split_at(NQ);
+    let mut sim = Simulation::new(biped.clone(), q, v, touchdown.mode)?;
+    sim.sample_dt = f64::INFINITY;
+    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, Placement::Fixed);
+    ctrl.splay_setpoints = touchdown.splay;
+    ctrl.break_at_pass = true;
+    crate::walk::apply_initial(&mut sim, &ctrl);
+    match sim.advance_with(max_step_time, &mut ctrl, |_| {
+        std::ops::ControlFlow::Continue(())
+    })? {
+        Advance::Stopped if ctrl.phase == Phase::Two => {}
+        other => {
+            return Err(GaitError::Params(format!(
+                "pass state: the step did not reach mid-stance ({other:?})"
+            )))
+        }
+    }
+    let mut y = sim.y.as_slice().to_vec();
+    y[0] = 0.0;
+    Ok(GaitState {
+        y,
+        mode: sim.mode,
+        splay: ctrl.splay_setpoints,
+    })
 }

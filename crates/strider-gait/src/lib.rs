@@ -1,6 +1,7 @@
 //! Walking for the 8-DOF biped: the thesis' four-state controller (§2.5), ankle speed
 //! control (§2.5.2), sideways foot placement for 3D walking (§2.6 and beyond), gait metrics
-//! per step, and the periodic-gait finder.
+//! per step, the periodic-gait finder, and the step-to-step LQR that walks 3D without the
+//! aligner.
 #![warn(missing_docs)]
 
 pub mod controller;
@@ -8,13 +9,16 @@ pub mod gait;
 pub mod params;
 pub mod placement;
 pub mod search;
+pub mod step_lqr;
 pub mod tuning;
 pub mod walk;
 
 pub use controller::{Phase, Touchdown, Transition, WalkingController};
 pub use params::{SpeedControl, WalkMode, WalkParams};
 pub use placement::Placement;
-pub use walk::{walk, AlignerRamp, Disturbances, StepMetrics, WalkOptions, WalkResult};
+pub use walk::{
+    walk, walk_with, AlignerRamp, Disturbances, StepMetrics, StepPolicy, WalkOptions, WalkResult,
+};
 
 /// Errors of the gait layer: bad parameters or bad input, naming the value and its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -334,12 +334,46 @@ fn tilt(q: &[f64]) -> f64 {
         .acos()
 }
 
+/// A step-to-step controller on top of the walking controller: called at the start of
+/// every step (the push start or a touchdown, after the aligner ramp and any noise kick),
+/// it may change the controller's setpoints for that step; the submodel mode is then
+/// re-applied.
+pub trait StepPolicy {
+    /// Decides the coming step's setpoints in `ctrl` from the state in `sim`.
+    fn at_touchdown(&mut self, sim: &Simulation, ctrl: &mut WalkingController);
+
+    /// Whether [`StepPolicy::at_pass`] is to be called too.
+    fn decides_at_pass(&self) -> bool {
+        false
+    }
+
+    /// Decides the rest of the step's setpoints at the mid-stance pass (1→2, 3→4).
+    fn at_pass(&mut self, _sim: &Simulation, _ctrl: &mut WalkingController) {}
+}
+
 /// Walks `options.steps` steps from the push start under the controller, calling
 /// `observer` with every output sample. Falling is an outcome (`fell`), not an error.
 pub fn walk<O>(
     biped: &Biped,
     params: &WalkParams,
     options: &WalkOptions,
+    observer: O,
+) -> Result<WalkResult, GaitError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    walk_with(biped, params, options, None, None, observer)
+}
+
+/// [`walk`] from a given state (`start`: a state-1 touchdown or state-2 pass, e.g. of a
+/// periodic gait; `None` = the push start) and with an optional step-to-step controller.
+/// Starting at a pass, the first step is the half step to the next touchdown.
+pub fn walk_with<O>(
+    biped: &Biped,
+    params: &WalkParams,
+    options: &WalkOptions,
+    start: Option<(&crate::gait::GaitState, crate::gait::SectionEvent)>,
+    mut policy: Option<&mut dyn StepPolicy>,
     mut observer: O,
 ) -> Result<WalkResult, GaitError>
 where
@@ -357,10 +391,29 @@ where
             "v_ramp needs speed control (params.speed) on".into(),
         ));
     }
-    let (q, v) = start_state(biped, params, options.v0, options.start_angle);
-    let mut sim = Simulation::new(biped.clone(), &q, &v, Mode::default())?;
-    sim.sample_dt = options.sample_dt;
     let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, options.placement);
+    let mut sim = match start {
+        None => {
+            let (q, v) = start_state(biped, params, options.v0, options.start_angle);
+            Simulation::new(biped.clone(), &q, &v, Mode::default())?
+        }
+        Some((s, at)) => {
+            if at == crate::gait::SectionEvent::Pass {
+                ctrl.phase = Phase::Two;
+            }
+            if s.y.len() != NQ + strider_biped::NV {
+                return Err(GaitError::Params(format!(
+                    "start state has {} entries; accepted: {}",
+                    s.y.len(),
+                    NQ + strider_biped::NV
+                )));
+            }
+            ctrl.splay_setpoints = s.splay;
+            Simulation::new(biped.clone(), &s.y[..NQ], &s.y[NQ..], s.mode)?
+        }
+    };
+    sim.sample_dt = options.sample_dt;
+    ctrl.break_at_pass = policy.as_ref().is_some_and(|p| p.decides_at_pass());
     apply_initial(&mut sim, &ctrl);
     let m_g = biped.config.total_mass() * biped.config.gravity;
     let hip_width = biped.config.hip_width;
@@ -406,6 +459,10 @@ where
             ctrl.params.aligner.kd = params.aligner.kd + (r.kd - params.aligner.kd) * f;
             sim.mode.aligner = ctrl.params.aligner;
         }
+        if let Some(p) = policy.as_deref_mut() {
+            p.at_touchdown(&sim, &mut ctrl);
+            apply_initial(&mut sim, &ctrl);
+        }
         let mut acc = Accumulator::new();
         let deadline = t_start + options.max_step_time;
         let mut outcome;
@@ -422,6 +479,14 @@ where
                 acc.add(s, stance, hip_width);
                 observer(s)
             })?;
+            if let (Advance::Stopped, true) = (&outcome, ctrl.pass_pending) {
+                ctrl.pass_pending = false;
+                if let Some(p) = policy.as_deref_mut() {
+                    p.at_pass(&sim, &mut ctrl);
+                    apply_initial(&mut sim, &ctrl);
+                }
+                continue;
+            }
             if let (Some(p), Advance::Reached) = (due, &outcome) {
                 if sim.t < deadline {
                     sim.kick_torso(Vector3::from(p.delta_v));

@@ -1,0 +1,110 @@
+//! Walks with a stored LQR gait family (from `lqr3d`): metrics, noise and pushes.
+use std::time::Instant;
+
+use rayon::prelude::*;
+use strider_biped::{Biped, BipedConfig};
+use strider_gait::step_lqr::{LqrGait, StepLqr};
+use strider_gait::walk::Push;
+use strider_gait::{walk_with, Disturbances, WalkOptions, WalkParams};
+
+fn main() {
+    let family: Vec<LqrGait> = serde_json::from_str(
+        &std::fs::read_to_string(std::env::var("FAMILY").unwrap_or("/tmp/lqr_family.json".into()))
+            .unwrap(),
+    )
+    .unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let params = WalkParams::three_d();
+    let off = family.iter().find(|g| g.aligner.kp == 0.0).unwrap().clone();
+    let mut p0 = params;
+    p0.aligner = off.aligner;
+    let run = |dist: Disturbances, steps: usize| {
+        let mut lqr = StepLqr::new(family.clone()).unwrap();
+        let opts = WalkOptions {
+            steps,
+            sample_dt: f64::INFINITY,
+            max_step_time: 2.0,
+            disturbances: dist,
+            ..Default::default()
+        };
+        let r = walk_with(
+            &biped,
+            &p0,
+            &opts,
+            Some((&off.state, off.at)),
+            Some(&mut lqr),
+            |_| std::ops::ControlFlow::Continue(()),
+        )
+        .unwrap();
+        (r, lqr)
+    };
+    let t0 = Instant::now();
+    let (r, lqr) = run(Disturbances::default(), 200);
+    println!(
+        "200-step walk: {} steps in {:.2} s wall for {:.1} s simulated",
+        r.steps_taken,
+        t0.elapsed().as_secs_f64(),
+        r.duration
+    );
+    let s = r.summary(2);
+    println!("summary {s:?}");
+    for (i, td) in r.touchdowns.iter().enumerate().step_by(20) {
+        let y = &r.final_state;
+        let _ = y;
+        println!(
+            "td {i}: t {:.2} torso ({:.3}, {:.3}) v ({:.3}, {:.3}) u {:?}",
+            td.t,
+            td.torso[0],
+            td.torso[1],
+            td.torso_velocity[0],
+            td.torso_velocity[1],
+            lqr.decisions[i].1
+        );
+    }
+    let q = strider_biped::torso_orientation(&r.final_state);
+    println!("final yaw {:.3}", q.euler_angles().2);
+    // Noise on seeds.
+    for sigma in [0.01, 0.02, 0.05, 0.1] {
+        let res: Vec<usize> = (0..8u64)
+            .into_par_iter()
+            .map(|seed| {
+                run(
+                    Disturbances {
+                        noise: sigma,
+                        seed,
+                        push: None,
+                    },
+                    60,
+                )
+                .0
+                .steps_taken
+            })
+            .collect();
+        println!("noise {sigma}: steps {res:?}");
+    }
+    for dv in [0.05, 0.1, 0.2, 0.3, 0.4, 0.6] {
+        let res: Vec<(f64, usize)> = [0.1, 0.3, 0.5, 0.7]
+            .par_iter()
+            .map(|&ph| {
+                (
+                    ph,
+                    run(
+                        Disturbances {
+                            noise: 0.0,
+                            seed: 0,
+                            push: Some(Push {
+                                step: 4,
+                                phase: ph,
+                                delta_v: [0.0, dv, 0.0],
+                            }),
+                        },
+                        30,
+                    )
+                    .0
+                    .steps_taken,
+                )
+            })
+            .collect();
+        println!("push {dv} m/s sideways: {res:?}");
+    }
+}

@@ -1,0 +1,442 @@
+//! Step-to-step feedback for 3D walking down to no aligner: the simple walker's lesson
+//! (linearise the stride function at its limit cycle, then place the poles) carried over to
+//! the 8-DOF biped.
+//!
+//! At every touchdown the controller reads the biped's state in the heading section
+//! ([`Section::Heading`]; mirrored to a state-1 start when the left foot landed) and sets
+//! the coming step's two splay setpoints — the swing leg's (where the foot lands) and the
+//! stance leg's (the hip's sideways push) — to `u = u* - K (x - x*)`. Here `x*` is the
+//! periodic gait at the touchdown with its inputs `u*`, and `K` the discrete LQR gain of
+//! the step map's linearisation `x' - x* = A (x - x*) + B (u - u*)` (Riccati equation).
+//!
+//! With the aligner weakened step by step, the gait changes with it. [`gait_family`]
+//! follows the periodic gait by continuation in the aligner's gains down to zero, each
+//! with its own `K`, and [`StepLqr`] interpolates between them by the aligner's current
+//! stiffness (gain scheduling). At zero the heading is a symmetry and drops out of the
+//! map; the walker may turn, and the controller keeps it walking whatever its heading.
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+use strider_biped::sim::Simulation;
+use strider_biped::{AlignerParams, Biped, Side};
+
+use crate::controller::{Phase, WalkingController};
+use crate::gait::{
+    find_gait, input_jacobian, mirror_state, pass_after, GaitOptions, GaitState, PeriodicGait,
+    Section, SectionEvent,
+};
+use crate::params::WalkParams;
+use crate::walk::StepPolicy;
+use crate::GaitError;
+
+/// Weights of the LQR cost `sum x'Qx + u'Ru` per step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LqrWeights {
+    /// Weight of the torso height and the angles (per rad^2 or m^2).
+    pub angles: f64,
+    /// Weight of the velocities (per (rad/s)^2 or (m/s)^2).
+    pub rates: f64,
+    /// Weight of the swing splay input (per rad^2).
+    pub inputs: f64,
+    /// Weight of the stance splay input relative to the swing one (1 = equal).
+    #[serde(default = "one")]
+    pub stance_input: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for LqrWeights {
+    fn default() -> Self {
+        LqrWeights {
+            angles: 1.0,
+            rates: 0.1,
+            inputs: 1.0,
+            stance_input: 1.0,
+        }
+    }
+}
+
+/// One periodic gait of the family and its step-to-step controller.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LqrGait {
+    /// The aligner's gains of this gait.
+    pub aligner: AlignerParams,
+    /// The map's coordinates.
+    pub section: Section,
+    /// Where the map's section, and so the controller's decision, lies.
+    #[serde(default)]
+    pub at: SectionEvent,
+    /// The gait's state at the section (state-1 touchdown or state-2 pass) (`splay` are its inputs `u*`: swing
+    /// (left) then stance (right) leg).
+    pub state: GaitState,
+    /// `x*`: [`LqrGait::state`] in the section's coordinates.
+    pub x_star: Vec<f64>,
+    /// The LQR gain `K` (2 rows: swing, stance splay), row-major.
+    pub gain: Vec<Vec<f64>>,
+    /// The weights `K` was designed with.
+    pub weights: LqrWeights,
+    /// The step map's Jacobian `A` at the gait, row-major.
+    pub a: Vec<Vec<f64>>,
+    /// Its input Jacobian `B` (columns: swing, stance splay), row-major.
+    pub b: Vec<Vec<f64>>,
+    /// Step time (s).
+    pub step_time: f64,
+    /// Newton's residual at the gait.
+    pub residual: f64,
+    /// Open-loop multipliers `[re, im]`, largest first.
+    pub open_loop: Vec<[f64; 2]>,
+    /// Closed-loop multipliers (eigenvalues of `A - B K`), largest first.
+    pub closed_loop: Vec<[f64; 2]>,
+}
+
+fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+fn from_rows(rows: &[Vec<f64>]) -> DMatrix<f64> {
+    let n = rows.len();
+    let m = rows.first().map_or(0, |r| r.len());
+    DMatrix::from_fn(n, m, |i, j| rows[i][j])
+}
+
+/// The LQR gain and closed-loop matrix of `(a, b)` under `weights` in `section`.
+fn lqr_design(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    section: Section,
+    weights: &LqrWeights,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), GaitError> {
+    let n = a.nrows();
+    let ok = |v: f64| v.is_finite() && v >= 0.0;
+    let pos = |v: f64| v.is_finite() && v > 0.0;
+    let valid =
+        ok(weights.angles) && ok(weights.rates) && pos(weights.inputs) && pos(weights.stance_input);
+    if !valid {
+        return Err(GaitError::Params(format!(
+            "LQR weights {weights:?}; accepted: angles, rates >= 0, inputs, stance_input > 0"
+        )));
+    }
+    let mut q = DMatrix::zeros(n, n);
+    for i in 0..n {
+        q[(i, i)] = if i < 12 {
+            weights.angles
+        } else {
+            weights.rates
+        };
+    }
+    if matches!(section, Section::Heading { free_heading: true }) {
+        q[(3, 3)] = 0.0;
+    }
+    let mut r = DMatrix::identity(2, 2) * weights.inputs;
+    r[(1, 1)] *= weights.stance_input;
+    let k = dlqr(a, b, &q, &r)?;
+    let closed = a - b * &k;
+    Ok((k, closed))
+}
+
+impl LqrGait {
+    /// The same gait with `K` designed anew for `weights` (no simulation: `A`, `B` are
+    /// stored).
+    pub fn redesign(&self, weights: &LqrWeights) -> Result<LqrGait, GaitError> {
+        let a = from_rows(&self.a);
+        let b = from_rows(&self.b);
+        let (k, closed) = lqr_design(&a, &b, self.section, weights)?;
+        Ok(LqrGait {
+            gain: to_rows(&k),
+            weights: *weights,
+            closed_loop: sorted_eigenvalues(&closed),
+            ..self.clone()
+        })
+    }
+
+    /// Largest modulus of the open-loop multipliers.
+    pub fn open_loop_radius(&self) -> f64 {
+        self.open_loop.first().map_or(0.0, |m| m[0].hypot(m[1]))
+    }
+
+    /// Largest modulus of the closed-loop multipliers.
+    pub fn closed_loop_radius(&self) -> f64 {
+        self.closed_loop.first().map_or(0.0, |m| m[0].hypot(m[1]))
+    }
+}
+
+fn sorted_eigenvalues(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
+    let mut ev: Vec<[f64; 2]> = m
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| [c.re, c.im])
+        .collect();
+    ev.sort_by(|a, b| (b[0].hypot(b[1])).total_cmp(&a[0].hypot(a[1])));
+    ev
+}
+
+/// The discrete LQR gain `K` for `x' = A x + B u` and the cost `sum x'Qx + u'Ru`, from the
+/// Riccati equation by the structure-preserving doubling algorithm (quadratic convergence,
+/// and no inverse of `A`, which is singular when the heading is quotiented out).
+pub fn dlqr(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DMatrix<f64>, GaitError> {
+    let n = a.nrows();
+    let r_inv = r
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| GaitError::Params("LQR: the input weight R is singular".into()))?;
+    let mut ak = a.clone();
+    let mut gk = b * &r_inv * b.transpose();
+    let mut hk = q.clone();
+    let eye = DMatrix::<f64>::identity(n, n);
+    for _ in 0..60 {
+        let w = (&eye + &gk * &hk)
+            .try_inverse()
+            .ok_or_else(|| GaitError::Params("LQR: doubling step singular".into()))?;
+        let a_next = &ak * &w * &ak;
+        let g_next = &gk + &ak * &w * &gk * ak.transpose();
+        let h_next = &hk + ak.transpose() * &hk * &w * &ak;
+        let change = (&h_next - &hk).amax() / h_next.amax().max(1e-300);
+        ak = a_next;
+        gk = g_next;
+        hk = h_next;
+        if change < 1e-13 {
+            let p = (&hk + hk.transpose()) * 0.5;
+            let s = r + b.transpose() * &p * b;
+            let k = s
+                .try_inverse()
+                .ok_or_else(|| GaitError::Params("LQR: R + B'PB singular".into()))?
+                * b.transpose()
+                * &p
+                * a;
+            return Ok(k);
+        }
+        if !hk.iter().all(|v| v.is_finite()) {
+            break;
+        }
+    }
+    Err(GaitError::Params(
+        "LQR: the Riccati equation did not converge (the step map is not stabilisable by the splays)"
+            .into(),
+    ))
+}
+
+/// Options of [`gait_family`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FamilyOptions {
+    /// The gait finder's options (its `section` is set per gait).
+    pub gait: GaitOptions,
+    /// LQR weights.
+    pub weights: LqrWeights,
+    /// Steps of the walk that gives the first guess (at the first aligner level).
+    pub guess_steps: usize,
+}
+
+impl Default for FamilyOptions {
+    fn default() -> Self {
+        FamilyOptions {
+            gait: GaitOptions {
+                eps: 1e-5,
+                ..GaitOptions::default()
+            },
+            weights: LqrWeights::default(),
+            guess_steps: 20,
+        }
+    }
+}
+
+/// The section for an aligner setting: the heading is free when the aligner is off.
+pub fn section_for(aligner: AlignerParams) -> Section {
+    Section::Heading {
+        free_heading: aligner.kp == 0.0 && aligner.kd == 0.0,
+    }
+}
+
+/// The LQR gain and closed-loop multipliers of a periodic gait.
+pub fn design(
+    biped: &Biped,
+    params: &WalkParams,
+    gait: &PeriodicGait,
+    opts: &GaitOptions,
+    weights: &LqrWeights,
+) -> Result<LqrGait, GaitError> {
+    let section = opts.section;
+    let x = section.coords(&gait.state.y);
+    let a = &gait.jacobian;
+    let b = input_jacobian(biped, params, &gait.state, &x, opts)?;
+    let (k, closed) = lqr_design(a, &b, section, weights)?;
+    Ok(LqrGait {
+        aligner: params.aligner,
+        section,
+        at: opts.at,
+        state: gait.state.clone(),
+        x_star: x.iter().copied().collect(),
+        gain: to_rows(&k),
+        weights: *weights,
+        a: to_rows(a),
+        b: to_rows(&b),
+        step_time: gait.step_time,
+        residual: gait.residual,
+        open_loop: gait.multipliers.clone(),
+        closed_loop: sorted_eigenvalues(&closed),
+    })
+}
+
+/// The periodic 3D gait and its LQR controller at each aligner setting of `levels`, in
+/// order, each found by Newton from the previous one (continuation); the first guess is
+/// a walk of `opts.guess_steps` steps at `levels[0]` with fixed splays, so that level must
+/// walk stably. `progress` is called after each gait.
+pub fn gait_family(
+    biped: &Biped,
+    params: &WalkParams,
+    levels: &[AlignerParams],
+    opts: &FamilyOptions,
+    mut progress: impl FnMut(&LqrGait),
+) -> Result<Vec<LqrGait>, GaitError> {
+    let Some(first) = levels.first() else {
+        return Err(GaitError::Params(
+            "gait family: no aligner levels; accepted: at least one".into(),
+        ));
+    };
+    if params.mode != crate::params::WalkMode::ThreeD {
+        return Err(GaitError::Params(
+            "gait family: params.mode = 2d; accepted: 3d (the splays are the inputs)".into(),
+        ));
+    }
+    let mut p = *params;
+    p.aligner = *first;
+    let mut guess = crate::gait::guess_from_walk(biped, &p, opts.guess_steps)?;
+    if opts.gait.at == SectionEvent::Pass {
+        guess = pass_after(biped, &p, &guess, opts.gait.max_step_time)?;
+    }
+    let mut family = Vec::with_capacity(levels.len());
+    for level in levels {
+        p.aligner = *level;
+        let gopts = GaitOptions {
+            section: section_for(*level),
+            ..opts.gait
+        };
+        let gait = find_gait(biped, &p, &guess, &gopts).map_err(|e| {
+            GaitError::Params(format!(
+                "gait family at aligner kp = {}, kd = {}: {e}",
+                level.kp, level.kd
+            ))
+        })?;
+        let g = design(biped, &p, &gait, &gopts, &opts.weights)?;
+        progress(&g);
+        guess = gait.state;
+        family.push(g);
+    }
+    Ok(family)
+}
+
+/// The gain-scheduled step-to-step controller over a gait family (a [`StepPolicy`]).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct StepLqr {
+    /// The family, in any order of aligner stiffness.
+    pub family: Vec<LqrGait>,
+    /// Bounds of the splay setpoints (rad): outside them the leg would hit the other one
+    /// or leave the workspace the gait was linearised in.
+    pub splay_range: (f64, f64),
+    /// Every decision: (time, chosen swing and stance splay).
+    #[serde(skip)]
+    pub decisions: Vec<(f64, [f64; 2])>,
+}
+
+impl StepLqr {
+    /// A controller over `family`, with splays bounded to `[-0.25, 0.25]` rad.
+    pub fn new(family: Vec<LqrGait>) -> Result<Self, GaitError> {
+        if family.is_empty() {
+            return Err(GaitError::Params(
+                "step LQR: empty gait family; accepted: at least one gait".into(),
+            ));
+        }
+        if family.iter().any(|g| g.at != family[0].at) {
+            return Err(GaitError::Params(
+                "step LQR: the family mixes sections; accepted: all at touchdown or all at the pass"
+                    .into(),
+            ));
+        }
+        let mut family = family;
+        family.sort_by(|a, b| a.aligner.kp.total_cmp(&b.aligner.kp));
+        Ok(StepLqr {
+            family,
+            splay_range: (-0.25, 0.25),
+            decisions: Vec::new(),
+        })
+    }
+
+    /// The splay setpoints `[swing, stance]` for a state-1 (right-stance) touchdown state
+    /// `y` at aligner stiffness `kp`: the two gaits around `kp` each give `u* - K (x - x*)`,
+    /// blended linearly in `kp`.
+    pub fn inputs(&self, y: &[f64], kp: f64) -> [f64; 2] {
+        let f = &self.family;
+        let i = f.partition_point(|g| g.aligner.kp <= kp);
+        let (lo, hi, w) = if i == 0 {
+            (0, 0, 0.0)
+        } else if i >= f.len() {
+            (f.len() - 1, f.len() - 1, 0.0)
+        } else {
+            let (a, b) = (f[i - 1].aligner.kp, f[i].aligner.kp);
+            (i - 1, i, (kp - a) / (b - a))
+        };
+        let u_lo = Self::law(&f[lo], y);
+        let u_hi = Self::law(&f[hi], y);
+        let (a, b) = self.splay_range;
+        [
+            (u_lo[0] * (1.0 - w) + u_hi[0] * w).clamp(a, b),
+            (u_lo[1] * (1.0 - w) + u_hi[1] * w).clamp(a, b),
+        ]
+    }
+
+    fn law(g: &LqrGait, y: &[f64]) -> [f64; 2] {
+        let x = g.section.coords(y);
+        let dx = DVector::from_iterator(x.len(), x.iter().zip(&g.x_star).map(|(a, b)| a - b));
+        let mut u = g.state.splay;
+        for (r, row) in g.gain.iter().enumerate() {
+            u[r] -= row.iter().zip(dx.iter()).map(|(k, d)| k * d).sum::<f64>();
+        }
+        u
+    }
+}
+
+impl StepLqr {
+    fn decide(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
+        let y = sim.y.as_slice();
+        // The family's section is a state-1 (right stance) touchdown: mirror a left one.
+        let (state, swing) = match ctrl.phase {
+            Phase::One | Phase::Two => (y.to_vec(), Side::Left),
+            Phase::Three | Phase::Four => (mirror_state(y), Side::Right),
+        };
+        let u = self.inputs(&state, ctrl.params.aligner.kp);
+        ctrl.splay_setpoints[swing.index()] = u[0];
+        ctrl.splay_setpoints[swing.other().index()] = u[1];
+        self.decisions.push((sim.t, u));
+    }
+
+    /// Where the family's section lies.
+    pub fn at(&self) -> SectionEvent {
+        self.family[0].at
+    }
+}
+
+impl StepPolicy for StepLqr {
+    fn at_touchdown(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
+        // A walk's start is a touchdown or a pass; decide where the section is.
+        let at_pass = matches!(ctrl.phase, Phase::Two | Phase::Four);
+        if (self.at() == SectionEvent::Pass) == at_pass {
+            self.decide(sim, ctrl);
+        }
+    }
+
+    fn decides_at_pass(&self) -> bool {
+        self.at() == SectionEvent::Pass
+    }
+
+    fn at_pass(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
+        self.decide(sim, ctrl);
+    }
+}
