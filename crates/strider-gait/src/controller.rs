@@ -18,7 +18,7 @@ use crate::params::{WalkMode, WalkParams};
 use crate::placement::Placement;
 
 /// A state of the walking controller.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
 pub enum Phase {
     /// 1: right stance, left foot behind.
     One,

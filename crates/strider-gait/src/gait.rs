@@ -221,47 +221,127 @@ pub fn step_map_at(
     max_step_time: f64,
     at: SectionEvent,
 ) -> Result<(GaitState, f64), GaitError> {
+    let (phase, end) = match at {
+        SectionEvent::Touchdown => (Phase::One, SubMapEnd::Touchdown),
+        SectionEvent::Pass => (Phase::Two, SubMapEnd::Pass),
+    };
+    let r = sub_map(biped, params, start, phase, 0.0, end, max_step_time)?;
+    Ok((r.state, r.duration))
+}
+
+/// Where a [`sub_map`] ends.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum SubMapEnd {
+    /// After this long (s), within the step; not mirrored.
+    After {
+        /// Duration (s).
+        dt: f64,
+    },
+    /// At the next touchdown (the other leg's stance begins), mirrored.
+    Touchdown,
+    /// At the other leg's mid-stance pass, mirrored.
+    Pass,
+}
+
+/// The outcome of a [`sub_map`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct SubMapResult {
+    /// The end state (mirrored at a touchdown or pass end, so right stance again).
+    pub state: GaitState,
+    /// The controller's state there (after the mirror).
+    pub phase: Phase,
+    /// Time taken (s).
+    pub duration: f64,
+}
+
+/// A piece of a step: from `start`, with the controller in `phase` and `since_touchdown`
+/// seconds into the step (right stance: `phase` is 1 or 2), with the splay setpoints
+/// `start.splay` (left, right) held, to `end`. The building block of the step map and of
+/// the controllers that decide several times a step.
+pub fn sub_map(
+    biped: &Biped,
+    params: &WalkParams,
+    start: &GaitState,
+    phase: Phase,
+    since_touchdown: f64,
+    end: SubMapEnd,
+    max_step_time: f64,
+) -> Result<SubMapResult, GaitError> {
+    if phase.stance() != strider_biped::Side::Right {
+        return Err(GaitError::Params(format!(
+            "sub map: phase {}; accepted: 1 or 2 (right stance)",
+            phase.number()
+        )));
+    }
     let (q, v) = start.y.split_at(NQ);
     let mut sim = Simulation::new(biped.clone(), q, v, start.mode)?;
     sim.sample_dt = f64::INFINITY;
-    let (phase, end) = match at {
-        SectionEvent::Touchdown => (Phase::One, Phase::Three),
-        SectionEvent::Pass => (Phase::Two, Phase::Four),
-    };
-    let mut ctrl = WalkingController::new(*params, phase, 0.0, Placement::Fixed);
+    let mut ctrl = WalkingController::new(*params, phase, -since_touchdown, Placement::Fixed);
     ctrl.splay_setpoints = start.splay;
-    ctrl.break_at_pass = at == SectionEvent::Pass;
-    // The splay drives take this step's setpoints (the map's inputs) from the section on.
+    ctrl.break_at_pass = end == SubMapEnd::Pass;
+    // The splay drives take the setpoints (the map's inputs) from the section on.
     crate::walk::apply_initial(&mut sim, &ctrl);
-    while ctrl.phase != end {
-        match sim.advance_with(max_step_time, &mut ctrl, |_| {
-            std::ops::ControlFlow::Continue(())
-        })? {
-            Advance::Stopped => {}
-            other => {
-                return Err(GaitError::Params(format!(
-                    "step map: the step did not reach its section ({other:?})"
-                )))
+    let target = match end {
+        SubMapEnd::After { dt } => {
+            match sim.advance_with(dt, &mut ctrl, |_| std::ops::ControlFlow::Continue(()))? {
+                Advance::Reached => {}
+                other => {
+                    return Err(GaitError::Params(format!(
+                        "sub map: the step ended before {dt} s ({other:?}, state {})",
+                        ctrl.phase.number()
+                    )))
+                }
+            }
+            None
+        }
+        SubMapEnd::Touchdown => Some(Phase::Three),
+        SubMapEnd::Pass => Some(Phase::Four),
+    };
+    if let Some(target) = target {
+        while ctrl.phase != target {
+            match sim.advance_with(max_step_time, &mut ctrl, |_| {
+                std::ops::ControlFlow::Continue(())
+            })? {
+                Advance::Stopped => {}
+                other => {
+                    return Err(GaitError::Params(format!(
+                        "step map: the step did not reach its section ({other:?})"
+                    )))
+                }
             }
         }
     }
-    let t = sim.t;
-    let mut y = mirror_state(sim.y.as_slice());
+    let duration = sim.t;
+    let mirrored = target.is_some();
+    let mut y = if mirrored {
+        mirror_state(sim.y.as_slice())
+    } else {
+        sim.y.as_slice().to_vec()
+    };
     y[0] = 0.0;
     // Renormalise the quaternion the integrator carried.
     let n = (y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]).sqrt();
     for c in &mut y[3..7] {
         *c /= n;
     }
-    let splay = [ctrl.splay_setpoints[1], ctrl.splay_setpoints[0]];
-    Ok((
-        GaitState {
-            y,
-            mode: mirror_mode(&sim.mode),
-            splay,
-        },
-        t,
-    ))
+    let (splay, mode, phase) = if mirrored {
+        (
+            [ctrl.splay_setpoints[1], ctrl.splay_setpoints[0]],
+            mirror_mode(&sim.mode),
+            match ctrl.phase {
+                Phase::Three => Phase::One,
+                _ => Phase::Two,
+            },
+        )
+    } else {
+        (ctrl.splay_setpoints, sim.mode, ctrl.phase)
+    };
+    Ok(SubMapResult {
+        state: GaitState { y, mode, splay },
+        phase,
+        duration,
+    })
 }
 
 /// A periodic gait and its multipliers.

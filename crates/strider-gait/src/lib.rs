@@ -6,6 +6,7 @@
 
 pub mod controller;
 pub mod gait;
+pub mod orbit_lqr;
 pub mod params;
 pub mod placement;
 pub mod search;
@@ -26,6 +27,10 @@ pub enum GaitError {
     /// A controller or walk parameter is out of range.
     #[error("walk parameters: {0}")]
     Params(String),
+    /// A stored gait family does not fit the model or the walk parameters in use, or does
+    /// not parse.
+    #[error("gait family: {0}")]
+    Family(String),
     /// The biped layer refused something.
     #[error(transparent)]
     Biped(#[from] strider_biped::BipedError),

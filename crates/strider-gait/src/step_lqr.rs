@@ -14,11 +14,16 @@
 //! with its own `K`, and [`StepLqr`] interpolates between them by the aligner's current
 //! stiffness (gain scheduling). At zero the heading is a symmetry and drops out of the
 //! map; the walker may turn, and the controller keeps it walking whatever its heading.
+//!
+//! [`GaitFamily`] is a family as a product: the gaits together with the model, the
+//! controller parameters and the options they were computed for, so a stored family can
+//! refuse a walk it was not made for ([`GaitFamily::check`]). The default family
+//! ([`GaitFamily::default_3d`]) is embedded from `data/family3d.json`.
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::Simulation;
-use strider_biped::{AlignerParams, Biped, Side};
+use strider_biped::{AlignerParams, Biped, BipedConfig, Side};
 
 use crate::controller::{Phase, WalkingController};
 use crate::gait::{
@@ -91,26 +96,25 @@ pub struct LqrGait {
     pub closed_loop: Vec<[f64; 2]>,
 }
 
-fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+pub(crate) fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows())
         .map(|i| m.row(i).iter().copied().collect())
         .collect()
 }
 
-fn from_rows(rows: &[Vec<f64>]) -> DMatrix<f64> {
+pub(crate) fn from_rows(rows: &[Vec<f64>]) -> DMatrix<f64> {
     let n = rows.len();
     let m = rows.first().map_or(0, |r| r.len());
     DMatrix::from_fn(n, m, |i, j| rows[i][j])
 }
 
-/// The LQR gain and closed-loop matrix of `(a, b)` under `weights` in `section`.
-fn lqr_design(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
+/// The cost matrices `Q` (n x n) and `R` (2 x 2) of `weights` in `section`; the error
+/// names a bad weight.
+pub(crate) fn weight_matrices(
+    n: usize,
     section: Section,
     weights: &LqrWeights,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), GaitError> {
-    let n = a.nrows();
     let ok = |v: f64| v.is_finite() && v >= 0.0;
     let pos = |v: f64| v.is_finite() && v > 0.0;
     let valid =
@@ -133,6 +137,17 @@ fn lqr_design(
     }
     let mut r = DMatrix::identity(2, 2) * weights.inputs;
     r[(1, 1)] *= weights.stance_input;
+    Ok((q, r))
+}
+
+/// The LQR gain and closed-loop matrix of `(a, b)` under `weights` in `section`.
+fn lqr_design(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    section: Section,
+    weights: &LqrWeights,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), GaitError> {
+    let (q, r) = weight_matrices(a.nrows(), section, weights)?;
     let k = dlqr(a, b, &q, &r)?;
     let closed = a - b * &k;
     Ok((k, closed))
@@ -164,7 +179,7 @@ impl LqrGait {
     }
 }
 
-fn sorted_eigenvalues(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
+pub(crate) fn sorted_eigenvalues(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
     let mut ev: Vec<[f64; 2]> = m
         .complex_eigenvalues()
         .iter()
@@ -438,5 +453,246 @@ impl StepPolicy for StepLqr {
 
     fn at_pass(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
         self.decide(sim, ctrl);
+    }
+}
+
+/// The aligner levels of the default family: `kp` = 100, 50, 25, 12, 6, 3, 1, 0 N m/rad
+/// with `kd = 0.13 kp` (the thesis' 3D ratio, 13/100).
+pub fn default_levels() -> Vec<AlignerParams> {
+    [100.0, 50.0, 25.0, 12.0, 6.0, 3.0, 1.0, 0.0]
+        .iter()
+        .map(|&kp| level(kp))
+        .collect()
+}
+
+/// The aligner level of stiffness `kp` with the thesis' 3D damping ratio: `kd = 0.13 kp`.
+pub fn level(kp: f64) -> AlignerParams {
+    AlignerParams {
+        kp,
+        kd: 13.0 * kp / 100.0,
+    }
+}
+
+/// A gait family with what it was computed for: the model, the controller parameters and
+/// the options of the continuation (JSON: `data/family3d.json` is the default one).
+///
+/// The stored family was written by
+///
+/// ```text
+/// strider biped gait --mode 3d --out out/family3d
+/// cp out/family3d/family.json crates/strider-gait/data/family3d.json
+/// ```
+///
+/// (default model, `WalkParams::three_d()`, levels [`default_levels`], touchdown section,
+/// rtol 1e-8; 6–9 minutes on 2 cores). Regenerate it whenever the model or the 3D
+/// controller's defaults change: the test `tests/lqr.rs` fails until then.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitFamily {
+    /// The model the gaits are periodic for. Its `integrator` is the walking model's; the
+    /// family itself was computed at [`GaitFamily::rtol`], [`GaitFamily::atol`].
+    pub biped: BipedConfig,
+    /// The controller parameters (their `aligner` is the first level's).
+    pub params: WalkParams,
+    /// The aligner levels of the continuation, in its order.
+    pub levels: Vec<AlignerParams>,
+    /// Relative tolerance of the step-map integrations.
+    pub rtol: f64,
+    /// Absolute tolerance of the step-map integrations.
+    pub atol: f64,
+    /// Central-difference step of the Jacobians.
+    pub eps: f64,
+    /// Newton's tolerance on the residual.
+    pub tol: f64,
+    /// Where the step map's section, and so the controller's decision, lies.
+    pub at: SectionEvent,
+    /// LQR weights of every gait.
+    pub weights: LqrWeights,
+    /// Steps of the walk that gave the first guess.
+    pub guess_steps: usize,
+    /// The gaits with their LQR, in the order of `levels`.
+    pub gaits: Vec<LqrGait>,
+}
+
+const DEFAULT_3D: &str = include_str!("../data/family3d.json");
+
+impl GaitFamily {
+    /// The family options of the stored default: central differences of 1e-4, Newton to
+    /// 1e-7, touchdown section, default weights.
+    pub fn default_options() -> FamilyOptions {
+        let mut o = FamilyOptions::default();
+        o.gait.eps = 1e-4;
+        o.gait.tol = 1e-7;
+        o
+    }
+
+    /// Relative tolerance of the stored default's integrations.
+    pub const DEFAULT_RTOL: f64 = 1e-8;
+
+    /// The embedded default family (`data/family3d.json`): the default model,
+    /// `WalkParams::three_d()`, [`default_levels`], touchdown section, rtol 1e-8.
+    pub fn default_3d() -> Result<GaitFamily, GaitError> {
+        Self::from_json(DEFAULT_3D).map_err(|e| match e {
+            GaitError::Family(m) => {
+                GaitError::Family(format!("embedded (data/family3d.json): {m}"))
+            }
+            e => e,
+        })
+    }
+
+    /// A family from its JSON.
+    pub fn from_json(text: &str) -> Result<GaitFamily, GaitError> {
+        let f: GaitFamily =
+            serde_json::from_str(text).map_err(|e| GaitError::Family(format!("JSON: {e}")))?;
+        if f.gaits.is_empty() {
+            return Err(GaitError::Family(
+                "JSON: no gaits; accepted: at least one".into(),
+            ));
+        }
+        Ok(f)
+    }
+
+    /// Computes the family by [`gait_family`] for the model `config` and the controller
+    /// `params` at each of `levels`, with the step-map integrations at `rtol` (and
+    /// `atol = rtol / 100`) whatever `config.integrator` says. `progress` is called after
+    /// each gait.
+    pub fn compute(
+        config: &BipedConfig,
+        params: &WalkParams,
+        levels: &[AlignerParams],
+        rtol: f64,
+        opts: &FamilyOptions,
+        progress: impl FnMut(&LqrGait),
+    ) -> Result<GaitFamily, GaitError> {
+        if !(rtol > 0.0 && rtol < 1e-3) {
+            return Err(GaitError::Params(format!(
+                "gait family: rtol = {rtol}; accepted: 0 < rtol < 1e-3"
+            )));
+        }
+        if let Some(l) = levels
+            .iter()
+            .find(|l| !(l.kp.is_finite() && l.kp >= 0.0 && l.kd.is_finite() && l.kd >= 0.0))
+        {
+            return Err(GaitError::Params(format!(
+                "gait family: aligner level kp = {}, kd = {}; accepted: finite and >= 0",
+                l.kp, l.kd
+            )));
+        }
+        let atol = rtol * 1e-2;
+        let mut tight = config.clone();
+        tight.integrator.rtol = rtol;
+        tight.integrator.atol = atol;
+        let biped = Biped::new(tight)?;
+        let gaits = gait_family(&biped, params, levels, opts, progress)?;
+        let mut params = *params;
+        params.aligner = levels[0];
+        Ok(GaitFamily {
+            biped: config.clone(),
+            params,
+            levels: levels.to_vec(),
+            rtol,
+            atol,
+            eps: opts.gait.eps,
+            tol: opts.gait.tol,
+            at: opts.gait.at,
+            weights: opts.weights,
+            guess_steps: opts.guess_steps,
+            gaits,
+        })
+    }
+
+    /// Refuses a family computed for another model or other controller parameters than
+    /// `config` and `params`, naming every field that differs. Not compared: the aligner
+    /// gains (the family's parameter), the integrator's tolerances and the floor's shape
+    /// (terrain the walk meets, like a step, is a disturbance to the gait, not its model).
+    pub fn check(&self, config: &BipedConfig, params: &WalkParams) -> Result<(), GaitError> {
+        let mut diffs = Vec::new();
+        let strip = |v: &mut serde_json::Value, keys: &[&str]| {
+            if let Some(m) = v.as_object_mut() {
+                for k in keys {
+                    m.remove(*k);
+                }
+            }
+        };
+        let (mut a, mut b) = (json(&self.biped), json(config));
+        strip(&mut a, &["aligner", "integrator", "floor_shape"]);
+        strip(&mut b, &["aligner", "integrator", "floor_shape"]);
+        diff_values("model", &a, &b, &mut diffs);
+        let (mut a, mut b) = (json(&self.params), json(params));
+        strip(&mut a, &["aligner"]);
+        strip(&mut b, &["aligner"]);
+        diff_values("walk", &a, &b, &mut diffs);
+        if diffs.is_empty() {
+            return Ok(());
+        }
+        let n = diffs.len();
+        let shown: Vec<String> = diffs.into_iter().take(8).collect();
+        Err(GaitError::Family(format!(
+            "computed for another model or other walk parameters: {}{}; \
+             accepted: a family computed for these settings (strider biped gait --mode 3d)",
+            shown.join(", "),
+            if n > 8 {
+                format!(" and {} more", n - 8)
+            } else {
+                String::new()
+            }
+        )))
+    }
+
+    /// The family's gait at exactly the aligner gains `aligner`, if it has one.
+    pub fn gait_at(&self, aligner: AlignerParams) -> Option<&LqrGait> {
+        self.gaits.iter().find(|g| g.aligner == aligner)
+    }
+
+    /// The gain-scheduled controller over the family.
+    pub fn policy(&self) -> Result<StepLqr, GaitError> {
+        StepLqr::new(self.gaits.clone())
+    }
+}
+
+fn json<T: Serialize>(v: &T) -> serde_json::Value {
+    serde_json::to_value(v).unwrap_or(serde_json::Value::Null)
+}
+
+/// Appends `path = in use, stored in the family` for every leaf where `family` and `in_use`
+/// differ (numbers to a relative 1e-12).
+fn diff_values(
+    path: &str,
+    family: &serde_json::Value,
+    in_use: &serde_json::Value,
+    out: &mut Vec<String>,
+) {
+    use serde_json::Value;
+    match (family, in_use) {
+        (Value::Object(a), Value::Object(b)) => {
+            let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                let p = format!("{path}.{k}");
+                diff_values(
+                    &p,
+                    a.get(k).unwrap_or(&Value::Null),
+                    b.get(k).unwrap_or(&Value::Null),
+                    out,
+                );
+            }
+        }
+        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                diff_values(&format!("{path}[{i}]"), x, y, out);
+            }
+        }
+        (Value::Number(a), Value::Number(b)) => {
+            let (x, y) = (
+                a.as_f64().unwrap_or(f64::NAN),
+                b.as_f64().unwrap_or(f64::NAN),
+            );
+            if !(x == y || (x - y).abs() <= 1e-12 * x.abs().max(y.abs())) {
+                out.push(format!("{path} = {in_use} in use, {family} in the family"));
+            }
+        }
+        (a, b) if a != b => out.push(format!("{path} = {b} in use, {a} in the family")),
+        _ => {}
     }
 }

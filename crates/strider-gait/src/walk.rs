@@ -349,6 +349,14 @@ pub trait StepPolicy {
 
     /// Decides the rest of the step's setpoints at the mid-stance pass (1→2, 3→4).
     fn at_pass(&mut self, _sim: &Simulation, _ctrl: &mut WalkingController) {}
+
+    /// Further decision times within a step (s after its touchdown, increasing).
+    fn decision_times(&self) -> &[f64] {
+        &[]
+    }
+
+    /// Decides at the `k`-th of [`StepPolicy::decision_times`].
+    fn at_time(&mut self, _k: usize, _sim: &Simulation, _ctrl: &mut WalkingController) {}
 }
 
 /// Walks `options.steps` steps from the push start under the controller, calling
@@ -466,8 +474,16 @@ where
         let mut acc = Accumulator::new();
         let deadline = t_start + options.max_step_time;
         let mut outcome;
+        let mut next_decision = 0;
         loop {
             let mut until = deadline;
+            let decision = policy
+                .as_ref()
+                .and_then(|p| p.decision_times().get(next_decision).copied())
+                .map(|tau| t_start + tau);
+            if let Some(td) = decision {
+                until = until.min(td);
+            }
             let due = options
                 .disturbances
                 .push
@@ -479,6 +495,16 @@ where
                 acc.add(s, stance, hip_width);
                 observer(s)
             })?;
+            if let (Some(td), Advance::Reached) = (decision, &outcome) {
+                if sim.t >= td && sim.t < deadline {
+                    if let Some(p) = policy.as_deref_mut() {
+                        p.at_time(next_decision, &sim, &mut ctrl);
+                        apply_initial(&mut sim, &ctrl);
+                    }
+                    next_decision += 1;
+                    continue;
+                }
+            }
             if let (Advance::Stopped, true) = (&outcome, ctrl.pass_pending) {
                 ctrl.pass_pending = false;
                 if let Some(p) = policy.as_deref_mut() {

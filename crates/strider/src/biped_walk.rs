@@ -9,11 +9,12 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::sim::Sample;
 use strider_biped::{AlignerParams, Biped, JOINT_NAMES};
-use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions};
+use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions, GaitState, SectionEvent};
+use strider_gait::step_lqr::{GaitFamily, StepLqr};
 use strider_gait::walk::Push;
 use strider_gait::{
-    walk, AlignerRamp, Disturbances, Placement, SpeedControl, WalkMode, WalkOptions, WalkParams,
-    WalkResult,
+    walk_with, AlignerRamp, Disturbances, Placement, SpeedControl, StepPolicy, WalkMode,
+    WalkOptions, WalkParams, WalkResult,
 };
 use strider_plot::{line_chart, Chart, Series, Style};
 
@@ -41,6 +42,18 @@ pub enum ControllerArg {
     /// Extrapolated centre of mass (capture point at touchdown) about the stance contact,
     /// applied through the swing.
     Xcom,
+    /// The step-to-step LQR over a gait family (3D down to no aligner; --family).
+    Lqr,
+}
+
+/// Where a walk under `--controller lqr` starts.
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StartArg {
+    /// The push start (as every other controller).
+    Push,
+    /// The family's periodic gait at the walk's (starting) aligner gains.
+    Gait,
 }
 
 #[derive(Args, Debug)]
@@ -59,13 +72,22 @@ pub struct WalkArgs {
     /// Aligner gains `KP,KD` (N m/rad, N m s/rad); with --aligner-ramp the final gains.
     #[arg(long, value_name = "KP,KD")]
     aligner: Option<String>,
-    /// Start from the aligner gains of --aligner-start (default 500,50) and weaken them
-    /// linearly to --aligner over this many steps.
+    /// Start from the aligner gains of --aligner-start and weaken them linearly to
+    /// --aligner over this many steps.
     #[arg(long, value_name = "STEPS")]
     aligner_ramp: Option<usize>,
-    /// Aligner gains at the start of a ramp.
-    #[arg(long, value_name = "KP,KD", default_value = "500,50")]
-    aligner_start: String,
+    /// Aligner gains at the start of a ramp (default 500,50; with --controller lqr the
+    /// walk parameters' own, 100,13 in 3D).
+    #[arg(long, value_name = "KP,KD")]
+    aligner_start: Option<String>,
+    /// The gait family of --controller lqr (JSON from `strider biped gait --mode 3d`;
+    /// default: the embedded one, or the family named in --walk-config's [step_lqr]).
+    #[arg(long, value_name = "FILE")]
+    family: Option<PathBuf>,
+    /// Where --controller lqr starts; default: at the family's gait if it has one at the
+    /// walk's aligner gains and there is no --aligner-ramp, else the push start.
+    #[arg(long, value_enum)]
+    start: Option<StartArg>,
     /// Steps to walk.
     #[arg(long, default_value_t = 20)]
     steps: usize,
@@ -100,19 +122,42 @@ pub struct WalkArgs {
     json: bool,
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum SectionArg {
+    /// Swing-foot touchdown (state 1 begins).
+    Touchdown,
+    /// Mid-stance pass (state 2 begins).
+    Pass,
+}
+
 #[derive(Args, Debug)]
 pub struct GaitArgs {
     #[command(flatten)]
     config: ConfigArg,
-    /// Only 2D has a left-right symmetric periodic gait of the thesis controller.
+    /// 2D: the thesis controller's periodic gait. 3D: the gait family by continuation in
+    /// the aligner's gains with a step-to-step LQR at each (for --controller lqr).
     #[arg(long, value_enum, default_value = "2d")]
     mode: ModeArg,
     /// Controller parameters (TOML of `WalkParams`).
     #[arg(long, value_name = "FILE")]
     walk_config: Option<PathBuf>,
-    /// Relative tolerance of the step-map integrations.
-    #[arg(long, default_value_t = 1e-9)]
-    rtol: f64,
+    /// Relative tolerance of the step-map integrations (default 1e-9 in 2D, 1e-8 in 3D).
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// 3D: the aligner stiffnesses of the continuation, in order (N m/rad; kd = 0.13 kp).
+    /// The first must walk stably with fixed splays.
+    #[arg(long, value_name = "KP,KP,...", default_value = "100,50,25,12,6,3,1,0")]
+    levels: String,
+    /// 3D: where the step map's section (and the LQR's decision) lies.
+    #[arg(long, value_enum, default_value = "touchdown")]
+    at: SectionArg,
+    /// 3D: central-difference step of the Jacobians (map coordinates, rad for the splays).
+    #[arg(long, default_value_t = 1e-4)]
+    eps: f64,
+    /// 3D: folder for family.json (usable with `walk --controller lqr --family`),
+    /// levels.csv and summary.json.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -135,18 +180,49 @@ pub const SYMMETRY_GAIN: f64 = 1.0;
 /// Position gain of the tuned symmetry rule.
 pub const SYMMETRY_POSITION_GAIN: f64 = 0.0;
 
+/// The `[step_lqr]` table of a walk.toml written by `walk --controller lqr --out`: which
+/// family the walk used and where it started, so the folder replays the same walk.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepLqrTable {
+    /// "default" (the embedded family) or the family file's path.
+    pub family: String,
+    /// Where the walk started.
+    pub start: StartArg,
+}
+
+/// The name of the embedded family in a [`StepLqrTable`].
+const DEFAULT_FAMILY: &str = "default";
+
 fn load_params(mode: ModeArg, file: &Option<PathBuf>) -> anyhow::Result<WalkParams> {
+    Ok(load_walk_config(mode, file)?.0)
+}
+
+/// The walk parameters of `file` over the mode's defaults, and its `[step_lqr]` table.
+fn load_walk_config(
+    mode: ModeArg,
+    file: &Option<PathBuf>,
+) -> anyhow::Result<(WalkParams, Option<StepLqrTable>)> {
     let base = match mode {
         ModeArg::TwoD => WalkParams::two_d(),
         ModeArg::ThreeD => WalkParams::three_d(),
     };
-    let Some(path) = file else { return Ok(base) };
+    let Some(path) = file else {
+        return Ok((base, None));
+    };
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     // Missing fields take the mode's defaults: merge the file over the defaults' TOML.
     let mut table: toml::Table = toml::from_str(&toml::to_string(&base)?)?;
-    let user: toml::Table =
+    let mut user: toml::Table =
         toml::from_str(&text).map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
+    let lqr = match user.remove("step_lqr") {
+        None => None,
+        Some(v) => Some(
+            v.try_into::<StepLqrTable>()
+                .map_err(|e| UsageError(format!("{}: [step_lqr]: {e}", path.display())))?,
+        ),
+    };
     for (k, v) in user {
         table.insert(k, v);
     }
@@ -154,7 +230,17 @@ fn load_params(mode: ModeArg, file: &Option<PathBuf>) -> anyhow::Result<WalkPara
         .try_into()
         .map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
     p.validate()?;
-    Ok(p)
+    Ok((p, lqr))
+}
+
+/// A walk under the step-to-step LQR: the controller, where it starts and what to record.
+pub struct LqrWalk {
+    /// The gain-scheduled controller.
+    pub policy: StepLqr,
+    /// The start state (`None`: the push start).
+    pub start: Option<(GaitState, SectionEvent)>,
+    /// Which family, for walk.toml's `[step_lqr]` and the summary.
+    pub table: StepLqrTable,
 }
 
 /// The last few seconds of samples (for the stride figures) and a decimated torso path.
@@ -301,12 +387,25 @@ fn write_steps(path: &Path, r: &WalkResult) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Runs a walk, streaming to `out` (trajectory, steps, summary, configs, figures) if given.
+fn write_decisions(path: &Path, p: &StepLqr) -> anyhow::Result<()> {
+    let f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = BufWriter::new(f);
+    writeln!(w, "t,swing_splay,stance_splay")?;
+    for (t, u) in &p.decisions {
+        writeln!(w, "{t},{},{}", u[0], u[1])?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+/// Runs a walk, streaming to `out` (trajectory, steps, summary, configs, figures) if given;
+/// with `lqr`, under the step-to-step LQR from its start (and decisions.csv in `out`).
 pub fn run_walk(
     biped: &Biped,
     params: &WalkParams,
     options: &WalkOptions,
     out: Option<&Path>,
+    mut lqr: Option<&mut LqrWalk>,
 ) -> anyhow::Result<(WalkResult, serde_json::Value)> {
     let mut rec = Recorder {
         recent: VecDeque::new(),
@@ -316,21 +415,34 @@ pub fn run_walk(
         power: Vec::new(),
     };
     let bar = crate::control::spinner("walking");
+    let start = lqr
+        .as_deref()
+        .and_then(|l| l.start.as_ref().map(|(s, at)| (s, *at)));
+    let mut policy = lqr.as_deref().map(|l| l.policy.clone());
+    let mut run = |obs: &mut dyn FnMut(&Sample) -> ControlFlow<()>| {
+        walk_with(
+            biped,
+            params,
+            options,
+            start,
+            policy.as_mut().map(|p| p as &mut dyn StepPolicy),
+            obs,
+        )
+    };
     let result = if let Some(dir) = out {
-        crate::biped::with_trajectory(
-            dir,
-            |s| rec.add(s),
-            |obs| Ok(walk(biped, params, options, obs)?),
-        )?
+        crate::biped::with_trajectory(dir, |s| rec.add(s), |obs| Ok(run(obs)?))?
     } else {
-        walk(biped, params, options, |s| {
+        run(&mut |s| {
             rec.add(s);
             ControlFlow::Continue(())
         })?
     };
     bar.finish_and_clear();
+    if let (Some(l), Some(p)) = (lqr.as_deref_mut(), policy) {
+        l.policy = p;
+    }
     let g = result.summary(result.steps.len().min(4));
-    let summary = serde_json::json!({
+    let mut summary = serde_json::json!({
         "mode": if params.mode == WalkMode::TwoD { "2d" } else { "3d" },
         "steps_taken": result.steps_taken,
         "fell": result.fell,
@@ -349,11 +461,27 @@ pub fn run_walk(
         "averaged_steps": g.steps,
         "integrator": result.stats,
     });
+    if let Some(l) = lqr.as_deref() {
+        let (_, _, yaw) = strider_biped::torso_orientation(&result.final_state).euler_angles();
+        summary["controller"] = "lqr".into();
+        summary["family"] = l.table.family.clone().into();
+        summary["start"] = serde_json::to_value(l.table.start)?;
+        summary["final_heading"] = yaw.into();
+        summary["decisions"] = l.policy.decisions.len().into();
+    }
     if let Some(dir) = out {
         write_steps(&dir.join("steps.csv"), &result)?;
         write_json(&dir.join("summary.json"), &summary)?;
         std::fs::write(dir.join("config.toml"), biped.config.to_toml())?;
-        std::fs::write(dir.join("walk.toml"), toml::to_string_pretty(params)?)?;
+        let mut walk_toml = toml::to_string_pretty(params)?;
+        if let Some(l) = lqr.as_deref() {
+            let mut t = toml::Table::new();
+            t.insert("step_lqr".into(), toml::Value::try_from(&l.table)?);
+            walk_toml.push('\n');
+            walk_toml.push_str(&toml::to_string_pretty(&t)?);
+            write_decisions(&dir.join("decisions.csv"), &l.policy)?;
+        }
+        std::fs::write(dir.join("walk.toml"), walk_toml)?;
         if !result.steps.is_empty() {
             figures(dir, &rec, &result)?;
         }
@@ -363,7 +491,19 @@ pub fn run_walk(
 
 pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     let mut biped: Biped = a.config.load()?;
-    let mut params = load_params(a.mode, &a.walk_config)?;
+    let (mut params, table) = load_walk_config(a.mode, &a.walk_config)?;
+    let lqr_on = a.controller == ControllerArg::Lqr;
+    if !lqr_on && (a.family.is_some() || a.start.is_some()) {
+        return Err(UsageError("--family and --start are for --controller lqr".into()).into());
+    }
+    if !lqr_on && table.is_some() {
+        return Err(UsageError(
+            "--walk-config has a [step_lqr] table (a walk under the step LQR): add --controller lqr"
+                .into(),
+        )
+        .into());
+    }
+    let own_aligner = params.aligner;
     if let Some(s) = &a.aligner {
         let (kp, kd) = pair("--aligner", s)?;
         params.aligner = AlignerParams { kp, kd };
@@ -374,13 +514,23 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         ..Default::default()
     };
     if let Some(n) = a.aligner_ramp {
-        let (kp0, kd0) = pair("--aligner-start", &a.aligner_start)?;
+        let start = match &a.aligner_start {
+            Some(s) => {
+                let (kp, kd) = pair("--aligner-start", s)?;
+                AlignerParams { kp, kd }
+            }
+            None if lqr_on => own_aligner,
+            None => AlignerParams {
+                kp: 500.0,
+                kd: 50.0,
+            },
+        };
         options.aligner_ramp = Some(AlignerRamp {
             steps: n,
             kp: params.aligner.kp,
             kd: params.aligner.kd,
         });
-        params.aligner = AlignerParams { kp: kp0, kd: kd0 };
+        params.aligner = start;
     }
     if let Some(v) = a.v_ref {
         let s = params.speed.get_or_insert(SpeedControl::tuned(v));
@@ -406,6 +556,8 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             step_time: 0.8,
             max_horizon: 0.4,
         },
+        // The LQR sets both splays itself at every decision.
+        ControllerArg::Lqr => Placement::Fixed,
     };
     if a.controller != ControllerArg::None && params.mode == WalkMode::TwoD {
         return Err(
@@ -445,6 +597,11 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             delta_v: [0.0, *dvy, 0.0],
         });
     }
+    let mut lqr = if lqr_on {
+        Some(lqr_walk(a, &biped, &params, &options, table)?)
+    } else {
+        None
+    };
     if let Some(s) = &a.step_down {
         let (x, dz) = pair("--step-down", s)?;
         biped.config.floor_shape = strider_contact::FloorShape::Step {
@@ -453,18 +610,30 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             after: dz,
         };
     }
-    let (result, summary) = run_walk(&biped, &params, &options, a.out.as_deref())?;
+    let (result, summary) = run_walk(&biped, &params, &options, a.out.as_deref(), lqr.as_mut())?;
     let g = result.summary(result.steps.len().min(4));
     if a.json {
         return print_json(&summary);
     }
     println!(
-        "{} walk: {} steps{}",
+        "{} walk{}: {} steps{}",
         if params.mode == WalkMode::TwoD {
             "2D"
         } else {
             "3D"
         },
+        lqr.as_ref().map_or(String::new(), |l| format!(
+            " under the step LQR (family {}, from the {}; final heading {:.3} rad)",
+            l.table.family,
+            match l.table.start {
+                StartArg::Push => "push start".to_string(),
+                StartArg::Gait => format!(
+                    "periodic gait at aligner {}/{}",
+                    params.aligner.kp, params.aligner.kd
+                ),
+            },
+            summary["final_heading"].as_f64().unwrap_or(f64::NAN)
+        )),
         result.steps_taken,
         result.fell.as_ref().map_or(String::new(), |f| format!(
             ", fell at {:.3} s: {}",
@@ -494,21 +663,100 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         1e3 * g.hip_drop
     );
     if let Some(dir) = &a.out {
-        println!("  wrote {}/{{trajectory.csv, steps.csv, summary.json, config.toml, walk.toml, figures}}", dir.display());
+        println!(
+            "  wrote {}/{{trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
+            dir.display(),
+            if lqr.is_some() { ", decisions.csv" } else { "" }
+        );
     }
     Ok(())
 }
 
-pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
-    if a.mode != ModeArg::TwoD {
-        return Err(UsageError("the periodic-gait finder needs --mode 2d: the 3D controllers of this version do not walk the thesis gait periodically".into()).into());
+/// Loads the family of `walk --controller lqr` (flag, then walk.toml's `[step_lqr]`, then
+/// the embedded one), checks it against the model and parameters in use, and picks the
+/// start.
+fn lqr_walk(
+    a: &WalkArgs,
+    biped: &Biped,
+    params: &WalkParams,
+    options: &WalkOptions,
+    table: Option<StepLqrTable>,
+) -> anyhow::Result<LqrWalk> {
+    if params.mode != WalkMode::ThreeD {
+        return Err(UsageError("--controller lqr walks in 3D: it needs --mode 3d".into()).into());
     }
-    if !(a.rtol > 0.0 && a.rtol < 1e-3) {
-        return Err(UsageError(format!("--rtol = {}; accepted: 0 < rtol < 1e-3", a.rtol)).into());
+    let source = match (&a.family, &table) {
+        (Some(p), _) => std::fs::canonicalize(p)
+            .with_context(|| format!("--family {}", p.display()))?
+            .to_string_lossy()
+            .into_owned(),
+        (None, Some(t)) => t.family.clone(),
+        (None, None) => DEFAULT_FAMILY.to_string(),
+    };
+    let family = load_family(&source)?;
+    family
+        .check(&biped.config, params)
+        .map_err(|e| UsageError(format!("{e} (family {source})")))?;
+    let matching = family.gait_at(params.aligner);
+    let start = match a.start.or(table.map(|t| t.start)) {
+        Some(s) => s,
+        None if options.aligner_ramp.is_none() && matching.is_some() => StartArg::Gait,
+        None => StartArg::Push,
+    };
+    let start_state = match start {
+        StartArg::Push => None,
+        StartArg::Gait => {
+            let g = matching.ok_or_else(|| {
+                let levels: Vec<String> = family
+                    .gaits
+                    .iter()
+                    .map(|g| format!("{},{}", g.aligner.kp, g.aligner.kd))
+                    .collect();
+                UsageError(format!(
+                    "--start gait: family {source} has no gait at aligner {},{} (the walk's {}); accepted: {}",
+                    params.aligner.kp,
+                    params.aligner.kd,
+                    if options.aligner_ramp.is_some() { "--aligner-start" } else { "--aligner" },
+                    levels.join(" | ")
+                ))
+            })?;
+            Some((g.state.clone(), g.at))
+        }
+    };
+    Ok(LqrWalk {
+        policy: family.policy()?,
+        start: start_state,
+        table: StepLqrTable {
+            family: source,
+            start,
+        },
+    })
+}
+
+/// The embedded family ("default") or the one in a file.
+fn load_family(source: &str) -> anyhow::Result<GaitFamily> {
+    if source == DEFAULT_FAMILY {
+        return Ok(GaitFamily::default_3d()?);
+    }
+    let text =
+        std::fs::read_to_string(source).with_context(|| format!("reading family {source}"))?;
+    GaitFamily::from_json(&text).map_err(|e| UsageError(format!("{source}: {e}")).into())
+}
+
+pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
+    if a.mode == ModeArg::ThreeD {
+        return gait_family_cmd(a);
+    }
+    if a.out.is_some() || a.at != SectionArg::Touchdown {
+        return Err(UsageError("--out and --at are for --mode 3d (the gait family)".into()).into());
+    }
+    let rtol = a.rtol.unwrap_or(1e-9);
+    if !(rtol > 0.0 && rtol < 1e-3) {
+        return Err(UsageError(format!("--rtol = {rtol}; accepted: 0 < rtol < 1e-3")).into());
     }
     let mut biped = a.config.load()?;
-    biped.config.integrator.rtol = a.rtol;
-    biped.config.integrator.atol = a.rtol * 1e-2;
+    biped.config.integrator.rtol = rtol;
+    biped.config.integrator.atol = rtol * 1e-2;
     let params = load_params(a.mode, &a.walk_config)?;
     let bar = crate::control::spinner("finding the periodic gait");
     let guess = guess_from_walk(&biped, &params, 20)?;
@@ -536,8 +784,148 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `strider demo`'s biped part: a short 2D walk and a short 3D walk with the aligner at the
-/// thesis' 3D setting, each with its files and figures under `out`.
+/// `strider biped gait --mode 3d`: the gait family and its LQR at each aligner level.
+fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
+    let rtol = a.rtol.unwrap_or(GaitFamily::DEFAULT_RTOL);
+    if !(rtol > 0.0 && rtol < 1e-3) {
+        return Err(UsageError(format!("--rtol = {rtol}; accepted: 0 < rtol < 1e-3")).into());
+    }
+    if !(a.eps.is_finite() && a.eps > 0.0 && a.eps < 0.1) {
+        return Err(UsageError(format!("--eps = {}; accepted: 0 < eps < 0.1", a.eps)).into());
+    }
+    let kps: Vec<f64> = a
+        .levels
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| {
+            UsageError(format!(
+                "--levels = {:?}: {e}; accepted: aligner stiffnesses KP,KP,... (N m/rad)",
+                a.levels
+            ))
+        })?;
+    if kps.is_empty() || kps.iter().any(|k| !(k.is_finite() && *k >= 0.0)) {
+        return Err(UsageError(format!(
+            "--levels = {:?}; accepted: one or more finite stiffnesses >= 0 N m/rad",
+            a.levels
+        ))
+        .into());
+    }
+    let levels: Vec<AlignerParams> = kps
+        .iter()
+        .map(|&kp| strider_gait::step_lqr::level(kp))
+        .collect();
+    let biped = a.config.load()?;
+    let params = load_params(ModeArg::ThreeD, &a.walk_config)?;
+    let mut opts = GaitFamily::default_options();
+    opts.gait.eps = a.eps;
+    opts.gait.at = match a.at {
+        SectionArg::Touchdown => SectionEvent::Touchdown,
+        SectionArg::Pass => SectionEvent::Pass,
+    };
+    let pb = crate::control::bar(levels.len(), "gait family");
+    pb.set_message(format!("kp {}", levels[0].kp));
+    let t0 = std::time::Instant::now();
+    let mut seconds = Vec::new();
+    let family = GaitFamily::compute(&biped.config, &params, &levels, rtol, &opts, |_| {
+        seconds.push(t0.elapsed().as_secs_f64());
+        pb.inc(1);
+        if let Some(next) = levels.get(seconds.len()) {
+            pb.set_message(format!("kp {}", next.kp));
+        }
+    });
+    pb.finish_and_clear();
+    let family = family?;
+    let rows: Vec<serde_json::Value> = family
+        .gaits
+        .iter()
+        .map(|g| {
+            serde_json::json!({
+                "kp": g.aligner.kp,
+                "kd": g.aligner.kd,
+                "step_time": g.step_time,
+                "residual": g.residual,
+                "open_loop_radius": g.open_loop_radius(),
+                "closed_loop_radius": g.closed_loop_radius(),
+                "splay": g.state.splay,
+            })
+        })
+        .collect();
+    let summary = serde_json::json!({
+        "mode": "3d",
+        "at": family.at,
+        "rtol": family.rtol,
+        "eps": family.eps,
+        "tol": family.tol,
+        "levels": rows,
+    });
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let path = dir.join("family.json");
+        let mut text = serde_json::to_string(&family)?;
+        text.push('\n');
+        std::fs::write(&path, text).with_context(|| format!("writing {}", path.display()))?;
+        let mut csv = String::from(
+            "kp,kd,step_time,residual,open_loop_radius,closed_loop_radius,swing_splay,stance_splay\n",
+        );
+        for g in &family.gaits {
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{},{}\n",
+                g.aligner.kp,
+                g.aligner.kd,
+                g.step_time,
+                g.residual,
+                g.open_loop_radius(),
+                g.closed_loop_radius(),
+                g.state.splay[0],
+                g.state.splay[1]
+            ));
+        }
+        std::fs::write(dir.join("levels.csv"), csv)?;
+        write_json(&dir.join("summary.json"), &summary)?;
+    }
+    if a.json {
+        return print_json(&summary);
+    }
+    println!(
+        "3D gait family by continuation in the aligner gains ({} section, rtol {:e}, eps {:e}):",
+        match family.at {
+            SectionEvent::Touchdown => "touchdown",
+            SectionEvent::Pass => "pass",
+        },
+        family.rtol,
+        family.eps
+    );
+    println!(
+        "{:>7} {:>7} {:>9} {:>9} {:>11} {:>11} {:>8}",
+        "kp", "kd", "step s", "residual", "open |m|", "closed |m|", "at s"
+    );
+    for (g, t) in family.gaits.iter().zip(&seconds) {
+        println!(
+            "{:>7.2} {:>7.2} {:>9.4} {:>9.1e} {:>11.3} {:>11.3} {:>8.0}",
+            g.aligner.kp,
+            g.aligner.kd,
+            g.step_time,
+            g.residual,
+            g.open_loop_radius(),
+            g.closed_loop_radius(),
+            t
+        );
+    }
+    match &a.out {
+        Some(dir) => println!(
+            "wrote {}/{{family.json, levels.csv, summary.json}}; walk with it: strider biped walk --mode 3d --controller lqr --family {}/family.json --aligner 0,0",
+            dir.display(),
+            dir.display()
+        ),
+        None => println!("(not stored: add --out DIR to write family.json)"),
+    }
+    Ok(())
+}
+
+/// `strider demo`'s biped part: a short 2D walk, a short 3D walk with the aligner at the
+/// thesis' 3D setting and one with the aligner off under the step LQR (embedded family),
+/// each with its files and figures under `out`.
 pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
     let biped = Biped::new(strider_biped::BipedConfig::default())?;
     let p2 = WalkParams::two_d();
@@ -546,14 +934,14 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         sample_dt: 2e-3,
         ..Default::default()
     };
-    let (r2, _) = run_walk(&biped, &p2, &o, Some(&out.join("biped_2d")))?;
+    let (r2, _) = run_walk(&biped, &p2, &o, Some(&out.join("biped_2d")), None)?;
     let g = r2.summary(4);
     println!(
         "8-DOF biped, 2D with the aligner: {} steps, step time {:.3} s, length {:.3} m, speed {:.3} m/s",
         r2.steps_taken, g.step_time, g.step_length, g.speed
     );
     let p3 = WalkParams::three_d();
-    let (r3, _) = run_walk(&biped, &p3, &o, Some(&out.join("biped_3d")))?;
+    let (r3, _) = run_walk(&biped, &p3, &o, Some(&out.join("biped_3d")), None)?;
     let g = r3.summary(4);
     println!(
         "8-DOF biped, 3D, aligner {}/{}: {} steps{}, step time {:.3} s, hip drop {:.1} mm",
@@ -566,8 +954,42 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         g.step_time,
         1e3 * g.hip_drop
     );
+    // 3D with the aligner off under the step LQR, from the family's aligner-off gait.
+    let family = GaitFamily::default_3d()?;
+    let mut p0 = p3;
+    p0.aligner = AlignerParams::OFF;
+    family.check(&biped.config, &p0)?;
+    let off = family
+        .gait_at(AlignerParams::OFF)
+        .context("the embedded gait family has no aligner-off gait")?;
+    let mut lqr = LqrWalk {
+        policy: family.policy()?,
+        start: Some((off.state.clone(), off.at)),
+        table: StepLqrTable {
+            family: DEFAULT_FAMILY.into(),
+            start: StartArg::Gait,
+        },
+    };
+    let (r0, s0) = run_walk(
+        &biped,
+        &p0,
+        &o,
+        Some(&out.join("biped_3d_lqr")),
+        Some(&mut lqr),
+    )?;
+    let g = r0.summary(4);
     println!(
-        "wrote {0}/biped_2d/ and {0}/biped_3d/ (trajectory, steps, figures)",
+        "8-DOF biped, 3D, aligner off, step-to-step LQR: {} steps{}, step time {:.3} s, speed {:.3} m/s, final heading {:.3} rad",
+        r0.steps_taken,
+        r0.fell
+            .as_ref()
+            .map_or(String::new(), |f| format!(" (fell: {})", f.reason)),
+        g.step_time,
+        g.speed,
+        s0["final_heading"].as_f64().unwrap_or(f64::NAN)
+    );
+    println!(
+        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (trajectory, steps, figures)",
         out.display()
     );
     Ok(())

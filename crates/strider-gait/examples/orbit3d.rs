@@ -1,0 +1,113 @@
+//! The periodic LQR with several decisions a step, at the aligner-off gait of a stored
+//! family (`lqr3d`), and its robustness to noise and sideways pushes.
+use std::time::Instant;
+
+use rayon::prelude::*;
+use strider_biped::{Biped, BipedConfig};
+use strider_gait::gait::{GaitOptions, SectionEvent};
+use strider_gait::orbit_lqr::{orbit_lqr, OrbitPolicy};
+use strider_gait::step_lqr::{section_for, LqrGait, LqrWeights};
+use strider_gait::walk::Push;
+use strider_gait::{walk_with, Disturbances, WalkOptions, WalkParams};
+
+fn main() {
+    let path = std::env::var("FAMILY").unwrap_or("/work/lqr_family_td.json".into());
+    let pieces: usize = std::env::var("PIECES")
+        .unwrap_or("3".into())
+        .parse()
+        .unwrap();
+    let family: Vec<LqrGait> =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let off = family.iter().find(|g| g.aligner.kp == 0.0).unwrap().clone();
+    let mut config = BipedConfig::default();
+    config.integrator.rtol = 1e-8;
+    config.integrator.atol = 1e-10;
+    let tight = Biped::new(config).unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let mut params = WalkParams::three_d();
+    params.aligner = off.aligner;
+    let opts = GaitOptions {
+        eps: 1e-4,
+        section: section_for(off.aligner),
+        ..GaitOptions::default()
+    };
+    let t0 = Instant::now();
+    let orbit = orbit_lqr(
+        &tight,
+        &params,
+        &off.state,
+        off.step_time,
+        pieces,
+        &opts,
+        &LqrWeights::default(),
+    )
+    .unwrap();
+    println!(
+        "{pieces} pieces: closing {:.1e}, open |m| {:.3}, closed |m| {:.3} ({:.0} s)",
+        orbit.closing,
+        orbit.open_loop_radius(),
+        orbit.closed_loop_radius(),
+        t0.elapsed().as_secs_f64()
+    );
+    std::fs::write(
+        format!("/work/orbit_{pieces}.json"),
+        serde_json::to_string(&orbit).unwrap(),
+    )
+    .unwrap();
+    let run = |dist: Disturbances, steps: usize| {
+        let mut pol = OrbitPolicy::new(vec![orbit.clone()]).unwrap();
+        let o = WalkOptions {
+            steps,
+            sample_dt: f64::INFINITY,
+            max_step_time: 2.0,
+            disturbances: dist,
+            ..Default::default()
+        };
+        walk_with(
+            &biped,
+            &params,
+            &o,
+            Some((&off.state, SectionEvent::Touchdown)),
+            Some(&mut pol),
+            |_| std::ops::ControlFlow::Continue(()),
+        )
+        .unwrap()
+    };
+    let r = run(Disturbances::default(), 200);
+    println!("undisturbed: {} steps, fell {:?}", r.steps_taken, r.fell);
+    for sigma in [0.01, 0.02, 0.05] {
+        let res: Vec<usize> = (0..8u64)
+            .into_par_iter()
+            .map(|seed| {
+                run(
+                    Disturbances {
+                        noise: sigma,
+                        seed,
+                        push: None,
+                    },
+                    60,
+                )
+                .steps_taken
+            })
+            .collect();
+        println!("noise {sigma}: steps {res:?}");
+    }
+    for dv in [0.02, 0.05, 0.1, 0.2, 0.3] {
+        let res: Vec<(f64, usize)> = [0.1, 0.3, 0.5, 0.7]
+            .par_iter()
+            .map(|&ph| {
+                let d = Disturbances {
+                    noise: 0.0,
+                    seed: 0,
+                    push: Some(Push {
+                        step: 4,
+                        phase: ph,
+                        delta_v: [0.0, dv, 0.0],
+                    }),
+                };
+                (ph, run(d, 30).steps_taken)
+            })
+            .collect();
+        println!("push {dv} m/s sideways: {res:?}");
+    }
+}
