@@ -30,6 +30,7 @@ use crate::gait::{
     find_gait, input_jacobian, mirror_state, pass_after, GaitOptions, GaitState, PeriodicGait,
     Section, SectionEvent,
 };
+use crate::orbit_lqr::{orbit_lqr, OrbitLqr, OrbitPolicy};
 use crate::params::WalkParams;
 use crate::walk::StepPolicy;
 use crate::GaitError;
@@ -512,6 +513,69 @@ pub struct GaitFamily {
     pub guess_steps: usize,
     /// The gaits with their LQR, in the order of `levels`.
     pub gaits: Vec<LqrGait>,
+    /// Decisions per step of [`GaitFamily::orbits`] (0 when there are none).
+    #[serde(default)]
+    pub pieces: usize,
+    /// The gaits cut into `pieces` pieces with their periodic LQR
+    /// ([`crate::orbit_lqr`]), in the order of `levels`; when present, the family's
+    /// controller decides `pieces` times a step instead of once.
+    #[serde(default)]
+    pub orbits: Vec<OrbitLqr>,
+}
+
+/// The controller of a [`GaitFamily`]: one decision a step, or several.
+#[derive(Clone, Debug)]
+pub enum LqrPolicy {
+    /// [`StepLqr`]: at every touchdown (or pass).
+    Step(StepLqr),
+    /// [`OrbitPolicy`]: at the touchdown and `pieces - 1` times more a step.
+    Orbit(OrbitPolicy),
+}
+
+impl LqrPolicy {
+    /// Every decision: (time, section within the step, swing and stance splay).
+    pub fn decisions(&self) -> Vec<(f64, usize, [f64; 2])> {
+        match self {
+            LqrPolicy::Step(p) => p.decisions.iter().map(|&(t, u)| (t, 0, u)).collect(),
+            LqrPolicy::Orbit(p) => p.decisions.clone(),
+        }
+    }
+
+    fn inner(&mut self) -> &mut dyn StepPolicy {
+        match self {
+            LqrPolicy::Step(p) => p,
+            LqrPolicy::Orbit(p) => p,
+        }
+    }
+
+    fn inner_ref(&self) -> &dyn StepPolicy {
+        match self {
+            LqrPolicy::Step(p) => p,
+            LqrPolicy::Orbit(p) => p,
+        }
+    }
+}
+
+impl StepPolicy for LqrPolicy {
+    fn at_touchdown(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
+        self.inner().at_touchdown(sim, ctrl)
+    }
+
+    fn decides_at_pass(&self) -> bool {
+        self.inner_ref().decides_at_pass()
+    }
+
+    fn at_pass(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
+        self.inner().at_pass(sim, ctrl)
+    }
+
+    fn decision_times(&self) -> &[f64] {
+        self.inner_ref().decision_times()
+    }
+
+    fn at_time(&mut self, k: usize, sim: &Simulation, ctrl: &mut WalkingController) {
+        self.inner().at_time(k, sim, ctrl)
+    }
 }
 
 const DEFAULT_3D: &str = include_str!("../data/family3d.json");
@@ -598,6 +662,8 @@ impl GaitFamily {
             weights: opts.weights,
             guess_steps: opts.guess_steps,
             gaits,
+            pieces: 0,
+            orbits: Vec::new(),
         })
     }
 
@@ -644,9 +710,61 @@ impl GaitFamily {
         self.gaits.iter().find(|g| g.aligner == aligner)
     }
 
-    /// The gain-scheduled controller over the family.
-    pub fn policy(&self) -> Result<StepLqr, GaitError> {
-        StepLqr::new(self.gaits.clone())
+    /// The gain-scheduled controller over the family: over its orbits (several
+    /// decisions a step) if it has them, else over its gaits (one). `engage_after`: steps
+    /// walked with the gait's own splays before the orbit feedback takes over (use a few
+    /// from the push start, 0 from a gait state; the one-decision controller ignores it).
+    pub fn policy(&self, engage_after: usize) -> Result<LqrPolicy, GaitError> {
+        if self.orbits.is_empty() {
+            return Ok(LqrPolicy::Step(StepLqr::new(self.gaits.clone())?));
+        }
+        let mut p = OrbitPolicy::new(self.orbits.clone())?;
+        p.engage_after = engage_after;
+        Ok(LqrPolicy::Orbit(p))
+    }
+
+    /// Cuts every gait into `pieces` pieces and designs its periodic LQR
+    /// ([`crate::orbit_lqr::orbit_lqr`]) at the family's tolerances and weights, replacing
+    /// any orbits it had. `progress` is called after each orbit.
+    pub fn add_orbits(
+        &mut self,
+        pieces: usize,
+        mut progress: impl FnMut(&OrbitLqr),
+    ) -> Result<(), GaitError> {
+        let mut tight = self.biped.clone();
+        tight.integrator.rtol = self.rtol;
+        tight.integrator.atol = self.atol;
+        let biped = Biped::new(tight)?;
+        let mut orbits = Vec::with_capacity(self.gaits.len());
+        for g in &self.gaits {
+            let mut p = self.params;
+            p.aligner = g.aligner;
+            let opts = GaitOptions {
+                eps: self.eps,
+                section: section_for(g.aligner),
+                ..GaitOptions::default()
+            };
+            let o = orbit_lqr(
+                &biped,
+                &p,
+                &g.state,
+                g.step_time,
+                pieces,
+                &opts,
+                &self.weights,
+            )
+            .map_err(|e| {
+                GaitError::Params(format!(
+                    "orbit at aligner kp = {}, kd = {}: {e}",
+                    g.aligner.kp, g.aligner.kd
+                ))
+            })?;
+            progress(&o);
+            orbits.push(o);
+        }
+        self.pieces = pieces;
+        self.orbits = orbits;
+        Ok(())
     }
 }
 

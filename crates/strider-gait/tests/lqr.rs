@@ -115,3 +115,129 @@ fn a_family_of_another_model_or_controller_is_refused_naming_the_difference() {
     params.aligner = AlignerParams::OFF;
     family.check(&config, &params).unwrap();
 }
+
+fn product(mats: impl Iterator<Item = DMatrix<f64>>, n: usize) -> DMatrix<f64> {
+    mats.fold(DMatrix::identity(n, n), |acc, m| m * acc)
+}
+
+#[test]
+fn orbit_pieces_compose_to_the_step_map_and_their_periodic_lqr_stabilises_it() {
+    let family = GaitFamily::default_3d().unwrap();
+    assert!(family.pieces > 1, "the default family has its orbits");
+    assert_eq!(family.orbits.len(), family.gaits.len());
+    let rows = |r: &[Vec<f64>]| DMatrix::from_fn(r.len(), r[0].len(), |i, j| r[i][j]);
+    for (g, o) in family.gaits.iter().zip(&family.orbits) {
+        assert_eq!(o.sections.len(), family.pieces);
+        assert!(
+            o.closing < 1e-6,
+            "kp {}: closing {}",
+            g.aligner.kp,
+            o.closing
+        );
+        let n = g.x_star.len();
+        // Two independent finite-difference linearisations: of the whole step, and the
+        // product of its pieces' (chain rule). Their dominant multipliers agree.
+        let whole = radius(&rows(&g.a));
+        let pieces = radius(&product(o.sections.iter().map(|s| rows(&s.a)), n));
+        assert!(
+            (whole - pieces).abs() < 0.01 * whole,
+            "kp {}: step map {whole}, product of pieces {pieces}",
+            g.aligner.kp
+        );
+        let closed = radius(&product(
+            o.sections
+                .iter()
+                .map(|s| rows(&s.a) - rows(&s.b) * rows(&s.gain)),
+            n,
+        ));
+        assert!(closed < 1.0, "kp {}: closed loop {closed}", g.aligner.kp);
+        assert!((closed - o.closed_loop_radius()).abs() < 1e-9);
+    }
+    let off = family.orbits.last().unwrap();
+    assert!(off.open_loop_radius() > 10.0, "{}", off.open_loop_radius());
+}
+
+/// Steps walked from the aligner-off gait, per seed of per-step noise, with the family's
+/// controller or without any (fixed splays).
+fn steps_without_aligner(with_lqr: bool, seeds: &[u64], noise: f64, steps: usize) -> Vec<usize> {
+    use rayon::prelude::*;
+    let family = GaitFamily::default_3d().unwrap();
+    let off = aligner_off(&family).clone();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let mut params = WalkParams::three_d();
+    params.aligner = AlignerParams::OFF;
+    seeds
+        .par_iter()
+        .map(|&seed| {
+            let options = strider_gait::WalkOptions {
+                steps,
+                sample_dt: f64::INFINITY,
+                max_step_time: 2.0,
+                disturbances: strider_gait::Disturbances {
+                    noise,
+                    seed,
+                    push: None,
+                },
+                ..Default::default()
+            };
+            let mut policy = family.policy(0).unwrap();
+            let policy: Option<&mut dyn strider_gait::StepPolicy> =
+                if with_lqr { Some(&mut policy) } else { None };
+            strider_gait::walk_with(
+                &biped,
+                &params,
+                &options,
+                Some((&off.state, off.at)),
+                policy,
+                |_| std::ops::ControlFlow::Continue(()),
+            )
+            .unwrap()
+            .steps_taken
+        })
+        .collect()
+}
+
+#[test]
+fn without_the_aligner_the_lqr_walks_where_fixed_splays_fall_on_the_same_seeds() {
+    // Stands in for the "the 3D predictor beats no controller": in this model the
+    // thesis' predictor does not (docs/biped.md); the LQR is the sideways controller that
+    // does. Fixed splays start on the unstable gait and fall within a few steps.
+    let seeds = [1, 2, 3];
+    let fixed = steps_without_aligner(false, &seeds, 0.01, 20);
+    let lqr = steps_without_aligner(true, &seeds, 0.01, 20);
+    println!("fixed splays {fixed:?}, LQR {lqr:?}");
+    assert!(fixed.iter().all(|&s| s < 8), "fixed splays {fixed:?}");
+    assert!(lqr.iter().all(|&s| s == 20), "LQR {lqr:?}");
+}
+
+#[test]
+fn three_d_walks_200_steps_with_the_aligner_weakened_step_by_step_to_off() {
+    let family = GaitFamily::default_3d().unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let params = WalkParams::three_d();
+    let options = strider_gait::WalkOptions {
+        steps: 200,
+        sample_dt: f64::INFINITY,
+        max_step_time: 2.0,
+        aligner_ramp: Some(strider_gait::AlignerRamp {
+            steps: 20,
+            kp: 0.0,
+            kd: 0.0,
+        }),
+        ..Default::default()
+    };
+    let mut policy = family.policy(3).unwrap();
+    let r = strider_gait::walk_with(&biped, &params, &options, None, Some(&mut policy), |_| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert!(r.fell.is_none(), "fell: {:?}", r.fell);
+    assert_eq!(r.steps_taken, 200);
+    let last = r.steps.last().unwrap();
+    assert_eq!(last.aligner_kp, 0.0);
+    // It walks, not shuffles: the gait's step length and time (0.50 m, 0.91 s) to 10 %.
+    let s = r.summary(40);
+    assert!((s.step_length - 0.50).abs() < 0.05, "{s:?}");
+    assert!((s.step_time - 0.91).abs() < 0.09, "{s:?}");
+    assert!(policy.decisions().len() > 1000);
+}

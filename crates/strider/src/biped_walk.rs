@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use strider_biped::sim::Sample;
 use strider_biped::{AlignerParams, Biped, JOINT_NAMES};
 use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions, GaitState, SectionEvent};
-use strider_gait::step_lqr::{GaitFamily, StepLqr};
+use strider_gait::step_lqr::{GaitFamily, LqrPolicy};
 use strider_gait::walk::Push;
 use strider_gait::{
     walk_with, AlignerRamp, Disturbances, Placement, SpeedControl, StepPolicy, WalkMode,
@@ -154,6 +154,11 @@ pub struct GaitArgs {
     /// 3D: central-difference step of the Jacobians (map coordinates, rad for the splays).
     #[arg(long, default_value_t = 1e-4)]
     eps: f64,
+    /// 3D: decisions per step of the controller: 1 = once at the section; N > 1 = the
+    /// periodic LQR at the touchdown and N - 1 equally spaced times after it (needs the
+    /// touchdown section).
+    #[arg(long, default_value_t = 9)]
+    pieces: usize,
     /// 3D: folder for family.json (usable with `walk --controller lqr --family`),
     /// levels.csv and summary.json.
     #[arg(long, value_name = "DIR")]
@@ -190,6 +195,9 @@ pub struct StepLqrTable {
     /// Where the walk started.
     pub start: StartArg,
 }
+
+/// Steps walked from the push start before the several-decision LQR takes over.
+const ENGAGE_AFTER: usize = 3;
 
 /// The name of the embedded family in a [`StepLqrTable`].
 const DEFAULT_FAMILY: &str = "default";
@@ -236,7 +244,7 @@ fn load_walk_config(
 /// A walk under the step-to-step LQR: the controller, where it starts and what to record.
 pub struct LqrWalk {
     /// The gain-scheduled controller.
-    pub policy: StepLqr,
+    pub policy: LqrPolicy,
     /// The start state (`None`: the push start).
     pub start: Option<(GaitState, SectionEvent)>,
     /// Which family, for walk.toml's `[step_lqr]` and the summary.
@@ -387,12 +395,12 @@ fn write_steps(path: &Path, r: &WalkResult) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_decisions(path: &Path, p: &StepLqr) -> anyhow::Result<()> {
+fn write_decisions(path: &Path, p: &LqrPolicy) -> anyhow::Result<()> {
     let f = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
     let mut w = BufWriter::new(f);
-    writeln!(w, "t,swing_splay,stance_splay")?;
-    for (t, u) in &p.decisions {
-        writeln!(w, "{t},{},{}", u[0], u[1])?;
+    writeln!(w, "t,section,swing_splay,stance_splay")?;
+    for (t, k, u) in p.decisions() {
+        writeln!(w, "{t},{k},{},{}", u[0], u[1])?;
     }
     w.flush()?;
     Ok(())
@@ -467,7 +475,7 @@ pub fn run_walk(
         summary["family"] = l.table.family.clone().into();
         summary["start"] = serde_json::to_value(l.table.start)?;
         summary["final_heading"] = yaw.into();
-        summary["decisions"] = l.policy.decisions.len().into();
+        summary["decisions"] = l.policy.decisions().len().into();
     }
     if let Some(dir) = out {
         write_steps(&dir.join("steps.csv"), &result)?;
@@ -724,7 +732,13 @@ fn lqr_walk(
         }
     };
     Ok(LqrWalk {
-        policy: family.policy()?,
+        // From the push start the gait first settles under the aligner (see
+        // `OrbitPolicy::engage_after`).
+        policy: family.policy(if start_state.is_none() {
+            ENGAGE_AFTER
+        } else {
+            0
+        })?,
         start: start_state,
         table: StepLqrTable {
             family: source,
@@ -787,6 +801,13 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
 /// `strider biped gait --mode 3d`: the gait family and its LQR at each aligner level.
 fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     let rtol = a.rtol.unwrap_or(GaitFamily::DEFAULT_RTOL);
+    if !(1..=12).contains(&a.pieces) || (a.pieces > 1 && matches!(a.at, SectionArg::Pass)) {
+        return Err(UsageError(format!(
+            "--pieces = {}; accepted: 1 ..= 12, and 1 with --at pass",
+            a.pieces
+        ))
+        .into());
+    }
     if !(rtol > 0.0 && rtol < 1e-3) {
         return Err(UsageError(format!("--rtol = {rtol}; accepted: 0 < rtol < 1e-3")).into());
     }
@@ -835,11 +856,17 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         }
     });
     pb.finish_and_clear();
-    let family = family?;
+    let mut family = family?;
+    if a.pieces > 1 {
+        let pb = crate::control::bar(levels.len(), "orbits");
+        family.add_orbits(a.pieces, |_| pb.inc(1))?;
+        pb.finish_and_clear();
+    }
     let rows: Vec<serde_json::Value> = family
         .gaits
         .iter()
-        .map(|g| {
+        .enumerate()
+        .map(|(i, g)| {
             serde_json::json!({
                 "kp": g.aligner.kp,
                 "kd": g.aligner.kd,
@@ -847,6 +874,7 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
                 "residual": g.residual,
                 "open_loop_radius": g.open_loop_radius(),
                 "closed_loop_radius": g.closed_loop_radius(),
+                "orbit_closed_loop_radius": family.orbits.get(i).map(|o| o.closed_loop_radius()),
                 "splay": g.state.splay,
             })
         })
@@ -857,6 +885,7 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         "rtol": family.rtol,
         "eps": family.eps,
         "tol": family.tol,
+        "pieces": family.pieces,
         "levels": rows,
     });
     if let Some(dir) = &a.out {
@@ -897,19 +926,29 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         family.eps
     );
     println!(
-        "{:>7} {:>7} {:>9} {:>9} {:>11} {:>11} {:>8}",
-        "kp", "kd", "step s", "residual", "open |m|", "closed |m|", "at s"
+        "{:>7} {:>7} {:>9} {:>9} {:>11} {:>11} {:>11} {:>8}",
+        "kp", "kd", "step s", "residual", "open |m|", "closed |m|", "orbit |m|", "at s"
     );
-    for (g, t) in family.gaits.iter().zip(&seconds) {
+    for (i, (g, t)) in family.gaits.iter().zip(&seconds).enumerate() {
+        let orbit = family.orbits.get(i).map_or("-".to_string(), |o| {
+            format!("{:.3}", o.closed_loop_radius())
+        });
         println!(
-            "{:>7.2} {:>7.2} {:>9.4} {:>9.1e} {:>11.3} {:>11.3} {:>8.0}",
+            "{:>7.2} {:>7.2} {:>9.4} {:>9.1e} {:>11.3} {:>11.3} {:>11} {:>8.0}",
             g.aligner.kp,
             g.aligner.kd,
             g.step_time,
             g.residual,
             g.open_loop_radius(),
             g.closed_loop_radius(),
+            orbit,
             t
+        );
+    }
+    if family.pieces > 1 {
+        println!(
+            "(closed |m|: one decision a step; orbit |m|: {} decisions a step, the walk's controller)",
+            family.pieces
         );
     }
     match &a.out {
@@ -963,7 +1002,7 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         .gait_at(AlignerParams::OFF)
         .context("the embedded gait family has no aligner-off gait")?;
     let mut lqr = LqrWalk {
-        policy: family.policy()?,
+        policy: family.policy(0)?,
         start: Some((off.state.clone(), off.at)),
         table: StepLqrTable {
             family: DEFAULT_FAMILY.into(),

@@ -149,7 +149,8 @@ fn lqr_walk_with_the_aligner_off_does_not_fall() {
     assert_eq!(v["controller"], "lqr");
     assert_eq!(v["family"], "default");
     assert_eq!(v["start"], "gait");
-    assert_eq!(v["decisions"], 20);
+    // The embedded family's controller decides nine times a step.
+    assert_eq!(v["decisions"], 20 * 9);
     for k in ["step_time", "speed", "final_heading", "hip_drop"] {
         assert!(v[k].is_number(), "missing {k} in {v}");
     }
