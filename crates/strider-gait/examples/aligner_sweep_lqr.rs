@@ -1,24 +1,28 @@
-//! Steps to fall vs aligner stiffness for each sideways controller, the step LQR included
+//! Steps to fall vs aligner stiffness for each sideways controller, the LQRs included
 //! (3D). From the push start, the aligner is ramped from 100/13 to each level (kd = 0.13 kp)
 //! over 10 steps; then the walk goes on to `STEPS` steps with per-step noise `NOISE` over
 //! `SEEDS` seeds. Prints one table of mean steps survived.
 //!
-//! `FAMILY=/work/lqr_family_td.json TUNED=rates,inputs,stance_input,range cargo run --release -p strider-gait --example aligner_sweep_lqr -- [STEPS] [SEEDS] [NOISE]`
+//! `[FAMILY=family.json] cargo run --release -p strider-gait --example aligner_sweep_lqr -- [STEPS] [SEEDS] [NOISE]`
 //!
 //! The controllers are the CLI's (`strider biped walk --controller none|predictor|symmetry|xcom`)
-//! and the step LQR over the gait family (`examples/lqr3d.rs`) with the default weights and,
-//! if `TUNED` is given, with those (`angles` = 1; splay range +-range).
+//! and the family's two LQRs (default: the embedded `GaitFamily`): one decision a step
+//! (`StepLqr` over its gaits) and several (`OrbitPolicy` over its orbits, engaged after 3
+//! steps, as the CLI does from the push start).
 use std::time::Instant;
 
 use rayon::prelude::*;
 use strider_biped::{AlignerParams, Biped, BipedConfig};
-use strider_gait::step_lqr::{LqrGait, LqrWeights, StepLqr};
+use strider_gait::step_lqr::{GaitFamily, StepLqr};
 use strider_gait::{walk_with, AlignerRamp, Disturbances, Placement, WalkOptions, WalkParams};
 
 #[derive(Clone, Copy)]
 enum Ctrl {
     Place(Placement),
-    Lqr(usize),
+    /// One decision a step.
+    Step,
+    /// The family's orbits.
+    Orbit,
 }
 
 fn main() {
@@ -26,24 +30,13 @@ fn main() {
     let steps: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100);
     let seeds: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(3);
     let noise: f64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.005);
-    let path = std::env::var("FAMILY").unwrap_or("/work/lqr_family_td.json".into());
-    let family: Vec<LqrGait> =
-        serde_json::from_str(&std::fs::read_to_string(&path).expect("family file"))
-            .expect("family JSON");
-    let mut families = vec![(LqrWeights::default(), 0.25, family.clone())];
-    if let Ok(t) = std::env::var("TUNED") {
-        let x: Vec<f64> = t.split(',').map(|s| s.trim().parse().unwrap()).collect();
-        let w = LqrWeights {
-            angles: 1.0,
-            rates: x[0],
-            inputs: x[1],
-            stance_input: x[2],
-        };
-        let tuned: Vec<LqrGait> = family.iter().map(|g| g.redesign(&w).unwrap()).collect();
-        families.push((w, x[3], tuned));
-    }
+    let family = match std::env::var("FAMILY") {
+        Ok(path) => GaitFamily::from_json(&std::fs::read_to_string(&path).expect("family file"))
+            .expect("family JSON"),
+        Err(_) => GaitFamily::default_3d().unwrap(),
+    };
     let biped = Biped::new(BipedConfig::default()).unwrap();
-    let mut controllers: Vec<(String, Ctrl)> = vec![
+    let controllers: Vec<(String, Ctrl)> = vec![
         ("none".into(), Ctrl::Place(Placement::Fixed)),
         (
             "predictor".into(),
@@ -68,11 +61,9 @@ fn main() {
                 max_horizon: 0.4,
             }),
         ),
-        ("lqr default".into(), Ctrl::Lqr(0)),
+        ("lqr, one decision a step".into(), Ctrl::Step),
+        ("lqr, nine decisions a step".into(), Ctrl::Orbit),
     ];
-    if families.len() > 1 {
-        controllers.push(("lqr tuned".into(), Ctrl::Lqr(1)));
-    }
     let kps = [100.0, 50.0, 25.0, 12.0, 6.0, 3.0, 1.0, 0.0];
     let mut cells = Vec::new();
     for (c, _) in controllers.iter().enumerate() {
@@ -115,10 +106,14 @@ fn main() {
                         std::ops::ControlFlow::Continue(())
                     })
                 }
-                Ctrl::Lqr(i) => {
-                    let (_, range, fam) = &families[i];
-                    let mut lqr = StepLqr::new(fam.clone()).unwrap();
-                    lqr.splay_range = (-range, *range);
+                Ctrl::Step => {
+                    let mut lqr = StepLqr::new(family.gaits.clone()).unwrap();
+                    walk_with(&biped, &params, &opts, None, Some(&mut lqr), |_| {
+                        std::ops::ControlFlow::Continue(())
+                    })
+                }
+                Ctrl::Orbit => {
+                    let mut lqr = family.policy(3).unwrap();
                     walk_with(&biped, &params, &opts, None, Some(&mut lqr), |_| {
                         std::ops::ControlFlow::Continue(())
                     })
@@ -130,12 +125,6 @@ fn main() {
     println!(
         "steps survived of {steps} (mean over {seeds} seed(s), per-step noise {noise} m/s), push start, aligner 100/13 ramped over 10 steps to kp (kd = 0.13 kp)"
     );
-    for (i, (w, range, _)) in families.iter().enumerate() {
-        println!(
-            "lqr {}: {w:?}, splay range +-{range}",
-            ["default", "tuned"][i]
-        );
-    }
     print!("| controller |");
     for kp in kps {
         print!(" kp {kp} |");

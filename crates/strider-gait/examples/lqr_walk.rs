@@ -1,18 +1,19 @@
-//! Walks with a stored LQR gait family (from `lqr3d`): metrics, noise and pushes.
+//! The one-decision-a-step LQR (`StepLqr` over the embedded family's gaits, or
+//! `FAMILY=family.json`'s) from the aligner-off gait: a 200-step walk, noise and pushes.
 use std::time::Instant;
 
 use rayon::prelude::*;
 use strider_biped::{Biped, BipedConfig};
-use strider_gait::step_lqr::{LqrGait, StepLqr};
+use strider_gait::step_lqr::{GaitFamily, StepLqr};
 use strider_gait::walk::Push;
 use strider_gait::{walk_with, Disturbances, WalkOptions, WalkParams};
 
 fn main() {
-    let family: Vec<LqrGait> = serde_json::from_str(
-        &std::fs::read_to_string(std::env::var("FAMILY").unwrap_or("/tmp/lqr_family.json".into()))
-            .unwrap(),
-    )
-    .unwrap();
+    let family = match std::env::var("FAMILY") {
+        Ok(path) => GaitFamily::from_json(&std::fs::read_to_string(path).unwrap()).unwrap(),
+        Err(_) => GaitFamily::default_3d().unwrap(),
+    }
+    .gaits;
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let params = WalkParams::three_d();
     let off = family.iter().find(|g| g.aligner.kp == 0.0).unwrap().clone();

@@ -1,24 +1,29 @@
-//! The periodic LQR with several decisions a step, at the aligner-off gait of a stored
-//! family (`lqr3d`), and its robustness to noise and sideways pushes.
+//! The periodic LQR with `PIECES` decisions a step (default 3) at the aligner-off gait of
+//! the embedded family (or `FAMILY=family.json`), and its robustness to noise and sideways
+//! pushes: how the number of decisions a step matters.
 use std::time::Instant;
 
 use rayon::prelude::*;
 use strider_biped::{Biped, BipedConfig};
 use strider_gait::gait::{GaitOptions, SectionEvent};
 use strider_gait::orbit_lqr::{orbit_lqr, OrbitPolicy};
-use strider_gait::step_lqr::{section_for, LqrGait, LqrWeights};
+use strider_gait::step_lqr::{section_for, GaitFamily, LqrWeights};
 use strider_gait::walk::Push;
 use strider_gait::{walk_with, Disturbances, WalkOptions, WalkParams};
 
 fn main() {
-    let path = std::env::var("FAMILY").unwrap_or("/work/lqr_family_td.json".into());
     let pieces: usize = std::env::var("PIECES")
         .unwrap_or("3".into())
         .parse()
         .unwrap();
-    let family: Vec<LqrGait> =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let off = family.iter().find(|g| g.aligner.kp == 0.0).unwrap().clone();
+    let family = match std::env::var("FAMILY") {
+        Ok(path) => GaitFamily::from_json(&std::fs::read_to_string(path).unwrap()).unwrap(),
+        Err(_) => GaitFamily::default_3d().unwrap(),
+    };
+    let off = family
+        .gait_at(strider_biped::AlignerParams::OFF)
+        .unwrap()
+        .clone();
     let mut config = BipedConfig::default();
     config.integrator.rtol = 1e-8;
     config.integrator.atol = 1e-10;
@@ -49,11 +54,6 @@ fn main() {
         orbit.closed_loop_radius(),
         t0.elapsed().as_secs_f64()
     );
-    std::fs::write(
-        format!("/work/orbit_{pieces}.json"),
-        serde_json::to_string(&orbit).unwrap(),
-    )
-    .unwrap();
     let run = |dist: Disturbances, steps: usize| {
         let mut pol = OrbitPolicy::new(vec![orbit.clone()]).unwrap();
         let o = WalkOptions {

@@ -1,17 +1,25 @@
 //! The largest sideways push the aligner-off walker survives under the periodic LQR, by
-//! bisection at several phases of a step (`orbit_family` writes the orbits it reads).
+//! bisection at several phases of a step. `FAMILY=family.json` (from `strider biped gait
+//! --mode 3d --out DIR`) instead of the embedded family.
 use rayon::prelude::*;
 use strider_biped::{Biped, BipedConfig};
 use strider_gait::gait::SectionEvent;
 use strider_gait::orbit_lqr::{OrbitLqr, OrbitPolicy};
+use strider_gait::step_lqr::GaitFamily;
 use strider_gait::walk::Push;
 use strider_gait::{walk_with, Disturbances, WalkOptions, WalkParams};
 
 fn main() {
-    let path = std::env::var("ORBITS").unwrap_or("/work/orbit_family_9.json".into());
-    let orbits: Vec<OrbitLqr> =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let off = orbits.iter().find(|o| o.aligner.kp == 0.0).unwrap().clone();
+    let family = match std::env::var("FAMILY") {
+        Ok(path) => GaitFamily::from_json(&std::fs::read_to_string(path).unwrap()).unwrap(),
+        Err(_) => GaitFamily::default_3d().unwrap(),
+    };
+    let off: OrbitLqr = family
+        .orbits
+        .iter()
+        .find(|o| o.aligner.kp == 0.0)
+        .expect("the family has an aligner-off orbit")
+        .clone();
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let mut params = WalkParams::three_d();
     params.aligner = off.aligner;

@@ -265,7 +265,13 @@ impl Supervisor for WalkingController {
         if let (Some(s), true) = (self.params.speed, self.phase.early()) {
             let stance = self.phase.stance();
             let j = Joint::Ankle.of(stance);
-            let v = probe.torso_velocity().x;
+            // The speed along the torso's own heading, not along world x: without the
+            // aligner the heading is free, and a law on world x would make the gait
+            // depend on where the walker happens to face.
+            let r = probe.torso_rotation();
+            let heading = r[(1, 0)].atan2(r[(0, 0)]);
+            let vw = probe.torso_velocity();
+            let v = heading.cos() * vw.x + heading.sin() * vw.y;
             let alpha = (s.k * (v - s.reference(probe.t - self.phase_start)))
                 .clamp(-s.max_angle, s.max_angle);
             let g = self.params.ankle;

@@ -23,7 +23,8 @@ pub enum WalkMode {
 }
 
 /// Ankle speed control (§2.5.2): stance ankle setpoint `alpha = k (v_torso - v_ref)` in
-/// states 1 and 3, so walking too fast points the toes down and brakes.
+/// states 1 and 3, so walking too fast points the toes down and brakes. `v_torso` is the
+/// torso's horizontal velocity along its own heading (the projection of its x axis).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedControl {
