@@ -1,4 +1,4 @@
-//! The periodic LQR with `PIECES` decisions a step (default 3) at the aligner-off gait of
+//! The periodic LQR (tuned weights) with `PIECES` decisions a step (default 3) at the aligner-off gait of
 //! the embedded family (or `FAMILY=family.json`), and its robustness to noise and sideways
 //! pushes: how the number of decisions a step matters.
 use std::time::Instant;
@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use strider_biped::{Biped, BipedConfig};
 use strider_gait::gait::{GaitOptions, SectionEvent};
 use strider_gait::orbit_lqr::{orbit_lqr, OrbitPolicy};
-use strider_gait::step_lqr::{section_for, GaitFamily, LqrWeights};
+use strider_gait::step_lqr::{section_for, GaitFamily, LqrWeights, ORBIT_SPLAY_RANGE};
 use strider_gait::walk::Push;
 use strider_gait::{walk_with, Disturbances, WalkOptions, WalkParams};
 
@@ -44,7 +44,7 @@ fn main() {
         off.step_time,
         pieces,
         &opts,
-        &LqrWeights::default(),
+        &LqrWeights::orbit_tuned(),
     )
     .unwrap();
     println!(
@@ -56,6 +56,7 @@ fn main() {
     );
     let run = |dist: Disturbances, steps: usize| {
         let mut pol = OrbitPolicy::new(vec![orbit.clone()]).unwrap();
+        pol.splay_range = (-ORBIT_SPLAY_RANGE, ORBIT_SPLAY_RANGE);
         let o = WalkOptions {
             steps,
             sample_dt: f64::INFINITY,

@@ -26,6 +26,7 @@ fn main() {
     let start = off.sections[0].state.clone();
     let survives = |phase: f64, dv: f64| {
         let mut pol = OrbitPolicy::new(vec![off.clone()]).unwrap();
+        pol.splay_range = (-family.orbit_splay_range, family.orbit_splay_range);
         let o = WalkOptions {
             steps: 30,
             sample_dt: f64::INFINITY,

@@ -53,6 +53,29 @@ fn one() -> f64 {
     1.0
 }
 
+impl LqrWeights {
+    /// The weights of the several-decisions-a-step controller at the aligner-off gait,
+    /// from a CMA-ES over seeded disturbance runs (`examples/search_lqr.rs`: 48 candidates,
+    /// 8 noise runs of 0.03-0.05 m/s and 4 sideways pushes of 0.08-0.2 m/s each; rounded to 3
+    /// digits), with [`ORBIT_SPLAY_RANGE`].
+    pub fn orbit_tuned() -> Self {
+        LqrWeights {
+            angles: 1.0,
+            rates: 2.09,
+            inputs: 23.3,
+            stance_input: 0.130,
+        }
+    }
+}
+
+/// Splay bound (rad, +-) of the several-decisions-a-step controller, from the same search
+/// as [`LqrWeights::orbit_tuned`].
+pub const ORBIT_SPLAY_RANGE: f64 = 0.406;
+
+fn default_orbit_splay() -> f64 {
+    0.25
+}
+
 impl Default for LqrWeights {
     fn default() -> Self {
         LqrWeights {
@@ -521,6 +544,9 @@ pub struct GaitFamily {
     /// controller decides `pieces` times a step instead of once.
     #[serde(default)]
     pub orbits: Vec<OrbitLqr>,
+    /// The splay bound (rad, +-) of the orbits' controller.
+    #[serde(default = "default_orbit_splay")]
+    pub orbit_splay_range: f64,
 }
 
 /// The controller of a [`GaitFamily`]: one decision a step, or several.
@@ -664,6 +690,7 @@ impl GaitFamily {
             gaits,
             pieces: 0,
             orbits: Vec::new(),
+            orbit_splay_range: default_orbit_splay(),
         })
     }
 
@@ -720,17 +747,26 @@ impl GaitFamily {
         }
         let mut p = OrbitPolicy::new(self.orbits.clone())?;
         p.engage_after = engage_after;
+        p.splay_range = (-self.orbit_splay_range, self.orbit_splay_range);
         Ok(LqrPolicy::Orbit(p))
     }
 
     /// Cuts every gait into `pieces` pieces and designs its periodic LQR
-    /// ([`crate::orbit_lqr::orbit_lqr`]) at the family's tolerances and weights, replacing
-    /// any orbits it had. `progress` is called after each orbit.
+    /// ([`crate::orbit_lqr::orbit_lqr`]) at the family's tolerances with `weights`, its
+    /// controller bounded to `+-splay_range`, replacing any orbits it had. `progress` is
+    /// called after each orbit.
     pub fn add_orbits(
         &mut self,
         pieces: usize,
+        weights: &LqrWeights,
+        splay_range: f64,
         mut progress: impl FnMut(&OrbitLqr),
     ) -> Result<(), GaitError> {
+        if !(splay_range.is_finite() && splay_range > 0.0 && splay_range < 1.0) {
+            return Err(GaitError::Params(format!(
+                "orbit splay range = {splay_range}; accepted: 0 < range < 1 rad"
+            )));
+        }
         let mut tight = self.biped.clone();
         tight.integrator.rtol = self.rtol;
         tight.integrator.atol = self.atol;
@@ -744,26 +780,20 @@ impl GaitFamily {
                 section: section_for(g.aligner),
                 ..GaitOptions::default()
             };
-            let o = orbit_lqr(
-                &biped,
-                &p,
-                &g.state,
-                g.step_time,
-                pieces,
-                &opts,
-                &self.weights,
-            )
-            .map_err(|e| {
-                GaitError::Params(format!(
-                    "orbit at aligner kp = {}, kd = {}: {e}",
-                    g.aligner.kp, g.aligner.kd
-                ))
-            })?;
+            let o = orbit_lqr(&biped, &p, &g.state, g.step_time, pieces, &opts, weights).map_err(
+                |e| {
+                    GaitError::Params(format!(
+                        "orbit at aligner kp = {}, kd = {}: {e}",
+                        g.aligner.kp, g.aligner.kd
+                    ))
+                },
+            )?;
             progress(&o);
             orbits.push(o);
         }
         self.pieces = pieces;
         self.orbits = orbits;
+        self.orbit_splay_range = splay_range;
         Ok(())
     }
 }

@@ -859,7 +859,12 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     let mut family = family?;
     if a.pieces > 1 {
         let pb = crate::control::bar(levels.len(), "orbits");
-        family.add_orbits(a.pieces, |_| pb.inc(1))?;
+        family.add_orbits(
+            a.pieces,
+            &strider_gait::step_lqr::LqrWeights::orbit_tuned(),
+            strider_gait::step_lqr::ORBIT_SPLAY_RANGE,
+            |_| pb.inc(1),
+        )?;
         pb.finish_and_clear();
     }
     let rows: Vec<serde_json::Value> = family
