@@ -417,25 +417,32 @@ pub fn map_jacobian(
     opts: &GaitOptions,
 ) -> Result<DMatrix<f64>, GaitError> {
     let n = opts.section.dim();
-    let cols: Vec<Result<DVector<f64>, GaitError>> = (0..n)
-        .into_par_iter()
-        .map(|k| {
-            let mut rp = r.clone();
-            let mut rm = r.clone();
-            rp[k] += opts.eps;
-            rm[k] -= opts.eps;
-            let (gp, sp, _) = residual_of(biped, params, base, &rp, opts)?;
-            let (gm, sm, _) = residual_of(biped, params, base, &rm, opts)?;
-            let _ = (sp, sm);
-            // Map Jacobian = d(g + r)/dr.
-            Ok((gp + rp - gm - rm) / (2.0 * opts.eps))
-        })
-        .collect();
-    let mut j = DMatrix::zeros(n, n);
-    for (k, c) in cols.into_iter().enumerate() {
-        j.set_column(k, &c?);
+    parallel_columns(n, n, |k| {
+        let mut rp = r.clone();
+        let mut rm = r.clone();
+        rp[k] += opts.eps;
+        rm[k] -= opts.eps;
+        let (gp, _, _) = residual_of(biped, params, base, &rp, opts)?;
+        let (gm, _, _) = residual_of(biped, params, base, &rm, opts)?;
+        // Map Jacobian = d(g + r)/dr.
+        Ok((gp + rp - gm - rm) / (2.0 * opts.eps))
+    })
+}
+
+/// An `rows x cols` matrix whose column `k` is `column(k)`, the columns computed in
+/// parallel (each is an independent simulation); the first error is returned.
+pub(crate) fn parallel_columns(
+    rows: usize,
+    cols: usize,
+    column: impl Fn(usize) -> Result<DVector<f64>, GaitError> + Sync,
+) -> Result<DMatrix<f64>, GaitError> {
+    let computed: Vec<Result<DVector<f64>, GaitError>> =
+        (0..cols).into_par_iter().map(&column).collect();
+    let mut m = DMatrix::zeros(rows, cols);
+    for (k, c) in computed.into_iter().enumerate() {
+        m.set_column(k, &c?);
     }
-    Ok(j)
+    Ok(m)
 }
 
 /// The map's sensitivity to its inputs, the splay setpoints of the step (columns: swing
@@ -448,24 +455,15 @@ pub fn input_jacobian(
     r: &DVector<f64>,
     opts: &GaitOptions,
 ) -> Result<DMatrix<f64>, GaitError> {
-    let n = opts.section.dim();
-    let cols: Vec<Result<DVector<f64>, GaitError>> = (0..2)
-        .into_par_iter()
-        .map(|k| {
-            let mut bp = base.clone();
-            let mut bm = base.clone();
-            bp.splay[k] += opts.eps;
-            bm.splay[k] -= opts.eps;
-            let (gp, _, _) = residual_of(biped, params, &bp, r, opts)?;
-            let (gm, _, _) = residual_of(biped, params, &bm, r, opts)?;
-            Ok((gp - gm) / (2.0 * opts.eps))
-        })
-        .collect();
-    let mut b = DMatrix::zeros(n, 2);
-    for (k, c) in cols.into_iter().enumerate() {
-        b.set_column(k, &c?);
-    }
-    Ok(b)
+    parallel_columns(opts.section.dim(), 2, |k| {
+        let mut bp = base.clone();
+        let mut bm = base.clone();
+        bp.splay[k] += opts.eps;
+        bm.splay[k] -= opts.eps;
+        let (gp, _, _) = residual_of(biped, params, &bp, r, opts)?;
+        let (gm, _, _) = residual_of(biped, params, &bm, r, opts)?;
+        Ok((gp - gm) / (2.0 * opts.eps))
+    })
 }
 
 /// Finds the periodic gait near `guess` by Newton's method on `mirror(P(x)) - x = 0`.

@@ -11,15 +11,17 @@
 //! placement is then revised as late as `T / n` before it lands.
 
 use nalgebra::{DMatrix, DVector};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::Simulation;
-use strider_biped::{AlignerParams, Biped, Side};
+use strider_biped::{AlignerParams, Biped};
 
 use crate::controller::{Phase, WalkingController};
-use crate::gait::{mirror_state, sub_map, GaitOptions, GaitState, Section, SubMapEnd};
+use crate::gait::{parallel_columns, sub_map, GaitOptions, GaitState, Section, SubMapEnd};
 use crate::params::WalkParams;
-use crate::step_lqr::{from_rows, sorted_eigenvalues, to_rows, weight_matrices, LqrWeights};
+use crate::step_lqr::{
+    blend_clamped, feedback, from_rows, kp_blend, right_stance_view, set_splays,
+    sorted_eigenvalues, to_rows, weight_matrices, LqrWeights,
+};
 use crate::walk::StepPolicy;
 use crate::GaitError;
 
@@ -194,41 +196,29 @@ pub fn orbit_lqr(
             )?;
             Ok(section.coords(&r.state.y))
         };
-        let cols: Vec<Result<DVector<f64>, GaitError>> = (0..dim + 2)
-            .into_par_iter()
-            .map(|c| {
-                let mut sp = s.clone();
-                let mut sm = s.clone();
-                if c < dim {
-                    let mut xp = x.clone();
-                    let mut xm = x.clone();
-                    xp[c] += opts.eps;
-                    xm[c] -= opts.eps;
-                    sp.y = section.state(&xp);
-                    sm.y = section.state(&xm);
-                } else {
-                    sp.splay[c - dim] += opts.eps;
-                    sm.splay[c - dim] -= opts.eps;
-                    // The nominal state in the coordinates' own frame (x = y = 0, and
-                    // yaw 0 when the heading is free), as for the state columns.
-                    sp.y = section.state(&x);
-                    sm.y = section.state(&x);
-                }
-                Ok((run(&sp)? - run(&sm)?) / (2.0 * opts.eps))
-            })
-            .collect();
-        let mut ak = DMatrix::zeros(dim, dim);
-        let mut bk = DMatrix::zeros(dim, 2);
-        for (c, col) in cols.into_iter().enumerate() {
-            let col = col?;
+        // Columns: the state's coordinates, then the two splays.
+        let m = parallel_columns(dim, dim + 2, |c| {
+            let mut sp = s.clone();
+            let mut sm = s.clone();
             if c < dim {
-                ak.set_column(c, &col);
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[c] += opts.eps;
+                xm[c] -= opts.eps;
+                sp.y = section.state(&xp);
+                sm.y = section.state(&xm);
             } else {
-                bk.set_column(c - dim, &col);
+                sp.splay[c - dim] += opts.eps;
+                sm.splay[c - dim] -= opts.eps;
+                // The nominal state in the coordinates' own frame (x = y = 0, and
+                // yaw 0 when the heading is free), as for the state columns.
+                sp.y = section.state(&x);
+                sm.y = section.state(&x);
             }
-        }
-        a.push(ak);
-        b.push(bk);
+            Ok((run(&sp)? - run(&sm)?) / (2.0 * opts.eps))
+        })?;
+        a.push(m.columns(0, dim).into_owned());
+        b.push(m.columns(dim, 2).into_owned());
     }
     let (k, closed) = periodic_lqr(&a, &b, section, weights)?;
     let mut open = DMatrix::identity(dim, dim);
@@ -313,15 +303,7 @@ impl OrbitPolicy {
     /// Chooses the blend and the decision times for aligner stiffness `kp`.
     fn schedule(&mut self, kp: f64) {
         let f = &self.family;
-        let i = f.partition_point(|o| o.aligner.kp <= kp);
-        self.blend = if i == 0 {
-            (0, 0, 0.0)
-        } else if i >= f.len() {
-            (f.len() - 1, f.len() - 1, 0.0)
-        } else {
-            let (a, b) = (f[i - 1].aligner.kp, f[i].aligner.kp);
-            (i - 1, i, (kp - a) / (b - a))
-        };
+        self.blend = kp_blend(f.len(), |i| f[i].aligner.kp, kp);
         let (lo, hi, w) = self.blend;
         self.times = (1..f[lo].sections.len())
             .map(|k| f[lo].sections[k].tau * (1.0 - w) + f[hi].sections[k].tau * w)
@@ -330,38 +312,27 @@ impl OrbitPolicy {
 
     fn law(orbit: &OrbitLqr, k: usize, state: &[f64]) -> [f64; 2] {
         let s = &orbit.sections[k];
-        let x = orbit.section.coords(state);
-        // In the mirrored (right-stance) picture: left = swing.
-        let mut u = s.state.splay;
-        for (r, row) in s.gain.iter().enumerate() {
-            u[r] -= row
-                .iter()
-                .zip(x.iter().zip(&s.x_star))
-                .map(|(g, (a, b))| g * (a - b))
-                .sum::<f64>();
-        }
-        u
+        feedback(
+            s.state.splay,
+            &s.gain,
+            &orbit.section.coords(state),
+            &s.x_star,
+        )
     }
 
     fn decide(&mut self, k: usize, sim: &Simulation, ctrl: &mut WalkingController) {
         if self.touchdowns <= self.engage_after {
             return;
         }
-        let y = sim.y.as_slice();
-        let (state, swing) = match ctrl.phase.stance() {
-            Side::Right => (y.to_vec(), Side::Left),
-            Side::Left => (mirror_state(y), Side::Right),
-        };
+        let (state, swing) = right_stance_view(sim.y.as_slice(), ctrl.phase.stance());
         let (lo, hi, w) = self.blend;
-        let a = Self::law(&self.family[lo], k, &state);
-        let b = Self::law(&self.family[hi], k, &state);
-        let (min, max) = self.splay_range;
-        let u = [
-            (a[0] * (1.0 - w) + b[0] * w).clamp(min, max),
-            (a[1] * (1.0 - w) + b[1] * w).clamp(min, max),
-        ];
-        ctrl.splay_setpoints[swing.index()] = u[0];
-        ctrl.splay_setpoints[swing.other().index()] = u[1];
+        let u = blend_clamped(
+            Self::law(&self.family[lo], k, &state),
+            Self::law(&self.family[hi], k, &state),
+            w,
+            self.splay_range,
+        );
+        set_splays(ctrl, swing, u);
         self.decisions.push((sim.t, k, u));
     }
 }

@@ -413,46 +413,74 @@ impl StepLqr {
     /// blended linearly in `kp`.
     pub fn inputs(&self, y: &[f64], kp: f64) -> [f64; 2] {
         let f = &self.family;
-        let i = f.partition_point(|g| g.aligner.kp <= kp);
-        let (lo, hi, w) = if i == 0 {
-            (0, 0, 0.0)
-        } else if i >= f.len() {
-            (f.len() - 1, f.len() - 1, 0.0)
-        } else {
-            let (a, b) = (f[i - 1].aligner.kp, f[i].aligner.kp);
-            (i - 1, i, (kp - a) / (b - a))
-        };
-        let u_lo = Self::law(&f[lo], y);
-        let u_hi = Self::law(&f[hi], y);
-        let (a, b) = self.splay_range;
-        [
-            (u_lo[0] * (1.0 - w) + u_hi[0] * w).clamp(a, b),
-            (u_lo[1] * (1.0 - w) + u_hi[1] * w).clamp(a, b),
-        ]
+        let (lo, hi, w) = kp_blend(f.len(), |i| f[i].aligner.kp, kp);
+        let law = |g: &LqrGait| feedback(g.state.splay, &g.gain, &g.section.coords(y), &g.x_star);
+        blend_clamped(law(&f[lo]), law(&f[hi]), w, self.splay_range)
     }
+}
 
-    fn law(g: &LqrGait, y: &[f64]) -> [f64; 2] {
-        let x = g.section.coords(y);
-        let dx = DVector::from_iterator(x.len(), x.iter().zip(&g.x_star).map(|(a, b)| a - b));
-        let mut u = g.state.splay;
-        for (r, row) in g.gain.iter().enumerate() {
-            u[r] -= row.iter().zip(dx.iter()).map(|(k, d)| k * d).sum::<f64>();
-        }
-        u
+/// Where aligner stiffness `kp` falls among `n` levels of stiffness `kp_of(i)`
+/// (increasing): the lower and upper level and the weight of the upper, for a linear
+/// blend; outside the levels, the nearest one.
+pub(crate) fn kp_blend(n: usize, kp_of: impl Fn(usize) -> f64, kp: f64) -> (usize, usize, f64) {
+    let i = (0..n).position(|i| kp_of(i) > kp).unwrap_or(n);
+    if i == 0 {
+        (0, 0, 0.0)
+    } else if i >= n {
+        (n - 1, n - 1, 0.0)
+    } else {
+        let (a, b) = (kp_of(i - 1), kp_of(i));
+        (i - 1, i, (kp - a) / (b - a))
     }
+}
+
+/// The linear law `u* - K (x - x*)` of the two splays.
+pub(crate) fn feedback(
+    u_star: [f64; 2],
+    gain: &[Vec<f64>],
+    x: &DVector<f64>,
+    x_star: &[f64],
+) -> [f64; 2] {
+    let mut u = u_star;
+    for (r, row) in gain.iter().enumerate() {
+        u[r] -= row
+            .iter()
+            .zip(x.iter().zip(x_star))
+            .map(|(k, (a, b))| k * (a - b))
+            .sum::<f64>();
+    }
+    u
+}
+
+/// `(1 - w) a + w b`, each splay clamped to `range`.
+pub(crate) fn blend_clamped(a: [f64; 2], b: [f64; 2], w: f64, range: (f64, f64)) -> [f64; 2] {
+    let (min, max) = range;
+    [
+        (a[0] * (1.0 - w) + b[0] * w).clamp(min, max),
+        (a[1] * (1.0 - w) + b[1] * w).clamp(min, max),
+    ]
+}
+
+/// The state as the families see it, a right-stance one (mirrored when the left leg
+/// stands), and the swing side it stands for.
+pub(crate) fn right_stance_view(y: &[f64], stance: Side) -> (Vec<f64>, Side) {
+    match stance {
+        Side::Right => (y.to_vec(), Side::Left),
+        Side::Left => (mirror_state(y), Side::Right),
+    }
+}
+
+/// Sets the swing and stance splay setpoints `u` for the swing leg `swing`.
+pub(crate) fn set_splays(ctrl: &mut WalkingController, swing: Side, u: [f64; 2]) {
+    ctrl.splay_setpoints[swing.index()] = u[0];
+    ctrl.splay_setpoints[swing.other().index()] = u[1];
 }
 
 impl StepLqr {
     fn decide(&mut self, sim: &Simulation, ctrl: &mut WalkingController) {
-        let y = sim.y.as_slice();
-        // The family's section is a state-1 (right stance) touchdown: mirror a left one.
-        let (state, swing) = match ctrl.phase {
-            Phase::One | Phase::Two => (y.to_vec(), Side::Left),
-            Phase::Three | Phase::Four => (mirror_state(y), Side::Right),
-        };
+        let (state, swing) = right_stance_view(sim.y.as_slice(), ctrl.phase.stance());
         let u = self.inputs(&state, ctrl.params.aligner.kp);
-        ctrl.splay_setpoints[swing.index()] = u[0];
-        ctrl.splay_setpoints[swing.other().index()] = u[1];
+        set_splays(ctrl, swing, u);
         self.decisions.push((sim.t, u));
     }
 
