@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::{Advance, Fall, Sample, SimStats, Simulation};
-use strider_biped::{torso_orientation, Biped, Joint, Mode, Side, NQ};
+use strider_biped::{torso_orientation, AlignerParams, Biped, Joint, Mode, Side, NQ};
 
 use crate::controller::{Phase, Transition, WalkingController};
 use crate::params::WalkParams;
@@ -73,6 +73,22 @@ pub struct AlignerRamp {
     pub kp: f64,
     /// Final damping (N m s/rad).
     pub kd: f64,
+}
+
+impl AlignerRamp {
+    /// The gains during step `step_index` (0-based) of a walk whose controller starts at
+    /// `start`: linear from `start` to `(kp, kd)` over `steps` steps, then constant.
+    pub fn gains_at(&self, start: AlignerParams, step_index: usize) -> AlignerParams {
+        let f = if self.steps == 0 {
+            1.0
+        } else {
+            (step_index as f64 / self.steps as f64).min(1.0)
+        };
+        AlignerParams {
+            kp: start.kp + (self.kp - start.kp) * f,
+            kd: start.kd + (self.kd - start.kd) * f,
+        }
+    }
 }
 
 impl Default for WalkOptions {
@@ -458,13 +474,7 @@ where
             }
         }
         if let Some(r) = options.aligner_ramp {
-            let f = if r.steps == 0 {
-                1.0
-            } else {
-                (step_index as f64 / r.steps as f64).min(1.0)
-            };
-            ctrl.params.aligner.kp = params.aligner.kp + (r.kp - params.aligner.kp) * f;
-            ctrl.params.aligner.kd = params.aligner.kd + (r.kd - params.aligner.kd) * f;
+            ctrl.params.aligner = r.gains_at(params.aligner, step_index);
             sim.mode.aligner = ctrl.params.aligner;
         }
         if let Some(p) = policy.as_deref_mut() {

@@ -25,9 +25,13 @@ pub struct AnimPanel {
     pub y_range: (f64, f64),
 }
 
-/// What one panel shows in one frame: polylines and dots, each with a palette index.
+/// What one panel shows in one frame: filled polygons (drawn first, in order, so later ones
+/// cover earlier ones), then polylines and dots, each with a palette index.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct AnimContent {
+    /// Filled polygons (vertices in axis units) with their RGB colour, in drawing order;
+    /// each gets a thin outline of the same colour darkened.
+    pub polygons: Vec<(Vec<(f64, f64)>, (u8, u8, u8))>,
     /// Polylines (points in axis units) and their palette colour index.
     pub lines: Vec<(Vec<(f64, f64)>, usize)>,
     /// Dots (in axis units), their radius in pixels and palette colour index.
@@ -125,6 +129,28 @@ pub fn animation_gif(
                 .light_line_style(WHITE)
                 .draw()
                 .map_err(|e| fail(e.to_string()))?;
+            for (pts, c) in &content.polygons {
+                let pts: Vec<(f64, f64)> = pts
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .collect();
+                if pts.len() < 3 {
+                    continue;
+                }
+                let dark = RGBColor(c.0 / 2, c.1 / 2, c.2 / 2);
+                chart
+                    .draw_series(std::iter::once(Polygon::new(pts.clone(), rgb(*c).filled())))
+                    .map_err(|e| fail(e.to_string()))?;
+                let mut ring = pts;
+                ring.push(ring[0]);
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        ring,
+                        dark.stroke_width(1),
+                    )))
+                    .map_err(|e| fail(e.to_string()))?;
+            }
             for (pts, c) in &content.lines {
                 let color = rgb(series_color(*c));
                 let pts: Vec<(f64, f64)> = pts

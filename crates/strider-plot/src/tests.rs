@@ -530,6 +530,10 @@ fn animation_gif_writes_moving_frames() {
         .map(|k| AnimFrame {
             caption: format!("frame {k}"),
             panels: vec![AnimContent {
+                polygons: vec![(
+                    vec![(0.1, 0.1), (0.3, 0.1), (0.2 * k as f64, 0.3)],
+                    (200, 40, 40),
+                )],
                 lines: vec![(vec![(0.0, 0.0), (0.2 * k as f64, 0.5)], 0)],
                 dots: vec![((0.2 * k as f64, 0.5), 6, 1)],
                 view: None,

@@ -43,15 +43,19 @@ impl World {
         std::array::from_fn(|i| self.stance_foot[i] + p[i])
     }
 
+    /// The swing foot's position in the world frame for stance state `x` and swing-leg
+    /// angles `u` (the massless swing leg holds `u` for the whole step).
+    pub fn swing_foot(&self, w: &SimpleWalker, x: &[f64; 4], u: &[f64; 2]) -> [f64; 3] {
+        let p = w.hip_position(x);
+        let l = w.leg_length;
+        let e = [u[1].cos() * u[0].sin(), u[1].sin(), u[1].cos() * u[0].cos()];
+        let d = self.mirror(std::array::from_fn(|i| p[i] - l * e[i]));
+        std::array::from_fn(|i| self.stance_foot[i] + d[i])
+    }
+
     /// Moves the stance to the swing foot at impact (`x_minus` just before, swing angles `u`).
     pub fn advance(&mut self, w: &SimpleWalker, x_minus: &[f64; 4], u: &[f64; 2]) {
-        let p = w.hip_position(x_minus);
-        let l = w.leg_length;
-        let e_new = [u[1].cos() * u[0].sin(), u[1].sin(), u[1].cos() * u[0].cos()];
-        let d = self.mirror(std::array::from_fn(|i| p[i] - l * e_new[i]));
-        for (f, di) in self.stance_foot.iter_mut().zip(d) {
-            *f += di;
-        }
+        self.stance_foot = self.swing_foot(w, x_minus, u);
         self.stance_left = !self.stance_left;
     }
 }

@@ -244,11 +244,13 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
     let duration = a.duration.unwrap_or(scenario.default_duration());
     let config_text = biped.config.to_toml();
     let summary: Summary = if let Some(dir) = &a.out {
+        let mut view = strider_view::BipedRecorder::new(&biped);
         let s = with_trajectory(
             dir,
-            |_| {},
+            |s| view.sample(s),
             |obs| Ok(run_scenario(biped, scenario, duration, a.sample_dt, obs)?),
         )?;
+        strider_view::write_biped_scenario(dir, view, &s)?;
         write_json(&dir.join("summary.json"), &s)?;
         std::fs::write(dir.join("config.toml"), &config_text)?;
         s
@@ -291,7 +293,7 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
     );
     if let Some(dir) = &a.out {
         println!(
-            "  wrote {}/{{trajectory.csv, summary.json, config.toml}}",
+            "  wrote {}/{{viewer.html, trajectory.csv, summary.json, config.toml}}",
             dir.display()
         );
     }

@@ -437,8 +437,15 @@ pub fn run_walk(
             obs,
         )
     };
+    let mut view = out.map(|_| strider_view::BipedRecorder::new(biped));
     let result = if let Some(dir) = out {
-        crate::biped::with_trajectory(dir, |s| rec.add(s), |obs| Ok(run(obs)?))?
+        let also = |s: &Sample| {
+            rec.add(s);
+            if let Some(v) = view.as_mut() {
+                v.sample(s);
+            }
+        };
+        crate::biped::with_trajectory(dir, also, |obs| Ok(run(obs)?))?
     } else {
         run(&mut |s| {
             rec.add(s);
@@ -492,6 +499,14 @@ pub fn run_walk(
         std::fs::write(dir.join("walk.toml"), walk_toml)?;
         if !result.steps.is_empty() {
             figures(dir, &rec, &result)?;
+        }
+        if let Some(v) = view {
+            let controller = if lqr.is_some() {
+                "step-to-step LQR"
+            } else {
+                strider_view::biped::placement_name(&options.placement)
+            };
+            strider_view::write_biped_walk(dir, v, &result, params, options, controller)?;
         }
     }
     Ok((result, summary))
@@ -672,7 +687,7 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     );
     if let Some(dir) = &a.out {
         println!(
-            "  wrote {}/{{trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
+            "  wrote {}/{{viewer.html, walk.gif, trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
             dir.display(),
             if lqr.is_some() { ", decisions.csv" } else { "" }
         );
@@ -1033,7 +1048,7 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         s0["final_heading"].as_f64().unwrap_or(f64::NAN)
     );
     println!(
-        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (trajectory, steps, figures)",
+        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (viewer.html, walk.gif, trajectory, steps, figures)",
         out.display()
     );
     Ok(())

@@ -56,10 +56,18 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
     for r in &records {
         files.step(r)?;
     }
+    let mut view = strider_view::SimpleRecorder::new(&w);
     for (t, hip, x) in &samples {
         files.sample(*t, *hip, x)?;
+        view.sample(*t, *hip, x);
     }
     files.finish()?;
+    records.iter().for_each(|r| view.walk_step(r));
+    let fell = match &s.end {
+        WalkEnd::Fell { time, fall, .. } => Some((*time, describe_fall(&fall.cause))),
+        WalkEnd::Completed => None,
+    };
+    strider_view::write_simple_walk(&a.out, view, fell, "open loop (u = u*)")?;
     println!(
         "open-loop walk from x*: {} of {} steps, {:.3} s",
         s.steps_taken, a.steps, s.time
@@ -71,7 +79,7 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "wrote {}/{{cycle.json, config.json, steps.csv, trajectory.csv}}",
+        "wrote {}/{{viewer.html, walk.gif, cycle.json, config.json, steps.csv, trajectory.csv}}",
         a.out.display()
     );
     cycle_phase_planes(a, &w, &c)?;
@@ -164,14 +172,7 @@ fn controlled(
         .map(|(ct, _)| ct)
         .find(|ct| ct.name() == "symmetry-linear")
         .ok_or_else(|| anyhow::anyhow!("no symmetry-linear controller"))?;
-    walk_animation(
-        &a.out.join("walk.gif"),
-        w,
-        c,
-        lin_ctrl,
-        &push,
-        steps.min(12),
-    )?;
+    pushed_walk(&a.out.join("pushed"), w, c, lin_ctrl, &push, steps.min(12))?;
     let designs: Vec<_> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
     let hd: Vec<f64> = (0..15).map(|i| 0.8 + 0.08 * i as f64).collect();
     let eig = crate::control::eigen_vs_speed(w, c.u_star, &hd, &designs);
@@ -237,13 +238,9 @@ fn controlled(
     Ok(())
 }
 
-/// Time between animation frames (s): 12.5 frames per second keeps the GIF quick to encode.
-const FRAME_DT: f64 = 0.08;
-
-/// An animated GIF of a controlled walk: the walker from the side and from the front, the
-/// camera following the hip, footprints left behind.
-fn walk_animation(
-    path: &std::path::Path,
+/// The pushed walk under the linear symmetry controller, as a viewer page and `walk.gif`.
+fn pushed_walk(
+    dir: &std::path::Path,
     w: &SimpleWalker,
     c: &strider_simple::LimitCycle,
     ctrl: &strider_control::AnyController,
@@ -251,87 +248,32 @@ fn walk_animation(
     steps: usize,
 ) -> anyhow::Result<()> {
     use strider_control::Controller;
-    use strider_plot::{AnimContent, AnimFrame, AnimPanel};
-    let mut samples: Vec<(f64, [f64; 3])> = Vec::new();
-    let mut step_info: Vec<(f64, f64, [f64; 2], strider_simple::World)> = Vec::new();
-    let mut obs = |t: f64, hip: [f64; 3], _x: &[f64; 4]| samples.push((t, hip));
+    let view = std::cell::RefCell::new(strider_view::SimpleRecorder::new(w));
+    let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| view.borrow_mut().sample(t, hip, x);
     let opts = strider_control::SimOptions {
         nominal_step_time: c.step_time,
         ..Default::default()
     };
     let mut ctrl = ctrl.clone();
-    strider_control::simulate(
+    let out = strider_control::simulate(
         w,
         &c.x_star,
         steps,
         &mut ctrl,
         dist,
         &opts,
-        &mut |s| step_info.push((s.t_start, s.step_time, s.u, s.world)),
-        Some((FRAME_DT, &mut obs)),
+        &mut |s| view.borrow_mut().control_step(s),
+        Some((0.01, &mut obs)),
     );
-    let l = w.leg_length;
-    let mut frames = Vec::new();
-    for &(t, hip) in &samples {
-        let Some(&(_, _, u, world)) = step_info
-            .iter()
-            .find(|(t0, dt, _, _)| t >= *t0 && t <= t0 + dt)
-        else {
-            continue;
-        };
-        // The swing leg sits at its placement angles u for the whole step (massless legs).
-        let side = if world.stance_left { 1.0 } else { -1.0 };
-        let e = [
-            u[1].cos() * u[0].sin(),
-            side * u[1].sin(),
-            u[1].cos() * u[0].cos(),
-        ];
-        let swing: [f64; 3] = std::array::from_fn(|i| hip[i] - l * e[i]);
-        let foot = world.stance_foot;
-        let feet: Vec<(f64, f64, f64)> = step_info
-            .iter()
-            .filter(|s| s.0 <= t)
-            .map(|s| (s.3.stance_foot[0], s.3.stance_foot[1], s.3.stance_foot[2]))
-            .collect();
-        let view = |a: usize, b: usize, half: f64| AnimContent {
-            lines: vec![
-                (vec![(foot[a], foot[b]), (hip[a], hip[b])], 0),
-                (vec![(hip[a], hip[b]), (swing[a], swing[b])], 1),
-                (vec![(hip[a] - 3.0, 0.0), (hip[a] + 3.0, 0.0)], 7),
-            ],
-            dots: feet
-                .iter()
-                .map(|f| (([f.0, f.1, f.2][a], [f.0, f.1, f.2][b]), 4, 7))
-                .chain(std::iter::once(((hip[a], hip[b]), 9, 3)))
-                .collect(),
-            view: Some(((hip[a] - half, hip[a] + half), (-0.1, 1.2))),
-        };
-        frames.push(AnimFrame {
-            caption: format!(
-                "{} controller, push 0.04 m/s in step 3: t = {t:.2} s",
-                ctrl.name()
-            ),
-            panels: vec![view(0, 2, 1.0), view(1, 2, 0.6)],
-        });
-    }
-    let panels = [
-        AnimPanel {
-            title: "from the side".into(),
-            x_label: "x (m)".into(),
-            y_label: "z (m)".into(),
-            x_range: (-1.0, 1.0),
-            y_range: (-0.1, 1.2),
-        },
-        AnimPanel {
-            title: "from the front".into(),
-            x_label: "y (m)".into(),
-            y_label: "z (m)".into(),
-            x_range: (-0.6, 0.6),
-            y_range: (-0.1, 1.2),
-        },
-    ];
-    let delay_ms = (FRAME_DT * 1000.0).round() as u32; // real time
-    strider_plot::animation_gif(path, &panels, &frames, delay_ms, (720, 360))?;
-    println!("wrote {} ({} frames)", path.display(), frames.len());
+    let fell = out.fell.map(|f| (f.time, f.description));
+    let label = format!("{} controller, push 0.04 m/s in step 3", ctrl.name());
+    let written = strider_view::write_simple_walk(dir, view.into_inner(), fell, &label)?;
+    println!(
+        "wrote {} and {}",
+        written.page.display(),
+        written
+            .gif
+            .map_or(String::new(), |g| g.display().to_string())
+    );
     Ok(())
 }

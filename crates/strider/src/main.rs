@@ -12,6 +12,7 @@ mod demo;
 mod output;
 mod simple;
 mod simplest;
+mod view;
 
 use clap::{Parser, Subcommand};
 
@@ -40,6 +41,8 @@ enum Command {
     /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
     #[command(subcommand)]
     Biped(biped::BipedCommand),
+    /// Print where a run's viewer.html is, or serve its folder on 127.0.0.1 (--serve).
+    View(view::ViewArgs),
     /// Run again the command saved with --save-config.
     Replay {
         /// The configuration file.
@@ -65,6 +68,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Simple(c) => simple::run(c),
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(c),
+        Command::View(a) => view::run(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)

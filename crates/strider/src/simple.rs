@@ -346,10 +346,18 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     };
     // Both callbacks write to the files, never at the same time: share them through a RefCell.
     let files = std::cell::RefCell::new(files);
+    let view = std::cell::RefCell::new(
+        a.out
+            .as_ref()
+            .map(|_| strider_view::SimpleRecorder::new(&w)),
+    );
     let mut io_err: Option<std::io::Error> = None;
     let mut mids = Vec::new();
     let mut on_step = |r: &strider_control::StepInfo| {
         mids.push(r.midstance.map_or(f64::NAN, |m| m[3]));
+        if let Some(v) = view.borrow_mut().as_mut() {
+            v.control_step(r);
+        }
         if let Some(f) = files.borrow_mut().as_mut() {
             let rec = step_record(&w, r);
             if let Err(e) = f.step(&rec) {
@@ -359,6 +367,9 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     };
     let mut traj_err: Option<std::io::Error> = None;
     let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| {
+        if let Some(v) = view.borrow_mut().as_mut() {
+            v.sample(t, hip, x);
+        }
         if let Some(f) = files.borrow_mut().as_mut() {
             if let Err(e) = f.sample(t, hip, x) {
                 traj_err.get_or_insert(e);
@@ -385,6 +396,13 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     }
     if let Some(f) = files.into_inner() {
         f.finish().context("writing walk output")?;
+    }
+    if let (Some(d), Some(v)) = (&a.out, view.into_inner()) {
+        let fell = summary
+            .fell
+            .as_ref()
+            .map(|f| (f.time, f.description.clone()));
+        strider_view::write_simple_walk(d, v, fell, &ctrl.name())?;
     }
     if a.json {
         print_json(&run_json(
@@ -414,7 +432,7 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
         );
         if let Some(d) = &a.out {
             println!(
-                "wrote {}/steps.csv, trajectory.csv, config.json",
+                "wrote {}/viewer.html, walk.gif, steps.csv, trajectory.csv, config.json",
                 d.display()
             );
         }
