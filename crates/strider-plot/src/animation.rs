@@ -25,13 +25,16 @@ pub struct AnimPanel {
     pub y_range: (f64, f64),
 }
 
+/// A filled polygon: vertices in axis units and its RGB colour.
+pub type AnimPolygon = (Vec<(f64, f64)>, (u8, u8, u8));
+
 /// What one panel shows in one frame: filled polygons (drawn first, in order, so later ones
 /// cover earlier ones), then polylines and dots, each with a palette index.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct AnimContent {
     /// Filled polygons (vertices in axis units) with their RGB colour, in drawing order;
     /// each gets a thin outline of the same colour darkened.
-    pub polygons: Vec<(Vec<(f64, f64)>, (u8, u8, u8))>,
+    pub polygons: Vec<AnimPolygon>,
     /// Polylines (points in axis units) and their palette colour index.
     pub lines: Vec<(Vec<(f64, f64)>, usize)>,
     /// Dots (in axis units), their radius in pixels and palette colour index.

@@ -166,13 +166,31 @@ const printMeshes = M.touchdowns.map((td) => {
 });
 
 const forceColor = new THREE.Color(RUN.overlay.force);
+// A force arrow: a shaft (unit length along +y, scaled) and a cone head, drawn over the
+// bodies (a force acts at the sole, often inside the foot or along a leg).
+const forceMat = new THREE.MeshBasicMaterial({ color: forceColor, depthTest: false });
+const shaftGeo = new THREE.CylinderGeometry(1, 1, 1, 12).translate(0, 0.5, 0);
+const headGeo = new THREE.ConeGeometry(1, 1, 16).translate(0, 0.5, 0);
+const R_SHAFT = 0.009 * H / 1.7, R_HEAD = 0.026 * H / 1.7, L_HEAD = 0.07 * H / 1.7;
+const UP = new THREE.Vector3(0, 1, 0);
 const arrows = SC.feet.map(() => {
-  const a = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.1, forceColor, 0.05, 0.035);
-  // Drawn over the bodies: a force acts at the sole, often inside the foot or along a leg.
-  for (const part of [a.line, a.cone]) { part.material.depthTest = false; part.renderOrder = 10; }
-  world.add(a);
-  return a;
+  const g = new THREE.Group();
+  const shaft = new THREE.Mesh(shaftGeo, forceMat);
+  const head = new THREE.Mesh(headGeo, forceMat);
+  shaft.renderOrder = head.renderOrder = 10;
+  g.add(shaft, head);
+  g.userData = { shaft, head };
+  world.add(g);
+  return g;
 });
+function setArrow(g, from, dir, len) {
+  const head = Math.min(L_HEAD, 0.45 * len);
+  g.position.copy(from);
+  g.quaternion.setFromUnitVectors(UP, dir);
+  g.userData.shaft.scale.set(R_SHAFT, len - head, R_SHAFT);
+  g.userData.head.scale.set(R_HEAD, head, R_HEAD);
+  g.userData.head.position.set(0, len - head, 0);
+}
 
 const comColor = new THREE.Color(RUN.overlay.com);
 const com = new THREE.Mesh(new THREE.SphereGeometry(0.022 * H / 1.7, 20, 10), new THREE.MeshBasicMaterial({ color: comColor }));
@@ -323,12 +341,7 @@ function draw(t) {
     const n = fv.length();
     const on = show.forces && n > 0.01 * SC.weight;
     arrows[f].visible = on;
-    if (on) {
-      arrows[f].position.copy(pt);
-      arrows[f].setDirection(fv.divideScalar(n));
-      const len = n * SC.force_scale;
-      arrows[f].setLength(len, Math.min(0.06 * H / 1.7, 0.4 * len), Math.min(0.04 * H / 1.7, 0.3 * len));
-    }
+    if (on) setArrow(arrows[f], pt, fv.divideScalar(n), n * SC.force_scale);
   }
   vecAt(i, a, COM, pos);
   const zf = floorHeight(pos.x);

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
-use strider_plot::{AnimContent, AnimFrame, AnimPanel};
+use strider_plot::{AnimContent, AnimFrame, AnimPanel, AnimPolygon};
 
 use crate::record::Motion;
 use crate::scene::{Floor, Footprint, Scene};
@@ -27,17 +27,18 @@ pub struct GifOptions {
 
 impl Default for GifOptions {
     fn default() -> Self {
-        // 12.5 frames per second keeps the GIF quick to encode; 12 s holds ~18 biped steps.
+        // 10 frames per second and 8 s (~9 biped steps, ~12 simple-walker steps) keep the
+        // GIF quick to encode (~80 frames; the quantisation of each frame is the cost).
         GifOptions {
-            frame_dt: 0.08,
-            max_seconds: 12.0,
+            frame_dt: 0.1,
+            max_seconds: 8.0,
             size: (720, 360),
         }
     }
 }
 
 /// Palette indices (`strider_plot::PALETTE`) of the overlay colours.
-pub(crate) const FORCE_INDEX: usize = 2;
+pub(crate) const FORCE_INDEX: usize = 6;
 pub(crate) const PATH_INDEX: usize = 4;
 pub(crate) const COM_INDEX: usize = 7;
 
@@ -96,14 +97,9 @@ fn rotation(q: [f64; 4]) -> UnitQuaternion<f64> {
 }
 
 /// The outline polygons of every body at kept sample `k`, far to near, in `view`.
-fn body_polygons(
-    scene: &Scene,
-    m: &Motion,
-    k: usize,
-    view: View,
-) -> Vec<(Vec<(f64, f64)>, (u8, u8, u8))> {
+fn body_polygons(scene: &Scene, m: &Motion, k: usize, view: View) -> Vec<AnimPolygon> {
     let cam = Vector3::from(view.towards_camera);
-    let mut out: Vec<(f64, Vec<(f64, f64)>, (u8, u8, u8))> = scene
+    let mut out: Vec<(f64, AnimPolygon)> = scene
         .bodies
         .iter()
         .enumerate()
@@ -123,11 +119,11 @@ fn body_polygons(
                 })
                 .collect();
             let [cr, cg, cb] = body.color;
-            (centre.dot(&cam), hull(pts), (cr, cg, cb))
+            (centre.dot(&cam), (hull(pts), (cr, cg, cb)))
         })
         .collect();
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out.into_iter().map(|(_, p, c)| (p, c)).collect()
+    out.into_iter().map(|(_, p)| p).collect()
 }
 
 fn rect(h0: f64, h1: f64, v0: f64, v1: f64) -> Vec<(f64, f64)> {
@@ -224,7 +220,7 @@ pub fn gif_frames(
         for (view, half) in [(SIDE, half_side), (FRONT, half_front)] {
             let hc = com[view.h];
             let h = (hc - half, hc + half);
-            let mut polygons: Vec<(Vec<(f64, f64)>, (u8, u8, u8))> =
+            let mut polygons: Vec<AnimPolygon> =
                 floor_polygons(&scene.floor, view, (h.0 - 0.5, h.1 + 0.5), com[0], 0.2 * hh)
                     .into_iter()
                     .map(|p| (p, floor_color))

@@ -123,3 +123,46 @@ pub fn write_viewer(dir: &Path, scene: &Scene, m: &Motion) -> Result<PathBuf, Vi
     std::fs::write(&path, viewer_html(scene, m)).map_err(|e| ViewError::io(&path, e))?;
     Ok(path)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::{Contact, Pose, Sample};
+    use strider_biped::{Biped, BipedConfig};
+
+    /// A 200-step 3D walk lasts ~182 s (0.91 s steps, `strider biped walk --mode 3d
+    /// --controller lqr --aligner 0,0 --steps 200`); sampled every 2 ms as the walk does,
+    /// its page must stay under 10 MB.
+    #[test]
+    fn a_200_step_walk_page_stays_under_10_mb() {
+        let biped = Biped::new(BipedConfig::default()).unwrap();
+        let scene = Scene::biped(&biped);
+        let mut m = Motion::new(scene.bodies.len(), scene.feet.len());
+        let poses = vec![
+            Pose {
+                position: [0.3, 0.1, 1.0],
+                quaternion: [0.0, 0.0, 0.0, 1.0],
+            };
+            scene.bodies.len()
+        ];
+        let contacts = vec![Contact::default(); 2];
+        for k in 0..91_000 {
+            let t = k as f64 * 2e-3;
+            m.push(&Sample {
+                t,
+                poses: &poses,
+                contacts: &contacts,
+                com: [0.5 * t, 0.0, 0.8],
+                speed: 0.5,
+            })
+            .unwrap();
+        }
+        m.finish();
+        let page = viewer_html(&scene, &m);
+        assert!(m.len() > 10_000, "{}", m.len());
+        assert!(page.len() < 10_000_000, "{} bytes", page.len());
+        // The three.js modules are inside, and nothing is fetched from elsewhere.
+        assert!(page.contains("\"three/core\":\"data:text/javascript;base64,"));
+        assert!(!page.contains("src=\"http") && !page.contains("from 'http"));
+    }
+}

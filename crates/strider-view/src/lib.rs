@@ -110,14 +110,15 @@ pub fn write_biped_scenario(
     write_run(dir, &run, None)
 }
 
-/// Writes the page and `walk.gif` of a simple-walker walk; `fell` is the fall's time
-/// (s) and reason.
+/// Writes the page and, with `gif`, `walk.gif` of a simple-walker walk; `fell` is the
+/// fall's time (s) and reason.
 pub fn write_simple_walk(
     dir: &Path,
     recorder: SimpleRecorder,
     fell: Option<(f64, String)>,
     controller: &str,
+    gif: bool,
 ) -> Result<Written, ViewError> {
     let run = recorder.finish(fell, controller)?;
-    write_run(dir, &run, Some(&GifOptions::default()))
+    write_run(dir, &run, gif.then(GifOptions::default).as_ref())
 }

@@ -284,7 +284,7 @@ impl Motion {
     /// Keeps the last offered sample if it was not kept (the run's end is always shown).
     pub fn finish(&mut self) {
         if let Some((t, row)) = self.pending.take() {
-            if self.times.last().map_or(true, |&last| t > last) {
+            if !matches!(self.times.last(), Some(&last) if t <= last) {
                 self.keep(t, row);
             }
         }

@@ -19,7 +19,7 @@ pub type Rgb = [u8; 3];
 pub mod overlay {
     use super::Rgb;
     /// Contact force arrows.
-    pub const FORCE: Rgb = [44, 160, 44];
+    pub const FORCE: Rgb = [227, 119, 194];
     /// Centre of mass and its ground projection.
     pub const COM: Rgb = [127, 127, 127];
     /// The path of body 0 (torso or hip).

@@ -78,13 +78,11 @@ impl Server {
     /// Answers requests, one connection at a time; `max` bounds how many (None: forever).
     /// A failed connection is dropped; the server goes on.
     pub fn serve(&self, max: Option<usize>) {
-        let mut served = 0;
-        for stream in self.listener.incoming() {
+        for (served, stream) in self.listener.incoming().enumerate() {
             if let Ok(s) = stream {
                 let _ = self.answer(s);
             }
-            served += 1;
-            if max.is_some_and(|m| served >= m) {
+            if max.is_some_and(|m| served + 1 >= m) {
                 break;
             }
         }

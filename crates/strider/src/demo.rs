@@ -67,7 +67,7 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
         WalkEnd::Fell { time, fall, .. } => Some((*time, describe_fall(&fall.cause))),
         WalkEnd::Completed => None,
     };
-    strider_view::write_simple_walk(&a.out, view, fell, "open loop (u = u*)")?;
+    strider_view::write_simple_walk(&a.out, view, fell, "open loop (u = u*)", false)?;
     println!(
         "open-loop walk from x*: {} of {} steps, {:.3} s",
         s.steps_taken, a.steps, s.time
@@ -79,7 +79,7 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "wrote {}/{{viewer.html, walk.gif, cycle.json, config.json, steps.csv, trajectory.csv}}",
+        "wrote {}/{{viewer.html, cycle.json, config.json, steps.csv, trajectory.csv}}",
         a.out.display()
     );
     cycle_phase_planes(a, &w, &c)?;
@@ -267,7 +267,7 @@ fn pushed_walk(
     );
     let fell = out.fell.map(|f| (f.time, f.description));
     let label = format!("{} controller, push 0.04 m/s in step 3", ctrl.name());
-    let written = strider_view::write_simple_walk(dir, view.into_inner(), fell, &label)?;
+    let written = strider_view::write_simple_walk(dir, view.into_inner(), fell, &label, true)?;
     println!(
         "wrote {} and {}",
         written.page.display(),

@@ -402,7 +402,7 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
             .fell
             .as_ref()
             .map(|f| (f.time, f.description.clone()));
-        strider_view::write_simple_walk(d, v, fell, &ctrl.name())?;
+        strider_view::write_simple_walk(d, v, fell, &ctrl.name(), true)?;
     }
     if a.json {
         print_json(&run_json(

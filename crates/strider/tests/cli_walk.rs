@@ -224,6 +224,8 @@ fn lqr_walk_out_folder_replays_bit_for_bit_with_its_family() {
     let o = strider(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in [
+        "viewer.html",
+        "walk.gif",
         "trajectory.csv",
         "steps.csv",
         "summary.json",
