@@ -128,14 +128,16 @@ function floorPart(x0, x1, z) {
   g.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));
   world.add(new THREE.LineSegments(g, gridMat));
 }
+// The contact model's floor (strider-contact's FloorShape): {kind: 'flat', z} or
+// {kind: 'step', x, before, after}.
 function floorHeight(x) {
-  if (SC.floor.flat) return SC.floor.flat.z;
-  const s = SC.floor.step;
+  const s = SC.floor;
+  if (s.kind === 'flat') return s.z;
   return x < s.x ? s.before : s.after;
 }
-if (SC.floor.flat) floorPart(xMin, xMax, SC.floor.flat.z);
+if (SC.floor.kind === 'flat') floorPart(xMin, xMax, SC.floor.z);
 else {
-  const s = SC.floor.step;
+  const s = SC.floor;
   floorPart(xMin, s.x, s.before);
   floorPart(s.x, xMax, s.after);
   const lo = Math.min(s.before, s.after), hi = Math.max(s.before, s.after);

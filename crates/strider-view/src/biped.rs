@@ -125,15 +125,7 @@ impl BipedRecorder {
     }
 
     fn finish(mut self) -> Result<(Scene, Motion), ViewError> {
-        if let Some(e) = self.error.take() {
-            return Err(ViewError::InvalidInput(e));
-        }
-        self.motion.finish();
-        if self.motion.is_empty() {
-            return Err(ViewError::InvalidInput(
-                "the run produced no samples; accepted: a run with at least one sample".into(),
-            ));
-        }
+        self.motion.close(self.error.take())?;
         Ok((Scene::biped(&self.biped), self.motion))
     }
 

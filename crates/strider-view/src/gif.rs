@@ -10,8 +10,9 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use strider_plot::{AnimContent, AnimFrame, AnimPanel, AnimPolygon};
 
 use crate::record::Motion;
-use crate::scene::{Floor, Footprint, Scene};
+use crate::scene::{Footprint, Scene};
 use crate::ViewError;
+use strider_contact::FloorShape;
 
 /// Settings of [`write_gif`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,19 +133,19 @@ fn rect(h0: f64, h1: f64, v0: f64, v1: f64) -> Vec<(f64, f64)> {
 
 /// The floor's cross-section in `view` over horizontal range `h`, at the walker's `x`.
 fn floor_polygons(
-    floor: &Floor,
+    floor: &FloorShape,
     view: View,
     h: (f64, f64),
     x: f64,
     depth: f64,
 ) -> Vec<Vec<(f64, f64)>> {
     if view.h != 0 {
-        let z = floor.height_at(x);
+        let z = floor.height_at(x, 0.0);
         return vec![rect(h.0, h.1, z - depth, z)];
     }
     match *floor {
-        Floor::Flat { z } => vec![rect(h.0, h.1, z - depth, z)],
-        Floor::Step {
+        FloorShape::Flat { z } => vec![rect(h.0, h.1, z - depth, z)],
+        FloorShape::Step {
             x: edge,
             before,
             after,
@@ -215,7 +216,7 @@ pub fn gif_frames(
         };
         let k = m.index_at(t);
         let com = m.com(k);
-        let zf = scene.floor.height_at(com[0]);
+        let zf = scene.floor.height_at(com[0], com[1]);
         let mut contents = Vec::with_capacity(2);
         for (view, half) in [(SIDE, half_side), (FRONT, half_front)] {
             let hc = com[view.h];

@@ -290,6 +290,21 @@ impl Motion {
         }
     }
 
+    /// Ends recording: the first sample error a recorder met (`error`), or no sample at
+    /// all, is an error; else [`Motion::finish`].
+    pub(crate) fn close(&mut self, error: Option<String>) -> Result<(), crate::ViewError> {
+        if let Some(e) = error {
+            return Err(crate::ViewError::InvalidInput(e));
+        }
+        self.finish();
+        if self.is_empty() {
+            return Err(crate::ViewError::InvalidInput(
+                "the run produced no samples; accepted: a run with at least one sample".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// Start and end time of the kept samples (s).
     pub fn time_span(&self) -> Option<(f64, f64)> {
         Some((*self.times.first()?, *self.times.last()?))

@@ -114,55 +114,6 @@ pub enum Footprint {
     Disc(f64),
 }
 
-/// The floor's surface height (m).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Floor {
-    /// A flat floor at height `z`.
-    Flat {
-        /// Height (m).
-        z: f64,
-    },
-    /// A step across the walking direction at `x`: `before` for smaller x, `after` beyond.
-    Step {
-        /// Edge position (m).
-        x: f64,
-        /// Height before the edge (m).
-        before: f64,
-        /// Height beyond the edge (m).
-        after: f64,
-    },
-}
-
-impl Floor {
-    /// Height of the floor under world `x` (m).
-    pub fn height_at(&self, x: f64) -> f64 {
-        match *self {
-            Floor::Flat { z } => z,
-            Floor::Step {
-                x: edge,
-                before,
-                after,
-            } => {
-                if x < edge {
-                    before
-                } else {
-                    after
-                }
-            }
-        }
-    }
-}
-
-impl From<FloorShape> for Floor {
-    fn from(f: FloorShape) -> Self {
-        match f {
-            FloorShape::Flat { z } => Floor::Flat { z },
-            FloorShape::Step { x, before, after } => Floor::Step { x, before, after },
-        }
-    }
-}
-
 /// Which walker a scene shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -184,8 +135,9 @@ pub struct Scene {
     pub feet: Vec<Foot>,
     /// Footprint drawing.
     pub footprint: Footprint,
-    /// The floor.
-    pub floor: Floor,
+    /// The floor (the contact model's own description, so the page shows the floor the
+    /// feet touched).
+    pub floor: FloorShape,
     /// Force arrows: metres of arrow per newton (0.5 m for the walker's weight).
     pub force_scale: f64,
     /// The walker's weight `m g` (N).
@@ -249,7 +201,7 @@ impl Scene {
             bodies,
             feet,
             footprint: Footprint::Ellipse([a, b]),
-            floor: c.floor_shape.into(),
+            floor: c.floor_shape,
             force_scale: WEIGHT_ARROW / weight,
             weight,
             view_height: 1.5 * (c.standing_hip_height() + c.torso.size[2]),
@@ -301,7 +253,7 @@ impl Scene {
                 },
             ],
             footprint: Footprint::Disc(0.04 * l),
-            floor: Floor::Flat { z: floor_z },
+            floor: FloorShape::Flat { z: floor_z },
             force_scale: WEIGHT_ARROW / weight,
             weight,
             view_height: 1.5 * l,

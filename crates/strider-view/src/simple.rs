@@ -42,6 +42,10 @@ pub struct SimpleStep {
     pub world: World,
 }
 
+fn stance_label(left: bool) -> String {
+    if left { "left stance" } else { "right stance" }.into()
+}
+
 fn leg_rotation(hip: [f64; 3], foot: [f64; 3]) -> [f64; 4] {
     let d = Vector3::from(foot) - Vector3::from(hip);
     let r = UnitQuaternion::rotation_between(&-Vector3::z(), &d)
@@ -118,11 +122,7 @@ impl SimpleRecorder {
         });
         self.motion.states.push(StateMark {
             t: s.t_start,
-            label: if s.world.stance_left {
-                "left stance".into()
-            } else {
-                "right stance".into()
-            },
+            label: stance_label(s.world.stance_left),
         });
         let mut next = s.world;
         next.advance(&w, &s.x_minus, &s.u);
@@ -205,22 +205,10 @@ impl SimpleRecorder {
             });
             self.motion.states.push(StateMark {
                 t,
-                label: if world.stance_left {
-                    "left stance".into()
-                } else {
-                    "right stance".into()
-                },
+                label: stance_label(world.stance_left),
             });
         }
-        if let Some(e) = self.error.take() {
-            return Err(ViewError::InvalidInput(e));
-        }
-        self.motion.finish();
-        if self.motion.is_empty() {
-            return Err(ViewError::InvalidInput(
-                "the walk produced no samples; accepted: a walk with at least one sample".into(),
-            ));
-        }
+        self.motion.close(self.error.take())?;
         let mut m = self.motion;
         m.fall = fell.map(|(t, reason)| FallMark { t, reason });
         let w = self.walker;

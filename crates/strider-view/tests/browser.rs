@@ -14,8 +14,9 @@ use std::sync::OnceLock;
 use strider_biped::scenarios::{run_scenario, Scenario};
 use strider_biped::{Biped, BipedConfig};
 use strider_gait::{walk, WalkOptions, WalkParams};
-use strider_simple::{find_cycle, CycleOptions, SimpleWalker, SpeedSpec};
-use strider_view::{BipedRecorder, Motion, Scene, SimpleRecorder};
+use strider_view::{BipedRecorder, Motion, Scene};
+
+mod common;
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
@@ -259,30 +260,7 @@ fn biped_and_simple_walker_pages_load_without_console_errors() {
         "panel state"
     );
     // The simple walker, open loop from its limit cycle.
-    let w = SimpleWalker::default();
-    let c = find_cycle(
-        &w,
-        [-0.3, 0.05],
-        SpeedSpec::HipRate(1.2),
-        &CycleOptions::default(),
-    )
-    .unwrap();
-    let mut rec = SimpleRecorder::new(&w);
-    let mut samples = Vec::new();
-    let mut steps = Vec::new();
-    let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| samples.push((t, hip, *x));
-    strider_simple::walk(
-        &w,
-        &c.x_star,
-        4,
-        &Default::default(),
-        |_, _| c.u_star,
-        |r| steps.push(*r),
-        Some((0.01, &mut obs)),
-    );
-    samples.iter().for_each(|(t, h, x)| rec.sample(*t, *h, x));
-    steps.iter().for_each(|r| rec.walk_step(r));
-    let (scene, motion) = rec.finish(None, "open loop").unwrap();
+    let (_, scene, motion) = common::simple_walk(4, 0.01);
     let spage = strider_view::write_viewer(&out_dir("simple"), &scene, &motion).unwrap();
     let dom = load(&exe, &spage, "t=1&view=follow");
     assert!(dom.contains(r#"<td id="p-step">2 of 4"#), "panel step");

@@ -5,9 +5,10 @@ use std::ops::ControlFlow;
 use strider_biped::scenarios::{run_scenario, Scenario};
 use strider_biped::sim::Sample;
 use strider_biped::{Biped, BipedConfig, Side};
-use strider_simple::{find_cycle, CycleOptions, SimpleWalker, SpeedSpec};
 use strider_view::gif::{gif_frames, GifOptions};
-use strider_view::{BipedRecorder, Shape, SimpleRecorder};
+use strider_view::{BipedRecorder, Shape};
+
+mod common;
 
 fn extent(p: &[(f64, f64)]) -> (f64, f64) {
     let w = p.iter().map(|q| q.0).fold(f64::MIN, f64::max)
@@ -93,30 +94,7 @@ fn biped_scene_and_poses_follow_the_config() {
 /// each touchdown lands where the swing foot was at the end of the step.
 #[test]
 fn simple_walker_legs_keep_their_length_and_feet_land_where_they_swung() {
-    let w = SimpleWalker::default();
-    let c = find_cycle(
-        &w,
-        [-0.3, 0.05],
-        SpeedSpec::HipRate(1.2),
-        &CycleOptions::default(),
-    )
-    .unwrap();
-    let mut rec = SimpleRecorder::new(&w);
-    let mut samples = Vec::new();
-    let mut steps = Vec::new();
-    let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| samples.push((t, hip, *x));
-    strider_simple::walk(
-        &w,
-        &c.x_star,
-        3,
-        &Default::default(),
-        |_, _| c.u_star,
-        |r| steps.push(*r),
-        Some((0.005, &mut obs)),
-    );
-    samples.iter().for_each(|(t, h, x)| rec.sample(*t, *h, x));
-    steps.iter().for_each(|r| rec.walk_step(r));
-    let (scene, m) = rec.finish(None, "open loop").unwrap();
+    let (w, scene, m) = common::simple_walk(3, 0.005);
     assert_eq!(m.touchdowns.len(), 3);
     let dist = |a: [f64; 3], b: [f64; 3]| {
         ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
