@@ -70,10 +70,16 @@ fn scenarios(c: &mut Criterion) {
     ] {
         g.bench_function(name, |b| {
             b.iter(|| {
-                let s = run_scenario(biped.clone(), scenario, duration, 1e-3, |s| {
-                    black_box(s.t);
-                    ControlFlow::Continue(())
-                })
+                let s = run_scenario(
+                    biped.clone(),
+                    scenario,
+                    duration,
+                    &Default::default(),
+                    |s| {
+                        black_box(s.t);
+                        ControlFlow::Continue(())
+                    },
+                )
                 .unwrap();
                 black_box(s.duration)
             })

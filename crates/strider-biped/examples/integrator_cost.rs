@@ -11,7 +11,7 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector};
 use strider_biped::jacobian::JacobianWorkspace;
 use strider_biped::scenarios::Scenario;
-use strider_biped::sim::{JacobianKind, Simulation};
+use strider_biped::sim::{JacobianKind, Simulation, SimulationOptions};
 use strider_biped::{Biped, BipedConfig, Workspace, NQ, NV};
 use strider_stiff::Method;
 
@@ -64,9 +64,13 @@ fn main() {
             (Method::Ros34pw2, JacobianKind::FiniteDifference),
         ] {
             let (q, v, mode) = biped.scenario(scenario);
-            let mut sim = Simulation::new(biped.clone(), &q, &v, mode).expect("scenario state");
-            sim.set_method(method);
-            sim.set_jacobian(kind);
+            let settings = SimulationOptions {
+                method,
+                jacobian: kind,
+                ..Default::default()
+            };
+            let mut sim =
+                Simulation::new(biped.clone(), &q, &v, mode, &settings).expect("scenario state");
             let t0 = Instant::now();
             let _ = sim.advance(scenario.default_duration(), |_| ControlFlow::Continue(()));
             let wall = t0.elapsed().as_secs_f64();

@@ -17,7 +17,7 @@ fn main() {
         .unwrap_or(scenario.default_duration());
     let biped = Biped::new(BipedConfig::default()).expect("default model");
     let t0 = std::time::Instant::now();
-    let s = run_scenario(biped, scenario, duration, 1e-3, |_| {
+    let s = run_scenario(biped, scenario, duration, &Default::default(), |_| {
         ControlFlow::Continue(())
     })
     .expect("run");

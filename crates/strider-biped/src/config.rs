@@ -127,29 +127,9 @@ impl AlignerParams {
     pub const OFF: AlignerParams = AlignerParams { kp: 0.0, kd: 0.0 };
 }
 
-/// Tolerances of the stiff integrator.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IntegratorParams {
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance (m, rad, m/s, rad/s alike).
-    pub atol: f64,
-    /// Largest step (s).
-    pub max_step: f64,
-}
-
-impl Default for IntegratorParams {
-    fn default() -> Self {
-        IntegratorParams {
-            rtol: 1e-6,
-            atol: 1e-8,
-            max_step: 0.01,
-        }
-    }
-}
-
-/// The whole biped: bodies, geometry, floor, submodels, aligner, integrator.
+/// The whole biped: bodies, geometry, floor and joint submodels. How it is simulated
+/// (integrator, tolerances, sampling) is [`crate::SimulationOptions`]; the aligner's gains
+/// are the controller's ([`crate::Mode::aligner`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BipedConfig {
@@ -177,10 +157,6 @@ pub struct BipedConfig {
     pub floor_shape: FloorShape,
     /// Joint submodels and default actuator gains.
     pub joints: JointParams,
-    /// Aligner gains (default: off).
-    pub aligner: AlignerParams,
-    /// Integrator tolerances.
-    pub integrator: IntegratorParams,
 }
 
 impl Default for BipedConfig {
@@ -218,8 +194,6 @@ impl Default for BipedConfig {
             floor: FloorParams::default(),
             floor_shape: FloorShape::default(),
             joints: JointParams::default(),
-            aligner: AlignerParams::OFF,
-            integrator: IntegratorParams::default(),
         }
     }
 }
@@ -262,6 +236,25 @@ fn check_inertia(name: &str, i: [f64; 3]) -> Result<(), BipedError> {
 impl BipedConfig {
     /// Reads a TOML file's text; missing fields take the defaults.
     pub fn from_toml(text: &str) -> Result<Self, BipedError> {
+        // Two former fields, named with where they went rather than as unknown.
+        if let Ok(t) = text.parse::<toml::Table>() {
+            for (key, home) in [
+                (
+                    "integrator",
+                    "the simulation options (SimulationOptions; --rtol)",
+                ),
+                (
+                    "aligner",
+                    "the walk parameters' `aligner` (WalkParams; --aligner)",
+                ),
+            ] {
+                if t.contains_key(key) {
+                    return Err(BipedError::Config(format!(
+                        "`{key}` is no longer a model field: it is {home}"
+                    )));
+                }
+            }
+        }
         let c: BipedConfig =
             toml::from_str(text).map_err(|e| BipedError::Config(format!("TOML: {e}")))?;
         c.validate()?;
@@ -316,17 +309,6 @@ impl BipedConfig {
             non_negative(&format!("{name}.kp"), g.kp)?;
             non_negative(&format!("{name}.kd"), g.kd)?;
         }
-        non_negative("aligner.kp", self.aligner.kp)?;
-        non_negative("aligner.kd", self.aligner.kd)?;
-        let it = &self.integrator;
-        if !(it.rtol.is_finite() && it.rtol > 0.0 && it.rtol < 1.0) {
-            return Err(BipedError::Config(format!(
-                "integrator.rtol = {}; accepted: 0 < rtol < 1",
-                it.rtol
-            )));
-        }
-        positive("integrator.atol", it.atol)?;
-        positive("integrator.max_step", it.max_step)?;
         Ok(())
     }
 
@@ -380,11 +362,22 @@ mod tests {
         let c = BipedConfig::default();
         let back = BipedConfig::from_toml(&c.to_toml()).unwrap();
         assert_eq!(back, c);
-        let p =
-            BipedConfig::from_toml("gravity = 1.62\n[aligner]\nkp = 100.0\nkd = 13.0\n").unwrap();
+        let p = BipedConfig::from_toml("gravity = 1.62\n[joints.hip]\nkp = 100.0\nkd = 13.0\n")
+            .unwrap();
         assert_eq!(p.gravity, 1.62);
-        assert_eq!(p.aligner, AlignerParams::WALK_3D);
+        assert_eq!(
+            p.joints.hip,
+            Gains {
+                kp: 100.0,
+                kd: 13.0
+            }
+        );
         assert_eq!(p.torso, c.torso);
+        // Former fields are refused naming where they went.
+        let e = BipedConfig::from_toml("[integrator]\nrtol = 1e-6\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("simulation options"), "{e}");
     }
 
     #[test]

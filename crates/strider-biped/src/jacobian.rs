@@ -186,30 +186,6 @@ fn unit_screw(m: usize) -> Motion {
     motion6(&e)
 }
 
-fn force_scaled(f: &Force, k: f64) -> Force {
-    Force::new(f.linear * k, f.angular * k)
-}
-
-fn force_sub(a: &Force, b: &Force) -> Force {
-    Force::new(a.linear - b.linear, a.angular - b.angular)
-}
-
-fn force_add(a: &Force, b: &Force) -> Force {
-    Force::new(a.linear + b.linear, a.angular + b.angular)
-}
-
-fn motion_add(a: &Motion, b: &Motion) -> Motion {
-    Motion::new(a.linear + b.linear, a.angular + b.angular)
-}
-
-fn motion_sub(a: &Motion, b: &Motion) -> Motion {
-    Motion::new(a.linear - b.linear, a.angular - b.angular)
-}
-
-fn motion_scaled(m: &Motion, k: f64) -> Motion {
-    Motion::new(m.linear * k, m.angular * k)
-}
-
 /// Forward-difference step for a quantity of size `x` (as the integrator's FD Jacobian).
 fn fd_step(x: f64) -> f64 {
     let d = f64::EPSILON.sqrt() * x.abs().max(1.0);
@@ -318,8 +294,8 @@ impl Biped {
                     for m in 0..6 {
                         let s = shifted.act_motion(&unit_screw(m));
                         jw.s0[m] = s;
-                        vel = motion_add(&vel, &motion_scaled(&s, v[iv + m]));
-                        acc = motion_add(&acc, &motion_scaled(&s, a_star[iv + m]));
+                        vel = vel + (s * v[iv + m]);
+                        acc = acc + (s * a_star[iv + m]);
                     }
                     jw.s[i] = Motion::zero();
                     jw.vel[i] = vel;
@@ -331,27 +307,21 @@ impl Biped {
                     jw.s[i] = s;
                     let parent = model.parents[i].unwrap_or(0);
                     let (vp, ap) = (jw.vel[parent], jw.acc[parent]);
-                    let vj = motion_scaled(&s, v[iv]);
-                    let vel = motion_add(&vp, &vj);
+                    let vj = s * v[iv];
+                    let vel = vp + vj;
                     jw.vel[i] = vel;
-                    jw.acc[i] = motion_add(
-                        &motion_add(&ap, &motion_scaled(&s, a_star[iv])),
-                        &vel.cross_motion(&vj),
-                    );
+                    jw.acc[i] = (ap + (s * a_star[iv])) + vel.cross_motion(&vj);
                 }
             }
             jw.h[i] = jw.inertia[i] * jw.vel[i];
             let ia = jw.inertia[i] * jw.acc[i];
-            jw.force[i] = force_sub(
-                &force_add(&ia, &jw.vel[i].cross_force(&jw.h[i])),
-                &jw.fext[i],
-            );
+            jw.force[i] = (ia + jw.vel[i].cross_force(&jw.h[i])) - jw.fext[i];
         }
         // Composite wrenches (leaves to root).
         let mut composite = jw.force;
         for i in (1..NB).rev() {
             if let Some(p) = model.parents[i] {
-                composite[p] = force_add(&composite[p], &composite[i]);
+                composite[p] = composite[p] + composite[i];
             }
         }
 
@@ -400,7 +370,7 @@ impl Biped {
                     om[m - 9] += d;
                 }
                 let w = self.floor_wrench(mode, side, &r, &c, &vc, &om, &origin);
-                jw.foot_jac[k][m] = force_scaled(&force_sub(&w, &base), 1.0 / d);
+                jw.foot_jac[k][m] = (w - base) * (1.0 / d);
             }
         }
         let omega0 = jw.vel[0].angular;
@@ -480,7 +450,7 @@ impl Biped {
                 // change differs from a rigid transport: only those two terms remain.
                 b = 0;
                 let z = jw.s0[d];
-                let da_w = motion_scaled(&z.cross_motion(&a_world), -1.0);
+                let da_w = z.cross_motion(&a_world) * (-1.0);
                 let turns = z.angular != Vector3::zeros();
                 for i in 0..NB {
                     let mut df = if turns {
@@ -492,7 +462,7 @@ impl Biped {
                         let dvi = z.cross_motion(&jw.vel[i]);
                         let dext = self.dfext(jw, i, &z, &dvi);
                         let transported = z.cross_force(&jw.fext[i]);
-                        df = force_sub(&df, &force_sub(&dext, &transported));
+                        df = df - (dext - transported);
                     }
                     df_c[i] = df;
                 }
@@ -517,13 +487,11 @@ impl Biped {
                     };
                     let dsi = z.cross_motion(&jw.s[i]);
                     ds[i] = dsi;
-                    let dsq = motion_scaled(&dsi, v[iv]);
-                    let dvi = motion_add(&dvp, &dsq);
-                    let sq = motion_scaled(&jw.s[i], v[iv]);
-                    let dai = motion_add(
-                        &motion_add(&dap, &motion_scaled(&dsi, a_star[iv])),
-                        &motion_add(&dvi.cross_motion(&sq), &jw.vel[i].cross_motion(&dsq)),
-                    );
+                    let dsq = dsi * v[iv];
+                    let dvi = dvp + dsq;
+                    let sq = jw.s[i] * v[iv];
+                    let dai = (dap + (dsi * a_star[iv]))
+                        + (dvi.cross_motion(&sq) + jw.vel[i].cross_motion(&dsq));
                     dv_b[i] = dvi;
                     da_b[i] = dai;
                     df_c[i] = self.body_force_derivative(jw, i, Some(&z), &dvi, &dai);
@@ -553,8 +521,8 @@ impl Biped {
                     } else {
                         let p = model.parents[i].unwrap_or(0);
                         let dvi = dv_b[p];
-                        let sq = motion_scaled(&jw.s[i], v[iv]);
-                        (dvi, motion_add(&da_b[p], &dvi.cross_motion(&sq)))
+                        let sq = jw.s[i] * v[iv];
+                        (dvi, (da_b[p] + dvi.cross_motion(&sq)))
                     };
                     dv_b[i] = dvi;
                     da_b[i] = dai;
@@ -565,13 +533,13 @@ impl Biped {
             for i in (1..NB).rev() {
                 if jw.subtree[b][i] && i != b {
                     if let Some(p) = model.parents[i] {
-                        df_c[p] = force_add(&df_c[p], &df_c[i]);
+                        df_c[p] = df_c[p] + df_c[i];
                     }
                 }
             }
             let mut k = b;
             while let Some(p) = model.parents[k] {
-                df_c[p] = force_add(&df_c[p], &df_c[k]);
+                df_c[p] = df_c[p] + df_c[k];
                 k = p;
             }
             let col = &mut jw.g_dir[d];
@@ -667,10 +635,7 @@ impl Biped {
                                 }
                             };
                             pw.data.v[i] = match model.parents[i] {
-                                Some(p) => motion_add(
-                                    &pw.data.li_m_i[i].inv_act_motion(&pw.data.v[p]),
-                                    &vj,
-                                ),
+                                Some(p) => pw.data.li_m_i[i].inv_act_motion(&pw.data.v[p]) + vj,
                                 None => vj,
                             };
                         }
@@ -850,8 +815,8 @@ impl Biped {
                     dv.angular.z,
                 ];
                 for m in 0..6 {
-                    out = force_add(&out, &force_scaled(&a[m], zs[m]));
-                    out = force_add(&out, &force_scaled(&a[6 + m], ds[m]));
+                    out = out + (a[m] * zs[m]);
+                    out = out + (a[6 + m] * ds[m]);
                 }
             }
         }
@@ -861,7 +826,7 @@ impl Biped {
             for m in 0..3 {
                 t += a[m] * z.angular[m] + a[3 + m] * dv.angular[m];
             }
-            out = force_add(&out, &Force::new(Vector3::zeros(), t));
+            out = out + Force::new(Vector3::zeros(), t);
         }
         out
     }
@@ -883,18 +848,12 @@ impl Biped {
         // With dI x = z ×* (I x) - I (z × x):
         // df = dI a + I da + dv ×* h + v ×* (dI v + I dv) - dfext.
         let ia = *inertia * jw.acc[i];
-        let t1 = force_add(
-            &zz.cross_force(&ia),
-            &(*inertia * motion_sub(da, &zz.cross_motion(&jw.acc[i]))),
-        );
-        let dh = force_add(
-            &zz.cross_force(&jw.h[i]),
-            &(*inertia * motion_sub(dv, &zz.cross_motion(v))),
-        );
-        let t2 = force_add(&dv.cross_force(&jw.h[i]), &v.cross_force(&dh));
-        let df = force_add(&t1, &t2);
+        let t1 = zz.cross_force(&ia) + (*inertia * (*da - zz.cross_motion(&jw.acc[i])));
+        let dh = zz.cross_force(&jw.h[i]) + (*inertia * (*dv - zz.cross_motion(v)));
+        let t2 = dv.cross_force(&jw.h[i]) + v.cross_force(&dh);
+        let df = t1 + t2;
         if jw.has_fext[i] {
-            force_sub(&df, &self.dfext(jw, i, zz, dv))
+            df - self.dfext(jw, i, zz, dv)
         } else {
             df
         }

@@ -23,17 +23,18 @@ pub mod config;
 pub mod dynamics;
 pub mod export;
 pub mod jacobian;
+pub mod layout;
 pub mod model;
 pub mod output;
 pub mod scenarios;
 pub mod sim;
 pub mod submodels;
 
-pub use config::{
-    AlignerParams, BipedConfig, BoxBody, FootBody, Gains, IntegratorParams, JointParams,
-};
+pub use config::{AlignerParams, BipedConfig, BoxBody, FootBody, Gains, JointParams};
 pub use dynamics::{Evaluation, FootReport, Workspace};
+pub use layout::NY;
 pub use model::{torso_orientation, Biped, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV};
+pub use sim::{FallReason, FallReport, SimEnd, Simulation, SimulationOptions};
 pub use submodels::{Drive, KneeLock, Mode};
 
 /// Errors of the biped layer: bad configuration or bad input, each message naming the value

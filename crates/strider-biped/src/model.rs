@@ -204,19 +204,19 @@ impl Biped {
         })
     }
 
-    /// Body index of `side`'s foot in the tree.
+    /// Body index of `side`'s foot in the tree ([`crate::layout::foot_body`]).
     pub fn foot_body(side: Side) -> usize {
-        4 + 4 * side.index()
+        crate::layout::foot_body(side)
     }
 
-    /// Index of joint `j` in `q` (configuration vector).
+    /// Index of joint `j` in `q` (configuration vector; [`crate::layout::q::JOINTS`]).
     pub fn q_index(j: usize) -> usize {
-        7 + j
+        crate::layout::q::JOINTS.start + j
     }
 
-    /// Index of joint `j` in `v` (velocity vector).
+    /// Index of joint `j` in `v` (velocity vector; [`crate::layout::v::JOINTS`]).
     pub fn v_index(j: usize) -> usize {
-        6 + j
+        crate::layout::v::JOINTS.start + j
     }
 
     /// Upright standing configuration: all joints at `joints`, the torso level, its

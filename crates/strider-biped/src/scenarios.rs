@@ -17,7 +17,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use crate::model::{Biped, Joint, Side};
-use crate::sim::{Advance, Fall, Sample, SimEvent, SimStats, Simulation};
+use crate::sim::{FallReport, Sample, SimEnd, SimEvent, SimStats, Simulation, SimulationOptions};
 use crate::submodels::{Drive, KneeLock, Mode};
 use crate::{AlignerParams, BipedError, Gains};
 
@@ -165,17 +165,18 @@ pub struct Summary {
     /// Integration segments (restarts at located events).
     pub segments: usize,
     /// `null`, or why and when the biped fell.
-    pub fell: Option<Fall>,
+    pub fell: Option<FallReport>,
     /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
     pub events: Vec<SimEvent>,
 }
 
-/// Runs `scenario` for `duration` seconds, handing every output sample to `observer`.
+/// Runs `scenario` for `duration` seconds, integrated and sampled as `settings` says,
+/// handing every output sample to `observer`.
 pub fn run_scenario<O>(
     biped: Biped,
     scenario: Scenario,
     duration: f64,
-    sample_dt: f64,
+    settings: &SimulationOptions,
     mut observer: O,
 ) -> Result<Summary, BipedError>
 where
@@ -187,8 +188,7 @@ where
         )));
     }
     let (q, v, mode) = biped.scenario(scenario);
-    let mut sim = Simulation::new(biped, &q, &v, mode)?;
-    sim.sample_dt = sample_dt;
+    let mut sim = Simulation::new(biped, &q, &v, mode, settings)?;
     let energy_start = sim.energy().total();
     let mut max_slip: f64 = 0.0;
     let outcome = sim.advance(duration, |s| {
@@ -216,7 +216,7 @@ where
         jacobians: stats.jacobians,
         segments: stats.segments,
         fell: match outcome {
-            Advance::Fell(f) => Some(f),
+            SimEnd::Fell(f) => Some(f),
             _ => None,
         },
         events: sim.events.clone(),

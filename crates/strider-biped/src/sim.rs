@@ -17,8 +17,8 @@
 use std::ops::ControlFlow;
 
 use nalgebra::{DMatrix, DVector};
-pub use strider_stiff::Direction;
-use strider_stiff::{integrate, Method, Options, StiffSystem, Stop};
+pub use strider_stiff::Crossing;
+use strider_stiff::{integrate, IntegrationFailure, Method, Options, StiffSystem, Stop};
 
 use crate::dynamics::{Energy, FootReport};
 use crate::jacobian::JacobianWorkspace;
@@ -26,8 +26,7 @@ use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::submodels::Mode;
 use crate::{BipedError, Workspace};
 
-/// Dimension of the ODE state `y = [q; v]`.
-pub const NY: usize = NQ + NV;
+pub use crate::layout::NY;
 
 /// Event indices of [`BipedOde`].
 const EV_FOOT: usize = 0; // + side: lowest point height above the floor
@@ -103,9 +102,9 @@ pub trait Supervisor {
         let _ = (probe, out);
     }
     /// Which crossings of event `index` count.
-    fn event_direction(&self, index: usize) -> Direction {
+    fn event_direction(&self, index: usize) -> Crossing {
         let _ = index;
-        Direction::Both
+        Crossing::Both
     }
     /// Writes continuous joint torques (N m, joint order; `tau` is zero on entry), added to
     /// the submodels' torques and counted as actuator torques.
@@ -113,7 +112,7 @@ pub trait Supervisor {
         let _ = (probe, tau);
     }
     /// Called at a located crossing of event `index`; may change `mode`. `Break` ends the
-    /// current [`Simulation::advance_with`] call with [`Advance::Stopped`].
+    /// current [`Simulation::advance_with`] call with [`SimEnd::Stopped`] naming `index`.
     fn on_event(&mut self, index: usize, probe: &Probe, mode: &mut Mode) -> ControlFlow<()> {
         let _ = (index, probe, mode);
         ControlFlow::Continue(())
@@ -145,6 +144,9 @@ struct BipedOde<'a> {
     mode: &'a Mode,
     fall_height: f64,
     sup: &'a dyn Supervisor,
+    /// The first evaluation that failed inside the integrator's callbacks (which cannot
+    /// return errors); the segment's result is that error.
+    error: Option<BipedError>,
 }
 
 impl StiffSystem for BipedOde<'_> {
@@ -234,7 +236,10 @@ impl StiffSystem for BipedOde<'_> {
             .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t)))
         {
             Ok(()) => self.ws.feet,
-            Err(_) => [FootReport::default(); 2],
+            Err(e) => {
+                self.error.get_or_insert(e);
+                [FootReport::default(); 2]
+            }
         };
         {
             let probe = Probe {
@@ -264,21 +269,22 @@ impl StiffSystem for BipedOde<'_> {
         out[EV_FALL] = q[2] - self.fall_height;
     }
 
-    fn event_direction(&self, index: usize) -> Direction {
+    fn event_direction(&self, index: usize) -> Crossing {
         match index {
-            EV_FOOT | 1 => Direction::Both,
+            EV_FOOT | 1 => Crossing::Both,
             i if i >= N_EVENTS => self.sup.event_direction(i - N_EVENTS),
-            _ => Direction::Falling,
+            _ => Crossing::Falling,
         }
     }
 }
 
-/// Something that happened at a located instant.
+/// Something that happened at a located instant. (The walking controller's *touchdown*,
+/// the swing foot's load reaching a threshold, is its own event, not this contact.)
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SimEvent {
-    /// The foot's lowest point entered the floor.
-    Touchdown {
+    /// The foot's lowest point entered the floor (contact made).
+    Contact {
         /// Which foot.
         side: Side,
         /// When (s).
@@ -307,11 +313,57 @@ pub enum SimEvent {
     },
 }
 
-/// Why a simulation ended before its end time. Falling is an outcome, not an error.
+/// Why the biped counts as fallen: the simulation's own reasons and the walk runner's.
+/// Serialised (and displayed) as the sentence that says it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FallReason {
+    /// The torso's centre went below the fall height (m).
+    TorsoLow {
+        /// The fall height (m).
+        height: f64,
+    },
+    /// The integrator gave up: a numerical breakdown reported as an outcome with its time
+    /// rather than a NaN passed on.
+    IntegrationStopped(IntegrationFailure),
+    /// No walking-controller touchdown within the longest step allowed (s).
+    Stalled {
+        /// The longest step (s).
+        max_step_time: f64,
+    },
+    /// The walking controller stopped the simulation without a touchdown.
+    NoTouchdown,
+    /// The torso's z axis tilted more than `limit` from vertical at a touchdown (rad).
+    TorsoTilted {
+        /// The limit (rad).
+        limit: f64,
+    },
+}
+
+impl std::fmt::Display for FallReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FallReason::TorsoLow { height } => write!(f, "torso centre below {height:.3} m"),
+            FallReason::IntegrationStopped(reason) => write!(f, "integration stopped: {reason}"),
+            FallReason::Stalled { max_step_time } => {
+                write!(f, "no touchdown within {max_step_time} s (stalled)")
+            }
+            FallReason::NoTouchdown => write!(f, "controller stopped without a touchdown"),
+            FallReason::TorsoTilted { limit } => write!(f, "torso tilted more than {limit} rad"),
+        }
+    }
+}
+
+impl serde::Serialize for FallReason {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+/// A fall: why and when. Falling is an outcome, not an error.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Fall {
-    /// What happened, in words.
-    pub reason: String,
+pub struct FallReport {
+    /// Why.
+    pub reason: FallReason,
     /// When (s).
     pub t: f64,
 }
@@ -350,6 +402,82 @@ pub struct Sample {
     pub aligner_torque: nalgebra::Vector3<f64>,
 }
 
+/// How a biped is simulated: the integrator, its tolerances and the output sampling. One
+/// validated struct, apart from the model, so changing a tolerance rebuilds nothing.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationOptions {
+    /// The integration method (see the module docs for why RODAS4).
+    pub method: Method,
+    /// How the integrator gets the Jacobian.
+    pub jacobian: JacobianKind,
+    /// Relative tolerance, `0 < rtol < 1`.
+    pub rtol: f64,
+    /// Absolute tolerance (m, rad, m/s, rad/s alike), > 0.
+    pub atol: f64,
+    /// Largest step (s), > 0.
+    pub max_step: f64,
+    /// Spacing of output samples (s), > 0; `inf` for none but the first.
+    pub sample_dt: f64,
+    /// A segment after an event starts with the step size the integrator would have tried
+    /// next (`true`) or with a fresh initial-step estimate.
+    pub restart_with_h_next: bool,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            // With the exact analytic Jacobian the classical method takes far fewer steps
+            // than the W-method (whose reused Jacobian goes stale at contact changes).
+            method: Method::Rodas4,
+            jacobian: JacobianKind::Analytic,
+            rtol: 1e-6,
+            atol: 1e-8,
+            max_step: 0.01,
+            sample_dt: 1e-3,
+            restart_with_h_next: true,
+        }
+    }
+}
+
+impl SimulationOptions {
+    /// These options with `rtol` and `atol = rtol / 100`, the pairing of the gait finders.
+    pub fn with_rtol(self, rtol: f64) -> Self {
+        SimulationOptions {
+            rtol,
+            atol: rtol * 1e-2,
+            ..self
+        }
+    }
+
+    /// These options with samples every `sample_dt` seconds.
+    pub fn with_sample_dt(self, sample_dt: f64) -> Self {
+        SimulationOptions { sample_dt, ..self }
+    }
+
+    /// Checks every value; the error names the first bad one and its accepted range.
+    pub fn validate(&self) -> Result<(), BipedError> {
+        let bad = |name: &str, v: f64, range: &str| {
+            Err(BipedError::Config(format!(
+                "simulation.{name} = {v}; accepted: {range}"
+            )))
+        };
+        if !(self.rtol > 0.0 && self.rtol < 1.0) {
+            return bad("rtol", self.rtol, "0 < rtol < 1");
+        }
+        if !(self.atol.is_finite() && self.atol > 0.0) {
+            return bad("atol", self.atol, "finite and > 0");
+        }
+        if !(self.max_step.is_finite() && self.max_step > 0.0) {
+            return bad("max_step", self.max_step, "finite and > 0 s");
+        }
+        if !(self.sample_dt > 0.0) {
+            return bad("sample_dt", self.sample_dt, "> 0 s (inf: no samples)");
+        }
+        Ok(())
+    }
+}
+
 /// A running simulation: the biped, its discrete mode, its state and counters.
 pub struct Simulation {
     /// The biped.
@@ -367,11 +495,9 @@ pub struct Simulation {
     pub events: Vec<SimEvent>,
     /// The torso centre's height below which the biped counts as fallen (m).
     pub fall_height: f64,
-    /// Spacing of output samples (s); samples are taken from the dense output.
-    pub sample_dt: f64,
+    /// How it is integrated and sampled (samples come from the dense output).
+    settings: SimulationOptions,
     options: Options,
-    jacobian: JacobianKind,
-    restart_with_h_next: bool,
     h_next: Option<f64>,
     ws: Workspace,
     jac_ws: JacobianWorkspace,
@@ -382,15 +508,29 @@ pub struct Simulation {
 
 /// How a call to [`Simulation::advance`] ended.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Advance {
+pub enum SimEnd {
     /// The end time was reached.
     Reached,
     /// The biped fell.
-    Fell(Fall),
+    Fell(FallReport),
     /// The observer asked to stop.
     Interrupted,
-    /// The supervisor asked to stop (at one of its events).
-    Stopped,
+    /// The supervisor asked to stop at its event `event` (its own index, from 0).
+    Stopped {
+        /// Which of the supervisor's events.
+        event: usize,
+    },
+}
+
+/// The stiff integrator's options for `settings`.
+fn integrator_options(settings: &SimulationOptions) -> Options {
+    Options {
+        method: settings.method,
+        rtol: settings.rtol,
+        atol: settings.atol,
+        max_step: settings.max_step,
+        ..Options::default()
+    }
 }
 
 fn check_finite(name: &str, x: &[f64], len: usize) -> Result<(), BipedError> {
@@ -439,22 +579,19 @@ impl Biped {
 }
 
 impl Simulation {
-    /// A simulation from `(q, v)` at `t = 0` under `mode`. Floor switches armed in `mode`
-    /// are completed at once if the foot is already out of the floor. Integrates with
-    /// [`Method::Rodas4`] and [`JacobianKind::Analytic`] (see [`Simulation::set_method`] and
-    /// [`Simulation::set_jacobian`]) to the configuration's tolerances.
-    pub fn new(biped: Biped, q: &[f64], v: &[f64], mode: Mode) -> Result<Self, BipedError> {
+    /// A simulation from `(q, v)` at `t = 0` under `mode`, integrated and sampled as
+    /// `settings` says. Floor switches armed in `mode` are completed at once if the foot is
+    /// already out of the floor.
+    pub fn new(
+        biped: Biped,
+        q: &[f64],
+        v: &[f64],
+        mode: Mode,
+        settings: &SimulationOptions,
+    ) -> Result<Self, BipedError> {
         Biped::check_state(q, v)?;
-        let it = biped.config.integrator;
-        let options = Options {
-            // With the exact analytic Jacobian the classical method takes far fewer steps
-            // than the W-method (whose reused Jacobian goes stale at contact changes).
-            method: Method::Rodas4,
-            rtol: it.rtol,
-            atol: it.atol,
-            max_step: it.max_step,
-            ..Options::default()
-        };
+        settings.validate()?;
+        let options = integrator_options(settings);
         let mut y = DVector::zeros(NY);
         y.as_mut_slice()[..NQ].copy_from_slice(q);
         y.as_mut_slice()[NQ..].copy_from_slice(v);
@@ -470,10 +607,8 @@ impl Simulation {
             stats: SimStats::default(),
             events: Vec::new(),
             fall_height,
-            sample_dt: 1e-3,
+            settings: *settings,
             options,
-            jacobian: JacobianKind::default(),
-            restart_with_h_next: true,
             h_next: None,
             ws,
             jac_ws,
@@ -496,33 +631,20 @@ impl Simulation {
         }
     }
 
-    /// Uses `method` for the following segments.
-    pub fn set_method(&mut self, method: Method) {
-        self.options.method = method;
+    /// The integration and sampling settings in use.
+    pub fn options(&self) -> &SimulationOptions {
+        &self.settings
     }
 
-    /// The integration method in use.
-    pub fn method(&self) -> Method {
-        self.options.method
-    }
-
-    /// Uses `kind` of Jacobian for the following segments.
-    pub fn set_jacobian(&mut self, kind: JacobianKind) {
-        self.jacobian = kind;
-    }
-
-    /// The kind of Jacobian in use.
-    pub fn jacobian(&self) -> JacobianKind {
-        self.jacobian
-    }
-
-    /// Whether a segment after an event starts with the step size the integrator would
-    /// have tried next (`true`, the default) or with a fresh initial-step estimate.
-    pub fn set_restart_with_h_next(&mut self, on: bool) {
-        self.restart_with_h_next = on;
-        if !on {
+    /// Uses `settings` for the following segments (validated first).
+    pub fn set_options(&mut self, settings: &SimulationOptions) -> Result<(), BipedError> {
+        settings.validate()?;
+        self.settings = *settings;
+        self.options = integrator_options(settings);
+        if !settings.restart_with_h_next {
             self.h_next = None;
         }
+        Ok(())
     }
 
     /// Configuration now.
@@ -562,7 +684,7 @@ impl Simulation {
                 self.touching[s] = touching;
                 let t = self.t;
                 self.events.push(if touching {
-                    SimEvent::Touchdown { side, t }
+                    SimEvent::Contact { side, t }
                 } else {
                     SimEvent::Liftoff { side, t }
                 });
@@ -582,9 +704,9 @@ impl Simulation {
     }
 
     /// Integrates to `t_end`, handling the internal events, calling `observer` with a
-    /// sample every [`Simulation::sample_dt`] (and at `t = 0` on the first call).
+    /// sample every [`SimulationOptions::sample_dt`] (and at `t = 0` on the first call).
     /// Returns early if the biped falls or the observer breaks.
-    pub fn advance<O>(&mut self, t_end: f64, observer: O) -> Result<Advance, BipedError>
+    pub fn advance<O>(&mut self, t_end: f64, observer: O) -> Result<SimEnd, BipedError>
     where
         O: FnMut(&Sample) -> ControlFlow<()>,
     {
@@ -598,7 +720,7 @@ impl Simulation {
         t_end: f64,
         sup: &mut dyn Supervisor,
         mut observer: O,
-    ) -> Result<Advance, BipedError>
+    ) -> Result<SimEnd, BipedError>
     where
         O: FnMut(&Sample) -> ControlFlow<()>,
     {
@@ -610,9 +732,8 @@ impl Simulation {
         }
         loop {
             if self.t >= t_end {
-                return Ok(Advance::Reached);
+                return Ok(SimEnd::Reached);
             }
-            let mut broke = false;
             // The supervisor or the mode may have changed since the last segment.
             self.jac_ws.reset_supervisor_pattern();
             let integration = {
@@ -620,23 +741,25 @@ impl Simulation {
                 let mode = self.mode;
                 let obs_ws = &mut self.obs_ws;
                 let next_sample = &mut self.next_sample;
-                let dt = self.sample_dt;
+                let dt = self.settings.sample_dt;
+                let mut sample_error = None;
                 let sup_ref: &dyn Supervisor = &*sup;
                 let mut ode = BipedOde {
                     biped,
                     ws: &mut self.ws,
-                    jw: match self.jacobian {
+                    jw: match self.settings.jacobian {
                         JacobianKind::Analytic => Some(&mut self.jac_ws),
                         JacobianKind::FiniteDifference => None,
                     },
                     mode: &mode,
                     fall_height: self.fall_height,
                     sup: sup_ref,
+                    error: None,
                 };
                 let mut buf = DVector::zeros(NY);
                 let mut options = self.options.clone();
-                options.h0 = self.h_next.filter(|_| self.restart_with_h_next);
-                integrate(&mut ode, self.t, &self.y, t_end, &options, |step| {
+                options.h0 = self.h_next.filter(|_| self.settings.restart_with_h_next);
+                let integration = integrate(&mut ode, self.t, &self.y, t_end, &options, |step| {
                     while *next_sample <= step.t1() + 1e-12 {
                         let ts = *next_sample;
                         if ts < step.t0() - 1e-12 {
@@ -646,7 +769,12 @@ impl Simulation {
                         step.eval(ts.min(step.t1()), &mut buf);
                         let (q, v) = buf.as_slice().split_at(NQ);
                         // A sample reports forces and torques, not accelerations: no ABA.
-                        let _ = biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)));
+                        if let Err(e) =
+                            biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)))
+                        {
+                            sample_error = Some(e);
+                            return ControlFlow::Break(());
+                        }
                         let sample = Sample {
                             t: ts,
                             q: DVector::from_column_slice(q),
@@ -658,13 +786,16 @@ impl Simulation {
                         };
                         *next_sample = ts + dt;
                         if observer(&sample).is_break() {
-                            broke = true;
                             return ControlFlow::Break(());
                         }
                     }
                     ControlFlow::Continue(())
                 })
-                .map_err(|e| BipedError::State(e.to_string()))?
+                .map_err(|e| BipedError::State(e.to_string()))?;
+                if let Some(e) = sample_error.or(ode.error) {
+                    return Err(e);
+                }
+                integration
             };
             self.h_next = Some(integration.h_next).filter(|h| *h > 0.0 && h.is_finite());
             let st = integration.stats;
@@ -677,21 +808,20 @@ impl Simulation {
                 Stop::End { t, y } => {
                     self.t = t;
                     self.y = y;
-                    return Ok(Advance::Reached);
+                    return Ok(SimEnd::Reached);
                 }
                 Stop::Interrupted { t, y } => {
                     self.t = t;
                     self.y = y;
-                    let _ = broke;
-                    return Ok(Advance::Interrupted);
+                    return Ok(SimEnd::Interrupted);
                 }
                 Stop::Failure { reason, t, y } => {
                     self.t = t;
                     self.y = y;
                     // A numerical breakdown of a physical simulation: report it as an
                     // outcome with its time rather than passing a NaN on.
-                    return Ok(Advance::Fell(Fall {
-                        reason: format!("integration stopped: {reason}"),
+                    return Ok(SimEnd::Fell(FallReport {
+                        reason: FallReason::IntegrationStopped(reason),
                         t,
                     }));
                 }
@@ -705,21 +835,23 @@ impl Simulation {
                     self.y = y;
                     match index {
                         EV_FALL => {
-                            return Ok(Advance::Fell(Fall {
-                                reason: format!("torso centre below {:.3} m", self.fall_height),
+                            return Ok(SimEnd::Fell(FallReport {
+                                reason: FallReason::TorsoLow {
+                                    height: self.fall_height,
+                                },
                                 t,
                             }))
                         }
                         i if i >= N_EVENTS => {
                             self.settle_switches();
                             let (q, v) = self.y.as_slice().split_at(NQ);
-                            let _ = self.biped.evaluate_controlled(
+                            self.biped.evaluate_controlled(
                                 &mut self.ws,
                                 &self.mode,
                                 q,
                                 v,
                                 Some((&*sup, t)),
-                            );
+                            )?;
                             let probe = Probe {
                                 biped: &self.biped,
                                 t,
@@ -731,7 +863,9 @@ impl Simulation {
                             let flow = sup.on_event(i - N_EVENTS, &probe, &mut self.mode);
                             self.settle_switches();
                             if flow.is_break() {
-                                return Ok(Advance::Stopped);
+                                return Ok(SimEnd::Stopped {
+                                    event: i - N_EVENTS,
+                                });
                             }
                             continue;
                         }

@@ -291,20 +291,23 @@ fn structured_solver_matches_a_dense_solve() {
 #[test]
 fn analytic_and_difference_jacobians_give_the_same_motion() {
     use std::ops::ControlFlow;
-    use strider_biped::sim::{Advance, JacobianKind, Simulation};
+    use strider_biped::sim::{JacobianKind, SimEnd, Simulation, SimulationOptions};
     use strider_stiff::Method;
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let (q, v, mode) = biped.scenario(Scenario::Stand);
     let run = |kind: JacobianKind, method: Method| {
-        let mut sim = Simulation::new(biped.clone(), &q, &v, mode).unwrap();
-        sim.set_jacobian(kind);
-        sim.set_method(method);
+        let settings = SimulationOptions {
+            jacobian: kind,
+            method,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(biped.clone(), &q, &v, mode, &settings).unwrap();
         // Knocked, so the feet roll and the knee locks and floor work.
         sim.y[NQ + 4] = 0.5;
         let out = sim
             .advance_with(0.5, &mut SpeedLike, |_| ControlFlow::Continue(()))
             .unwrap();
-        assert_eq!(out, Advance::Reached);
+        assert_eq!(out, SimEnd::Reached);
         (sim.y.clone(), sim.stats)
     };
     let (ya, sa) = run(JacobianKind::Analytic, Method::Rodas4);

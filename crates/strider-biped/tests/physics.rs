@@ -4,7 +4,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::{DVector, Matrix3, Vector3};
 use strider_biped::scenarios::{run_scenario, Scenario};
-use strider_biped::sim::{Advance, SimEvent, Simulation};
+use strider_biped::sim::{SimEnd, SimEvent, Simulation, SimulationOptions};
 use strider_biped::{Biped, BipedConfig, Drive, Joint, KneeLock, Mode, Side, NQ, NV};
 use strider_contact::{contact_force, ContactPoint, Ellipsoid, FloorParams, FloorShape};
 use strider_multibody::{
@@ -24,7 +24,14 @@ fn dropped_biped_rests_at_the_penetration_of_its_weight() {
         let weight = config.total_mass() * config.gravity;
         let expected = config.floor.static_penetration(weight / 2.0);
         let biped = Biped::new(config).unwrap();
-        let s = run_scenario(biped, Scenario::Drop, 1.5, 1e-3, go()).unwrap();
+        let s = run_scenario(
+            biped,
+            Scenario::Drop,
+            1.5,
+            &SimulationOptions::default(),
+            go(),
+        )
+        .unwrap();
         assert!(s.fell.is_none());
         for side in 0..2 {
             let rel = (s.penetration[side] - expected).abs() / expected;
@@ -41,7 +48,7 @@ fn dropped_biped_rests_at_the_penetration_of_its_weight() {
             .events
             .iter()
             .filter_map(|e| match e {
-                SimEvent::Touchdown { t, .. } => Some(*t),
+                SimEvent::Contact { t, .. } => Some(*t),
                 _ => None,
             })
             .collect();
@@ -192,15 +199,13 @@ fn sliding_foot_stops_where_the_friction_law_says() {
 fn results_converge_as_the_tolerance_tightens() {
     // The stand scenario's state at 0.5 s, against a tight reference.
     let state = |rtol: f64| {
-        let mut config = BipedConfig::default();
-        config.integrator.rtol = rtol;
-        config.integrator.atol = rtol * 1e-2;
-        let biped = Biped::new(config).unwrap();
+        let biped = Biped::new(BipedConfig::default()).unwrap();
         let (q, v, mode) = biped.scenario(Scenario::Stand);
-        let mut sim = Simulation::new(biped, &q, &v, mode).unwrap();
+        let settings = SimulationOptions::default().with_rtol(rtol);
+        let mut sim = Simulation::new(biped, &q, &v, mode, &settings).unwrap();
         // Knock it so the state is far from rest.
         sim.y[NQ + 4] = 0.5;
-        assert_eq!(sim.advance(0.5, go()).unwrap(), Advance::Reached);
+        assert_eq!(sim.advance(0.5, go()).unwrap(), SimEnd::Reached);
         sim.y.clone()
     };
     let reference = state(1e-11);
@@ -221,10 +226,8 @@ fn results_converge_as_the_tolerance_tightens() {
 
 #[test]
 fn without_floor_and_damping_energy_is_conserved() {
-    let mut config = BipedConfig::default();
-    config.integrator.rtol = 1e-9;
-    config.integrator.atol = 1e-11;
-    let biped = Biped::new(config).unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let tight = SimulationOptions::default().with_rtol(1e-9);
     let mut q = biped.standing_q(0.0).as_slice().to_vec();
     for (j, a) in [0.3, 0.1, 0.5, -0.2, -0.4, 0.05, 0.8, 0.3]
         .iter()
@@ -242,11 +245,11 @@ fn without_floor_and_damping_energy_is_conserved() {
         ..Mode::default()
     };
     // Knee end stops are dissipative; move their range out of reach for this test.
-    let mut sim = Simulation::new(biped, &q, &v, mode).unwrap();
+    let mut sim = Simulation::new(biped, &q, &v, mode, &tight).unwrap();
     sim.biped.config.joints.knee_range = [-10.0, 10.0];
     sim.fall_height = -1e9;
     let e0 = sim.energy().total();
-    assert_eq!(sim.advance(2.0, go()).unwrap(), Advance::Reached);
+    assert_eq!(sim.advance(2.0, go()).unwrap(), SimEnd::Reached);
     let e1 = sim.energy().total();
     assert!(((e1 - e0) / e0).abs() < 1e-6, "energy {e0} -> {e1}");
     let quat: f64 = sim.y.rows(3, 4).norm();
@@ -280,7 +283,7 @@ fn knee_lock_engages_at_full_extension_and_holds() {
         locked: true,
         engaged: false,
     };
-    let mut sim = Simulation::new(biped, &q, &v, mode).unwrap();
+    let mut sim = Simulation::new(biped, &q, &v, mode, &SimulationOptions::default()).unwrap();
     sim.fall_height = -1e9;
     let mut knee_track = Vec::new();
     sim.advance(1.0, |s| {
@@ -332,7 +335,7 @@ fn deferred_switch_on_waits_until_the_foot_is_out() {
     mode.floors = [strider_contact::FloorSwitch::default(); 2];
     mode.floors[0].request(true, 0.02);
     mode.floors[1].request(true, 0.02);
-    let mut sim = Simulation::new(biped, &q, &v, mode).unwrap();
+    let mut sim = Simulation::new(biped, &q, &v, mode, &SimulationOptions::default()).unwrap();
     assert!(!sim.mode.floors[0].active && sim.mode.floors[0].armed);
     let mut forces_while_in = 0.0f64;
     sim.advance(0.06, |s| {
@@ -374,18 +377,36 @@ fn bad_states_are_errors_not_nan() {
     let q = biped.standing_q(0.0).as_slice().to_vec();
     let mut bad = q.clone();
     bad[9] = f64::NAN;
-    let e = Simulation::new(biped.clone(), &bad, &[0.0; NV], Mode::default())
-        .err()
-        .unwrap();
+    let e = Simulation::new(
+        biped.clone(),
+        &bad,
+        &[0.0; NV],
+        Mode::default(),
+        &SimulationOptions::default(),
+    )
+    .err()
+    .unwrap();
     assert!(e.to_string().contains("q[9]"), "{e}");
     let mut bad = q.clone();
     bad[6] = 2.0;
-    let e = Simulation::new(biped.clone(), &bad, &[0.0; NV], Mode::default())
-        .err()
-        .unwrap();
+    let e = Simulation::new(
+        biped.clone(),
+        &bad,
+        &[0.0; NV],
+        Mode::default(),
+        &SimulationOptions::default(),
+    )
+    .err()
+    .unwrap();
     assert!(e.to_string().contains("quaternion"), "{e}");
-    let e = Simulation::new(biped, &q[..10], &[0.0; NV], Mode::default())
-        .err()
-        .unwrap();
+    let e = Simulation::new(
+        biped,
+        &q[..10],
+        &[0.0; NV],
+        Mode::default(),
+        &SimulationOptions::default(),
+    )
+    .err()
+    .unwrap();
     assert!(e.to_string().contains("exactly 15"), "{e}");
 }

@@ -328,7 +328,7 @@ pub fn design_poles(
 }
 
 /// Discrete LQR about cycle `c` on the controllable part: minimizes
-/// `sum q |x_k - x*|^2 + r |u_k - u*|^2` by Riccati iteration on `(A_c, B_c)` with
+/// `sum q |x_k - x*|^2 + r |u_k - u*|^2` ([`strider_numerics::dare`] on `(A_c, B_c)`) with
 /// `Q_c = U_c^T (q I) U_c`, `R = r I`.
 pub fn design_lqr(
     c: &LimitCycle,
@@ -349,32 +349,8 @@ pub fn design_lqr(
     let bc = uc.transpose() * to_d(&c.b);
     let qc = DMatrix::<f64>::identity(n, n) * q;
     let rm = DMatrix::<f64>::identity(2, 2) * r;
-    let mut p = qc.clone();
-    let mut kc = DMatrix::<f64>::zeros(2, n);
-    let mut converged = false;
-    for _ in 0..100_000 {
-        let s = &rm + bc.transpose() * &p * &bc;
-        let Some(si) = s.try_inverse() else {
-            return Err(ControlError::Design("R + B^T P B is singular".into()));
-        };
-        kc = si * bc.transpose() * &p * &ac;
-        let acl = &ac - &bc * &kc;
-        let pn = &qc + kc.transpose() * &rm * &kc + acl.transpose() * &p * &acl;
-        let d = (&pn - &p).norm();
-        p = pn;
-        if !p.iter().all(|v| v.is_finite()) {
-            break;
-        }
-        if d <= 1e-13 * p.norm() {
-            converged = true;
-            break;
-        }
-    }
-    if !converged {
-        return Err(ControlError::Design(
-            "the Riccati iteration did not converge".into(),
-        ));
-    }
+    let kc = strider_numerics::dare(&ac, &bc, &qc, &rm)
+        .map_err(|e| ControlError::Design(e.to_string()))?;
     let acl = &ac - &bc * &kc;
     let placed = acl
         .complex_eigenvalues()

@@ -85,7 +85,8 @@ fn main() {
             };
             let mut opts = WalkOptions {
                 steps,
-                sample_dt: f64::INFINITY,
+                simulation: strider_biped::SimulationOptions::default()
+                    .with_sample_dt(f64::INFINITY),
                 max_step_time: 2.0,
                 disturbances: Disturbances {
                     noise,

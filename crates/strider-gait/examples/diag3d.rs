@@ -25,7 +25,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let steps = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10);
     let (params, mut opts) = common3d::from_env(steps);
-    opts.sample_dt = 0.005;
+    opts.simulation.sample_dt = 0.005;
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let mut ws = Workspace::new(&biped);
     let mut recs: Vec<Rec> = Vec::new();
@@ -66,8 +66,8 @@ fn main() {
         (c * v[0] + s * v[1], -s * v[0] + c * v[1])
     };
     println!("step stance | TD: yaw roll comy vy(w) vy(h) | MID: t vy(h) yaw | foot-com y(h) at TD | width(h)");
-    let mut prev_td: Option<strider_gait::Touchdown> = None;
-    for (k, td) in r.touchdowns.iter().enumerate() {
+    let mut prev_td: Option<strider_gait::Footfall> = None;
+    for (k, td) in r.footfalls.iter().enumerate() {
         let rc = at(td.t);
         let (_, vyh) = h(rc.vcom, rc.yaw);
         let rel = [td.ankle[0] - rc.com[0], td.ankle[1] - rc.com[1], 0.0];
@@ -93,12 +93,12 @@ fn main() {
     }
     for p in &r.placements {
         // the end of this step: the next touchdown after p.0
-        let end = r.touchdowns.iter().find(|td| td.t > p.0);
+        let end = r.footfalls.iter().find(|td| td.t > p.t);
         let actual = end.map_or(f64::NAN, |td| at(td.t).com[1]);
         let foot = end.map_or(f64::NAN, |td| td.ankle[1]);
         println!(
             "place t {:.3} {:?} splay {:+.3} y_end pred {:+.3} sim {:+.3} | foot y {:+.3}",
-            p.0, p.1, p.2, p.3, actual, foot
+            p.t, p.swing, p.splay, p.predicted_y, actual, foot
         );
     }
     let last = recs.last().unwrap();

@@ -1,18 +1,19 @@
 //! Finds the 2D periodic gait and prints its multipliers.
 use strider_biped::{Biped, BipedConfig};
-use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions};
+use strider_gait::gait::{find_gait, GaitOptions};
 use strider_gait::WalkParams;
 
 fn main() {
-    let mut config = BipedConfig::default();
-    config.integrator.rtol = 1e-9;
-    config.integrator.atol = 1e-11;
-    let biped = Biped::new(config).unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
     let params = WalkParams::two_d();
+    let opts = GaitOptions {
+        simulation: strider_biped::SimulationOptions::default().with_rtol(1e-9),
+        ..GaitOptions::default()
+    };
     let t0 = std::time::Instant::now();
-    let guess = guess_from_walk(&biped, &params, 20).unwrap();
+    let guess = opts.step_map(&biped, &params).guess_from_walk(20).unwrap();
     println!("guess after {:.1}s", t0.elapsed().as_secs_f64());
-    let g = find_gait(&biped, &params, &guess, &GaitOptions::default()).unwrap();
+    let g = find_gait(&biped, &params, &guess, &opts).unwrap();
     println!(
         "residual {:.3e} iterations {} step time {:.6} in {:.1}s",
         g.residual,

@@ -23,7 +23,7 @@ fn main() {
         let mut lqr = StepLqr::new(family.clone()).unwrap();
         let opts = WalkOptions {
             steps,
-            sample_dt: f64::INFINITY,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
             max_step_time: 2.0,
             disturbances: dist,
             ..Default::default()
@@ -49,7 +49,7 @@ fn main() {
     );
     let s = r.summary(2);
     println!("summary {s:?}");
-    for (i, td) in r.touchdowns.iter().enumerate().step_by(20) {
+    for (i, td) in r.footfalls.iter().enumerate().step_by(20) {
         let y = &r.final_state;
         let _ = y;
         println!(

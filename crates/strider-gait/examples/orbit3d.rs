@@ -24,21 +24,18 @@ fn main() {
         .gait_at(strider_biped::AlignerParams::OFF)
         .unwrap()
         .clone();
-    let mut config = BipedConfig::default();
-    config.integrator.rtol = 1e-8;
-    config.integrator.atol = 1e-10;
-    let tight = Biped::new(config).unwrap();
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let mut params = WalkParams::three_d();
     params.aligner = off.aligner;
     let opts = GaitOptions {
         eps: 1e-4,
         section: section_for(off.aligner),
+        simulation: strider_biped::SimulationOptions::default().with_rtol(1e-8),
         ..GaitOptions::default()
     };
     let t0 = Instant::now();
     let orbit = orbit_lqr(
-        &tight,
+        &biped,
         &params,
         &off.state,
         off.step_time,
@@ -59,7 +56,7 @@ fn main() {
         pol.splay_range = (-ORBIT_SPLAY_RANGE, ORBIT_SPLAY_RANGE);
         let o = WalkOptions {
             steps,
-            sample_dt: f64::INFINITY,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
             max_step_time: 2.0,
             disturbances: dist,
             ..Default::default()

@@ -29,7 +29,7 @@ fn main() {
         pol.splay_range = (-family.orbit_splay_range, family.orbit_splay_range);
         let o = WalkOptions {
             steps: 30,
-            sample_dt: f64::INFINITY,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
             max_step_time: 2.0,
             disturbances: Disturbances {
                 noise: 0.0,

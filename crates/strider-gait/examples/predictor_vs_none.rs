@@ -76,7 +76,7 @@ fn steps_to_fall(
     };
     let o = WalkOptions {
         steps,
-        sample_dt: f64::INFINITY,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
         placement,
         max_step_time: 2.0,
         aligner_ramp,

@@ -42,7 +42,8 @@ fn main() {
         for seed in 0..seeds {
             let o = WalkOptions {
                 steps,
-                sample_dt: f64::INFINITY,
+                simulation: strider_biped::SimulationOptions::default()
+                    .with_sample_dt(f64::INFINITY),
                 placement: Placement::SymmetryContinuous {
                     gain: x[1],
                     position_gain: x[2],

@@ -56,7 +56,7 @@ impl Bench {
         };
         let opts = WalkOptions {
             steps,
-            sample_dt: f64::INFINITY,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
             max_step_time: 2.0,
             disturbances: dist,
             ..Default::default()

@@ -22,7 +22,7 @@ pub fn candidate(x: &[f64], steps: usize, seed: u64, noise: f64) -> (WalkParams,
     p.hip_angle = x[9];
     let o = WalkOptions {
         steps,
-        sample_dt: f64::INFINITY,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
         placement: Placement::Xcom {
             offset: x[1],
             gain: x[2],

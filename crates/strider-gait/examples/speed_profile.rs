@@ -27,7 +27,7 @@ fn main() {
         let mut t_td = 0.0;
         let opts = WalkOptions {
             steps: 40,
-            sample_dt: 1e-3,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(1e-3),
             ..Default::default()
         };
         let mut last_steps = 0usize;

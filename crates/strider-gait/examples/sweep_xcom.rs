@@ -53,7 +53,8 @@ fn main() {
             };
             let o = WalkOptions {
                 steps,
-                sample_dt: f64::INFINITY,
+                simulation: strider_biped::SimulationOptions::default()
+                    .with_sample_dt(f64::INFINITY),
                 placement: pl,
                 disturbances: Disturbances {
                     noise: 0.005,
@@ -64,7 +65,10 @@ fn main() {
             };
             let r = try_walk(&biped, &p, &o);
             let (n, why) = r.map_or((0, "error".to_string()), |r| {
-                (r.steps_taken, r.fell.map_or(String::new(), |f| f.reason))
+                (
+                    r.steps_taken,
+                    r.fell.map_or(String::new(), |f| f.reason.to_string()),
+                )
             });
             format!("{name},{kp},{:.3},{seed},{n},{why}", 1.3 * f64::sqrt(kp))
         })

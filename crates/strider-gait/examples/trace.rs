@@ -15,7 +15,7 @@ fn main() {
         steps,
         v0,
         start_angle: angle,
-        sample_dt: dt,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(dt),
         ..Default::default()
     };
     let r = walk(&biped, &params, &opts, |s| {

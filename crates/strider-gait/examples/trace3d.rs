@@ -17,7 +17,7 @@ fn main() {
     }
     let opts = WalkOptions {
         steps: 30,
-        sample_dt: 0.02,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(0.02),
         placement: Placement::SymmetryContinuous {
             gain: env("GAIN").unwrap_or(0.3),
             position_gain: 0.0,

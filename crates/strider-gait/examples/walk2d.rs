@@ -112,7 +112,7 @@ fn main() {
     for p in &r.placements {
         println!(
             "place t {:.3} {:?} splay {:+.3} y_end {:+.3}",
-            p.0, p.1, p.2, p.3
+            p.t, p.swing, p.splay, p.predicted_y
         );
     }
     println!("fell: {:?}", r.fell);

@@ -6,12 +6,16 @@
 //! 2→3 (4→1) at swing-foot touchdown, detected when the swing foot's normal force reaches
 //! [`WalkParams::touchdown_force`]. Both are located events of the integrator, so a
 //! transition happens once, at its instant, and cannot chatter.
+//!
+//! [`WalkingController::advance`] runs the simulation under the controller and returns
+//! what ended the run as a [`WalkEvent`]: the touchdown (with its [`Footfall`]), the pass
+//! (if asked for), the end time, a fall or the observer's stop.
 
 use std::ops::ControlFlow;
 
 use serde::Serialize;
-use strider_biped::sim::{Probe, Supervisor};
-use strider_biped::{Drive, Joint, Mode, Side};
+use strider_biped::sim::{Probe, Sample, SimEnd, Supervisor};
+use strider_biped::{BipedError, Drive, FallReason, FallReport, Joint, Mode, Side, Simulation, NQ};
 use strider_contact::FloorSwitch;
 
 use crate::params::{WalkMode, WalkParams};
@@ -89,9 +93,10 @@ pub struct Transition {
     pub to: u8,
 }
 
-/// What the controller knows at a touchdown (the end of one step, the start of the next).
+/// Where and how the swing foot came down at a touchdown (the end of one step, the start
+/// of the next): what the controller knows then.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct Touchdown {
+pub struct Footfall {
     /// Time (s).
     pub t: f64,
     /// The new stance side (the foot that touched down).
@@ -102,6 +107,35 @@ pub struct Touchdown {
     pub torso: [f64; 3],
     /// World velocity of the torso's centre (m/s).
     pub torso_velocity: [f64; 3],
+}
+
+/// One mid-swing foot-placement decision of a [`Placement`] rule.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PlacementDecision {
+    /// Time (s).
+    pub t: f64,
+    /// The swing leg placed.
+    pub swing: Side,
+    /// The chosen splay setpoint (rad).
+    pub splay: f64,
+    /// The predicted centre-of-mass y at the end of the step (m, world).
+    pub predicted_y: f64,
+}
+
+/// What ended a run of the controller ([`WalkingController::advance`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum WalkEvent {
+    /// The swing foot touched down: a step ended and the next began (states 2→3, 4→1).
+    Touchdown(Footfall),
+    /// The swing ankle passed the stance ankle (1→2, 3→4); only with
+    /// [`WalkingController::stop_at_pass`].
+    Pass,
+    /// The end time came first.
+    Reached,
+    /// The biped fell.
+    Fell(FallReport),
+    /// The observer asked to stop.
+    Interrupted,
 }
 
 const EV_PASS: usize = 0;
@@ -122,19 +156,12 @@ pub struct WalkingController {
     /// Every transition so far, in order.
     pub transitions: Vec<Transition>,
     /// The last touchdown (the start of the current step).
-    pub last_touchdown: Option<Touchdown>,
-    /// Time of the last step's mid-swing decision and its predicted end-of-step torso y.
-    pub last_prediction: Option<(f64, f64)>,
-    /// Every foot-placement decision: (time, swing side, chosen splay, predicted
-    /// end-of-step centre-of-mass y).
-    pub placements: Vec<(f64, Side, f64, f64)>,
-    /// Set at a touchdown; `walk` reads and clears it.
-    pub touchdown_pending: Option<Touchdown>,
-    /// Also stop the integration at the mid-stance pass (1→2, 3→4), for a step-to-step
-    /// controller that decides there.
-    pub break_at_pass: bool,
-    /// Set at a pass when [`WalkingController::break_at_pass`]; `walk` reads and clears it.
-    pub pass_pending: bool,
+    pub last_touchdown: Option<Footfall>,
+    /// Every foot-placement decision of the placement rule.
+    pub placements: Vec<PlacementDecision>,
+    /// Setting: [`WalkingController::advance`] also returns at the mid-stance pass (1→2,
+    /// 3→4), for a step-to-step controller that decides there.
+    pub stop_at_pass: bool,
 }
 
 impl WalkingController {
@@ -148,12 +175,63 @@ impl WalkingController {
             splay_setpoints: [params.splay; 2],
             transitions: Vec::new(),
             last_touchdown: None,
-            last_prediction: None,
             placements: Vec::new(),
-            touchdown_pending: None,
-            break_at_pass: false,
-            pass_pending: false,
+            stop_at_pass: false,
         }
+    }
+
+    /// Runs `sim` under the controller until `t_end` or one of its stops (a touchdown
+    /// always, the pass with [`WalkingController::stop_at_pass`]), handing every output
+    /// sample to `observer`.
+    pub fn advance<O>(
+        &mut self,
+        sim: &mut Simulation,
+        t_end: f64,
+        observer: O,
+    ) -> Result<WalkEvent, BipedError>
+    where
+        O: FnMut(&Sample) -> ControlFlow<()>,
+    {
+        Ok(match sim.advance_with(t_end, self, observer)? {
+            SimEnd::Reached => WalkEvent::Reached,
+            SimEnd::Fell(f) => WalkEvent::Fell(f),
+            SimEnd::Interrupted => WalkEvent::Interrupted,
+            SimEnd::Stopped { event: EV_PASS } => WalkEvent::Pass,
+            SimEnd::Stopped { .. } => match self.last_touchdown {
+                // `on_event` records the footfall before it stops at a touchdown.
+                Some(f) if f.t == sim.t => WalkEvent::Touchdown(f),
+                _ => WalkEvent::Fell(FallReport {
+                    reason: FallReason::NoTouchdown,
+                    t: sim.t,
+                }),
+            },
+        })
+    }
+
+    /// Sets `sim`'s mode for the controller's current state (what the controller would
+    /// have switched to at the touchdown that began it).
+    pub fn apply_to(&self, sim: &mut Simulation) -> Result<(), BipedError> {
+        let (q, v) = sim.y.as_slice().split_at(NQ);
+        let mut ws = strider_biped::Workspace::new(&sim.biped);
+        sim.biped.evaluate(&mut ws, &sim.mode, q, v)?;
+        let probe = Probe {
+            biped: &sim.biped,
+            t: sim.t,
+            q: ws.q_normalised(),
+            v,
+            data: &ws.data,
+            feet: &ws.feet,
+        };
+        let mut mode = sim.mode;
+        self.apply(&probe, &mut mode);
+        sim.mode = mode;
+        Ok(())
+    }
+
+    /// Sets the aligner's gains, in the parameters and in `mode` (the same number).
+    pub fn set_aligner(&mut self, gains: strider_biped::AlignerParams, mode: &mut Mode) {
+        self.params.aligner = gains;
+        mode.aligner = gains;
     }
 
     /// Sets `mode` for the current state (Table 2.2), given what `probe` shows now.
@@ -237,8 +315,8 @@ impl Supervisor for WalkingController {
         };
     }
 
-    fn event_direction(&self, _index: usize) -> strider_biped::sim::Direction {
-        strider_biped::sim::Direction::Rising
+    fn event_direction(&self, _index: usize) -> strider_biped::sim::Crossing {
+        strider_biped::sim::Crossing::Rising
     }
 
     fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
@@ -292,13 +370,16 @@ impl Supervisor for WalkingController {
                         &self.params,
                     ) {
                         self.splay_setpoints[swing.index()] = splay;
-                        self.last_prediction = Some((probe.t, y_end));
-                        self.placements.push((probe.t, swing, splay, y_end));
+                        self.placements.push(PlacementDecision {
+                            t: probe.t,
+                            swing,
+                            splay,
+                            predicted_y: y_end,
+                        });
                     }
                 }
                 self.apply(probe, mode);
-                if self.break_at_pass {
-                    self.pass_pending = true;
+                if self.stop_at_pass {
                     return ControlFlow::Break(());
                 }
                 ControlFlow::Continue(())
@@ -313,7 +394,7 @@ impl Supervisor for WalkingController {
                 }
                 self.apply(probe, mode);
                 let stance = self.phase.stance();
-                let td = Touchdown {
+                let td = Footfall {
                     t: probe.t,
                     stance,
                     ankle: probe.ankle(stance).into(),
@@ -321,7 +402,6 @@ impl Supervisor for WalkingController {
                     torso_velocity: probe.torso_velocity().into(),
                 };
                 self.last_touchdown = Some(td);
-                self.touchdown_pending = Some(td);
                 ControlFlow::Break(())
             }
             _ => ControlFlow::Continue(()),

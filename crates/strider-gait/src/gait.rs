@@ -9,6 +9,10 @@
 //! multipliers (a stride's are their squares).
 //!
 //! Two choices of the map's coordinates ([`Section`]):
+//! [`StepMap`] holds what a step needs (the model, the controller parameters, the
+//! simulation options and the longest step) and sets every step's simulation up in one
+//! place.
+//!
 //! - [`Section::World`] (27, the 2D gait's): torso `y, z` (the forward position `x` is
 //!   dropped: walking is invariant under it, so it would be a unit multiplier), the torso
 //!   orientation as a rotation vector (3), the 8 joint angles and the 14 velocities.
@@ -25,10 +29,10 @@
 use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use strider_biped::sim::{Advance, Simulation};
-use strider_biped::{Biped, Mode, NQ, NV};
+use strider_biped::layout::{mirror_mode, mirror_state, y as state};
+use strider_biped::{Biped, Mode, Simulation, SimulationOptions, NQ, NV, NY};
 
-use crate::controller::{Phase, WalkingController};
+use crate::controller::{Phase, WalkEvent, WalkingController};
 use crate::params::WalkParams;
 use crate::placement::Placement;
 use crate::GaitError;
@@ -68,6 +72,9 @@ pub enum Section {
 }
 
 impl Section {
+    /// Index of the yaw in [`Section::Heading`] coordinates.
+    pub const YAW: usize = 3;
+
     /// Number of coordinates.
     pub fn dim(self) -> usize {
         match self {
@@ -76,23 +83,24 @@ impl Section {
         }
     }
 
+    /// The coordinates that are velocities (the rest are positions and angles).
+    pub fn rates(self) -> std::ops::Range<usize> {
+        let n = self.dim();
+        n - NV..n
+    }
+
     /// Coordinates of a full state `[q; v]`.
     pub fn coords(self, y: &[f64]) -> DVector<f64> {
         match self {
             Section::World => to_map(y),
             Section::Heading { free_heading } => {
                 let mut r = DVector::zeros(HEADING_DIM);
-                r[0] = y[2];
+                r[0] = y[state::TORSO_HEIGHT];
                 let (roll, pitch, yaw) = strider_biped::torso_orientation(y).euler_angles();
                 r[1] = roll;
                 r[2] = pitch;
-                r[3] = if free_heading { 0.0 } else { yaw };
-                for j in 0..8 {
-                    r[4 + j] = y[7 + j];
-                }
-                for k in 0..NV {
-                    r[12 + k] = y[NQ + k];
-                }
+                r[Self::YAW] = if free_heading { 0.0 } else { yaw };
+                copy_joints_and_rates(y, &mut r.as_mut_slice()[4..]);
                 r
             }
         }
@@ -103,19 +111,10 @@ impl Section {
         match self {
             Section::World => from_map(r),
             Section::Heading { .. } => {
-                let mut y = vec![0.0; NQ + NV];
-                y[2] = r[0];
-                let q = UnitQuaternion::from_euler_angles(r[1], r[2], r[3]);
-                y[3] = q.i;
-                y[4] = q.j;
-                y[5] = q.k;
-                y[6] = q.w;
-                for j in 0..8 {
-                    y[7 + j] = r[4 + j];
-                }
-                for k in 0..NV {
-                    y[NQ + k] = r[12 + k];
-                }
+                let mut y = vec![0.0; NY];
+                y[state::TORSO_HEIGHT] = r[0];
+                set_quaternion(&mut y, UnitQuaternion::from_euler_angles(r[1], r[2], r[3]));
+                set_joints_and_rates(&r.as_slice()[4..], &mut y);
                 y
             }
         }
@@ -134,102 +133,145 @@ pub struct GaitState {
     pub splay: [f64; 2],
 }
 
-/// Left-right mirror image (reflection through the x-z plane) of a full state.
-pub fn mirror_state(y: &[f64]) -> Vec<f64> {
-    let mut m = y.to_vec();
-    m[1] = -y[1];
-    // A reflection maps a rotation's axis as a pseudo-vector: (ax, ay, az) -> (-ax, ay, -az).
-    m[3] = -y[3];
-    m[5] = -y[5];
-    m[7..11].copy_from_slice(&y[11..15]);
-    m[11..15].copy_from_slice(&y[7..11]);
-    let v = NQ;
-    m[v + 1] = -y[v + 1];
-    m[v + 3] = -y[v + 3];
-    m[v + 5] = -y[v + 5];
-    m[v + 6..v + 10].copy_from_slice(&y[v + 10..v + 14]);
-    m[v + 10..v + 14].copy_from_slice(&y[v + 6..v + 10]);
-    m
+/// The joint angles and the velocities of `y` into `r` (8 + 14), the coordinates' tail.
+fn copy_joints_and_rates(y: &[f64], r: &mut [f64]) {
+    r[..8].copy_from_slice(&y[state::JOINTS]);
+    r[8..8 + NV].copy_from_slice(&y[state::V]);
 }
 
-fn mirror_mode(mode: &Mode) -> Mode {
-    let mut m = *mode;
-    for j in 0..4 {
-        m.drives[j] = mode.drives[4 + j];
-        m.drives[4 + j] = mode.drives[j];
-    }
-    m.knee_locks = [mode.knee_locks[1], mode.knee_locks[0]];
-    m.floors = [mode.floors[1], mode.floors[0]];
-    m
+/// The inverse of [`copy_joints_and_rates`].
+fn set_joints_and_rates(r: &[f64], y: &mut [f64]) {
+    y[state::JOINTS].copy_from_slice(&r[..8]);
+    y[state::V].copy_from_slice(&r[8..8 + NV]);
 }
 
-/// Map coordinates of a full state.
+/// Stores a torso orientation in `y`'s quaternion block (`x, y, z, w`).
+fn set_quaternion(y: &mut [f64], q: UnitQuaternion<f64>) {
+    y[state::TORSO_QUATERNION].copy_from_slice(&[q.i, q.j, q.k, q.w]);
+}
+
+/// Map coordinates ([`Section::World`]) of a full state.
 pub fn to_map(y: &[f64]) -> DVector<f64> {
     let mut r = DVector::zeros(MAP_DIM);
     r[0] = y[1];
-    r[1] = y[2];
+    r[1] = y[state::TORSO_HEIGHT];
     let rv = strider_biped::torso_orientation(y).scaled_axis();
     r[2] = rv.x;
     r[3] = rv.y;
     r[4] = rv.z;
-    for j in 0..8 {
-        r[5 + j] = y[7 + j];
-    }
-    for k in 0..NV {
-        r[13 + k] = y[NQ + k];
-    }
+    copy_joints_and_rates(y, &mut r.as_mut_slice()[5..]);
     r
 }
 
-/// Full state (torso `x = 0`) from map coordinates.
+/// Full state (torso `x = 0`) from map coordinates ([`Section::World`]).
 pub fn from_map(r: &DVector<f64>) -> Vec<f64> {
-    let mut y = vec![0.0; NQ + NV];
+    let mut y = vec![0.0; NY];
     y[1] = r[0];
-    y[2] = r[1];
+    y[state::TORSO_HEIGHT] = r[1];
     let q = UnitQuaternion::from_scaled_axis(Vector3::new(r[2], r[3], r[4]));
-    y[3] = q.i;
-    y[4] = q.j;
-    y[5] = q.k;
-    y[6] = q.w;
-    for j in 0..8 {
-        y[7 + j] = r[5 + j];
-    }
-    for k in 0..NV {
-        y[NQ + k] = r[13 + k];
-    }
+    set_quaternion(&mut y, q);
+    set_joints_and_rates(&r.as_slice()[5..], &mut y);
     y
 }
 
-/// One step of the map: from a state-1 touchdown to the next (state-3) touchdown, mirrored.
-/// Returns the next state-1 start and the step's duration; a fall or a stall is an error
-/// naming it (the map is undefined there).
-pub fn step_map(
-    biped: &Biped,
-    params: &WalkParams,
-    start: &GaitState,
-    max_step_time: f64,
-) -> Result<(GaitState, f64), GaitError> {
-    step_map_at(biped, params, start, max_step_time, SectionEvent::Touchdown)
+/// One step of the walking controller as a map between sections, and its pieces: the
+/// model, the controller parameters, how they are simulated and the longest step allowed.
+#[derive(Clone, Copy, Debug)]
+pub struct StepMap<'a> {
+    /// The model.
+    pub biped: &'a Biped,
+    /// The controller's parameters.
+    pub params: &'a WalkParams,
+    /// How the steps are integrated (no samples are taken).
+    pub simulation: SimulationOptions,
+    /// Longest step (s) before the map counts as undefined (a stall).
+    pub max_step_time: f64,
 }
 
-/// [`step_map`] with its section at `at`: from a state-1 touchdown or a state-2 pass to
-/// the next state-3 touchdown or state-4 pass, mirrored.
-pub fn step_map_at(
-    biped: &Biped,
-    params: &WalkParams,
-    start: &GaitState,
-    max_step_time: f64,
-    at: SectionEvent,
-) -> Result<(GaitState, f64), GaitError> {
-    let (phase, end) = match at {
-        SectionEvent::Touchdown => (Phase::One, SubMapEnd::Touchdown),
-        SectionEvent::Pass => (Phase::Two, SubMapEnd::Pass),
-    };
-    let r = sub_map(biped, params, start, phase, 0.0, end, max_step_time)?;
-    Ok((r.state, r.duration))
+impl<'a> StepMap<'a> {
+    /// The step map of `biped` under `params`, integrated as `simulation` says (its samples
+    /// switched off), a step lasting at most `max_step_time` seconds.
+    pub fn new(
+        biped: &'a Biped,
+        params: &'a WalkParams,
+        simulation: &SimulationOptions,
+        max_step_time: f64,
+    ) -> Self {
+        StepMap {
+            biped,
+            params,
+            simulation: simulation.with_sample_dt(f64::INFINITY),
+            max_step_time,
+        }
+    }
+
+    /// The one set-up of a step's simulation: `start` with the controller in `phase`,
+    /// `since_touchdown` seconds into the step, its splay setpoints `start.splay` (left,
+    /// right), the mode applied for that state.
+    fn simulation_at(
+        &self,
+        start: &GaitState,
+        phase: Phase,
+        since_touchdown: f64,
+    ) -> Result<(Simulation, WalkingController), GaitError> {
+        if start.y.len() != NY {
+            return Err(GaitError::Params(format!(
+                "step map: start state has {} entries; accepted: {NY}",
+                start.y.len()
+            )));
+        }
+        let (q, v) = start.y.split_at(NQ);
+        let mut sim = Simulation::new(self.biped.clone(), q, v, start.mode, &self.simulation)?;
+        let mut ctrl =
+            WalkingController::new(*self.params, phase, -since_touchdown, Placement::Fixed);
+        ctrl.splay_setpoints = start.splay;
+        // The splay drives take the setpoints (the map's inputs) from the section on.
+        ctrl.apply_to(&mut sim)?;
+        Ok((sim, ctrl))
+    }
+
+    /// One step: from a state-1 touchdown (or state-2 pass, `at`) to the next state-3
+    /// touchdown (state-4 pass), mirrored so it is again a state-1 (state-2) start. Returns
+    /// it and the step's duration; a fall or a stall is an error naming it (the map is
+    /// undefined there).
+    pub fn step(&self, start: &GaitState, at: SectionEvent) -> Result<(GaitState, f64), GaitError> {
+        let (phase, end) = match at {
+            SectionEvent::Touchdown => (Phase::One, SubMapEnd::Touchdown),
+            SectionEvent::Pass => (Phase::Two, SubMapEnd::Pass),
+        };
+        let r = self.sub_map(start, phase, 0.0, end)?;
+        Ok((r.state, r.duration))
+    }
+
+    /// The state at the mid-stance pass (state 2 begins) that follows a state-1 touchdown,
+    /// with the same splay setpoints: a start for the gait finder at [`SectionEvent::Pass`].
+    pub fn pass_after(&self, touchdown: &GaitState) -> Result<GaitState, GaitError> {
+        let (mut sim, mut ctrl) = self.simulation_at(touchdown, Phase::One, 0.0)?;
+        ctrl.stop_at_pass = true;
+        match ctrl.advance(&mut sim, self.max_step_time, no_samples)? {
+            WalkEvent::Pass if ctrl.phase == Phase::Two => {}
+            other => {
+                return Err(GaitError::Params(format!(
+                    "pass state: the step did not reach mid-stance ({other:?})"
+                )))
+            }
+        }
+        let mut y = sim.y.as_slice().to_vec();
+        y[0] = 0.0;
+        Ok(GaitState {
+            y,
+            mode: sim.mode,
+            splay: ctrl.splay_setpoints,
+        })
+    }
 }
 
-/// Where a [`sub_map`] ends.
+/// The observer that takes no samples.
+fn no_samples(_: &strider_biped::sim::Sample) -> std::ops::ControlFlow<()> {
+    std::ops::ControlFlow::Continue(())
+}
+
+/// Where a [`StepMap::sub_map`] ends.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SubMapEnd {
@@ -244,7 +286,7 @@ pub enum SubMapEnd {
     Pass,
 }
 
-/// The outcome of a [`sub_map`].
+/// The outcome of a [`StepMap::sub_map`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct SubMapResult {
     /// The end state (mirrored at a touchdown or pass end, so right stance again).
@@ -255,93 +297,86 @@ pub struct SubMapResult {
     pub duration: f64,
 }
 
-/// A piece of a step: from `start`, with the controller in `phase` and `since_touchdown`
-/// seconds into the step (right stance: `phase` is 1 or 2), with the splay setpoints
-/// `start.splay` (left, right) held, to `end`. The building block of the step map and of
-/// the controllers that decide several times a step.
-pub fn sub_map(
-    biped: &Biped,
-    params: &WalkParams,
-    start: &GaitState,
-    phase: Phase,
-    since_touchdown: f64,
-    end: SubMapEnd,
-    max_step_time: f64,
-) -> Result<SubMapResult, GaitError> {
-    if phase.stance() != strider_biped::Side::Right {
-        return Err(GaitError::Params(format!(
-            "sub map: phase {}; accepted: 1 or 2 (right stance)",
-            phase.number()
-        )));
-    }
-    let (q, v) = start.y.split_at(NQ);
-    let mut sim = Simulation::new(biped.clone(), q, v, start.mode)?;
-    sim.sample_dt = f64::INFINITY;
-    let mut ctrl = WalkingController::new(*params, phase, -since_touchdown, Placement::Fixed);
-    ctrl.splay_setpoints = start.splay;
-    ctrl.break_at_pass = end == SubMapEnd::Pass;
-    // The splay drives take the setpoints (the map's inputs) from the section on.
-    crate::walk::apply_initial(&mut sim, &ctrl);
-    let target = match end {
-        SubMapEnd::After { dt } => {
-            match sim.advance_with(dt, &mut ctrl, |_| std::ops::ControlFlow::Continue(()))? {
-                Advance::Reached => {}
-                other => {
-                    return Err(GaitError::Params(format!(
-                        "sub map: the step ended before {dt} s ({other:?}, state {})",
-                        ctrl.phase.number()
-                    )))
-                }
-            }
-            None
+impl StepMap<'_> {
+    /// A piece of a step: from `start`, with the controller in `phase` and
+    /// `since_touchdown` seconds into the step (right stance: `phase` is 1 or 2), with the
+    /// splay setpoints `start.splay` (left, right) held, to `end`. The building block of
+    /// the step map and of the controllers that decide several times a step.
+    pub fn sub_map(
+        &self,
+        start: &GaitState,
+        phase: Phase,
+        since_touchdown: f64,
+        end: SubMapEnd,
+    ) -> Result<SubMapResult, GaitError> {
+        if phase.stance() != strider_biped::Side::Right {
+            return Err(GaitError::Params(format!(
+                "sub map: phase {}; accepted: 1 or 2 (right stance)",
+                phase.number()
+            )));
         }
-        SubMapEnd::Touchdown => Some(Phase::Three),
-        SubMapEnd::Pass => Some(Phase::Four),
-    };
-    if let Some(target) = target {
-        while ctrl.phase != target {
-            match sim.advance_with(max_step_time, &mut ctrl, |_| {
-                std::ops::ControlFlow::Continue(())
-            })? {
-                Advance::Stopped => {}
-                other => {
-                    return Err(GaitError::Params(format!(
-                        "step map: the step did not reach its section ({other:?})"
-                    )))
+        let (mut sim, mut ctrl) = self.simulation_at(start, phase, since_touchdown)?;
+        ctrl.stop_at_pass = end == SubMapEnd::Pass;
+        let target = match end {
+            SubMapEnd::After { dt } => {
+                match ctrl.advance(&mut sim, dt, no_samples)? {
+                    WalkEvent::Reached => {}
+                    other => {
+                        return Err(GaitError::Params(format!(
+                            "sub map: the step ended before {dt} s ({other:?}, state {})",
+                            ctrl.phase.number()
+                        )))
+                    }
+                }
+                None
+            }
+            SubMapEnd::Touchdown => Some(Phase::Three),
+            SubMapEnd::Pass => Some(Phase::Four),
+        };
+        if let Some(target) = target {
+            while ctrl.phase != target {
+                match ctrl.advance(&mut sim, self.max_step_time, no_samples)? {
+                    WalkEvent::Touchdown(_) | WalkEvent::Pass => {}
+                    other => {
+                        return Err(GaitError::Params(format!(
+                            "step map: the step did not reach its section ({other:?})"
+                        )))
+                    }
                 }
             }
         }
+        let duration = sim.t;
+        let mirrored = target.is_some();
+        let mut y = if mirrored {
+            mirror_state(sim.y.as_slice())
+        } else {
+            sim.y.as_slice().to_vec()
+        };
+        y[0] = 0.0;
+        // Renormalise the quaternion the integrator carried.
+        let quat = &mut y[state::TORSO_QUATERNION];
+        let n = quat.iter().map(|c| c * c).sum::<f64>().sqrt();
+        for c in quat {
+            *c /= n;
+        }
+        let (splay, mode, phase) = if mirrored {
+            (
+                [ctrl.splay_setpoints[1], ctrl.splay_setpoints[0]],
+                mirror_mode(&sim.mode),
+                match ctrl.phase {
+                    Phase::Three => Phase::One,
+                    _ => Phase::Two,
+                },
+            )
+        } else {
+            (ctrl.splay_setpoints, sim.mode, ctrl.phase)
+        };
+        Ok(SubMapResult {
+            state: GaitState { y, mode, splay },
+            phase,
+            duration,
+        })
     }
-    let duration = sim.t;
-    let mirrored = target.is_some();
-    let mut y = if mirrored {
-        mirror_state(sim.y.as_slice())
-    } else {
-        sim.y.as_slice().to_vec()
-    };
-    y[0] = 0.0;
-    // Renormalise the quaternion the integrator carried.
-    let n = (y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]).sqrt();
-    for c in &mut y[3..7] {
-        *c /= n;
-    }
-    let (splay, mode, phase) = if mirrored {
-        (
-            [ctrl.splay_setpoints[1], ctrl.splay_setpoints[0]],
-            mirror_mode(&sim.mode),
-            match ctrl.phase {
-                Phase::Three => Phase::One,
-                _ => Phase::Two,
-            },
-        )
-    } else {
-        (ctrl.splay_setpoints, sim.mode, ctrl.phase)
-    };
-    Ok(SubMapResult {
-        state: GaitState { y, mode, splay },
-        phase,
-        duration,
-    })
 }
 
 /// A periodic gait and its multipliers.
@@ -357,7 +392,8 @@ pub struct PeriodicGait {
     pub iterations: usize,
     /// Step-to-step Floquet multipliers `[re, im]`, largest modulus first.
     pub multipliers: Vec<[f64; 2]>,
-    /// The map's Jacobian at the fixed point (27 x 27, row-major).
+    /// The map's Jacobian at the fixed point (`section.dim()` square: 27 for
+    /// [`Section::World`], 26 for [`Section::Heading`]).
     #[serde(skip)]
     pub jacobian: DMatrix<f64>,
 }
@@ -377,6 +413,8 @@ pub struct GaitOptions {
     pub section: Section,
     /// Where the section lies.
     pub at: SectionEvent,
+    /// How the steps are integrated.
+    pub simulation: SimulationOptions,
 }
 
 impl Default for GaitOptions {
@@ -388,7 +426,15 @@ impl Default for GaitOptions {
             max_step_time: 3.0,
             section: Section::World,
             at: SectionEvent::Touchdown,
+            simulation: SimulationOptions::default(),
         }
+    }
+}
+
+impl GaitOptions {
+    /// The step map these options integrate, of `biped` under `params`.
+    pub fn step_map<'a>(&self, biped: &'a Biped, params: &'a WalkParams) -> StepMap<'a> {
+        StepMap::new(biped, params, &self.simulation, self.max_step_time)
     }
 }
 
@@ -404,7 +450,7 @@ fn residual_of(
         mode: base.mode,
         splay: base.splay,
     };
-    let (next, t) = step_map_at(biped, params, &start, opts.max_step_time, opts.at)?;
+    let (next, t) = opts.step_map(biped, params).step(&start, opts.at)?;
     Ok((opts.section.coords(&next.y) - r, next, t))
 }
 
@@ -511,9 +557,7 @@ pub fn find_gait(
         }
         jac = map_jacobian(biped, params, &base, &r, opts)?;
     }
-    let ev = jac.complex_eigenvalues();
-    let mut multipliers: Vec<[f64; 2]> = ev.iter().map(|c| [c.re, c.im]).collect();
-    multipliers.sort_by(|a, b| (b[0].hypot(b[1])).total_cmp(&a[0].hypot(a[1])));
+    let multipliers = strider_numerics::sorted_eigenvalues(&jac);
     Ok(PeriodicGait {
         state: GaitState {
             y: opts.section.state(&r),
@@ -528,94 +572,46 @@ pub fn find_gait(
     })
 }
 
-/// A starting guess: walk `steps` steps from the push start and take the last state-1
-/// touchdown.
-pub fn guess_from_walk(
-    biped: &Biped,
-    params: &WalkParams,
-    steps: usize,
-) -> Result<GaitState, GaitError> {
-    let options = crate::walk::WalkOptions {
-        steps,
-        sample_dt: f64::INFINITY,
-        ..Default::default()
-    };
-    let (q, v) = crate::walk::start_state(biped, params, options.v0, options.start_angle);
-    let mut state = GaitState {
-        y: [q, v].concat(),
-        mode: Mode::default(),
-        splay: [params.splay; 2],
-    };
-    // The walk's own first touchdown state: run the controller from the push start.
-    let mut sim = Simulation::new(
-        biped.clone(),
-        &state.y[..NQ],
-        &state.y[NQ..],
-        Mode::default(),
-    )?;
-    sim.sample_dt = f64::INFINITY;
-    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, Placement::Fixed);
-    crate::walk::apply_initial(&mut sim, &ctrl);
-    let mut taken = 0;
-    while taken < steps {
-        match sim.advance_with(sim.t + 3.0, &mut ctrl, |_| {
-            std::ops::ControlFlow::Continue(())
-        })? {
-            Advance::Stopped => taken += 1,
-            other => {
-                return Err(GaitError::Params(format!(
-                    "guess walk ended after {taken} steps: {other:?}"
-                )))
+impl StepMap<'_> {
+    /// A starting guess for the gait finder: walk `steps` steps from the push start (with
+    /// fixed splays) and take the last state-1 touchdown.
+    pub fn guess_from_walk(&self, steps: usize) -> Result<GaitState, GaitError> {
+        let options = crate::walk::WalkOptions::default();
+        let (q, v) =
+            crate::walk::start_state(self.biped, self.params, options.v0, options.start_angle);
+        let push_start = GaitState {
+            y: [q, v].concat(),
+            mode: Mode::default(),
+            splay: [self.params.splay; 2],
+        };
+        // The walk's own first touchdown state: run the controller from the push start.
+        let (mut sim, mut ctrl) = self.simulation_at(&push_start, Phase::One, 0.0)?;
+        let mut taken = 0;
+        while taken < steps {
+            let t_end = sim.t + self.max_step_time;
+            match ctrl.advance(&mut sim, t_end, no_samples)? {
+                WalkEvent::Touchdown(_) => taken += 1,
+                other => {
+                    return Err(GaitError::Params(format!(
+                        "guess walk ended after {taken} steps: {other:?}"
+                    )))
+                }
+            }
+            if ctrl.phase == Phase::One && taken + 2 > steps {
+                break;
             }
         }
-        if ctrl.phase == Phase::One && taken + 2 > steps {
-            break;
+        if ctrl.phase != Phase::One {
+            // Take one more step so the section is a state-1 start.
+            let t_end = sim.t + self.max_step_time;
+            ctrl.advance(&mut sim, t_end, no_samples)?;
         }
+        let mut y = sim.y.as_slice().to_vec();
+        y[0] = 0.0;
+        Ok(GaitState {
+            y,
+            mode: sim.mode,
+            splay: ctrl.splay_setpoints,
+        })
     }
-    if ctrl.phase != Phase::One {
-        // Take one more step so the section is a state-1 start.
-        sim.advance_with(sim.t + 3.0, &mut ctrl, |_| {
-            std::ops::ControlFlow::Continue(())
-        })?;
-    }
-    let mut y = sim.y.as_slice().to_vec();
-    y[0] = 0.0;
-    state.y = y;
-    state.mode = sim.mode;
-    state.splay = ctrl.splay_setpoints;
-    Ok(state)
-}
-
-/// The state at the mid-stance pass (state 2 begins) that follows a state-1 touchdown,
-/// with the same splay setpoints: a start for the gait finder at [`SectionEvent::Pass`].
-pub fn pass_after(
-    biped: &Biped,
-    params: &WalkParams,
-    touchdown: &GaitState,
-    max_step_time: f64,
-) -> Result<GaitState, GaitError> {
-    let (q, v) = touchdown.y.split_at(NQ);
-    let mut sim = Simulation::new(biped.clone(), q, v, touchdown.mode)?;
-    sim.sample_dt = f64::INFINITY;
-    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, Placement::Fixed);
-    ctrl.splay_setpoints = touchdown.splay;
-    ctrl.break_at_pass = true;
-    crate::walk::apply_initial(&mut sim, &ctrl);
-    match sim.advance_with(max_step_time, &mut ctrl, |_| {
-        std::ops::ControlFlow::Continue(())
-    })? {
-        Advance::Stopped if ctrl.phase == Phase::Two => {}
-        other => {
-            return Err(GaitError::Params(format!(
-                "pass state: the step did not reach mid-stance ({other:?})"
-            )))
-        }
-    }
-    let mut y = sim.y.as_slice().to_vec();
-    y[0] = 0.0;
-    Ok(GaitState {
-        y,
-        mode: sim.mode,
-        splay: ctrl.splay_setpoints,
-    })
 }

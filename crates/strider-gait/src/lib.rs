@@ -14,7 +14,9 @@ pub mod step_lqr;
 pub mod tuning;
 pub mod walk;
 
-pub use controller::{Phase, Touchdown, Transition, WalkingController};
+pub use controller::{
+    Footfall, Phase, PlacementDecision, Transition, WalkEvent, WalkingController,
+};
 pub use params::{SpeedControl, WalkMode, WalkParams};
 pub use placement::Placement;
 pub use walk::{

@@ -15,12 +15,14 @@ use serde::{Deserialize, Serialize};
 use strider_biped::sim::Simulation;
 use strider_biped::{AlignerParams, Biped};
 
+use strider_numerics::{periodic_dare, sorted_eigenvalues, spectral_radius};
+
 use crate::controller::{Phase, WalkingController};
-use crate::gait::{parallel_columns, sub_map, GaitOptions, GaitState, Section, SubMapEnd};
+use crate::gait::{parallel_columns, GaitOptions, GaitState, Section, SubMapEnd};
 use crate::params::WalkParams;
 use crate::step_lqr::{
-    blend_clamped, feedback, from_rows, kp_blend, right_stance_view, set_splays,
-    sorted_eigenvalues, to_rows, weight_matrices, LqrWeights,
+    blend_clamped, feedback, from_rows, kp_blend, right_stance_view, set_splays, to_rows,
+    weight_matrices, LqrWeights,
 };
 use crate::walk::StepPolicy;
 use crate::GaitError;
@@ -69,12 +71,12 @@ pub struct OrbitLqr {
 impl OrbitLqr {
     /// Largest modulus of the closed-loop multipliers.
     pub fn closed_loop_radius(&self) -> f64 {
-        self.closed_loop.first().map_or(0.0, |m| m[0].hypot(m[1]))
+        spectral_radius(&self.closed_loop)
     }
 
     /// Largest modulus of the open-loop multipliers.
     pub fn open_loop_radius(&self) -> f64 {
-        self.open_loop.first().map_or(0.0, |m| m[0].hypot(m[1]))
+        spectral_radius(&self.open_loop)
     }
 
     /// The same orbit with the gains designed anew for `weights` (no simulation).
@@ -92,49 +94,19 @@ impl OrbitLqr {
     }
 }
 
-/// The periodic LQR gains `K_k` of `x_{k+1} = A_k x_k + B_k u_k` (indices mod n) by
-/// cyclic backward Riccati sweeps, and the closed-loop product over one period.
+/// The periodic LQR gains `K_k` of the pieces `(A_k, B_k)` under `weights` in `section`
+/// ([`strider_numerics::periodic_dare`]), and the closed-loop product over one period.
 pub fn periodic_lqr(
     a: &[DMatrix<f64>],
     b: &[DMatrix<f64>],
     section: Section,
     weights: &LqrWeights,
 ) -> Result<(Vec<DMatrix<f64>>, DMatrix<f64>), GaitError> {
-    let n = a.len();
-    let dim = a[0].nrows();
+    let dim = a.first().map_or(0, |m| m.nrows());
     let (q, r) = weight_matrices(dim, section, weights)?;
-    let mut p = q.clone();
-    let mut k: Vec<DMatrix<f64>> = vec![DMatrix::zeros(2, dim); n];
-    let mut converged = false;
-    for _ in 0..20_000 {
-        let p0 = p.clone();
-        for j in (0..n).rev() {
-            let s = &r + b[j].transpose() * &p * &b[j];
-            let s_inv = s
-                .try_inverse()
-                .ok_or_else(|| GaitError::Params("periodic LQR: R + B'PB singular".into()))?;
-            k[j] = s_inv * b[j].transpose() * &p * &a[j];
-            let next = &q + a[j].transpose() * &p * (&a[j] - &b[j] * &k[j]);
-            p = (&next + next.transpose()) * 0.5;
-        }
-        if !p.iter().all(|v| v.is_finite()) {
-            break;
-        }
-        if (&p - &p0).amax() <= 1e-12 * p.amax() {
-            converged = true;
-            break;
-        }
-    }
-    if !converged {
-        return Err(GaitError::Params(
-            "periodic LQR: the Riccati sweeps did not converge".into(),
-        ));
-    }
-    let mut closed = DMatrix::identity(dim, dim);
-    for j in 0..n {
-        closed = (&a[j] - &b[j] * &k[j]) * closed;
-    }
-    Ok((k, closed))
+    let p =
+        periodic_dare(a, b, &q, &r).map_err(|e| GaitError::Params(format!("periodic LQR: {e}")))?;
+    Ok((p.gains, p.closed_loop))
 }
 
 /// Cuts the periodic gait through `gait` (its state at a state-1 touchdown) with step time
@@ -154,6 +126,7 @@ pub fn orbit_lqr(
         )));
     }
     let section = opts.section;
+    let map = opts.step_map(biped, params);
     let t = step_time;
     let dt = t / pieces as f64;
     let end = |k: usize| {
@@ -167,15 +140,7 @@ pub fn orbit_lqr(
     let mut states = vec![(gait.clone(), Phase::One)];
     for k in 0..pieces {
         let (s, ph) = &states[k];
-        let r = sub_map(
-            biped,
-            params,
-            s,
-            *ph,
-            k as f64 * dt,
-            end(k),
-            opts.max_step_time,
-        )?;
+        let r = map.sub_map(s, *ph, k as f64 * dt, end(k))?;
         states.push((r.state, r.phase));
     }
     let closing = (section.coords(&states[pieces].0.y) - section.coords(&gait.y)).amax();
@@ -185,15 +150,7 @@ pub fn orbit_lqr(
     for (k, (s, ph)) in states.iter().enumerate().take(pieces) {
         let x = section.coords(&s.y);
         let run = |start: &GaitState| -> Result<DVector<f64>, GaitError> {
-            let r = sub_map(
-                biped,
-                params,
-                start,
-                *ph,
-                k as f64 * dt,
-                end(k),
-                opts.max_step_time,
-            )?;
+            let r = map.sub_map(start, *ph, k as f64 * dt, end(k))?;
             Ok(section.coords(&r.state.y))
         };
         // Columns: the state's coordinates, then the two splays.

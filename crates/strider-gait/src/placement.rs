@@ -7,10 +7,12 @@
 //! `y = p + (y0 - p) cosh(wT) + v0/w sinh(wT)`, `v = w (y0 - p) sinh(wT) + v0 cosh(wT)`.
 
 use serde::{Deserialize, Serialize};
+use strider_biped::layout::{hip_body, leg_links};
 use strider_biped::sim::Probe;
-use strider_biped::{Biped, Joint, Side};
+use strider_biped::{Joint, Side};
+use strider_multibody::center_of_mass_state;
 
-use crate::controller::Touchdown;
+use crate::controller::Footfall;
 use crate::params::WalkParams;
 
 /// How the swing foot's sideways position is chosen.
@@ -180,37 +182,16 @@ fn pendulum(lambda: f64, t: f64) -> (f64, f64, f64, f64) {
 
 /// Centre of mass and its velocity (world) from a probe's kinematics.
 pub fn com_state(probe: &Probe) -> ([f64; 3], [f64; 3]) {
-    let m = &probe.biped.model;
-    let (mut c, mut v, mut total) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros(), 0.0);
-    for i in 0..m.nbodies() {
-        let inr = &m.inertias[i];
-        let pose = &probe.data.o_m_i[i];
-        let tw = &probe.data.v[i];
-        c += inr.mass * pose.act_point(&inr.lever);
-        v += inr.mass * (pose.rotation * (tw.linear + tw.angular.cross(&inr.lever)));
-        total += inr.mass;
-    }
-    ((c / total).into(), (v / total).into())
+    let (c, v) = center_of_mass_state(&probe.biped.model, probe.data, |_| true);
+    (c.into(), v.into())
 }
 
 /// Centre of mass and its velocity (world) of every body but `side`'s upper leg, lower leg
 /// and foot: what a swing-leg law may feed back without its own motion entering it.
 pub fn com_state_without_leg(probe: &Probe, side: Side) -> ([f64; 3], [f64; 3]) {
-    let m = &probe.biped.model;
-    let foot = Biped::foot_body(side);
-    let (mut c, mut v, mut total) = (nalgebra::Vector3::zeros(), nalgebra::Vector3::zeros(), 0.0);
-    for i in 0..m.nbodies() {
-        if (foot - 2..=foot).contains(&i) {
-            continue;
-        }
-        let inr = &m.inertias[i];
-        let pose = &probe.data.o_m_i[i];
-        let tw = &probe.data.v[i];
-        c += inr.mass * pose.act_point(&inr.lever);
-        v += inr.mass * (pose.rotation * (tw.linear + tw.angular.cross(&inr.lever)));
-        total += inr.mass;
-    }
-    ((c / total).into(), (v / total).into())
+    let leg = leg_links(side);
+    let (c, v) = center_of_mass_state(&probe.biped.model, probe.data, |i| !leg.contains(&i));
+    (c.into(), v.into())
 }
 
 fn lip(y0: f64, v0: f64, p: f64, w: f64, t: f64) -> (f64, f64) {
@@ -239,7 +220,7 @@ impl Placement {
         &self,
         probe: &Probe,
         swing: Side,
-        last: Option<&Touchdown>,
+        last: Option<&Footfall>,
         params: &WalkParams,
     ) -> f64 {
         match *self {
@@ -279,7 +260,7 @@ impl Placement {
         &self,
         probe: &Probe,
         swing: Side,
-        last: Option<&Touchdown>,
+        last: Option<&Footfall>,
         params: &WalkParams,
     ) -> Option<(f64, f64)> {
         if matches!(self, Placement::Fixed) || self.is_continuous() {
@@ -327,13 +308,12 @@ impl Placement {
             Placement::CapturePoint { offset } => y_end + v_end / w + swing.sign() * offset,
         };
         // The splay that puts the ankle at y = p, through the torso's roll.
-        let hip = probe.data.o_m_i[Biped::foot_body(swing) - 3].translation;
+        let hip = probe.data.o_m_i[hip_body(swing)].translation;
         let legs = probe.biped.config.upper_leg_length + probe.biped.config.lower_leg_length;
         let r = probe.torso_rotation();
         let roll = r[(2, 1)].atan2(r[(1, 1)]);
         let s = ((p - hip.y) / legs).clamp(-0.9, 0.9);
         let splay = swing.sign() * (s.asin() - roll);
-        let _ = (Joint::Splay, params);
         Some((splay.clamp(-0.6, 0.6), y_end))
     }
 }
@@ -365,7 +345,7 @@ fn pivot(probe: &Probe, stance: Side) -> nalgebra::Vector3<f64> {
 /// `A sin s + B cos s = dy` solved in closed form (smooth in its inputs, which a stiff
 /// integrator needs of a torque law).
 fn splay_for(probe: &Probe, swing: Side, lateral: &nalgebra::Vector3<f64>, dy: f64) -> f64 {
-    let rot = probe.data.o_m_i[Biped::foot_body(swing) - 3].rotation;
+    let rot = probe.data.o_m_i[hip_body(swing)].rotation;
     splay_for_rotation(probe, swing, &rot, lateral, dy)
 }
 
@@ -391,7 +371,7 @@ fn splay_for_rotation(
 fn xcom_splay(
     probe: &Probe,
     swing: Side,
-    last: Option<&Touchdown>,
+    last: Option<&Footfall>,
     params: &WalkParams,
     offset: f64,
     gain: f64,
@@ -414,7 +394,7 @@ fn xcom_splay(
     let (d_td, v_td) = lip(d, v, 0.0, w, tau);
     let side = swing.sign();
     let p = d_td + gain * v_td / w + side * offset;
-    let hip = probe.data.o_m_i[Biped::foot_body(swing) - 3].translation;
+    let hip = probe.data.o_m_i[hip_body(swing)].translation;
     let hip_td = lateral.dot(&(hip - o)) + (d_td - d);
     let splay = splay_for(probe, swing, &lateral, p - hip_td);
     if splay.is_finite() {
@@ -429,7 +409,7 @@ fn xcom_splay(
 fn predictor_choose(
     probe: &Probe,
     swing: Side,
-    last: Option<&Touchdown>,
+    last: Option<&Footfall>,
     params: &WalkParams,
     pp: &PredictorParams,
 ) -> Option<(f64, f64)> {
@@ -498,7 +478,7 @@ fn predictor_choose(
         (y_end, p)
     };
     let legs = probe.biped.config.upper_leg_length + probe.biped.config.lower_leg_length;
-    let hip_body = &probe.data.o_m_i[Biped::foot_body(swing) - 3];
+    let hip_body = &probe.data.o_m_i[hip_body(swing)];
     let full = if geometry {
         // The hip at touchdown: carried with the centre of mass, and rotated to the swing
         // hip's touchdown setpoint.

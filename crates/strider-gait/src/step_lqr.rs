@@ -22,13 +22,14 @@
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
+use strider_biped::layout::mirror_state;
 use strider_biped::sim::Simulation;
-use strider_biped::{AlignerParams, Biped, BipedConfig, Side};
+use strider_biped::{AlignerParams, Biped, BipedConfig, Side, SimulationOptions};
+use strider_numerics::{dare, sorted_eigenvalues, spectral_radius};
 
 use crate::controller::{Phase, WalkingController};
 use crate::gait::{
-    find_gait, input_jacobian, mirror_state, pass_after, GaitOptions, GaitState, PeriodicGait,
-    Section, SectionEvent,
+    find_gait, input_jacobian, GaitOptions, GaitState, PeriodicGait, Section, SectionEvent,
 };
 use crate::orbit_lqr::{orbit_lqr, OrbitLqr, OrbitPolicy};
 use crate::params::WalkParams;
@@ -149,15 +150,16 @@ pub(crate) fn weight_matrices(
         )));
     }
     let mut q = DMatrix::zeros(n, n);
+    let rates = section.rates();
     for i in 0..n {
-        q[(i, i)] = if i < 12 {
-            weights.angles
-        } else {
+        q[(i, i)] = if rates.contains(&i) {
             weights.rates
+        } else {
+            weights.angles
         };
     }
     if matches!(section, Section::Heading { free_heading: true }) {
-        q[(3, 3)] = 0.0;
+        q[(Section::YAW, Section::YAW)] = 0.0;
     }
     let mut r = DMatrix::identity(2, 2) * weights.inputs;
     r[(1, 1)] *= weights.stance_input;
@@ -172,7 +174,11 @@ fn lqr_design(
     weights: &LqrWeights,
 ) -> Result<(DMatrix<f64>, DMatrix<f64>), GaitError> {
     let (q, r) = weight_matrices(a.nrows(), section, weights)?;
-    let k = dlqr(a, b, &q, &r)?;
+    let k = dare(a, b, &q, &r).map_err(|e| {
+        GaitError::Params(format!(
+            "LQR: {e} (the step map is not stabilisable by the splays)"
+        ))
+    })?;
     let closed = a - b * &k;
     Ok((k, closed))
 }
@@ -194,73 +200,13 @@ impl LqrGait {
 
     /// Largest modulus of the open-loop multipliers.
     pub fn open_loop_radius(&self) -> f64 {
-        self.open_loop.first().map_or(0.0, |m| m[0].hypot(m[1]))
+        spectral_radius(&self.open_loop)
     }
 
     /// Largest modulus of the closed-loop multipliers.
     pub fn closed_loop_radius(&self) -> f64 {
-        self.closed_loop.first().map_or(0.0, |m| m[0].hypot(m[1]))
+        spectral_radius(&self.closed_loop)
     }
-}
-
-pub(crate) fn sorted_eigenvalues(m: &DMatrix<f64>) -> Vec<[f64; 2]> {
-    let mut ev: Vec<[f64; 2]> = m
-        .complex_eigenvalues()
-        .iter()
-        .map(|c| [c.re, c.im])
-        .collect();
-    ev.sort_by(|a, b| (b[0].hypot(b[1])).total_cmp(&a[0].hypot(a[1])));
-    ev
-}
-
-/// The discrete LQR gain `K` for `x' = A x + B u` and the cost `sum x'Qx + u'Ru`, from the
-/// Riccati equation by the structure-preserving doubling algorithm (quadratic convergence,
-/// and no inverse of `A`, which is singular when the heading is quotiented out).
-pub fn dlqr(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, GaitError> {
-    let n = a.nrows();
-    let r_inv = r
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| GaitError::Params("LQR: the input weight R is singular".into()))?;
-    let mut ak = a.clone();
-    let mut gk = b * &r_inv * b.transpose();
-    let mut hk = q.clone();
-    let eye = DMatrix::<f64>::identity(n, n);
-    for _ in 0..60 {
-        let w = (&eye + &gk * &hk)
-            .try_inverse()
-            .ok_or_else(|| GaitError::Params("LQR: doubling step singular".into()))?;
-        let a_next = &ak * &w * &ak;
-        let g_next = &gk + &ak * &w * &gk * ak.transpose();
-        let h_next = &hk + ak.transpose() * &hk * &w * &ak;
-        let change = (&h_next - &hk).amax() / h_next.amax().max(1e-300);
-        ak = a_next;
-        gk = g_next;
-        hk = h_next;
-        if change < 1e-13 {
-            let p = (&hk + hk.transpose()) * 0.5;
-            let s = r + b.transpose() * &p * b;
-            let k = s
-                .try_inverse()
-                .ok_or_else(|| GaitError::Params("LQR: R + B'PB singular".into()))?
-                * b.transpose()
-                * &p
-                * a;
-            return Ok(k);
-        }
-        if !hk.iter().all(|v| v.is_finite()) {
-            break;
-        }
-    }
-    Err(GaitError::Params(
-        "LQR: the Riccati equation did not converge (the step map is not stabilisable by the splays)"
-            .into(),
-    ))
 }
 
 /// Options of [`gait_family`].
@@ -347,9 +293,10 @@ pub fn gait_family(
     }
     let mut p = *params;
     p.aligner = *first;
-    let mut guess = crate::gait::guess_from_walk(biped, &p, opts.guess_steps)?;
+    let map = opts.gait.step_map(biped, &p);
+    let mut guess = map.guess_from_walk(opts.guess_steps)?;
     if opts.gait.at == SectionEvent::Pass {
-        guess = pass_after(biped, &p, &guess, opts.gait.max_step_time)?;
+        guess = map.pass_after(&guess)?;
     }
     let mut family = Vec::with_capacity(levels.len());
     for level in levels {
@@ -541,8 +488,8 @@ pub fn level(kp: f64) -> AlignerParams {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaitFamily {
-    /// The model the gaits are periodic for. Its `integrator` is the walking model's; the
-    /// family itself was computed at [`GaitFamily::rtol`], [`GaitFamily::atol`].
+    /// The model the gaits are periodic for (computed at [`GaitFamily::rtol`],
+    /// [`GaitFamily::atol`]).
     pub biped: BipedConfig,
     /// The controller parameters (their `aligner` is the first level's).
     pub params: WalkParams,
@@ -672,8 +619,8 @@ impl GaitFamily {
 
     /// Computes the family by [`gait_family`] for the model `config` and the controller
     /// `params` at each of `levels`, with the step-map integrations at `rtol` (and
-    /// `atol = rtol / 100`) whatever `config.integrator` says. `progress` is called after
-    /// each gait.
+    /// `atol = rtol / 100`, the other simulation options at their defaults). `progress` is
+    /// called after each gait.
     pub fn compute(
         config: &BipedConfig,
         params: &WalkParams,
@@ -696,12 +643,12 @@ impl GaitFamily {
                 l.kp, l.kd
             )));
         }
-        let atol = rtol * 1e-2;
-        let mut tight = config.clone();
-        tight.integrator.rtol = rtol;
-        tight.integrator.atol = atol;
-        let biped = Biped::new(tight)?;
-        let gaits = gait_family(&biped, params, levels, opts, progress)?;
+        let simulation = SimulationOptions::default().with_rtol(rtol);
+        let atol = simulation.atol;
+        let biped = Biped::new(config.clone())?;
+        let mut opts = *opts;
+        opts.gait.simulation = simulation;
+        let gaits = gait_family(&biped, params, levels, &opts, progress)?;
         let mut params = *params;
         params.aligner = levels[0];
         Ok(GaitFamily {
@@ -724,8 +671,8 @@ impl GaitFamily {
 
     /// Refuses a family computed for another model or other controller parameters than
     /// `config` and `params`, naming every field that differs. Not compared: the aligner
-    /// gains (the family's parameter), the integrator's tolerances and the floor's shape
-    /// (terrain the walk meets, like a step, is a disturbance to the gait, not its model).
+    /// gains (the family's parameter) and the floor's shape (terrain the walk meets, like a
+    /// step, is a disturbance to the gait, not its model).
     pub fn check(&self, config: &BipedConfig, params: &WalkParams) -> Result<(), GaitError> {
         let mut diffs = Vec::new();
         let strip = |v: &mut serde_json::Value, keys: &[&str]| {
@@ -736,8 +683,8 @@ impl GaitFamily {
             }
         };
         let (mut a, mut b) = (json(&self.biped), json(config));
-        strip(&mut a, &["aligner", "integrator", "floor_shape"]);
-        strip(&mut b, &["aligner", "integrator", "floor_shape"]);
+        strip(&mut a, &["floor_shape"]);
+        strip(&mut b, &["floor_shape"]);
         diff_values("model", &a, &b, &mut diffs);
         let (mut a, mut b) = (json(&self.params), json(params));
         strip(&mut a, &["aligner"]);
@@ -758,6 +705,15 @@ impl GaitFamily {
                 String::new()
             }
         )))
+    }
+
+    /// The simulation options the family was computed with.
+    pub fn simulation(&self) -> SimulationOptions {
+        SimulationOptions {
+            rtol: self.rtol,
+            atol: self.atol,
+            ..SimulationOptions::default()
+        }
     }
 
     /// The family's gait at exactly the aligner gains `aligner`, if it has one.
@@ -795,10 +751,7 @@ impl GaitFamily {
                 "orbit splay range = {splay_range}; accepted: 0 < range < 1 rad"
             )));
         }
-        let mut tight = self.biped.clone();
-        tight.integrator.rtol = self.rtol;
-        tight.integrator.atol = self.atol;
-        let biped = Biped::new(tight)?;
+        let biped = Biped::new(self.biped.clone())?;
         let mut orbits = Vec::with_capacity(self.gaits.len());
         for g in &self.gaits {
             let mut p = self.params;
@@ -806,6 +759,7 @@ impl GaitFamily {
             let opts = GaitOptions {
                 eps: self.eps,
                 section: section_for(g.aligner),
+                simulation: self.simulation(),
                 ..GaitOptions::default()
             };
             let o = orbit_lqr(&biped, &p, &g.state, g.step_time, pieces, &opts, weights).map_err(

@@ -8,10 +8,15 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
-use strider_biped::sim::{Advance, Fall, Sample, SimStats, Simulation};
-use strider_biped::{torso_orientation, Biped, Joint, Mode, Side, NQ};
+use strider_biped::sim::{Sample, SimStats};
+use strider_biped::{
+    torso_orientation, Biped, FallReason, FallReport, Joint, Mode, Side, Simulation,
+    SimulationOptions, NQ, NY,
+};
 
-use crate::controller::{Phase, Transition, WalkingController};
+use crate::controller::{
+    Footfall, Phase, PlacementDecision, Transition, WalkEvent, WalkingController,
+};
 use crate::params::WalkParams;
 use crate::placement::Placement;
 use crate::GaitError;
@@ -55,8 +60,8 @@ pub struct WalkOptions {
     /// Ramp the speed controller's `v_ref` linearly from the first to the second value over
     /// the walk (needs speed control on).
     pub v_ramp: Option<(f64, f64)>,
-    /// Output sample spacing (s).
-    pub sample_dt: f64,
+    /// How the biped is integrated and sampled.
+    pub simulation: SimulationOptions,
     /// Longest step (s) before the walker counts as stalled.
     pub max_step_time: f64,
     /// Weaken the aligner step by step: over the first `steps` steps its gains go linearly
@@ -85,7 +90,7 @@ impl Default for WalkOptions {
             placement: Placement::Fixed,
             disturbances: Disturbances::default(),
             v_ramp: None,
-            sample_dt: 2e-3,
+            simulation: SimulationOptions::default().with_sample_dt(2e-3),
             max_step_time: 3.0,
             aligner_ramp: None,
         }
@@ -140,15 +145,15 @@ pub struct WalkResult {
     /// Completed steps.
     pub steps_taken: usize,
     /// `None`, or why and when it fell.
-    pub fell: Option<Fall>,
+    pub fell: Option<FallReport>,
     /// Metrics of every step.
     pub steps: Vec<StepMetrics>,
     /// Controller transitions in order.
     pub transitions: Vec<Transition>,
-    /// Every touchdown (the footprints), in order.
-    pub touchdowns: Vec<crate::controller::Touchdown>,
-    /// Foot-placement decisions (time, swing side, splay, predicted y).
-    pub placements: Vec<(f64, Side, f64, f64)>,
+    /// Every touchdown's footfall (the footprints), in order.
+    pub footfalls: Vec<Footfall>,
+    /// The placement rule's mid-swing decisions.
+    pub placements: Vec<PlacementDecision>,
     /// Integrator counters.
     pub stats: SimStats,
     /// Simulated time (s).
@@ -250,25 +255,6 @@ pub fn start_state(
     (q, v)
 }
 
-/// Sets the simulation's mode for the controller's current state (what the controller
-/// would have switched to at the touchdown that began it).
-pub fn apply_initial(sim: &mut Simulation, ctrl: &WalkingController) {
-    let (q, v) = sim.y.as_slice().split_at(NQ);
-    let mut ws = strider_biped::Workspace::new(&sim.biped);
-    let _ = sim.biped.evaluate(&mut ws, &sim.mode, q, v);
-    let probe = strider_biped::sim::Probe {
-        biped: &sim.biped,
-        t: sim.t,
-        q: ws.q_normalised(),
-        v,
-        data: &ws.data,
-        feet: &ws.feet,
-    };
-    let mut mode = sim.mode;
-    ctrl.apply(&probe, &mut mode);
-    sim.mode = mode;
-}
-
 /// Accumulates a step's metrics from the output samples.
 #[derive(Default)]
 struct Accumulator {
@@ -325,6 +311,9 @@ impl Accumulator {
         self.hip_drop = self.hip_drop.max((y_axis.z * hip_width).abs());
     }
 }
+
+/// Torso tilt (rad) beyond which a walker counts as fallen at a touchdown.
+const TILT_LIMIT: f64 = 1.0;
 
 /// Tilt of the torso's z axis from vertical (rad).
 fn tilt(q: &[f64]) -> f64 {
@@ -403,26 +392,25 @@ where
     let mut sim = match start {
         None => {
             let (q, v) = start_state(biped, params, options.v0, options.start_angle);
-            Simulation::new(biped.clone(), &q, &v, Mode::default())?
+            Simulation::new(biped.clone(), &q, &v, Mode::default(), &options.simulation)?
         }
         Some((s, at)) => {
             if at == crate::gait::SectionEvent::Pass {
                 ctrl.phase = Phase::Two;
             }
-            if s.y.len() != NQ + strider_biped::NV {
+            if s.y.len() != NY {
                 return Err(GaitError::Params(format!(
-                    "start state has {} entries; accepted: {}",
-                    s.y.len(),
-                    NQ + strider_biped::NV
+                    "start state has {} entries; accepted: {NY}",
+                    s.y.len()
                 )));
             }
             ctrl.splay_setpoints = s.splay;
-            Simulation::new(biped.clone(), &s.y[..NQ], &s.y[NQ..], s.mode)?
+            let (q, v) = s.y.split_at(NQ);
+            Simulation::new(biped.clone(), q, v, s.mode, &options.simulation)?
         }
     };
-    sim.sample_dt = options.sample_dt;
-    ctrl.break_at_pass = policy.as_ref().is_some_and(|p| p.decides_at_pass());
-    apply_initial(&mut sim, &ctrl);
+    ctrl.stop_at_pass = policy.as_ref().is_some_and(|p| p.decides_at_pass());
+    ctrl.apply_to(&mut sim)?;
     let m_g = biped.config.total_mass() * biped.config.gravity;
     let hip_width = biped.config.hip_width;
     let mut rng = ChaCha8Rng::seed_from_u64(options.disturbances.seed);
@@ -434,7 +422,7 @@ where
     }
     let noise = Normal::new(0.0, sigma).map_err(|e| GaitError::Params(e.to_string()))?;
     let mut steps = Vec::new();
-    let mut touchdowns = Vec::new();
+    let mut footfalls = Vec::new();
     let mut fell = None;
     let mut t_start = 0.0;
     let mut torso_x0 = sim.y[0];
@@ -463,13 +451,15 @@ where
             } else {
                 (step_index as f64 / r.steps as f64).min(1.0)
             };
-            ctrl.params.aligner.kp = params.aligner.kp + (r.kp - params.aligner.kp) * f;
-            ctrl.params.aligner.kd = params.aligner.kd + (r.kd - params.aligner.kd) * f;
-            sim.mode.aligner = ctrl.params.aligner;
+            let gains = strider_biped::AlignerParams {
+                kp: params.aligner.kp + (r.kp - params.aligner.kp) * f,
+                kd: params.aligner.kd + (r.kd - params.aligner.kd) * f,
+            };
+            ctrl.set_aligner(gains, &mut sim.mode);
         }
         if let Some(p) = policy.as_deref_mut() {
             p.at_touchdown(&sim, &mut ctrl);
-            apply_initial(&mut sim, &ctrl);
+            ctrl.apply_to(&mut sim)?;
         }
         let mut acc = Accumulator::new();
         let deadline = t_start + options.max_step_time;
@@ -491,29 +481,28 @@ where
             if let Some(p) = due {
                 until = until.min(t_start + p.phase * last_step_time);
             }
-            outcome = sim.advance_with(until, &mut ctrl, |s| {
+            outcome = ctrl.advance(&mut sim, until, |s| {
                 acc.add(s, stance, hip_width);
                 observer(s)
             })?;
-            if let (Some(td), Advance::Reached) = (decision, &outcome) {
+            if let (Some(td), WalkEvent::Reached) = (decision, &outcome) {
                 if sim.t >= td && sim.t < deadline {
                     if let Some(p) = policy.as_deref_mut() {
                         p.at_time(next_decision, &sim, &mut ctrl);
-                        apply_initial(&mut sim, &ctrl);
+                        ctrl.apply_to(&mut sim)?;
                     }
                     next_decision += 1;
                     continue;
                 }
             }
-            if let (Advance::Stopped, true) = (&outcome, ctrl.pass_pending) {
-                ctrl.pass_pending = false;
+            if let WalkEvent::Pass = outcome {
                 if let Some(p) = policy.as_deref_mut() {
                     p.at_pass(&sim, &mut ctrl);
-                    apply_initial(&mut sim, &ctrl);
+                    ctrl.apply_to(&mut sim)?;
                 }
                 continue;
             }
-            if let (Some(p), Advance::Reached) = (due, &outcome) {
+            if let (Some(p), WalkEvent::Reached) = (due, &outcome) {
                 if sim.t < deadline {
                     sim.kick_torso(Vector3::from(p.delta_v));
                     pushed = true;
@@ -522,30 +511,32 @@ where
             }
             break;
         }
-        match outcome {
-            Advance::Stopped => {}
-            Advance::Fell(f) => {
+        let td = match outcome {
+            WalkEvent::Touchdown(td) => td,
+            WalkEvent::Fell(f) => {
                 fell = Some(f);
                 break;
             }
-            Advance::Reached => {
-                fell = Some(Fall {
-                    reason: format!("no touchdown within {} s (stalled)", options.max_step_time),
+            WalkEvent::Reached => {
+                fell = Some(FallReport {
+                    reason: FallReason::Stalled {
+                        max_step_time: options.max_step_time,
+                    },
                     t: sim.t,
                 });
                 break;
             }
-            Advance::Interrupted => break,
-        }
-        let Some(td) = ctrl.touchdown_pending.take() else {
-            // Only a touchdown stops the controller; anything else is a stall.
-            fell = Some(Fall {
-                reason: "controller stopped without a touchdown".into(),
-                t: sim.t,
-            });
-            break;
+            // A pass is handled inside the step's loop and never ends it.
+            WalkEvent::Pass => {
+                fell = Some(FallReport {
+                    reason: FallReason::NoTouchdown,
+                    t: sim.t,
+                });
+                break;
+            }
+            WalkEvent::Interrupted => break,
         };
-        touchdowns.push(td);
+        footfalls.push(td);
         let step_time = td.t - t_start;
         let speed = (td.torso[0] - torso_x0) / step_time;
         let mean_power = acc.abs_work / step_time;
@@ -582,9 +573,9 @@ where
         t_start = td.t;
         torso_x0 = td.torso[0];
         ankle_prev = td.ankle[0];
-        if tilt(sim.q()) > 1.0 {
-            fell = Some(Fall {
-                reason: "torso tilted more than 1 rad".into(),
+        if tilt(sim.q()) > TILT_LIMIT {
+            fell = Some(FallReport {
+                reason: FallReason::TorsoTilted { limit: TILT_LIMIT },
                 t: sim.t,
             });
             break;
@@ -603,7 +594,7 @@ where
         steps,
         transitions: std::mem::take(&mut ctrl.transitions),
         placements: std::mem::take(&mut ctrl.placements),
-        touchdowns,
+        footfalls,
         stats: sim.stats,
         duration: sim.t,
         final_state: sim.y.as_slice().to_vec(),
@@ -625,7 +616,7 @@ pub fn velocity_profile(
     }
     let options = WalkOptions {
         steps,
-        sample_dt: 1e-3,
+        simulation: SimulationOptions::default().with_sample_dt(1e-3),
         ..Default::default()
     };
     let mut samples: Vec<(f64, f64)> = Vec::new();

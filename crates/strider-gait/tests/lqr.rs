@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 use strider_biped::{AlignerParams, Biped, BipedConfig};
-use strider_gait::gait::{step_map, SectionEvent};
+use strider_gait::gait::{GaitOptions, SectionEvent};
 use strider_gait::step_lqr::{default_levels, GaitFamily, LqrGait};
 use strider_gait::WalkParams;
 
@@ -38,13 +38,17 @@ fn embedded_aligner_off_gait_is_still_a_fixed_point_of_the_step_map() {
     let family = GaitFamily::default_3d().unwrap();
     let off = aligner_off(&family);
     assert_eq!(off.at, SectionEvent::Touchdown);
-    let mut config = BipedConfig::default();
-    config.integrator.rtol = family.rtol;
-    config.integrator.atol = family.atol;
-    let biped = Biped::new(config).unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
     let mut params = WalkParams::three_d();
     params.aligner = off.aligner;
-    let (next, t) = step_map(&biped, &params, &off.state, 3.0).unwrap();
+    let opts = GaitOptions {
+        simulation: family.simulation(),
+        ..GaitOptions::default()
+    };
+    let (next, t) = opts
+        .step_map(&biped, &params)
+        .step(&off.state, SectionEvent::Touchdown)
+        .unwrap();
     let x0 = off.section.coords(&off.state.y);
     let x1 = off.section.coords(&next.y);
     let d = (&x1 - &x0).amax();
@@ -107,10 +111,13 @@ fn a_family_of_another_model_or_controller_is_refused_naming_the_difference() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("hip_angle"), "{e}");
-    // The aligner gains, the integrator and the floor's shape are not the family's model.
+    // The aligner gains and the floor's shape are not the family's model.
     let mut config = BipedConfig::default();
-    config.integrator.rtol = 1e-5;
-    config.aligner = AlignerParams::WALK_2D;
+    config.floor_shape = strider_contact::FloorShape::Step {
+        x: 2.0,
+        before: 0.0,
+        after: -0.02,
+    };
     let mut params = WalkParams::three_d();
     params.aligner = AlignerParams::OFF;
     family.check(&config, &params).unwrap();
@@ -171,7 +178,8 @@ fn steps_without_aligner(with_lqr: bool, seeds: &[u64], noise: f64, steps: usize
         .map(|&seed| {
             let options = strider_gait::WalkOptions {
                 steps,
-                sample_dt: f64::INFINITY,
+                simulation: strider_biped::SimulationOptions::default()
+                    .with_sample_dt(f64::INFINITY),
                 max_step_time: 2.0,
                 disturbances: strider_gait::Disturbances {
                     noise,
@@ -217,7 +225,7 @@ fn three_d_walks_200_steps_with_the_aligner_weakened_step_by_step_to_off() {
     let params = WalkParams::three_d();
     let options = strider_gait::WalkOptions {
         steps: 200,
-        sample_dt: f64::INFINITY,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
         max_step_time: 2.0,
         aligner_ramp: Some(strider_gait::AlignerRamp {
             steps: 20,

@@ -4,9 +4,7 @@
 use std::ops::ControlFlow;
 
 use strider_biped::{Biped, BipedConfig};
-use strider_gait::gait::{
-    find_gait, from_map, guess_from_walk, step_map, to_map, GaitOptions, GaitState,
-};
+use strider_gait::gait::{find_gait, from_map, to_map, GaitOptions, GaitState, SectionEvent};
 use strider_gait::{walk, Disturbances, WalkOptions, WalkParams, WalkResult};
 
 fn run(params: &WalkParams, options: &WalkOptions) -> WalkResult {
@@ -20,7 +18,7 @@ fn two_d_gait_walks_200_steps_near_the_thesis_figures() {
         &WalkParams::two_d(),
         &WalkOptions {
             steps: 200,
-            sample_dt: 0.01,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(0.01),
             ..Default::default()
         },
     );
@@ -52,7 +50,7 @@ fn transitions_happen_in_order_and_never_chatter() {
         &WalkParams::two_d(),
         &WalkOptions {
             steps: 12,
-            sample_dt: f64::INFINITY,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
             ..Default::default()
         },
     );
@@ -85,7 +83,7 @@ fn speed_control_changes_step_time_in_the_right_direction() {
             &p,
             &WalkOptions {
                 steps: 14,
-                sample_dt: 0.01,
+                simulation: strider_biped::SimulationOptions::default().with_sample_dt(0.01),
                 ..Default::default()
             },
         );
@@ -112,7 +110,7 @@ fn speed_control_changes_step_time_in_the_right_direction() {
 fn the_same_seed_gives_the_same_walk() {
     let opts = |seed| WalkOptions {
         steps: 8,
-        sample_dt: f64::INFINITY,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
         disturbances: Disturbances {
             noise: 0.01,
             seed,
@@ -130,17 +128,16 @@ fn the_same_seed_gives_the_same_walk() {
 
 #[test]
 fn periodic_gait_converges_and_its_multipliers_predict_the_decay_of_a_perturbation() {
-    let mut config = BipedConfig::default();
-    config.integrator.rtol = 1e-8;
-    config.integrator.atol = 1e-10;
-    let biped = Biped::new(config).unwrap();
+    let biped = Biped::new(BipedConfig::default()).unwrap();
     let params = WalkParams::two_d();
     let opts = GaitOptions {
         eps: 3e-5,
         tol: 1e-7,
+        simulation: strider_biped::SimulationOptions::default().with_rtol(1e-8),
         ..GaitOptions::default()
     };
-    let guess = guess_from_walk(&biped, &params, 14).unwrap();
+    let map = opts.step_map(&biped, &params);
+    let guess = map.guess_from_walk(14).unwrap();
     let g = find_gait(&biped, &params, &guess, &opts).unwrap();
     assert!(g.residual < 1e-7, "residual {}", g.residual);
     // The sideways translation is mirrored every step: a multiplier of -1.
@@ -164,7 +161,7 @@ fn periodic_gait_converges_and_its_multipliers_predict_the_decay_of_a_perturbati
         ..g.state.clone()
     };
     for _ in 0..3 {
-        state = step_map(&biped, &params, &state, 3.0).unwrap().0;
+        state = map.step(&state, SectionEvent::Touchdown).unwrap().0;
     }
     let actual = to_map(&state.y) - &r0;
     let predicted = &g.jacobian * &g.jacobian * &g.jacobian * &dx;

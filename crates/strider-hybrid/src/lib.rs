@@ -32,7 +32,7 @@ pub use model::{Direction, EventValues, HybridModel, MAX_FALL_EVENTS};
 pub use real::{lift, seed, Dual, Real};
 pub use state::{OdeState, Tangent};
 pub use stride::{
-    advance, brent, jacobian, stride, stride_observed, Advance, Fall, FallCause, Impact, Observer,
+    advance, jacobian, stride, stride_observed, Advance, Fall, FallCause, Impact, Observer,
     StrideOptions,
 };
 pub use variational::{

@@ -173,16 +173,11 @@ where
     Ok((a, b))
 }
 
-/// Eigenvalues of a square matrix as `(re, im)`, sorted by decreasing modulus.
+/// Eigenvalues of a square matrix as `(re, im)`, sorted by decreasing modulus
+/// ([`strider_numerics::sorted_eigenvalues`] on a fixed-size matrix).
 pub fn eigenvalues<const N: usize>(a: &SMatrix<f64, N, N>) -> Vec<(f64, f64)> {
-    let mut ev: Vec<(f64, f64)> = nalgebra::DMatrix::from_fn(N, N, |i, j| a[(i, j)])
-        .complex_eigenvalues()
-        .iter()
-        .map(|c| (c.re, c.im))
-        .collect();
-    ev.sort_by(|p, q| {
-        let (mp, mq) = (p.0.hypot(p.1), q.0.hypot(q.1));
-        mq.total_cmp(&mp).then(q.1.total_cmp(&p.1))
-    });
-    ev
+    strider_numerics::sorted_eigenvalues(&nalgebra::DMatrix::from_fn(N, N, |i, j| a[(i, j)]))
+        .into_iter()
+        .map(|[re, im]| (re, im))
+        .collect()
 }

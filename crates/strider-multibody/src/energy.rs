@@ -55,12 +55,45 @@ pub fn center_of_mass(
     q: &DVector<f64>,
 ) -> Result<Vector3<f64>, ModelError> {
     update_placements(model, data, q)?;
-    let mut s = Vector3::zeros();
-    for (i, m) in model.inertias.iter().zip(&data.o_m_i) {
-        s += m.act_point(&i.lever) * i.mass;
-    }
-    data.com = s / model.total_mass();
+    let (s, _, mass) = weighted_sums(model, data, |_| true, false);
+    data.com = s / mass;
     Ok(data.com)
+}
+
+/// Centre of mass and its velocity in the world frame (m, m/s) of the bodies `include`
+/// selects (all: the whole tree's; without a swing leg: what a law on that leg may feed
+/// back), read from the kinematics already in `data`: call [`forward_kinematics`] first.
+/// Nothing is written.
+pub fn center_of_mass_state(
+    model: &Model,
+    data: &Data,
+    include: impl Fn(usize) -> bool,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let (s, sv, mass) = weighted_sums(model, data, include, true);
+    (s / mass, sv / mass)
+}
+
+/// `(sum m_i c_i, sum m_i c_dot_i, sum m_i)` over the included bodies, `c_i` the world
+/// position of body `i`'s centre of mass (its velocity only if asked).
+fn weighted_sums(
+    model: &Model,
+    data: &Data,
+    include: impl Fn(usize) -> bool,
+    velocity: bool,
+) -> (Vector3<f64>, Vector3<f64>, f64) {
+    let (mut s, mut sv, mut mass) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+    for (i, (inr, pose)) in model.inertias.iter().zip(&data.o_m_i).enumerate() {
+        if !include(i) {
+            continue;
+        }
+        s += pose.act_point(&inr.lever) * inr.mass;
+        if velocity {
+            let tw = &data.v[i];
+            sv += inr.mass * (pose.rotation * (tw.linear + tw.angular.cross(&inr.lever)));
+        }
+        mass += inr.mass;
+    }
+    (s, sv, mass)
 }
 
 /// Spatial momentum of the whole tree in the world frame: linear momentum

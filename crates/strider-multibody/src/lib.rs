@@ -11,7 +11,7 @@
 //! | [`crba`] | `data.mass_matrix` = `M(q)` |
 //! | [`aba`] | `data.ddq` = forward dynamics |
 //! | [`body_jacobian`], [`point_jacobian`], [`point_velocity`], [`point_acceleration`] | Jacobians, point kinematics |
-//! | [`kinetic_energy`], [`potential_energy`], [`center_of_mass`], [`momentum`] | scalars / vectors |
+//! | [`kinetic_energy`], [`potential_energy`], [`center_of_mass`], [`center_of_mass_state`], [`momentum`] | scalars / vectors |
 //!
 //! The configuration space (free-flyer quaternions) is handled by the
 //! [`configuration`] module. Units are SI, scalars `f64`. Conventions are
@@ -49,7 +49,9 @@ pub mod spatial;
 pub use aba::aba;
 pub use crba::crba;
 pub use data::Data;
-pub use energy::{center_of_mass, kinetic_energy, momentum, potential_energy};
+pub use energy::{
+    center_of_mass, center_of_mass_state, kinetic_energy, momentum, potential_energy,
+};
 pub use error::ModelError;
 pub use jacobian::{body_jacobian, point_acceleration, point_jacobian, point_velocity};
 pub use kinematics::{forward_kinematics, forward_kinematics_acc, update_placements};

@@ -7,8 +7,8 @@ use nalgebra::{DVector, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use strider_multibody::{
-    center_of_mass, configuration, crba, kinetic_energy, momentum, nonlinear_effects,
-    potential_energy, Data,
+    center_of_mass, center_of_mass_state, configuration, crba, forward_kinematics, kinetic_energy,
+    momentum, nonlinear_effects, potential_energy, Data,
 };
 
 /// T = ½ vᵀ M v; g(q) = h(q, 0) = ∂U/∂q (central differences along
@@ -74,5 +74,24 @@ fn energy_identities() {
         let vcom = (cp - cm) / (2.0 * h);
         let p = momentum(&model, &mut data, &q, &v).unwrap();
         assert!((p.linear - vcom * model.total_mass()).amax() < 1e-6 * p.linear.amax().max(1.0));
+
+        // The state routine on the kinematics: the same centre, the momentum's velocity,
+        // and the mass-weighted mean of any split of the bodies.
+        forward_kinematics(&model, &mut data, &q, &v).unwrap();
+        let (c, cd) = center_of_mass_state(&model, &data, |_| true);
+        assert!((c - com).amax() < 1e-15 * com.amax().max(1.0));
+        assert!((cd * model.total_mass() - p.linear).amax() < 1e-12 * p.linear.amax().max(1.0));
+        let even = |i: usize| i % 2 == 0;
+        let (ce, cde) = center_of_mass_state(&model, &data, even);
+        let (co, cdo) = center_of_mass_state(&model, &data, |i| !even(i));
+        let me: f64 = (0..model.nbodies())
+            .filter(|&i| even(i))
+            .map(|i| model.inertias[i].mass)
+            .sum();
+        let mo = model.total_mass() - me;
+        assert!(((ce * me + co * mo) / model.total_mass() - com).amax() < 1e-12);
+        assert!(
+            ((cde * me + cdo * mo) / model.total_mass() - cd).amax() < 1e-12 * cd.amax().max(1.0)
+        );
     }
 }

@@ -8,7 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::linalg::DenseLu;
 
 use crate::options::{Options, OptionsError};
-use crate::system::{fd_jacobian_into, Direction, StiffSystem};
+use crate::system::{fd_jacobian_into, Crossing, StiffSystem};
 use crate::tableau::{DenseKind, Tableau};
 
 /// Work counters of one [`integrate`] call.
@@ -35,7 +35,7 @@ pub struct Stats {
 
 /// Why the integrator gave up. The state in [`Stop::Failure`] is the last accepted one.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum StepFailure {
+pub enum IntegrationFailure {
     /// The step size fell below its floor (error test failing, or no progress in t).
     #[error("step size {h:e} fell below the floor {h_min:e} at t = {t}")]
     StepSizeUnderflow {
@@ -110,7 +110,7 @@ pub enum Stop {
         /// Index of the event function.
         index: usize,
         /// The crossing's direction (`Rising` or `Falling`).
-        direction: Direction,
+        direction: Crossing,
         /// Located time.
         t: f64,
         /// State at `t` from the dense output.
@@ -126,7 +126,7 @@ pub enum Stop {
     /// The integration failed; `(t, y)` is the last accepted state.
     Failure {
         /// Why.
-        reason: StepFailure,
+        reason: IntegrationFailure,
         /// Time of the last accepted state.
         t: f64,
         /// The last accepted state.
@@ -427,7 +427,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     }
 
     /// Forms J and ∂f/∂t at the current state `(t, y)` with `f = f(t, y)` (in dense.y1/f1).
-    fn form_jacobian(&mut self, t: f64) -> Result<(), StepFailure> {
+    fn form_jacobian(&mut self, t: f64) -> Result<(), IntegrationFailure> {
         let y = &self.dense.y1;
         let f = &self.dense.f1;
         self.stats.jac_evals += 1;
@@ -446,7 +446,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             );
         }
         if let Some(k) = self.jac.iter().position(|x| !x.is_finite()) {
-            return Err(StepFailure::NonFiniteJacobian {
+            return Err(IntegrationFailure::NonFiniteJacobian {
                 t,
                 row: k % self.n,
                 col: k / self.n,
@@ -601,8 +601,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     }
 
     /// After an accepted step [t_a, t_b] with dense output set: the earliest event, if any.
-    fn locate_events(&mut self, t_a: f64, t_b: f64) -> Option<(usize, Direction, f64)> {
-        let mut best: Option<(usize, Direction, f64)> = None;
+    fn locate_events(&mut self, t_a: f64, t_b: f64) -> Option<(usize, Crossing, f64)> {
+        let mut best: Option<(usize, Crossing, f64)> = None;
         let mut y = std::mem::take(&mut self.ev_y);
         let mut g = std::mem::take(&mut self.g_tmp);
         for i in 0..self.ne {
@@ -612,9 +612,9 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 continue;
             }
             let dir = if gb > ga {
-                Direction::Rising
+                Crossing::Rising
             } else {
-                Direction::Falling
+                Crossing::Falling
             };
             let tol = self.opt.event_tol;
             let mut root = {
@@ -625,7 +625,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                     this.sys.events(t, &y, &mut g);
                     g[i]
                 };
-                strider_hybrid::brent(&mut gfun, t_a, t_b, ga, gb, 4.0 * f64::EPSILON, tol)
+                strider_numerics::brent(&mut gfun, t_a, t_b, ga, gb, 4.0 * f64::EPSILON, tol)
             };
             // Move to the far side of the root (at most a few event_tol) so that a
             // restart from the returned state sees the new sign.
@@ -663,7 +663,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         let mut f = DVector::zeros(self.n);
         self.rhs(t, y0, &mut f);
         self.dense.f1 = f;
-        let fail = |s: Self, reason: StepFailure, t: f64, h: f64| Integration {
+        let fail = |s: Self, reason: IntegrationFailure, t: f64, h: f64| Integration {
             stop: Stop::Failure {
                 reason,
                 t,
@@ -673,7 +673,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             h_next: h,
         };
         if let Some(index) = first_non_finite(&self.dense.f1) {
-            return fail(self, StepFailure::NonFiniteRhs { t, index }, t, 0.0);
+            return fail(self, IntegrationFailure::NonFiniteRhs { t, index }, t, 0.0);
         }
         if self.ne > 0 {
             let y = self.dense.y1.clone();
@@ -695,7 +695,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         loop {
             if self.stats.steps >= self.opt.max_steps {
                 let max_steps = self.opt.max_steps;
-                return fail(self, StepFailure::MaxSteps { t, max_steps }, t, h);
+                return fail(self, IntegrationFailure::MaxSteps { t, max_steps }, t, h);
             }
             h = h.min(self.opt.max_step);
             let remaining = t_end - t;
@@ -712,7 +712,12 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 .max(1e-300);
             if h < h_min && !last {
                 // Steps this small no longer advance t (t + h == t): give up.
-                return fail(self, StepFailure::StepSizeUnderflow { t, h, h_min }, t, h);
+                return fail(
+                    self,
+                    IntegrationFailure::StepSizeUnderflow { t, h, h_min },
+                    t,
+                    h,
+                );
             }
             // Jacobian policy.
             let need_jac = match (self.w_method, self.jac_age) {
@@ -733,7 +738,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 last_rejected = true;
                 h *= 0.5;
                 if h < h_min {
-                    return fail(self, StepFailure::SingularMatrix { t, h }, t, h);
+                    return fail(self, IntegrationFailure::SingularMatrix { t, h }, t, h);
                 }
                 continue;
             }
@@ -772,9 +777,9 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
                 last_rejected = true;
                 if h < h_min {
                     let reason = if nonfinite_streak > 0 {
-                        StepFailure::NonFiniteStages { t, h }
+                        IntegrationFailure::NonFiniteStages { t, h }
                     } else {
-                        StepFailure::StepSizeUnderflow { t, h, h_min }
+                        IntegrationFailure::StepSizeUnderflow { t, h, h_min }
                     };
                     return fail(self, reason, t, h);
                 }

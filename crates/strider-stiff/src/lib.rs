@@ -10,7 +10,7 @@
 //!   which reuses its Jacobian across steps), calls an observer per accepted step with
 //!   the dense output, and stops at `t_end`, at the first event (located with Brent's
 //!   method on the dense output), on request of the observer, or with a
-//!   [`StepFailure`] reason.
+//!   [`IntegrationFailure`] reason.
 //!
 //! Each step solves linear systems with `I/(γh) − J` only (no Newton iterations), which
 //! is why these methods suit mechanical systems whose stiffness comes from a few
@@ -53,7 +53,9 @@ mod options;
 mod system;
 mod tableau;
 
-pub use integrate::{integrate, no_observer, Integration, Stats, StepFailure, StepView, Stop};
+pub use integrate::{
+    integrate, no_observer, Integration, IntegrationFailure, Stats, StepView, Stop,
+};
 pub use options::{Options, OptionsError};
-pub use system::{finite_difference_jacobian, Direction, StiffSystem};
+pub use system::{finite_difference_jacobian, Crossing, StiffSystem};
 pub use tableau::Method;

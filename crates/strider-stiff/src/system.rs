@@ -4,7 +4,7 @@ use nalgebra::{DMatrix, DVector};
 
 /// Which sign changes of an event function count as an event.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub enum Direction {
+pub enum Crossing {
     /// From negative to positive only.
     Rising,
     /// From positive to negative only.
@@ -13,14 +13,14 @@ pub enum Direction {
     Both,
 }
 
-impl Direction {
+impl Crossing {
     /// Does a crossing from `g_start` to `g_end` (of opposite signs or `g_end == 0`) match?
     pub fn accepts(self, g_start: f64, g_end: f64) -> bool {
         let rising = g_end > g_start;
         match self {
-            Direction::Rising => rising,
-            Direction::Falling => !rising,
-            Direction::Both => true,
+            Crossing::Rising => rising,
+            Crossing::Falling => !rising,
+            Crossing::Both => true,
         }
     }
 }
@@ -47,7 +47,7 @@ pub trait StiffSystem {
     /// Writes `f(t, y)` into `dy` (length `dim()`).
     ///
     /// A non-finite value is allowed: the integrator treats it as "step too large" and
-    /// shrinks the step, and stops with a [`StepFailure`](crate::StepFailure) if the
+    /// shrinks the step, and stops with a [`IntegrationFailure`](crate::IntegrationFailure) if the
     /// accepted state itself has a non-finite derivative.
     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>);
 
@@ -116,16 +116,16 @@ pub trait StiffSystem {
     }
 
     /// Writes the event functions `g_i(t, y)` into `out` (length `n_events()`).
-    /// An event is a sign change of `g_i` between step ends (see [`Direction`]); it is
+    /// An event is a sign change of `g_i` between step ends (see [`Crossing`]); it is
     /// located on the dense output, so `g_i` should be continuous in `t` and `y`.
     fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
         let _ = (t, y, out);
     }
 
-    /// Which crossings of event `index` count (default [`Direction::Both`]).
-    fn event_direction(&self, index: usize) -> Direction {
+    /// Which crossings of event `index` count (default [`Crossing::Both`]).
+    fn event_direction(&self, index: usize) -> Crossing {
         let _ = index;
-        Direction::Both
+        Crossing::Both
     }
 }
 

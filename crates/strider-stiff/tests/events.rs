@@ -4,7 +4,7 @@
 use std::ops::ControlFlow;
 
 use nalgebra::DVector;
-use strider_stiff::{integrate, Direction, Method, Options, StiffSystem, Stop};
+use strider_stiff::{integrate, Crossing, Method, Options, StiffSystem, Stop};
 
 const G: f64 = 9.81;
 const M: f64 = 0.3;
@@ -36,10 +36,10 @@ impl StiffSystem for Ball {
         out[0] = y[0];
         out[1] = y[0] - MARK;
     }
-    fn event_direction(&self, index: usize) -> Direction {
+    fn event_direction(&self, index: usize) -> Crossing {
         match (index, self.in_contact) {
-            (0, false) => Direction::Falling,
-            _ => Direction::Rising,
+            (0, false) => Crossing::Falling,
+            _ => Crossing::Rising,
         }
     }
 }

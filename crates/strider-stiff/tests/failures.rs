@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
 use strider_stiff::{
-    integrate, no_observer, Method, Options, OptionsError, StepFailure, StiffSystem, Stop,
+    integrate, no_observer, IntegrationFailure, Method, Options, OptionsError, StiffSystem, Stop,
 };
 
 /// y' = y² from y(0) = 1 (blows up at t = 1), or NaN everywhere / after `nan_after`.
@@ -87,7 +87,7 @@ fn non_finite_rhs_at_the_start_stops_at_once() {
         matches!(
             res.stop,
             Stop::Failure {
-                reason: StepFailure::NonFiniteRhs { t: 0.0, index: 0 },
+                reason: IntegrationFailure::NonFiniteRhs { t: 0.0, index: 0 },
                 ..
             }
         ),
@@ -120,7 +120,7 @@ fn non_finite_rhs_past_a_time_stops_with_the_reason() {
         };
         eprintln!("{method:?}: {reason}, {:?}", res.stats);
         assert!(
-            matches!(reason, StepFailure::NonFiniteStages { .. }),
+            matches!(reason, IntegrationFailure::NonFiniteStages { .. }),
             "{reason:?}"
         );
         assert!(*t <= 0.5 && *t > 0.49, "{t}");
@@ -139,7 +139,7 @@ fn non_finite_jacobian_stops_at_once() {
         matches!(
             res.stop,
             Stop::Failure {
-                reason: StepFailure::NonFiniteJacobian { row: 0, col: 0, .. },
+                reason: IntegrationFailure::NonFiniteJacobian { row: 0, col: 0, .. },
                 ..
             }
         ),
@@ -158,7 +158,7 @@ fn max_steps_is_a_failure_with_the_state_reached() {
     };
     let res = integrate(&mut sys(), 0.0, &one(), 0.5, &opts, no_observer).unwrap();
     let Stop::Failure {
-        reason: StepFailure::MaxSteps { t, max_steps: 3 },
+        reason: IntegrationFailure::MaxSteps { t, max_steps: 3 },
         y,
         ..
     } = &res.stop

@@ -242,18 +242,19 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         .into());
     }
     let duration = a.duration.unwrap_or(scenario.default_duration());
+    let settings = strider_biped::SimulationOptions::default().with_sample_dt(a.sample_dt);
     let config_text = biped.config.to_toml();
     let summary: Summary = if let Some(dir) = &a.out {
         let s = with_trajectory(
             dir,
             |_| {},
-            |obs| Ok(run_scenario(biped, scenario, duration, a.sample_dt, obs)?),
+            |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
         )?;
         write_json(&dir.join("summary.json"), &s)?;
         std::fs::write(dir.join("config.toml"), &config_text)?;
         s
     } else {
-        run_scenario(biped, scenario, duration, a.sample_dt, |_| {
+        run_scenario(biped, scenario, duration, &settings, |_| {
             ControlFlow::Continue(())
         })?
     };

@@ -9,7 +9,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::sim::Sample;
 use strider_biped::{AlignerParams, Biped, JOINT_NAMES};
-use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions, GaitState, SectionEvent};
+use strider_gait::gait::{find_gait, GaitOptions, GaitState, SectionEvent};
 use strider_gait::step_lqr::{GaitFamily, LqrPolicy};
 use strider_gait::walk::Push;
 use strider_gait::{
@@ -311,7 +311,7 @@ fn figures(dir: &Path, rec: &Recorder, result: &WalkResult) -> anyhow::Result<()
     )?;
     // Torso path from above with the footprints.
     let mut feet = [Vec::new(), Vec::new()];
-    for td in &result.touchdowns {
+    for td in &result.footfalls {
         feet[td.stance.index()].push((td.ankle[0], td.ankle[1]));
     }
     let mut chart = Chart::new("Torso path from above, with footprints", "x (m)", "y (m)");
@@ -518,9 +518,9 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     }
     let mut options = WalkOptions {
         steps: a.steps,
-        sample_dt: a.sample_dt,
         ..Default::default()
     };
+    options.simulation.sample_dt = a.sample_dt;
     if let Some(n) = a.aligner_ramp {
         let start = match &a.aligner_start {
             Some(s) => {
@@ -768,13 +768,15 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     if !(rtol > 0.0 && rtol < 1e-3) {
         return Err(UsageError(format!("--rtol = {rtol}; accepted: 0 < rtol < 1e-3")).into());
     }
-    let mut biped = a.config.load()?;
-    biped.config.integrator.rtol = rtol;
-    biped.config.integrator.atol = rtol * 1e-2;
+    let biped = a.config.load()?;
     let params = load_params(a.mode, &a.walk_config)?;
     let bar = crate::control::spinner("finding the periodic gait");
-    let guess = guess_from_walk(&biped, &params, 20)?;
-    let g = find_gait(&biped, &params, &guess, &GaitOptions::default())?;
+    let opts = GaitOptions {
+        simulation: strider_biped::SimulationOptions::default().with_rtol(rtol),
+        ..GaitOptions::default()
+    };
+    let guess = opts.step_map(&biped, &params).guess_from_walk(20)?;
+    let g = find_gait(&biped, &params, &guess, &opts)?;
     bar.finish_and_clear();
     let out = serde_json::json!({
         "residual": g.residual,
@@ -975,7 +977,6 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
     let p2 = WalkParams::two_d();
     let o = WalkOptions {
         steps: 12,
-        sample_dt: 2e-3,
         ..Default::default()
     };
     let (r2, _) = run_walk(&biped, &p2, &o, Some(&out.join("biped_2d")), None)?;
@@ -1092,11 +1093,11 @@ pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
     }
     let biped = a.config.load()?;
     let base = WalkParams::two_d();
-    let options = WalkOptions {
+    let mut options = WalkOptions {
         steps: a.steps,
-        sample_dt: f64::INFINITY,
         ..Default::default()
     };
+    options.simulation.sample_dt = f64::INFINITY;
     let knobs = knobs_2d();
     let total = a.generations * a.population * a.seeds as usize;
     let pb = crate::control::bar(total, "walks");

@@ -445,7 +445,7 @@ fn simulate_drop_json_rests_at_the_static_penetration() {
         .as_array()
         .unwrap()
         .iter()
-        .filter(|e| e["kind"] == "touchdown")
+        .filter(|e| e["kind"] == "contact")
         .collect();
     assert_eq!(touchdowns.len(), 2, "{}", v["events"]);
     for e in touchdowns {
