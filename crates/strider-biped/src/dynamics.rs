@@ -11,24 +11,14 @@ use strider_contact::{contact_force, ContactForce, ContactPoint};
 use strider_multibody::{aba, forward_kinematics, kinetic_energy, potential_energy, Data, Force};
 
 use crate::model::{Biped, Joint, Side, NQ, NV};
-use crate::sim::{Probe, Supervisor};
 use crate::submodels::{aligner_torque, end_stop_torque, Drive, Mode};
+pub use crate::supervisor::FootReport;
+use crate::supervisor::{Probe, Supervisor};
 use crate::BipedError;
 
 /// Rate (1/s) at which a quaternion norm error decays; slow beside the dynamics, fast beside
 /// the drift it corrects.
 pub(crate) const QUAT_STABILISATION: f64 = 10.0;
-
-/// The floor's action on one foot at one evaluation.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct FootReport {
-    /// Whether the foot's floor is on.
-    pub floor_on: bool,
-    /// The foot's lowest point and its material velocity (world frame).
-    pub contact: Option<ContactPoint>,
-    /// The reaction (zero when off or not touching).
-    pub force: ContactForce,
-}
 
 /// Scratch space for evaluating the biped, allocated once (Pinocchio's Data habit).
 #[derive(Clone, Debug)]

@@ -45,8 +45,8 @@ use strider_multibody::{crba, Force, Inertia, JointKind, Motion};
 
 use crate::dynamics::Workspace;
 use crate::model::{Biped, Side, NQ, NV};
-use crate::sim::{Probe, Supervisor};
 use crate::submodels::{aligner_torque, Mode};
+use crate::supervisor::{Probe, Supervisor};
 
 /// Dimension of the state.
 const NY: usize = NQ + NV;

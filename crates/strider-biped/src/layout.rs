@@ -11,8 +11,109 @@
 
 use std::ops::{Range, RangeInclusive};
 
-use crate::model::{Side, NQ, NV};
 use crate::submodels::Mode;
+
+/// Number of configuration coordinates: torso position (3) + quaternion (4) + 8 joints.
+pub const NQ: usize = 15;
+/// Number of velocity coordinates: torso twist (6) + 8 joint rates.
+pub const NV: usize = 14;
+
+/// Body names, in the multibody tree's order (used in CLI output, CSV and exports alike).
+pub const BODY_NAMES: [&str; 9] = [
+    "torso",
+    "left_hip",
+    "left_upper_leg",
+    "left_lower_leg",
+    "left_foot",
+    "right_hip",
+    "right_upper_leg",
+    "right_lower_leg",
+    "right_foot",
+];
+
+/// Joint names, in the order of the generalized coordinates after the torso's.
+pub const JOINT_NAMES: [&str; 8] = [
+    "left_hip",
+    "left_splay",
+    "left_knee",
+    "left_ankle",
+    "right_hip",
+    "right_splay",
+    "right_knee",
+    "right_ankle",
+];
+
+/// The torso's orientation (torso-to-world) from a configuration `q` (at least 7 entries),
+/// whose quaternion is stored `x, y, z, w` at `q[3..7]` (nalgebra's constructor takes
+/// `w` first: this is the one place that reorders it). Normalised.
+pub fn torso_orientation(q: &[f64]) -> nalgebra::UnitQuaternion<f64> {
+    nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]))
+}
+
+/// A side of the biped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    /// The left leg (`+y`).
+    Left,
+    /// The right leg (`-y`).
+    Right,
+}
+
+impl Side {
+    /// Both sides, left first.
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+
+    /// `+1` for left, `-1` for right.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+
+    /// 0 for left, 1 for right.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+        }
+    }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+}
+
+/// A joint of one leg.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Joint {
+    /// Hip (pitch), axis torso y.
+    Hip,
+    /// Splay (roll), axis `side * x`.
+    Splay,
+    /// Knee, axis y.
+    Knee,
+    /// Ankle, axis y.
+    Ankle,
+}
+
+impl Joint {
+    /// Index of this joint of `side` among the 8 joints (0..8).
+    pub fn of(self, side: Side) -> usize {
+        4 * side.index()
+            + match self {
+                Joint::Hip => 0,
+                Joint::Splay => 1,
+                Joint::Knee => 2,
+                Joint::Ankle => 3,
+            }
+    }
+}
 
 /// Dimension of the ODE state `y = [q; v]`.
 pub const NY: usize = NQ + NV;
@@ -43,11 +144,11 @@ pub mod v {
 pub mod y {
     use std::ops::Range;
 
-    use crate::model::NQ;
+    use super::NQ;
     /// The configuration.
     pub const Q: Range<usize> = 0..NQ;
     /// The velocity.
-    pub const V: Range<usize> = NQ..NQ + crate::model::NV;
+    pub const V: Range<usize> = NQ..NQ + super::NV;
     /// Torso position (world, m): `x`, `y`, `z`.
     pub const TORSO_POSITION: Range<usize> = 0..3;
     /// Torso height (world z, m).
@@ -127,7 +228,7 @@ pub fn mirror_mode(mode: &Mode) -> Mode {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Biped, Joint, BODY_NAMES};
+    use crate::model::Biped;
     use crate::BipedConfig;
 
     #[test]

@@ -29,11 +29,12 @@ pub mod output;
 pub mod scenarios;
 pub mod sim;
 pub mod submodels;
+pub mod supervisor;
 
 pub use config::{AlignerParams, BipedConfig, BoxBody, FootBody, Gains, JointParams};
 pub use dynamics::{Evaluation, FootReport, Workspace};
-pub use layout::NY;
-pub use model::{torso_orientation, Biped, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV};
+pub use layout::{torso_orientation, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV, NY};
+pub use model::Biped;
 pub use sim::{FallReason, FallReport, SimEnd, Simulation, SimulationOptions};
 pub use submodels::{Drive, KneeLock, Mode};
 

@@ -1,38 +1,58 @@
-//! Walking for the 8-DOF biped: the thesis' four-state controller (§2.5), ankle speed
-//! control (§2.5.2), sideways foot placement for 3D walking (§2.6 and beyond), gait metrics
-//! per step, the periodic-gait finder, and the step-to-step LQR that walks 3D without the
-//! aligner.
+//! # strider-gait
+//!
+//! Gait analysis of the 8-DOF biped under the walking controller of [`strider_walk`]:
+//!
+//! - [`step_map`]: one step as a map between sections ([`StepMap`]), and its pieces;
+//! - [`finder`]: periodic gaits as fixed points of the step map by Newton's method, and
+//!   their Floquet multipliers ([`find_gait`], [`PeriodicGait`]);
+//! - [`design`]: gait families by continuation in the aligner's gains with the
+//!   step-to-step LQR at each, and the orbits' periodic LQR ([`compute_family`]);
+//! - [`orbit`]: the periodic gait cut into pieces and linearised for that design.
+//!
+//! What it computes ([`strider_walk::GaitFamily`] and its gaits) the walk layer's policies
+//! walk with. The library never prints; progress goes through callbacks.
 #![warn(missing_docs)]
 
-pub mod controller;
-pub mod gait;
-pub mod orbit_lqr;
-pub mod params;
-pub mod placement;
-pub mod search;
-pub mod step_lqr;
-pub mod tuning;
-pub mod walk;
+pub mod design;
+pub mod finder;
+pub mod orbit;
+pub mod step_map;
 
-pub use controller::{
-    Footfall, Phase, PlacementDecision, Transition, WalkEvent, WalkingController,
-};
-pub use params::{SpeedControl, WalkMode, WalkParams};
-pub use placement::Placement;
-pub use walk::{
-    walk, walk_with, AlignerRamp, Disturbances, StepMetrics, StepPolicy, WalkOptions, WalkResult,
-};
+pub use design::{compute_family, FamilyOptions};
+pub use finder::{find_gait, GaitOptions, PeriodicGait};
+pub use step_map::{StepMap, SubMapEnd, SubMapResult};
 
-/// Errors of the gait layer: bad parameters or bad input, naming the value and its range.
+/// Errors of gait analysis, typed where a caller may branch on them.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GaitError {
-    /// A controller or walk parameter is out of range.
-    #[error("walk parameters: {0}")]
+    /// An option or input is out of range (the message names it and the accepted range).
+    #[error("gait analysis: {0}")]
     Params(String),
-    /// A stored gait family does not fit the model or the walk parameters in use, or does
-    /// not parse.
-    #[error("gait family: {0}")]
-    Family(String),
+    /// The step map is undefined at this state: the step fell, stalled or missed its
+    /// section.
+    #[error("step map: {0}")]
+    StepUndefined(String),
+    /// Newton's method found no step that decreases the residual.
+    #[error("gait Newton: no decrease from residual {residual:.3e} (iteration {iteration})")]
+    NewtonStalled {
+        /// The residual `|mirror(P(x)) - x|_inf` it stalled at.
+        residual: f64,
+        /// The iteration it stalled in.
+        iteration: usize,
+    },
+    /// A member of a gait family failed.
+    #[error("gait family at aligner kp = {kp}, kd = {kd}: {source}")]
+    AtLevel {
+        /// The level's aligner stiffness (N m/rad).
+        kp: f64,
+        /// Its damping (N m s/rad).
+        kd: f64,
+        /// What failed there.
+        source: Box<GaitError>,
+    },
+    /// The walk layer refused something.
+    #[error(transparent)]
+    Walk(#[from] strider_walk::WalkError),
     /// The biped layer refused something.
     #[error(transparent)]
     Biped(#[from] strider_biped::BipedError),

@@ -9,14 +9,14 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::sim::Sample;
 use strider_biped::{AlignerParams, Biped, JOINT_NAMES};
-use strider_gait::gait::{find_gait, GaitOptions, GaitState, SectionEvent};
-use strider_gait::step_lqr::{GaitFamily, LqrPolicy};
-use strider_gait::walk::Push;
-use strider_gait::{
-    walk_with, AlignerRamp, Disturbances, Placement, SpeedControl, StepPolicy, WalkMode,
-    WalkOptions, WalkParams, WalkResult,
-};
+use strider_gait::{find_gait, GaitOptions};
 use strider_plot::{line_chart, Chart, Series, Style};
+use strider_walk::lqr::{GaitFamily, LqrPolicy};
+use strider_walk::RunOptions as WalkOptions;
+use strider_walk::{
+    walk_with, AlignerRamp, GaitState, Placement, PlacementHook, SectionEvent, SpeedControl,
+    TorsoPush, WalkDisturbances, WalkMode, WalkParams, WalkResult,
+};
 
 use crate::biped::ConfigArg;
 use crate::output::{print_json, write_json, UsageError};
@@ -412,6 +412,7 @@ pub fn run_walk(
     biped: &Biped,
     params: &WalkParams,
     options: &WalkOptions,
+    rule: Placement,
     out: Option<&Path>,
     mut lqr: Option<&mut LqrWalk>,
 ) -> anyhow::Result<(WalkResult, serde_json::Value)> {
@@ -428,14 +429,11 @@ pub fn run_walk(
         .and_then(|l| l.start.as_ref().map(|(s, at)| (s, *at)));
     let mut policy = lqr.as_deref().map(|l| l.policy.clone());
     let mut run = |obs: &mut dyn FnMut(&Sample) -> ControlFlow<()>| {
-        walk_with(
-            biped,
-            params,
-            options,
-            start,
-            policy.as_mut().map(|p| p as &mut dyn StepPolicy),
-            obs,
-        )
+        let hook = match policy.as_mut() {
+            Some(p) => PlacementHook::Policy(p),
+            None => PlacementHook::Rule(rule),
+        };
+        walk_with(biped, params, options, start, hook, obs)
     };
     let result = if let Some(dir) = out {
         crate::biped::with_trajectory(dir, |s| rec.add(s), |obs| Ok(run(obs)?))?
@@ -549,7 +547,7 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         params.speed.get_or_insert(SpeedControl::tuned(v0));
         options.v_ramp = Some((v0, v1));
     }
-    options.placement = match a.controller {
+    let rule = match a.controller {
         ControllerArg::None => Placement::Fixed,
         ControllerArg::Predictor => Placement::Predictor { y_desired: 0.0 },
         ControllerArg::Symmetry => Placement::SymmetryContinuous {
@@ -579,7 +577,7 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    options.disturbances = Disturbances {
+    options.disturbances = WalkDisturbances {
         noise: a.noise,
         seed: a.seed,
         push: None,
@@ -599,7 +597,7 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             ))
             .into());
         }
-        options.disturbances.push = Some(Push {
+        options.disturbances.push = Some(TorsoPush {
             step: *step as usize,
             phase: *phase,
             delta_v: [0.0, *dvy, 0.0],
@@ -618,7 +616,14 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
             after: dz,
         };
     }
-    let (result, summary) = run_walk(&biped, &params, &options, a.out.as_deref(), lqr.as_mut())?;
+    let (result, summary) = run_walk(
+        &biped,
+        &params,
+        &options,
+        rule,
+        a.out.as_deref(),
+        lqr.as_mut(),
+    )?;
     let g = result.summary(result.steps.len().min(4));
     if a.json {
         return print_json(&summary);
@@ -836,11 +841,11 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     }
     let levels: Vec<AlignerParams> = kps
         .iter()
-        .map(|&kp| strider_gait::step_lqr::level(kp))
+        .map(|&kp| strider_gait::design::level(kp))
         .collect();
     let biped = a.config.load()?;
     let params = load_params(ModeArg::ThreeD, &a.walk_config)?;
-    let mut opts = GaitFamily::default_options();
+    let mut opts = strider_gait::design::stored_default_options();
     opts.gait.eps = a.eps;
     opts.gait.at = match a.at {
         SectionArg::Touchdown => SectionEvent::Touchdown,
@@ -850,7 +855,20 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     pb.set_message(format!("kp {}", levels[0].kp));
     let t0 = std::time::Instant::now();
     let mut seconds = Vec::new();
-    let family = GaitFamily::compute(&biped.config, &params, &levels, rtol, &opts, |_| {
+    let spec = strider_gait::design::FamilySpec {
+        model: biped.config.clone(),
+        params,
+        levels: levels.clone(),
+        at: opts.gait.at,
+        rtol,
+        eps: opts.gait.eps,
+        tol: opts.gait.tol,
+        weights: opts.weights,
+        guess_steps: opts.guess_steps,
+        pieces: 1,
+        ..Default::default()
+    };
+    let family = strider_gait::compute_family(&spec, |_| {
         seconds.push(t0.elapsed().as_secs_f64());
         pb.inc(1);
         if let Some(next) = levels.get(seconds.len()) {
@@ -861,10 +879,11 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     let mut family = family?;
     if a.pieces > 1 {
         let pb = crate::control::bar(levels.len(), "orbits");
-        family.add_orbits(
+        strider_gait::design::add_orbits(
+            &mut family,
             a.pieces,
-            &strider_gait::step_lqr::LqrWeights::orbit_tuned(),
-            strider_gait::step_lqr::ORBIT_SPLAY_RANGE,
+            &strider_walk::lqr::LqrWeights::orbit_tuned(),
+            strider_walk::lqr::ORBIT_SPLAY_RANGE,
             |_| pb.inc(1),
         )?;
         pb.finish_and_clear();
@@ -979,14 +998,28 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         steps: 12,
         ..Default::default()
     };
-    let (r2, _) = run_walk(&biped, &p2, &o, Some(&out.join("biped_2d")), None)?;
+    let (r2, _) = run_walk(
+        &biped,
+        &p2,
+        &o,
+        Placement::Fixed,
+        Some(&out.join("biped_2d")),
+        None,
+    )?;
     let g = r2.summary(4);
     println!(
         "8-DOF biped, 2D with the aligner: {} steps, step time {:.3} s, length {:.3} m, speed {:.3} m/s",
         r2.steps_taken, g.step_time, g.step_length, g.speed
     );
     let p3 = WalkParams::three_d();
-    let (r3, _) = run_walk(&biped, &p3, &o, Some(&out.join("biped_3d")), None)?;
+    let (r3, _) = run_walk(
+        &biped,
+        &p3,
+        &o,
+        Placement::Fixed,
+        Some(&out.join("biped_3d")),
+        None,
+    )?;
     let g = r3.summary(4);
     println!(
         "8-DOF biped, 3D, aligner {}/{}: {} steps{}, step time {:.3} s, hip drop {:.1} mm",
@@ -1019,6 +1052,7 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         &biped,
         &p0,
         &o,
+        Placement::Fixed,
         Some(&out.join("biped_3d_lqr")),
         Some(&mut lqr),
     )?;
@@ -1076,8 +1110,8 @@ pub struct TuneArgs {
 
 pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    use strider_gait::search::{search, SearchOptions};
-    use strider_gait::tuning::{apply, cost_2d, knobs_2d, try_walk};
+    use strider_search::{search, SearchOptions};
+    use strider_walk::tune::{apply, cost_2d, knobs_2d, try_walk};
     if a.mode != ModeArg::TwoD {
         return Err(UsageError(
             "tune searches the 2D gait's unstated parameters; use --mode 2d".into(),
@@ -1116,7 +1150,7 @@ pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
             let mut c = 0.0;
             for k in 0..a.seeds {
                 let o = WalkOptions {
-                    disturbances: Disturbances {
+                    disturbances: WalkDisturbances {
                         noise: a.noise,
                         seed: a.seed * 1000 + k,
                         push: None,

@@ -1,0 +1,356 @@
+//! Gait families for the step-to-step LQR: the periodic 3D gait followed by continuation
+//! in the aligner's gains, the LQR designed at each ([`design`], [`gait_family`],
+//! [`compute_family`]), and the orbits' periodic LQR ([`add_orbits`]). The results are the
+//! data types of [`strider_walk::lqr`], whose policies walk with them.
+
+use serde::{Deserialize, Serialize};
+use strider_biped::{AlignerParams, Biped, BipedConfig, SimulationOptions};
+use strider_numerics::sorted_eigenvalues;
+use strider_walk::lqr::law::to_rows;
+use strider_walk::lqr::weights::default_orbit_splay;
+use strider_walk::lqr::{lqr_design, GaitFamily, LqrGait, LqrWeights, OrbitLqr, ORBIT_SPLAY_RANGE};
+use strider_walk::{Section, SectionEvent, WalkMode, WalkParams};
+
+use crate::finder::{find_gait, input_jacobian, GaitOptions, PeriodicGait};
+use crate::orbit::orbit_lqr;
+use crate::GaitError;
+
+/// Options of [`gait_family`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FamilyOptions {
+    /// The gait finder's options (its `section` is set per gait).
+    pub gait: GaitOptions,
+    /// LQR weights.
+    pub weights: LqrWeights,
+    /// Steps of the walk that gives the first guess (at the first aligner level).
+    pub guess_steps: usize,
+}
+
+impl Default for FamilyOptions {
+    fn default() -> Self {
+        FamilyOptions {
+            gait: GaitOptions {
+                eps: 1e-5,
+                ..GaitOptions::default()
+            },
+            weights: LqrWeights::default(),
+            guess_steps: 20,
+        }
+    }
+}
+
+/// The section for an aligner setting: the heading is free when the aligner is off.
+pub fn section_for(aligner: AlignerParams) -> Section {
+    Section::Heading {
+        free_heading: aligner.kp == 0.0 && aligner.kd == 0.0,
+    }
+}
+
+/// The LQR gain and closed-loop multipliers of a periodic gait.
+pub fn design(
+    biped: &Biped,
+    params: &WalkParams,
+    gait: &PeriodicGait,
+    opts: &GaitOptions,
+    weights: &LqrWeights,
+) -> Result<LqrGait, GaitError> {
+    let section = opts.section;
+    let x = section.coords(&gait.state.y);
+    let a = &gait.jacobian;
+    let b = input_jacobian(biped, params, &gait.state, &x, opts)?;
+    let (k, closed) = lqr_design(a, &b, section, weights)?;
+    Ok(LqrGait {
+        aligner: params.aligner,
+        section,
+        at: opts.at,
+        state: gait.state.clone(),
+        x_star: x.iter().copied().collect(),
+        gain: to_rows(&k),
+        weights: *weights,
+        a: to_rows(a),
+        b: to_rows(&b),
+        step_time: gait.step_time,
+        residual: gait.residual,
+        open_loop: gait.multipliers.clone(),
+        closed_loop: sorted_eigenvalues(&closed),
+    })
+}
+
+/// The periodic 3D gait and its LQR controller at each aligner setting of `levels`, in
+/// order, each found by Newton from the previous one (continuation); the first guess is
+/// a walk of `opts.guess_steps` steps at `levels[0]` with fixed splays, so that level must
+/// walk stably. `progress` is called after each gait.
+pub fn gait_family(
+    biped: &Biped,
+    params: &WalkParams,
+    levels: &[AlignerParams],
+    opts: &FamilyOptions,
+    mut progress: impl FnMut(&LqrGait),
+) -> Result<Vec<LqrGait>, GaitError> {
+    let Some(first) = levels.first() else {
+        return Err(GaitError::Params(
+            "gait family: no aligner levels; accepted: at least one".into(),
+        ));
+    };
+    if params.mode != WalkMode::ThreeD {
+        return Err(GaitError::Params(
+            "gait family: params.mode = 2d; accepted: 3d (the splays are the inputs)".into(),
+        ));
+    }
+    let mut p = *params;
+    p.aligner = *first;
+    let map = opts.gait.step_map(biped, &p);
+    let mut guess = map.guess_from_walk(opts.guess_steps)?;
+    if opts.gait.at == SectionEvent::Pass {
+        guess = map.pass_after(&guess)?;
+    }
+    let mut family = Vec::with_capacity(levels.len());
+    for level in levels {
+        p.aligner = *level;
+        let gopts = GaitOptions {
+            section: section_for(*level),
+            ..opts.gait
+        };
+        let gait = find_gait(biped, &p, &guess, &gopts).map_err(|e| GaitError::AtLevel {
+            kp: level.kp,
+            kd: level.kd,
+            source: Box::new(e),
+        })?;
+        let g = design(biped, &p, &gait, &gopts, &opts.weights)?;
+        progress(&g);
+        guess = gait.state;
+        family.push(g);
+    }
+    Ok(family)
+}
+
+/// The aligner levels of the default family: `kp` = 100, 50, 25, 12, 6, 3, 1, 0 N m/rad
+/// with `kd = 0.13 kp` (the thesis' 3D ratio, 13/100).
+pub fn default_levels() -> Vec<AlignerParams> {
+    [100.0, 50.0, 25.0, 12.0, 6.0, 3.0, 1.0, 0.0]
+        .iter()
+        .map(|&kp| level(kp))
+        .collect()
+}
+
+/// The aligner level of stiffness `kp` with the thesis' 3D damping ratio: `kd = 0.13 kp`.
+pub fn level(kp: f64) -> AlignerParams {
+    AlignerParams {
+        kp,
+        kd: 13.0 * kp / 100.0,
+    }
+}
+
+/// The family options of the stored default: central differences of 1e-4, Newton to
+/// 1e-7, touchdown section, default weights.
+pub fn stored_default_options() -> FamilyOptions {
+    let mut o = FamilyOptions::default();
+    o.gait.eps = 1e-4;
+    o.gait.tol = 1e-7;
+    o
+}
+
+/// Everything a gait family's computation needs; [`compute_family`] validates it.
+/// `Default` is the stored default (`data/family3d.json` of `strider-walk`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FamilySpec {
+    /// The model.
+    pub model: BipedConfig,
+    /// The 3D controller's parameters (their `aligner` is replaced by each level's).
+    pub params: WalkParams,
+    /// The aligner settings of the continuation, in order; the first must walk stably with
+    /// fixed splays.
+    pub levels: Vec<AlignerParams>,
+    /// Where the step map's section (and the LQR's decision) lies.
+    pub at: SectionEvent,
+    /// Relative tolerance of the step-map integrations (`atol = rtol / 100`).
+    pub rtol: f64,
+    /// Central-difference step of the Jacobians (map coordinates, rad for the splays).
+    pub eps: f64,
+    /// Newton's tolerance on the residual.
+    pub tol: f64,
+    /// The one-decision LQR's weights.
+    pub weights: LqrWeights,
+    /// Steps of the walk that gives the first guess.
+    pub guess_steps: usize,
+    /// Decisions per step of the walk's controller: 1 = once at the section; `n > 1` = the
+    /// periodic LQR at the touchdown and `n - 1` equally spaced times after it.
+    pub pieces: usize,
+    /// The periodic LQR's weights.
+    pub orbit_weights: LqrWeights,
+    /// Its splay bound (rad, +-).
+    pub orbit_splay_range: f64,
+}
+
+impl Default for FamilySpec {
+    fn default() -> Self {
+        let o = stored_default_options();
+        FamilySpec {
+            model: BipedConfig::default(),
+            params: WalkParams::three_d(),
+            levels: default_levels(),
+            at: o.gait.at,
+            rtol: GaitFamily::DEFAULT_RTOL,
+            eps: o.gait.eps,
+            tol: o.gait.tol,
+            weights: o.weights,
+            guess_steps: o.guess_steps,
+            pieces: 9,
+            orbit_weights: LqrWeights::orbit_tuned(),
+            orbit_splay_range: ORBIT_SPLAY_RANGE,
+        }
+    }
+}
+
+impl FamilySpec {
+    /// Checks every value; the error names the first bad one and its accepted range.
+    pub fn validate(&self) -> Result<(), GaitError> {
+        let bad = |m: String| Err(GaitError::Params(format!("gait family: {m}")));
+        if !(self.rtol > 0.0 && self.rtol < 1e-3) {
+            return bad(format!("rtol = {}; accepted: 0 < rtol < 1e-3", self.rtol));
+        }
+        if !(self.eps.is_finite() && self.eps > 0.0 && self.eps < 0.1) {
+            return bad(format!("eps = {}; accepted: 0 < eps < 0.1", self.eps));
+        }
+        if !(self.tol.is_finite() && self.tol > 0.0) {
+            return bad(format!("tol = {}; accepted: finite and > 0", self.tol));
+        }
+        if self.levels.is_empty() {
+            return bad("no aligner levels; accepted: at least one".into());
+        }
+        if let Some(l) = self
+            .levels
+            .iter()
+            .find(|l| !(l.kp.is_finite() && l.kp >= 0.0 && l.kd.is_finite() && l.kd >= 0.0))
+        {
+            return bad(format!(
+                "aligner level kp = {}, kd = {}; accepted: finite and >= 0",
+                l.kp, l.kd
+            ));
+        }
+        if !(1..=12).contains(&self.pieces) || (self.pieces > 1 && self.at == SectionEvent::Pass) {
+            return bad(format!(
+                "pieces = {}; accepted: 1 ..= 12, and 1 with the pass section",
+                self.pieces
+            ));
+        }
+        if !(1..=1000).contains(&self.guess_steps) {
+            return bad(format!(
+                "guess_steps = {}; accepted: 1 ..= 1000",
+                self.guess_steps
+            ));
+        }
+        self.params.validate()?;
+        Ok(())
+    }
+
+    /// The continuation's options.
+    pub fn options(&self) -> FamilyOptions {
+        let mut o = FamilyOptions::default();
+        o.gait.eps = self.eps;
+        o.gait.tol = self.tol;
+        o.gait.at = self.at;
+        o.weights = self.weights;
+        o.guess_steps = self.guess_steps;
+        o
+    }
+}
+
+/// What [`compute_family`] has just finished.
+#[derive(Clone, Copy, Debug)]
+pub enum FamilyProgress<'a> {
+    /// A gait of the continuation, with its one-decision LQR.
+    Gait(&'a LqrGait),
+    /// An orbit with its periodic LQR.
+    Orbit(&'a OrbitLqr),
+}
+
+/// The gait family `spec` describes: the periodic gait at each aligner level by
+/// continuation, its step-to-step LQR and, with `spec.pieces > 1`, its orbit's periodic
+/// LQR. `progress` is called after each gait and each orbit.
+pub fn compute_family(
+    spec: &FamilySpec,
+    mut progress: impl FnMut(FamilyProgress<'_>),
+) -> Result<GaitFamily, GaitError> {
+    spec.validate()?;
+    let simulation = SimulationOptions::default().with_rtol(spec.rtol);
+    let biped = Biped::new(spec.model.clone())?;
+    let mut opts = spec.options();
+    opts.gait.simulation = simulation;
+    let gaits = gait_family(&biped, &spec.params, &spec.levels, &opts, |g| {
+        progress(FamilyProgress::Gait(g))
+    })?;
+    let mut params = spec.params;
+    params.aligner = spec.levels[0];
+    let mut family = GaitFamily {
+        biped: spec.model.clone(),
+        params,
+        levels: spec.levels.clone(),
+        rtol: spec.rtol,
+        atol: simulation.atol,
+        eps: opts.gait.eps,
+        tol: opts.gait.tol,
+        at: opts.gait.at,
+        weights: opts.weights,
+        guess_steps: opts.guess_steps,
+        gaits,
+        pieces: 0,
+        orbits: Vec::new(),
+        orbit_splay_range: default_orbit_splay(),
+    };
+    if spec.pieces > 1 {
+        add_orbits(
+            &mut family,
+            spec.pieces,
+            &spec.orbit_weights,
+            spec.orbit_splay_range,
+            |o| progress(FamilyProgress::Orbit(o)),
+        )?;
+    }
+    Ok(family)
+}
+
+/// Cuts every gait of `family` into `pieces` pieces and designs its periodic LQR
+/// ([`crate::orbit::orbit_lqr`]) at the family's tolerances with `weights`, its controller
+/// bounded to `+-splay_range`, replacing any orbits it had. `progress` is called after each
+/// orbit.
+pub fn add_orbits(
+    family: &mut GaitFamily,
+    pieces: usize,
+    weights: &LqrWeights,
+    splay_range: f64,
+    mut progress: impl FnMut(&OrbitLqr),
+) -> Result<(), GaitError> {
+    if !(splay_range.is_finite() && splay_range > 0.0 && splay_range < 1.0) {
+        return Err(GaitError::Params(format!(
+            "orbit splay range = {splay_range}; accepted: 0 < range < 1 rad"
+        )));
+    }
+    let biped = Biped::new(family.biped.clone())?;
+    let mut orbits = Vec::with_capacity(family.gaits.len());
+    for g in &family.gaits {
+        let mut p = family.params;
+        p.aligner = g.aligner;
+        let opts = GaitOptions {
+            eps: family.eps,
+            section: section_for(g.aligner),
+            simulation: family.simulation(),
+            ..GaitOptions::default()
+        };
+        let o =
+            orbit_lqr(&biped, &p, &g.state, g.step_time, pieces, &opts, weights).map_err(|e| {
+                GaitError::AtLevel {
+                    kp: g.aligner.kp,
+                    kd: g.aligner.kd,
+                    source: Box::new(e),
+                }
+            })?;
+        progress(&o);
+        orbits.push(o);
+    }
+    family.pieces = pieces;
+    family.orbits = orbits;
+    family.orbit_splay_range = splay_range;
+    Ok(())
+}

@@ -1,0 +1,206 @@
+//! The periodic-gait finder: Newton's method on `mirror(P(x)) - x = 0` over the step map,
+//! with central-difference Jacobians whose columns run in parallel (rayon); the eigenvalues
+//! of the map's Jacobian at the fixed point are the gait's step-to-step Floquet multipliers
+//! (a stride's are their squares).
+
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use serde::Serialize;
+use strider_biped::{Biped, SimulationOptions};
+use strider_walk::{GaitState, Section, SectionEvent, WalkParams};
+
+use crate::step_map::StepMap;
+use crate::GaitError;
+
+/// A periodic gait and its multipliers.
+#[derive(Clone, Debug, Serialize)]
+pub struct PeriodicGait {
+    /// The state at the state-1 touchdown.
+    pub state: GaitState,
+    /// Step time (s).
+    pub step_time: f64,
+    /// `|mirror(P(x)) - x|_inf` at the returned state.
+    pub residual: f64,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// Step-to-step Floquet multipliers `[re, im]`, largest modulus first.
+    pub multipliers: Vec<[f64; 2]>,
+    /// The map's Jacobian at the fixed point (`section.dim()` square: 27 for
+    /// [`Section::World`], 26 for [`Section::Heading`]).
+    #[serde(skip)]
+    pub jacobian: DMatrix<f64>,
+}
+
+/// Options of the gait finder.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaitOptions {
+    /// Newton stops when the residual is below this.
+    pub tol: f64,
+    /// Most Newton iterations.
+    pub max_iter: usize,
+    /// Central-difference step in map coordinates.
+    pub eps: f64,
+    /// Longest step allowed (s).
+    pub max_step_time: f64,
+    /// The map's coordinates.
+    pub section: Section,
+    /// Where the section lies.
+    pub at: SectionEvent,
+    /// How the steps are integrated.
+    pub simulation: SimulationOptions,
+}
+
+impl Default for GaitOptions {
+    fn default() -> Self {
+        GaitOptions {
+            tol: 1e-8,
+            max_iter: 8,
+            eps: 1e-5,
+            max_step_time: 3.0,
+            section: Section::World,
+            at: SectionEvent::Touchdown,
+            simulation: SimulationOptions::default(),
+        }
+    }
+}
+
+impl GaitOptions {
+    /// The step map these options integrate, of `biped` under `params`.
+    pub fn step_map<'a>(&self, biped: &'a Biped, params: &'a WalkParams) -> StepMap<'a> {
+        StepMap::new(biped, params, &self.simulation, self.max_step_time)
+    }
+}
+
+fn residual_of(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+) -> Result<(DVector<f64>, GaitState, f64), GaitError> {
+    let start = GaitState {
+        y: opts.section.state(r),
+        mode: base.mode,
+        splay: base.splay,
+    };
+    let (next, t) = opts.step_map(biped, params).step(&start, opts.at)?;
+    Ok((opts.section.coords(&next.y) - r, next, t))
+}
+
+/// The map's Jacobian at `r` by central differences, columns in parallel.
+pub fn map_jacobian(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+) -> Result<DMatrix<f64>, GaitError> {
+    let n = opts.section.dim();
+    parallel_columns(n, n, |k| {
+        let mut rp = r.clone();
+        let mut rm = r.clone();
+        rp[k] += opts.eps;
+        rm[k] -= opts.eps;
+        let (gp, _, _) = residual_of(biped, params, base, &rp, opts)?;
+        let (gm, _, _) = residual_of(biped, params, base, &rm, opts)?;
+        // Map Jacobian = d(g + r)/dr.
+        Ok((gp + rp - gm - rm) / (2.0 * opts.eps))
+    })
+}
+
+/// An `rows x cols` matrix whose column `k` is `column(k)`, the columns computed in
+/// parallel (each is an independent simulation); the first error is returned.
+pub fn parallel_columns(
+    rows: usize,
+    cols: usize,
+    column: impl Fn(usize) -> Result<DVector<f64>, GaitError> + Sync,
+) -> Result<DMatrix<f64>, GaitError> {
+    let computed: Vec<Result<DVector<f64>, GaitError>> =
+        (0..cols).into_par_iter().map(&column).collect();
+    let mut m = DMatrix::zeros(rows, cols);
+    for (k, c) in computed.into_iter().enumerate() {
+        m.set_column(k, &c?);
+    }
+    Ok(m)
+}
+
+/// The map's sensitivity to its inputs, the splay setpoints of the step (columns: swing
+/// then stance leg, i.e. `base.splay` left then right for a state-1 start), by central
+/// differences of `eps` rad.
+pub fn input_jacobian(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+) -> Result<DMatrix<f64>, GaitError> {
+    parallel_columns(opts.section.dim(), 2, |k| {
+        let mut bp = base.clone();
+        let mut bm = base.clone();
+        bp.splay[k] += opts.eps;
+        bm.splay[k] -= opts.eps;
+        let (gp, _, _) = residual_of(biped, params, &bp, r, opts)?;
+        let (gm, _, _) = residual_of(biped, params, &bm, r, opts)?;
+        Ok((gp - gm) / (2.0 * opts.eps))
+    })
+}
+
+/// Finds the periodic gait near `guess` by Newton's method on `mirror(P(x)) - x = 0`.
+pub fn find_gait(
+    biped: &Biped,
+    params: &WalkParams,
+    guess: &GaitState,
+    opts: &GaitOptions,
+) -> Result<PeriodicGait, GaitError> {
+    let mut r = opts.section.coords(&guess.y);
+    let mut base = guess.clone();
+    let (mut g, _, mut t) = residual_of(biped, params, &base, &r, opts)?;
+    let mut iterations = 0;
+    let mut jac = map_jacobian(biped, params, &base, &r, opts)?;
+    while g.amax() > opts.tol && iterations < opts.max_iter {
+        iterations += 1;
+        let a = &jac - DMatrix::identity(r.len(), r.len());
+        // Least squares through the SVD: the section direction makes (J - I) nearly
+        // singular along time shifts, which a plain solve would amplify.
+        let svd = a.svd(true, true);
+        let dx = svd
+            .solve(&(-&g), 1e-10 * svd.singular_values.max())
+            .map_err(|e| GaitError::Params(format!("gait Newton step: {e}")))?;
+        let mut lambda = 1.0;
+        loop {
+            let trial = &r + &dx * lambda;
+            match residual_of(biped, params, &base, &trial, opts) {
+                Ok((gt, nt, tt)) if gt.amax() < g.amax() => {
+                    r = trial;
+                    g = gt;
+                    t = tt;
+                    // The discrete state that comes with the new point; the splay
+                    // setpoints are the map's inputs and stay as given.
+                    base.mode = nt.mode;
+                    break;
+                }
+                _ if lambda > 1.0 / 64.0 => lambda /= 2.0,
+                _ => {
+                    return Err(GaitError::NewtonStalled {
+                        residual: g.amax(),
+                        iteration: iterations,
+                    })
+                }
+            }
+        }
+        jac = map_jacobian(biped, params, &base, &r, opts)?;
+    }
+    let multipliers = strider_numerics::sorted_eigenvalues(&jac);
+    Ok(PeriodicGait {
+        state: GaitState {
+            y: opts.section.state(&r),
+            mode: base.mode,
+            splay: base.splay,
+        },
+        step_time: t,
+        residual: g.amax(),
+        iterations,
+        multipliers,
+        jacobian: jac,
+    })
+}

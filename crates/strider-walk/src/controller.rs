@@ -1,0 +1,355 @@
+//! The four-state walking controller (thesis §2.5, Table 2.2) as a [`Supervisor`] of the
+//! biped simulation.
+//!
+//! States: 1 right stance, left foot behind; 2 right stance, left foot passed; 3 and 4
+//! mirrored. Transitions 1→2 (3→4) when the swing ankle passes the stance ankle along x;
+//! 2→3 (4→1) at swing-foot touchdown, detected when the swing foot's normal force reaches
+//! [`WalkParams::touchdown_force`]. Both are located events of the integrator, so a
+//! transition happens once, at its instant, and cannot chatter.
+//!
+//! [`WalkingController::advance`] runs the simulation under the controller and returns
+//! what ended the run as a [`WalkEvent`]: the touchdown (with its [`Footfall`]), the pass
+//! (if asked for), the end time, a fall or the observer's stop.
+
+use std::ops::ControlFlow;
+
+use serde::Serialize;
+use strider_biped::sim::{Probe, Sample, SimEnd, Supervisor};
+use strider_biped::{BipedError, Drive, FallReason, FallReport, Joint, Mode, Side, Simulation, NQ};
+use strider_contact::FloorSwitch;
+
+use crate::events::{Footfall, PlacementDecision, Transition, WalkEvent};
+use crate::params::{WalkMode, WalkParams};
+use crate::placement::Placement;
+
+/// A state of the walking controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub enum Phase {
+    /// 1: right stance, left foot behind.
+    One,
+    /// 2: right stance, left foot passed.
+    Two,
+    /// 3: left stance, right foot behind.
+    Three,
+    /// 4: left stance, right foot passed.
+    Four,
+}
+
+impl Phase {
+    /// The thesis' state number.
+    pub fn number(self) -> u8 {
+        match self {
+            Phase::One => 1,
+            Phase::Two => 2,
+            Phase::Three => 3,
+            Phase::Four => 4,
+        }
+    }
+
+    /// The stance side.
+    pub fn stance(self) -> Side {
+        match self {
+            Phase::One | Phase::Two => Side::Right,
+            Phase::Three | Phase::Four => Side::Left,
+        }
+    }
+
+    /// The swing side.
+    pub fn swing(self) -> Side {
+        self.stance().other()
+    }
+
+    /// Whether the swing foot is still behind (states 1 and 3).
+    pub fn early(self) -> bool {
+        matches!(self, Phase::One | Phase::Three)
+    }
+
+    /// The state that follows.
+    pub fn next(self) -> Phase {
+        match self {
+            Phase::One => Phase::Two,
+            Phase::Two => Phase::Three,
+            Phase::Three => Phase::Four,
+            Phase::Four => Phase::One,
+        }
+    }
+
+    /// The first state with `stance` as the stance leg.
+    pub fn starting(stance: Side) -> Phase {
+        match stance {
+            Side::Right => Phase::One,
+            Side::Left => Phase::Three,
+        }
+    }
+}
+
+const EV_PASS: usize = 0;
+const EV_TOUCH: usize = 1;
+
+/// The walking controller.
+pub struct WalkingController {
+    /// Its parameters.
+    pub params: WalkParams,
+    /// Current state.
+    pub phase: Phase,
+    /// When the current state began (s).
+    pub phase_start: f64,
+    /// Sideways foot placement (3D), choosing the swing splay at mid-swing.
+    pub placement: Placement,
+    /// Splay setpoints of the two legs (rad), left then right.
+    pub splay_setpoints: [f64; 2],
+    /// Every transition so far, in order.
+    pub transitions: Vec<Transition>,
+    /// The last touchdown (the start of the current step).
+    pub last_touchdown: Option<Footfall>,
+    /// Every foot-placement decision of the placement rule.
+    pub placements: Vec<PlacementDecision>,
+    /// Setting: [`WalkingController::advance`] also returns at the mid-stance pass (1→2,
+    /// 3→4), for a step-to-step controller that decides there.
+    pub stop_at_pass: bool,
+}
+
+impl WalkingController {
+    /// A controller entering `phase` at time `t`.
+    pub fn new(params: WalkParams, phase: Phase, t: f64, placement: Placement) -> Self {
+        WalkingController {
+            params,
+            phase,
+            phase_start: t,
+            placement,
+            splay_setpoints: [params.splay; 2],
+            transitions: Vec::new(),
+            last_touchdown: None,
+            placements: Vec::new(),
+            stop_at_pass: false,
+        }
+    }
+
+    /// Runs `sim` under the controller until `t_end` or one of its stops (a touchdown
+    /// always, the pass with [`WalkingController::stop_at_pass`]), handing every output
+    /// sample to `observer`.
+    pub fn advance<O>(
+        &mut self,
+        sim: &mut Simulation,
+        t_end: f64,
+        observer: O,
+    ) -> Result<WalkEvent, BipedError>
+    where
+        O: FnMut(&Sample) -> ControlFlow<()>,
+    {
+        Ok(match sim.advance_with(t_end, self, observer)? {
+            SimEnd::Reached => WalkEvent::Reached,
+            SimEnd::Fell(f) => WalkEvent::Fell(f),
+            SimEnd::Interrupted => WalkEvent::Interrupted,
+            SimEnd::Stopped { event: EV_PASS } => WalkEvent::Pass,
+            SimEnd::Stopped { .. } => match self.last_touchdown {
+                // `on_event` records the footfall before it stops at a touchdown.
+                Some(f) if f.t == sim.t => WalkEvent::Touchdown(f),
+                _ => WalkEvent::Fell(FallReport {
+                    reason: FallReason::NoTouchdown,
+                    t: sim.t,
+                }),
+            },
+        })
+    }
+
+    /// Sets `sim`'s mode for the controller's current state (what the controller would
+    /// have switched to at the touchdown that began it).
+    pub fn apply_to(&self, sim: &mut Simulation) -> Result<(), BipedError> {
+        let (q, v) = sim.y.as_slice().split_at(NQ);
+        let mut ws = strider_biped::Workspace::new(&sim.biped);
+        sim.biped.evaluate(&mut ws, &sim.mode, q, v)?;
+        let probe = Probe {
+            biped: &sim.biped,
+            t: sim.t,
+            q: ws.q_normalised(),
+            v,
+            data: &ws.data,
+            feet: &ws.feet,
+        };
+        let mut mode = sim.mode;
+        self.apply(&probe, &mut mode);
+        sim.mode = mode;
+        Ok(())
+    }
+
+    /// Sets the aligner's gains, in the parameters and in `mode` (the same number).
+    pub fn set_aligner(&mut self, gains: strider_biped::AlignerParams, mode: &mut Mode) {
+        self.params.aligner = gains;
+        mode.aligner = gains;
+    }
+
+    /// Sets `mode` for the current state (Table 2.2), given what `probe` shows now.
+    pub fn apply(&self, probe: &Probe, mode: &mut Mode) {
+        let p = &self.params;
+        let joints = &probe.biped.config.joints;
+        let stance = self.phase.stance();
+        let swing = self.phase.swing();
+        let pd = |setpoint: f64, gains| Drive::Pd { setpoint, gains };
+        mode.drives[Joint::Hip.of(stance)] = pd(p.hip_angle, p.hip);
+        mode.drives[Joint::Hip.of(swing)] = pd(-p.hip_angle, p.hip);
+        mode.drives[Joint::Ankle.of(swing)] = pd(p.swing_ankle, p.ankle);
+        mode.drives[Joint::Ankle.of(stance)] = if self.phase.early() && p.speed.is_some() {
+            // The speed controller's torque comes from `torques`.
+            Drive::Passive
+        } else {
+            pd(p.stance_ankle, p.ankle)
+        };
+        for side in Side::BOTH {
+            let k = Joint::Knee.of(side);
+            mode.drives[k] = Drive::Passive;
+            let locked = side == stance || !self.phase.early();
+            mode.knee_locks[side.index()].request(locked, probe.joint(k));
+            let splay = Joint::Splay.of(side);
+            mode.drives[splay] = match p.mode {
+                WalkMode::TwoD => Drive::Hold {
+                    angle: 0.0,
+                    gains: joints.hold,
+                },
+                // The roll controller's torque comes from `torques`.
+                WalkMode::ThreeD if side == stance && p.roll.is_some() => Drive::Passive,
+                // So does the continuous symmetry rule's.
+                WalkMode::ThreeD if side == swing && self.placement.is_continuous() => {
+                    Drive::Passive
+                }
+                WalkMode::ThreeD => pd(self.splay_setpoints[side.index()], p.splay_gains),
+            };
+        }
+        let pen = |side: Side| {
+            probe.feet[side.index()]
+                .contact
+                .map_or(0.0, |c| c.penetration)
+        };
+        mode.floors[stance.index()].request(true, pen(stance));
+        let swing_on = !(self.phase.early() && p.swing_floor_off);
+        let sw: &mut FloorSwitch = &mut mode.floors[swing.index()];
+        sw.request(swing_on, pen(swing));
+        mode.aligner = p.aligner;
+    }
+
+    fn enter(&mut self, next: Phase, t: f64) {
+        self.transitions.push(Transition {
+            t,
+            from: self.phase.number(),
+            to: next.number(),
+        });
+        self.phase = next;
+        self.phase_start = t;
+    }
+}
+
+impl Supervisor for WalkingController {
+    fn n_events(&self) -> usize {
+        2
+    }
+
+    fn events(&self, probe: &Probe, out: &mut [f64]) {
+        let stance = self.phase.stance();
+        let swing = self.phase.swing();
+        out[EV_PASS] = if self.phase.early() {
+            probe.ankle(swing).x - probe.ankle(stance).x
+        } else {
+            -1.0
+        };
+        out[EV_TOUCH] = if self.phase.early() {
+            -1.0
+        } else {
+            // min(.) keeps the function continuous while holding off an early graze.
+            let ready = (probe.t - self.phase_start - self.params.min_swing_time) * 1e3;
+            (probe.feet[swing.index()].force.normal - self.params.touchdown_force).min(ready)
+        };
+    }
+
+    fn event_direction(&self, _index: usize) -> strider_biped::sim::Crossing {
+        strider_biped::sim::Crossing::Rising
+    }
+
+    fn torques(&self, probe: &Probe, tau: &mut [f64; 8]) {
+        if self.params.mode == WalkMode::ThreeD && self.placement.is_continuous() {
+            let swing = self.phase.swing();
+            let j = Joint::Splay.of(swing);
+            let setpoint = self.placement.continuous_setpoint_after(
+                probe,
+                swing,
+                self.last_touchdown.as_ref(),
+                &self.params,
+            );
+            let g = self.params.splay_gains;
+            tau[j] += g.kp * (setpoint - probe.joint(j)) - g.kd * probe.joint_rate(j);
+        }
+        if let (Some(g), WalkMode::ThreeD) = (self.params.roll, self.params.mode) {
+            let stance = self.phase.stance();
+            let r = probe.torso_rotation();
+            let roll = r[(2, 1)].atan2(r[(1, 1)]);
+            let roll_rate = probe.torso_angular_velocity().x;
+            // The joint torque's reaction on the torso is -tau about side * x.
+            tau[Joint::Splay.of(stance)] += stance.sign() * (g.kp * roll + g.kd * roll_rate);
+        }
+        if let (Some(s), true) = (self.params.speed, self.phase.early()) {
+            let stance = self.phase.stance();
+            let j = Joint::Ankle.of(stance);
+            // The speed along the torso's own heading, not along world x: without the
+            // aligner the heading is free, and a law on world x would make the gait
+            // depend on where the walker happens to face.
+            let r = probe.torso_rotation();
+            let heading = r[(1, 0)].atan2(r[(0, 0)]);
+            let vw = probe.torso_velocity();
+            let v = heading.cos() * vw.x + heading.sin() * vw.y;
+            let alpha = (s.k * (v - s.reference(probe.t - self.phase_start)))
+                .clamp(-s.max_angle, s.max_angle);
+            let g = self.params.ankle;
+            tau[j] += g.kp * (alpha - probe.joint(j)) - g.kd * probe.joint_rate(j);
+        }
+    }
+
+    fn on_event(&mut self, index: usize, probe: &Probe, mode: &mut Mode) -> ControlFlow<()> {
+        match index {
+            EV_PASS => {
+                self.enter(self.phase.next(), probe.t);
+                if self.params.mode == WalkMode::ThreeD && !self.placement.is_continuous() {
+                    let swing = self.phase.swing();
+                    if let Some((splay, y_end)) = self.placement.choose(
+                        probe,
+                        swing,
+                        self.last_touchdown.as_ref(),
+                        &self.params,
+                    ) {
+                        self.splay_setpoints[swing.index()] = splay;
+                        self.placements.push(PlacementDecision {
+                            t: probe.t,
+                            swing,
+                            splay,
+                            predicted_y: y_end,
+                        });
+                    }
+                }
+                self.apply(probe, mode);
+                if self.stop_at_pass {
+                    return ControlFlow::Break(());
+                }
+                ControlFlow::Continue(())
+            }
+            EV_TOUCH => {
+                self.enter(self.phase.next(), probe.t);
+                if self.params.mode == WalkMode::ThreeD && self.placement.is_continuous() {
+                    // The landed leg's splay PD holds the angle it landed with: pulling it
+                    // back to the nominal splay would push the torso sideways.
+                    let j = Joint::Splay.of(self.phase.stance());
+                    self.splay_setpoints[self.phase.stance().index()] = probe.joint(j);
+                }
+                self.apply(probe, mode);
+                let stance = self.phase.stance();
+                let td = Footfall {
+                    t: probe.t,
+                    stance,
+                    ankle: probe.ankle(stance).into(),
+                    torso: probe.torso_position().into(),
+                    torso_velocity: probe.torso_velocity().into(),
+                };
+                self.last_touchdown = Some(td);
+                ControlFlow::Break(())
+            }
+            _ => ControlFlow::Continue(()),
+        }
+    }
+}

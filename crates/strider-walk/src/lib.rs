@@ -1,0 +1,45 @@
+//! # strider-walk
+//!
+//! Walking the 8-DOF biped ([`strider_biped`]): the thesis' four-state controller (§2.5),
+//! ankle speed control (§2.5.2), sideways foot placement for 3D walking (§2.6 and beyond),
+//! the step-to-step LQR controllers that walk 3D without the aligner, and walk runs with
+//! disturbances and per-step metrics.
+//!
+//! - [`params`]: the controller's parameters ([`WalkParams`], every one a TOML field);
+//! - [`controller`]: the state machine as a [`strider_biped::sim::Supervisor`]; a run
+//!   returns what ended it as a [`WalkEvent`] ([`events`]);
+//! - [`placement`]: foot-placement rules (predictor, symmetry, capture point, XCoM);
+//! - [`policy`]: the one foot-placement hook of a walk ([`PlacementHook`]: a rule, or a
+//!   [`StepPolicy`] deciding from the walk loop);
+//! - [`lqr`]: the step-to-step and periodic LQR policies over a [`GaitFamily`];
+//! - [`section`]: where a step is cut ([`SectionEvent`]), the state there ([`GaitState`])
+//!   and its coordinates ([`Section`]);
+//! - [`runner`]: the walk engine [`walk_with`] and its result ([`WalkResult`]);
+//! - [`tune`]: what the CMA-ES search of the controller's unstated parameters tunes.
+//!
+//! The library never prints.
+#![warn(missing_docs)]
+
+pub mod controller;
+mod error;
+pub mod events;
+pub mod lqr;
+pub mod params;
+pub mod placement;
+pub mod policy;
+pub mod runner;
+pub mod section;
+pub mod tune;
+
+pub use controller::{Phase, WalkingController};
+pub use error::WalkError;
+pub use events::{Footfall, PlacementDecision, Transition, WalkEvent};
+pub use lqr::{GaitFamily, LqrPolicy};
+pub use params::{SpeedControl, WalkMode, WalkParams};
+pub use placement::Placement;
+pub use policy::{PlacementHook, StepPolicy};
+pub use runner::{
+    walk_with, AlignerRamp, GaitSummary, RunOptions, StepMetrics, TorsoPush, WalkDisturbances,
+    WalkResult,
+};
+pub use section::{GaitState, Section, SectionEvent};

@@ -1,0 +1,631 @@
+//! Walking runs: start-up, the controller step by step, the foot-placement hook,
+//! disturbances, and gait metrics per step (thesis Table 2.3's quantities).
+//! [`walk_with`] is the engine; [`crate::run_walk`] runs a whole [`crate::WalkSpec`].
+
+use std::ops::ControlFlow;
+
+use nalgebra::Vector3;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+use strider_biped::sim::{Sample, SimStats};
+use strider_biped::{
+    torso_orientation, Biped, FallReason, FallReport, Joint, Mode, Side, Simulation,
+    SimulationOptions, NQ, NY,
+};
+
+use crate::controller::{Phase, WalkingController};
+use crate::events::{Footfall, PlacementDecision, Transition, WalkEvent};
+use crate::params::WalkParams;
+use crate::placement::Placement;
+use crate::policy::PlacementHook;
+use crate::section::{GaitState, SectionEvent};
+use crate::WalkError;
+
+/// A sideways (or any) push: a change of the torso's velocity at a chosen moment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorsoPush {
+    /// The step during which it comes (0 = the first).
+    pub step: usize,
+    /// When, as a fraction of the previous step's duration after the step's touchdown.
+    pub phase: f64,
+    /// Change of the torso's world velocity (m/s).
+    pub delta_v: [f64; 3],
+}
+
+/// Disturbances of a walk.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkDisturbances {
+    /// Standard deviation of a random torso velocity kick at every touchdown, forward and
+    /// sideways alike (m/s); 0 = none.
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// One push, if any.
+    pub push: Option<TorsoPush>,
+}
+
+/// Options of one run of the walking controller ([`walk_with`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunOptions {
+    /// Steps to walk.
+    pub steps: usize,
+    /// Initial forward speed of the push start (m/s).
+    pub v0: f64,
+    /// Initial half angle between the legs (rad).
+    pub start_angle: f64,
+    /// Disturbances.
+    pub disturbances: WalkDisturbances,
+    /// Ramp the speed controller's `v_ref` linearly from the first to the second value over
+    /// the walk (needs speed control on).
+    pub v_ramp: Option<(f64, f64)>,
+    /// How the biped is integrated and sampled.
+    pub simulation: SimulationOptions,
+    /// Longest step (s) before the walker counts as stalled.
+    pub max_step_time: f64,
+    /// Weaken the aligner step by step: over the first `steps` steps its gains go linearly
+    /// from the controller's to `(kp, kd)`, then stay there.
+    pub aligner_ramp: Option<AlignerRamp>,
+}
+
+/// A step-by-step change of the aligner's gains (see [`RunOptions::aligner_ramp`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlignerRamp {
+    /// Steps over which the gains change.
+    pub steps: usize,
+    /// Final stiffness (N m/rad).
+    pub kp: f64,
+    /// Final damping (N m s/rad).
+    pub kd: f64,
+}
+
+impl AlignerRamp {
+    /// The aligner's gains a ramp starts from unless told (N m/rad, N m s/rad): stiffer
+    /// than the thesis' 2D setting, so the push start settles before the ramp weakens it.
+    pub const DEFAULT_START: strider_biped::AlignerParams = strider_biped::AlignerParams {
+        kp: 500.0,
+        kd: 50.0,
+    };
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            steps: 20,
+            // From the same search as `WalkParams::two_d`.
+            v0: 0.533,
+            start_angle: 0.189,
+            disturbances: WalkDisturbances::default(),
+            v_ramp: None,
+            simulation: SimulationOptions::default().with_sample_dt(2e-3),
+            max_step_time: 3.0,
+            aligner_ramp: None,
+        }
+    }
+}
+
+/// Metrics of one step (touchdown to touchdown).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
+pub struct StepMetrics {
+    /// Step number (1 = the first completed step).
+    pub step: usize,
+    /// The stance side during the step.
+    pub stance: Option<Side>,
+    /// Touchdown time that started the step (s).
+    pub t_start: f64,
+    /// Duration (s).
+    pub step_time: f64,
+    /// Distance along x between the two ankles' touchdown positions (m).
+    pub step_length: f64,
+    /// Torso's forward displacement over the step divided by its duration (m/s).
+    pub speed: f64,
+    /// Lowest height of the swing foot's sole while passing the stance foot (m; negative
+    /// = through a switched-off floor).
+    pub clearance: f64,
+    /// Mean actuator power `sum |tau omega|` (W).
+    pub mean_power: f64,
+    /// Mean positive actuator power `sum max(tau omega, 0)` (W).
+    pub positive_power: f64,
+    /// Peak of `sum |tau omega|` (W).
+    pub peak_power: f64,
+    /// `mean_power / (m g speed)`.
+    pub specific_resistance: f64,
+    /// Energy dissipated in the floor over the step (J, >= 0 for a dissipative floor).
+    pub floor_dissipation: f64,
+    /// Largest stance-foot penetration (m).
+    pub penetration: f64,
+    /// Largest height difference between the two hip joints (torso roll) (m).
+    pub hip_drop: f64,
+    /// Torso world y at the step's touchdown (m).
+    pub torso_y: f64,
+    /// Torso world sideways velocity at the step's touchdown (m/s).
+    pub torso_vy: f64,
+    /// Speed reference during the step (m/s), if speed control is on.
+    pub v_ref: Option<f64>,
+    /// Aligner stiffness during the step (N m/rad).
+    pub aligner_kp: f64,
+}
+
+/// A walk's outcome.
+#[derive(Clone, Debug, Serialize)]
+pub struct WalkResult {
+    /// Completed steps.
+    pub steps_taken: usize,
+    /// `None`, or why and when it fell.
+    pub fell: Option<FallReport>,
+    /// Metrics of every step.
+    pub steps: Vec<StepMetrics>,
+    /// Controller transitions in order.
+    pub transitions: Vec<Transition>,
+    /// Every touchdown's footfall (the footprints), in order.
+    pub footfalls: Vec<Footfall>,
+    /// The placement rule's mid-swing decisions.
+    pub placements: Vec<PlacementDecision>,
+    /// Integrator counters.
+    pub stats: SimStats,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Final state `[q; v]`.
+    pub final_state: Vec<f64>,
+}
+
+/// Averages over steps (skipping the first `skip`, the start-up transient).
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
+pub struct GaitSummary {
+    /// Steps averaged.
+    pub steps: usize,
+    /// Mean step time (s).
+    pub step_time: f64,
+    /// Mean step length (m).
+    pub step_length: f64,
+    /// Mean speed (m/s).
+    pub speed: f64,
+    /// Mean clearance (m).
+    pub clearance: f64,
+    /// Mean actuator power (W).
+    pub mean_power: f64,
+    /// Mean positive actuator power (W).
+    pub positive_power: f64,
+    /// Largest peak power (W).
+    pub peak_power: f64,
+    /// Mean power / (m g speed).
+    pub specific_resistance: f64,
+    /// Mean floor dissipation per step (J).
+    pub floor_dissipation: f64,
+    /// Largest stance penetration (m).
+    pub penetration: f64,
+    /// Largest hip drop (m).
+    pub hip_drop: f64,
+}
+
+impl WalkResult {
+    /// Averages over the steps after the first `skip`.
+    pub fn summary(&self, skip: usize) -> GaitSummary {
+        let s: Vec<&StepMetrics> = self.steps.iter().skip(skip).collect();
+        let n = s.len();
+        if n == 0 {
+            return GaitSummary::default();
+        }
+        let mean = |f: &dyn Fn(&StepMetrics) -> f64| s.iter().map(|m| f(m)).sum::<f64>() / n as f64;
+        let max = |f: &dyn Fn(&StepMetrics) -> f64| s.iter().map(|m| f(m)).fold(f64::MIN, f64::max);
+        GaitSummary {
+            steps: n,
+            step_time: mean(&|m| m.step_time),
+            step_length: mean(&|m| m.step_length),
+            speed: mean(&|m| m.speed),
+            clearance: mean(&|m| m.clearance),
+            mean_power: mean(&|m| m.mean_power),
+            positive_power: mean(&|m| m.positive_power),
+            peak_power: max(&|m| m.peak_power),
+            specific_resistance: mean(&|m| m.specific_resistance),
+            floor_dissipation: mean(&|m| m.floor_dissipation),
+            penetration: max(&|m| m.penetration),
+            hip_drop: max(&|m| m.hip_drop),
+        }
+    }
+}
+
+/// The push start, at the instant state 1 begins: the right foot has just touched down
+/// ahead with its ankle at the stance setpoint (so it lands on its heel, tilted with the
+/// leg), the left foot is behind with its ankle at the swing setpoint; the torso is
+/// upright and moves forward at `v0` with the stance leg rotating about its foot.
+pub fn start_state(
+    biped: &Biped,
+    params: &WalkParams,
+    v0: f64,
+    half_angle: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let c = &biped.config;
+    let legs = c.upper_leg_length + c.lower_leg_length;
+    let d = c.floor.static_penetration(c.total_mass() * c.gravity);
+    let mut q = biped.standing_q(d).as_slice().to_vec();
+    // The stance foot is pitched by -half_angle + stance ankle; its centre sits at the
+    // support distance of the tilted ellipsoid above the floor.
+    let [a, _, cz] = c.foot.semi_axes;
+    let tilt = -half_angle + params.stance_ankle;
+    let centre = (a * a * tilt.sin().powi(2) + cz * cz * tilt.cos().powi(2)).sqrt();
+    q[2] = centre - d + legs * half_angle.cos();
+    let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
+    set(&mut q, Side::Right, Joint::Hip, -half_angle);
+    set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
+    set(&mut q, Side::Left, Joint::Hip, half_angle);
+    set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle);
+    // Splays start at their setpoint: a splay PD pulling a loaded stance leg at t = 0
+    // would throw the torso sideways.
+    set(&mut q, Side::Left, Joint::Splay, params.splay);
+    set(&mut q, Side::Right, Joint::Splay, params.splay);
+    let mut v = vec![0.0; strider_biped::NV];
+    v[0] = v0;
+    v[2] = v0 * half_angle.tan();
+    let rate = v0 / (legs * half_angle.cos());
+    v[Biped::v_index(Joint::Hip.of(Side::Right))] = rate;
+    (q, v)
+}
+
+/// Accumulates a step's metrics from the output samples.
+#[derive(Default)]
+struct Accumulator {
+    last_t: Option<f64>,
+    abs_work: f64,
+    pos_work: f64,
+    peak: f64,
+    floor_work: f64,
+    clearance: f64,
+    penetration: f64,
+    hip_drop: f64,
+}
+
+impl Accumulator {
+    fn new() -> Self {
+        Accumulator {
+            clearance: f64::INFINITY,
+            ..Default::default()
+        }
+    }
+
+    fn add(&mut self, s: &Sample, stance: Side, hip_width: f64) {
+        let mut p_abs = 0.0;
+        let mut p_pos = 0.0;
+        for j in 0..8 {
+            let p = s.actuator_torques[j] * s.v[6 + j];
+            p_abs += p.abs();
+            p_pos += p.max(0.0);
+        }
+        let floor_p: f64 = s
+            .feet
+            .iter()
+            .filter_map(|f| f.contact.map(|c| f.force.force().dot(&c.velocity)))
+            .sum();
+        if let Some(t0) = self.last_t {
+            let dt = s.t - t0;
+            self.abs_work += p_abs * dt;
+            self.pos_work += p_pos * dt;
+            self.floor_work += floor_p * dt;
+        }
+        self.last_t = Some(s.t);
+        self.peak = self.peak.max(p_abs);
+        let swing = stance.other();
+        if let (Some(cs), Some(cw)) = (
+            s.feet[stance.index()].contact,
+            s.feet[swing.index()].contact,
+        ) {
+            if (cw.point.x - cs.point.x).abs() < 0.05 {
+                self.clearance = self.clearance.min(-cw.penetration);
+            }
+            self.penetration = self.penetration.max(cs.penetration);
+        }
+        let y_axis = torso_orientation(s.q.as_slice()) * Vector3::y();
+        self.hip_drop = self.hip_drop.max((y_axis.z * hip_width).abs());
+    }
+}
+
+/// Torso tilt (rad) beyond which a walker counts as fallen at a touchdown.
+const TILT_LIMIT: f64 = 1.0;
+
+/// Tilt of the torso's z axis from vertical (rad).
+fn tilt(q: &[f64]) -> f64 {
+    (torso_orientation(q) * Vector3::z())
+        .z
+        .clamp(-1.0, 1.0)
+        .acos()
+}
+
+/// Walks `options.steps` steps under the walking controller from `start` (a state-1
+/// touchdown or state-2 pass, e.g. of a periodic gait; `None` = the push start), the feet
+/// placed sideways by `placement`, calling `observer` with every output sample. Starting
+/// at a pass, the first step is the half step to the next touchdown. Falling is an outcome
+/// (`fell`), not an error.
+pub fn walk_with<O>(
+    biped: &Biped,
+    params: &WalkParams,
+    options: &RunOptions,
+    start: Option<(&GaitState, SectionEvent)>,
+    placement: PlacementHook<'_>,
+    mut observer: O,
+) -> Result<WalkResult, WalkError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    params.validate()?;
+    if !(options.v0.is_finite() && options.v0 >= 0.0) {
+        return Err(WalkError::Params(format!(
+            "v0 = {}; accepted: >= 0 m/s",
+            options.v0
+        )));
+    }
+    if options.v_ramp.is_some() && params.speed.is_none() {
+        return Err(WalkError::Params(
+            "v_ramp needs speed control (params.speed) on".into(),
+        ));
+    }
+    let (rule, mut policy) = match placement {
+        PlacementHook::Rule(rule) => (rule, None),
+        PlacementHook::Policy(p) => (Placement::Fixed, Some(p)),
+    };
+    let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, rule);
+    let mut sim = match start {
+        None => {
+            let (q, v) = start_state(biped, params, options.v0, options.start_angle);
+            Simulation::new(biped.clone(), &q, &v, Mode::default(), &options.simulation)?
+        }
+        Some((s, at)) => {
+            if at == SectionEvent::Pass {
+                ctrl.phase = Phase::Two;
+            }
+            if s.y.len() != NY {
+                return Err(WalkError::Params(format!(
+                    "start state has {} entries; accepted: {NY}",
+                    s.y.len()
+                )));
+            }
+            ctrl.splay_setpoints = s.splay;
+            let (q, v) = s.y.split_at(NQ);
+            Simulation::new(biped.clone(), q, v, s.mode, &options.simulation)?
+        }
+    };
+    ctrl.stop_at_pass = policy.as_ref().is_some_and(|p| p.decides_at_pass());
+    ctrl.apply_to(&mut sim)?;
+    let m_g = biped.config.total_mass() * biped.config.gravity;
+    let hip_width = biped.config.hip_width;
+    let mut rng = ChaCha8Rng::seed_from_u64(options.disturbances.seed);
+    let sigma = options.disturbances.noise;
+    if !(sigma.is_finite() && sigma >= 0.0) {
+        return Err(WalkError::Params(format!(
+            "disturbances.noise = {sigma}; accepted: finite and >= 0 m/s"
+        )));
+    }
+    let noise = Normal::new(0.0, sigma).map_err(|e| WalkError::Params(e.to_string()))?;
+    let mut steps = Vec::new();
+    let mut footfalls = Vec::new();
+    let mut fell = None;
+    let mut t_start = 0.0;
+    let mut torso_x0 = sim.y[0];
+    let mut ankle_prev = sim.feet()[Side::Right.index()]
+        .contact
+        .map_or(0.0, |c| c.point.x);
+    let mut last_step_time = 0.65;
+    let mut pushed = false;
+    let mut y_td = (sim.y[1], 0.0);
+    while steps.len() < options.steps {
+        let stance = ctrl.phase.stance();
+        let step_index = steps.len();
+        if let Some((a, b)) = options.v_ramp {
+            let f = if options.steps > 1 {
+                step_index as f64 / (options.steps - 1) as f64
+            } else {
+                0.0
+            };
+            if let Some(s) = ctrl.params.speed.as_mut() {
+                s.v_ref = a + (b - a) * f;
+            }
+        }
+        if let Some(r) = options.aligner_ramp {
+            let f = if r.steps == 0 {
+                1.0
+            } else {
+                (step_index as f64 / r.steps as f64).min(1.0)
+            };
+            let gains = strider_biped::AlignerParams {
+                kp: params.aligner.kp + (r.kp - params.aligner.kp) * f,
+                kd: params.aligner.kd + (r.kd - params.aligner.kd) * f,
+            };
+            ctrl.set_aligner(gains, &mut sim.mode);
+        }
+        if let Some(p) = policy.as_deref_mut() {
+            p.at_touchdown(&sim, &mut ctrl);
+            ctrl.apply_to(&mut sim)?;
+        }
+        let mut acc = Accumulator::new();
+        let deadline = t_start + options.max_step_time;
+        let mut outcome;
+        let mut next_decision = 0;
+        loop {
+            let mut until = deadline;
+            let decision = policy
+                .as_ref()
+                .and_then(|p| p.decision_times().get(next_decision).copied())
+                .map(|tau| t_start + tau);
+            if let Some(td) = decision {
+                until = until.min(td);
+            }
+            let due = options
+                .disturbances
+                .push
+                .filter(|p| p.step == step_index && !pushed);
+            if let Some(p) = due {
+                until = until.min(t_start + p.phase * last_step_time);
+            }
+            outcome = ctrl.advance(&mut sim, until, |s| {
+                acc.add(s, stance, hip_width);
+                observer(s)
+            })?;
+            if let (Some(td), WalkEvent::Reached) = (decision, &outcome) {
+                if sim.t >= td && sim.t < deadline {
+                    if let Some(p) = policy.as_deref_mut() {
+                        p.at_time(next_decision, &sim, &mut ctrl);
+                        ctrl.apply_to(&mut sim)?;
+                    }
+                    next_decision += 1;
+                    continue;
+                }
+            }
+            if let WalkEvent::Pass = outcome {
+                if let Some(p) = policy.as_deref_mut() {
+                    p.at_pass(&sim, &mut ctrl);
+                    ctrl.apply_to(&mut sim)?;
+                }
+                continue;
+            }
+            if let (Some(p), WalkEvent::Reached) = (due, &outcome) {
+                if sim.t < deadline {
+                    sim.kick_torso(Vector3::from(p.delta_v));
+                    pushed = true;
+                    continue;
+                }
+            }
+            break;
+        }
+        let td = match outcome {
+            WalkEvent::Touchdown(td) => td,
+            WalkEvent::Fell(f) => {
+                fell = Some(f);
+                break;
+            }
+            WalkEvent::Reached => {
+                fell = Some(FallReport {
+                    reason: FallReason::Stalled {
+                        max_step_time: options.max_step_time,
+                    },
+                    t: sim.t,
+                });
+                break;
+            }
+            // A pass is handled inside the step's loop and never ends it.
+            WalkEvent::Pass => {
+                fell = Some(FallReport {
+                    reason: FallReason::NoTouchdown,
+                    t: sim.t,
+                });
+                break;
+            }
+            WalkEvent::Interrupted => break,
+        };
+        footfalls.push(td);
+        let step_time = td.t - t_start;
+        let speed = (td.torso[0] - torso_x0) / step_time;
+        let mean_power = acc.abs_work / step_time;
+        steps.push(StepMetrics {
+            step: step_index + 1,
+            stance: Some(stance),
+            t_start,
+            step_time,
+            step_length: td.ankle[0] - ankle_prev,
+            speed,
+            clearance: if acc.clearance.is_finite() {
+                acc.clearance
+            } else {
+                0.0
+            },
+            mean_power,
+            positive_power: acc.pos_work / step_time,
+            peak_power: acc.peak,
+            specific_resistance: if speed > 0.0 {
+                mean_power / (m_g * speed)
+            } else {
+                f64::INFINITY
+            },
+            floor_dissipation: -acc.floor_work,
+            penetration: acc.penetration,
+            hip_drop: acc.hip_drop,
+            torso_y: y_td.0,
+            torso_vy: y_td.1,
+            v_ref: ctrl.params.speed.map(|s| s.v_ref),
+            aligner_kp: ctrl.params.aligner.kp,
+        });
+        y_td = (td.torso[1], td.torso_velocity[1]);
+        last_step_time = step_time;
+        t_start = td.t;
+        torso_x0 = td.torso[0];
+        ankle_prev = td.ankle[0];
+        if tilt(sim.q()) > TILT_LIMIT {
+            fell = Some(FallReport {
+                reason: FallReason::TorsoTilted { limit: TILT_LIMIT },
+                t: sim.t,
+            });
+            break;
+        }
+        if options.disturbances.noise > 0.0 {
+            sim.kick_torso(Vector3::new(
+                noise.sample(&mut rng),
+                noise.sample(&mut rng),
+                0.0,
+            ));
+        }
+    }
+    Ok(WalkResult {
+        steps_taken: steps.len(),
+        fell,
+        steps,
+        transitions: std::mem::take(&mut ctrl.transitions),
+        placements: std::mem::take(&mut ctrl.placements),
+        footfalls,
+        stats: sim.stats,
+        duration: sim.t,
+        final_state: sim.y.as_slice().to_vec(),
+    })
+}
+
+/// The gait's own forward-velocity shape over a step (mean 1), from the last `average`
+/// steps of a `steps`-step walk from the push start: the reference for
+/// [`crate::params::SpeedControl::profile`].
+pub fn velocity_profile(
+    biped: &Biped,
+    params: &WalkParams,
+    steps: usize,
+    average: usize,
+) -> Result<crate::params::SpeedProfile, WalkError> {
+    if average == 0 || average >= steps {
+        return Err(WalkError::Params(format!(
+            "velocity profile: average = {average} of steps = {steps}; accepted: 0 < average < steps"
+        )));
+    }
+    let options = RunOptions {
+        steps,
+        simulation: SimulationOptions::default().with_sample_dt(1e-3),
+        ..Default::default()
+    };
+    let mut samples: Vec<(f64, f64)> = Vec::new();
+    let r = walk_with(biped, params, &options, None, PlacementHook::none(), |s| {
+        let q = torso_orientation(s.q.as_slice());
+        samples.push((s.t, (q * Vector3::new(s.v[0], s.v[1], s.v[2])).x));
+        ControlFlow::Continue(())
+    })?;
+    if let Some(f) = r.fell {
+        return Err(WalkError::Params(format!(
+            "velocity profile: the walk fell ({})",
+            f.reason
+        )));
+    }
+    let last = &r.steps[r.steps.len() - average..];
+    let step_time = last.iter().map(|m| m.step_time).sum::<f64>() / average as f64;
+    let n = 24;
+    let mut shape = [0.0; 24];
+    for m in last {
+        for (k, v) in shape.iter_mut().enumerate() {
+            let t = m.t_start + m.step_time * k as f64 / (n - 1) as f64;
+            // Nearest sample (1 ms spacing).
+            let i = samples.partition_point(|s| s.0 < t).min(samples.len() - 1);
+            *v += samples[i].1 / average as f64;
+        }
+    }
+    let mean = shape.iter().sum::<f64>() / n as f64;
+    for v in shape.iter_mut() {
+        *v /= mean;
+    }
+    Ok(crate::params::SpeedProfile { step_time, shape })
+}

@@ -1,0 +1,131 @@
+//! The 8-DOF biped walking under the thesis controller: the gait, its transitions, speed
+//! control and reproducibility.
+
+use std::ops::ControlFlow;
+
+use strider_biped::{Biped, BipedConfig};
+use strider_walk::{
+    walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams, WalkResult,
+};
+
+fn run(params: &WalkParams, options: &RunOptions) -> WalkResult {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    walk_with(&biped, params, options, None, PlacementHook::none(), |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap()
+}
+
+#[test]
+fn two_d_gait_walks_200_steps_near_the_thesis_figures() {
+    let r = run(
+        &WalkParams::two_d(),
+        &RunOptions {
+            steps: 200,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(0.01),
+            ..Default::default()
+        },
+    );
+    assert!(r.fell.is_none(), "{:?}", r.fell);
+    assert_eq!(r.steps_taken, 200);
+    let s = r.summary(100);
+    // Thesis Table 2.3: 0.68 s, 0.45 m, 0.66 m/s; within +-30 %.
+    for (got, want, what) in [
+        (s.step_time, 0.68, "step time"),
+        (s.step_length, 0.45, "step length"),
+        (s.speed, 0.66, "speed"),
+    ] {
+        assert!(
+            (got - want).abs() < 0.3 * want,
+            "{what}: {got} vs thesis {want}"
+        );
+    }
+    // Periodic: the last 20 steps repeat (alternating sides) to a fraction of a percent.
+    let last: Vec<f64> = r.steps[180..].iter().map(|m| m.step_time).collect();
+    let (lo, hi) = last
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(hi - lo < 2e-3 * hi, "step times {lo}..{hi}");
+}
+
+#[test]
+fn transitions_happen_in_order_and_never_chatter() {
+    let r = run(
+        &WalkParams::two_d(),
+        &RunOptions {
+            steps: 12,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
+            ..Default::default()
+        },
+    );
+    assert_eq!(r.steps_taken, 12);
+    let mut expected = 1u8;
+    let mut last_t = 0.0;
+    for tr in &r.transitions {
+        assert_eq!(tr.from, expected, "{:?}", r.transitions);
+        let next = expected % 4 + 1;
+        assert_eq!(tr.to, next);
+        // No state lasts less than 40 ms: a located event fires once.
+        assert!(
+            tr.t - last_t > 0.04,
+            "state {} lasted {} s",
+            tr.from,
+            tr.t - last_t
+        );
+        last_t = tr.t;
+        expected = next;
+    }
+    assert_eq!(r.transitions.len(), 24);
+}
+
+#[test]
+fn speed_control_changes_step_time_in_the_right_direction() {
+    let at = |v_ref: f64| {
+        let mut p = WalkParams::two_d();
+        p.speed.as_mut().unwrap().v_ref = v_ref;
+        let r = run(
+            &p,
+            &RunOptions {
+                steps: 14,
+                simulation: strider_biped::SimulationOptions::default().with_sample_dt(0.01),
+                ..Default::default()
+            },
+        );
+        assert!(r.fell.is_none());
+        r.summary(8)
+    };
+    let slow = at(0.3);
+    let fast = at(0.65);
+    assert!(
+        slow.step_time > fast.step_time + 0.05,
+        "{} vs {}",
+        slow.step_time,
+        fast.step_time
+    );
+    assert!(
+        slow.speed < fast.speed - 0.03,
+        "{} vs {}",
+        slow.speed,
+        fast.speed
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_walk() {
+    let opts = |seed| RunOptions {
+        steps: 8,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
+        disturbances: WalkDisturbances {
+            noise: 0.01,
+            seed,
+            push: None,
+        },
+        ..Default::default()
+    };
+    let a = run(&WalkParams::two_d(), &opts(3));
+    let b = run(&WalkParams::two_d(), &opts(3));
+    let c = run(&WalkParams::two_d(), &opts(4));
+    assert_eq!(a.final_state, b.final_state);
+    assert_eq!(a.steps.len(), b.steps.len());
+    assert_ne!(a.final_state, c.final_state);
+}

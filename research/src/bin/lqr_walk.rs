@@ -1,0 +1,111 @@
+//! The one-decision-a-step LQR (`StepLqr` over the embedded family's gaits, or
+//! `FAMILY=family.json`'s) from the aligner-off gait: a 200-step walk, noise and pushes.
+use std::time::Instant;
+
+use rayon::prelude::*;
+use strider_biped::{Biped, BipedConfig};
+use strider_walk::lqr::{GaitFamily, StepLqr};
+use strider_walk::TorsoPush;
+use strider_walk::{walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams};
+
+fn main() {
+    let family = match std::env::var("FAMILY") {
+        Ok(path) => GaitFamily::from_json(&std::fs::read_to_string(path).unwrap()).unwrap(),
+        Err(_) => GaitFamily::default_3d().unwrap(),
+    }
+    .gaits;
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let params = WalkParams::three_d();
+    let off = family.iter().find(|g| g.aligner.kp == 0.0).unwrap().clone();
+    let mut p0 = params;
+    p0.aligner = off.aligner;
+    let run = |dist: WalkDisturbances, steps: usize| {
+        let mut lqr = StepLqr::new(family.clone()).unwrap();
+        let opts = RunOptions {
+            steps,
+            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
+            max_step_time: 2.0,
+            disturbances: dist,
+            ..Default::default()
+        };
+        let r = walk_with(
+            &biped,
+            &p0,
+            &opts,
+            Some((&off.state, off.at)),
+            PlacementHook::Policy(&mut lqr),
+            |_| std::ops::ControlFlow::Continue(()),
+        )
+        .unwrap();
+        (r, lqr)
+    };
+    let t0 = Instant::now();
+    let (r, lqr) = run(WalkDisturbances::default(), 200);
+    println!(
+        "200-step walk: {} steps in {:.2} s wall for {:.1} s simulated",
+        r.steps_taken,
+        t0.elapsed().as_secs_f64(),
+        r.duration
+    );
+    let s = r.summary(2);
+    println!("summary {s:?}");
+    for (i, td) in r.footfalls.iter().enumerate().step_by(20) {
+        let y = &r.final_state;
+        let _ = y;
+        println!(
+            "td {i}: t {:.2} torso ({:.3}, {:.3}) v ({:.3}, {:.3}) u {:?}",
+            td.t,
+            td.torso[0],
+            td.torso[1],
+            td.torso_velocity[0],
+            td.torso_velocity[1],
+            lqr.decisions[i].1
+        );
+    }
+    let q = strider_biped::torso_orientation(&r.final_state);
+    println!("final yaw {:.3}", q.euler_angles().2);
+    // Noise on seeds.
+    for sigma in [0.01, 0.02, 0.05, 0.1] {
+        let res: Vec<usize> = (0..8u64)
+            .into_par_iter()
+            .map(|seed| {
+                run(
+                    WalkDisturbances {
+                        noise: sigma,
+                        seed,
+                        push: None,
+                    },
+                    60,
+                )
+                .0
+                .steps_taken
+            })
+            .collect();
+        println!("noise {sigma}: steps {res:?}");
+    }
+    for dv in [0.05, 0.1, 0.2, 0.3, 0.4, 0.6] {
+        let res: Vec<(f64, usize)> = [0.1, 0.3, 0.5, 0.7]
+            .par_iter()
+            .map(|&ph| {
+                (
+                    ph,
+                    run(
+                        WalkDisturbances {
+                            noise: 0.0,
+                            seed: 0,
+                            push: Some(TorsoPush {
+                                step: 4,
+                                phase: ph,
+                                delta_v: [0.0, dv, 0.0],
+                            }),
+                        },
+                        30,
+                    )
+                    .0
+                    .steps_taken,
+                )
+            })
+            .collect();
+        println!("push {dv} m/s sideways: {res:?}");
+    }
+}

@@ -1,0 +1,129 @@
+//! Quick look at a walk, one line a step:
+//! `cargo run --release -p strider-research --bin walk2d -- [steps] [2d|3d]`.
+//! Environment overrides (for exploration): HIP HKP HKD AKP AKD SWA STA MST TDF, SPK VREF
+//! SPMAX (speed control), PLACE=fixed|predictor|symmetry|capture with GAIN/OFF, ALKP ALKD
+//! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED.
+use std::ops::ControlFlow;
+use strider_biped::{Biped, BipedConfig};
+use strider_walk::{walk_with, Placement, PlacementHook, RunOptions, SpeedControl, WalkParams};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let steps = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10);
+    let mut params = if args.get(2).map(String::as_str) == Some("3d") {
+        WalkParams::three_d()
+    } else {
+        WalkParams::two_d()
+    };
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    let set = |v: &mut f64, k: &str| {
+        if let Some(x) = env(k) {
+            *v = x;
+        }
+    };
+    set(&mut params.hip_angle, "HIP");
+    set(&mut params.hip.kp, "HKP");
+    set(&mut params.hip.kd, "HKD");
+    set(&mut params.ankle.kp, "AKP");
+    set(&mut params.ankle.kd, "AKD");
+    set(&mut params.swing_ankle, "SWA");
+    set(&mut params.stance_ankle, "STA");
+    set(&mut params.min_swing_time, "MST");
+    set(&mut params.touchdown_force, "TDF");
+    set(&mut params.aligner.kp, "ALKP");
+    set(&mut params.aligner.kd, "ALKD");
+    set(&mut params.splay, "SPLAY");
+    set(&mut params.splay_gains.kp, "SKP");
+    set(&mut params.splay_gains.kd, "SKD");
+    if let Some(k) = env("SPK") {
+        params.speed = Some(SpeedControl {
+            k,
+            v_ref: env("VREF").unwrap_or(0.66),
+            max_angle: env("SPMAX").unwrap_or(0.4),
+            profile: None,
+        });
+    }
+    if let Some(kp) = env("ROLLKP") {
+        params.roll = Some(strider_biped::Gains {
+            kp,
+            kd: env("ROLLKD").unwrap_or(30.0),
+        });
+    }
+    if let Some(off) = env("FLOOROFF") {
+        params.swing_floor_off = off == 1.0;
+    }
+    let placement = match std::env::var("PLACE").as_deref() {
+        Ok("predictor") => Placement::Predictor { y_desired: 0.0 },
+        Ok("symmetry") => Placement::Symmetry {
+            y_line: 0.0,
+            gain: env("GAIN").unwrap_or(0.0),
+        },
+        Ok("linear") => Placement::SymmetryLinear {
+            gain: env("GAIN").unwrap_or(0.5),
+            position_gain: env("PGAIN").unwrap_or(0.0),
+            y_line: 0.0,
+        },
+        Ok("continuous") => Placement::SymmetryContinuous {
+            gain: env("GAIN").unwrap_or(0.5),
+            position_gain: env("PGAIN").unwrap_or(0.0),
+            y_line: 0.0,
+        },
+        Ok("capture") => Placement::CapturePoint {
+            offset: env("OFF").unwrap_or(0.05),
+        },
+        _ => Placement::Fixed,
+    };
+    let mut opts = RunOptions {
+        steps,
+        ..Default::default()
+    };
+    if let Some(n) = env("RAMP") {
+        opts.aligner_ramp = Some(strider_walk::AlignerRamp {
+            steps: n as usize,
+            kp: env("RKP").unwrap_or(0.0),
+            kd: env("RKD").unwrap_or(0.0),
+        });
+    }
+    if let Some(dv) = env("PUSHDV") {
+        opts.disturbances.push = Some(strider_walk::TorsoPush {
+            step: env("PUSHSTEP").unwrap_or(10.0) as usize,
+            phase: env("PUSHPHASE").unwrap_or(0.3),
+            delta_v: [0.0, dv, 0.0],
+        });
+    }
+    set(&mut opts.v0, "V0");
+    set(&mut opts.start_angle, "ANGLE");
+    set(&mut opts.disturbances.noise, "NOISE");
+    if let Some(s) = env("SEED") {
+        opts.disturbances.seed = s as u64;
+    }
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let t0 = std::time::Instant::now();
+    let hook = PlacementHook::Rule(placement);
+    let r = walk_with(&biped, &params, &opts, None, hook, |_| {
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    let wall = t0.elapsed().as_secs_f64();
+    for s in &r.steps {
+        println!(
+            "step {:3} al {:6.1} T {:.3} L {:.3} v {:.3} clr {:+.4} P {:.2} peak {:.1} SR {:.3} pen {:.4} drop {:.4} y {:+.3} vy {:+.3}",
+            s.step, s.aligner_kp, s.step_time, s.step_length, s.speed, s.clearance, s.mean_power, s.peak_power,
+            s.specific_resistance, s.penetration, s.hip_drop, s.torso_y, s.torso_vy
+        );
+    }
+    for p in &r.placements {
+        println!(
+            "place t {:.3} {:?} splay {:+.3} y_end {:+.3}",
+            p.t, p.swing, p.splay, p.predicted_y
+        );
+    }
+    println!("fell: {:?}", r.fell);
+    println!(
+        "simulated {:.2} s in {:.3} s wall ({:.1}x), {:?}",
+        r.duration,
+        wall,
+        r.duration / wall,
+        r.stats
+    );
+}
