@@ -294,8 +294,8 @@ impl Biped {
                     for m in 0..6 {
                         let s = shifted.act_motion(&unit_screw(m));
                         jw.s0[m] = s;
-                        vel = vel + (s * v[iv + m]);
-                        acc = acc + (s * a_star[iv + m]);
+                        vel += s * v[iv + m];
+                        acc += s * a_star[iv + m];
                     }
                     jw.s[i] = Motion::zero();
                     jw.vel[i] = vel;
@@ -321,7 +321,7 @@ impl Biped {
         let mut composite = jw.force;
         for i in (1..NB).rev() {
             if let Some(p) = model.parents[i] {
-                composite[p] = composite[p] + composite[i];
+                composite[p] += composite[i];
             }
         }
 
@@ -462,7 +462,7 @@ impl Biped {
                         let dvi = z.cross_motion(&jw.vel[i]);
                         let dext = self.dfext(jw, i, &z, &dvi);
                         let transported = z.cross_force(&jw.fext[i]);
-                        df = df - (dext - transported);
+                        df -= dext - transported;
                     }
                     df_c[i] = df;
                 }
@@ -533,13 +533,13 @@ impl Biped {
             for i in (1..NB).rev() {
                 if jw.subtree[b][i] && i != b {
                     if let Some(p) = model.parents[i] {
-                        df_c[p] = df_c[p] + df_c[i];
+                        df_c[p] += df_c[i];
                     }
                 }
             }
             let mut k = b;
             while let Some(p) = model.parents[k] {
-                df_c[p] = df_c[p] + df_c[k];
+                df_c[p] += df_c[k];
                 k = p;
             }
             let col = &mut jw.g_dir[d];
@@ -815,8 +815,8 @@ impl Biped {
                     dv.angular.z,
                 ];
                 for m in 0..6 {
-                    out = out + (a[m] * zs[m]);
-                    out = out + (a[6 + m] * ds[m]);
+                    out += a[m] * zs[m];
+                    out += a[6 + m] * ds[m];
                 }
             }
         }
@@ -826,7 +826,7 @@ impl Biped {
             for m in 0..3 {
                 t += a[m] * z.angular[m] + a[3 + m] * dv.angular[m];
             }
-            out = out + Force::new(Vector3::zeros(), t);
+            out += Force::new(Vector3::zeros(), t);
         }
         out
     }

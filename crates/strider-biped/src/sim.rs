@@ -383,7 +383,7 @@ impl SimulationOptions {
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
             return bad("max_step", self.max_step, "finite and > 0 s");
         }
-        if !(self.sample_dt > 0.0) {
+        if self.sample_dt.is_nan() || self.sample_dt <= 0.0 {
             return bad("sample_dt", self.sample_dt, "> 0 s (inf: no samples)");
         }
         Ok(())

@@ -17,7 +17,9 @@
 //! - [`sim`]: a controlled walk with disturbances (initial perturbation, sideways push at a
 //!   phase, seeded noise on state and placement, uneven floor, model mismatch);
 //! - [`sweep`]: parallel, deterministic, resumable analyses (stability region, push
-//!   survival vs phase, range of cycles, noise robustness).
+//!   survival vs phase, range of cycles, noise robustness);
+//! - [`study`]: the controller catalogue and the studies as one call each (a controlled
+//!   walk, a region map, the spectral radius along the family, the comparison report).
 //!
 //! The library never prints: progress goes through callbacks.
 #![warn(missing_docs)]
@@ -25,6 +27,7 @@
 pub mod controller;
 pub mod design;
 pub mod sim;
+pub mod study;
 pub mod sweep;
 
 pub use controller::{
@@ -73,6 +76,19 @@ pub enum ControlError {
         /// What went wrong.
         message: String,
     },
+}
+
+impl ControlError {
+    /// Whether the error is the caller's input (a value out of range, a cycle that does not
+    /// exist, a results file of another run) rather than a failure of the machinery.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            ControlError::InvalidParameter { .. }
+            | ControlError::StaleResults { .. }
+            | ControlError::Simple(_) => true,
+            ControlError::Design(_) | ControlError::Io { .. } => false,
+        }
+    }
 }
 
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, range: &str) -> ControlError {

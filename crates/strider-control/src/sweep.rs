@@ -248,7 +248,7 @@ pub fn run_one(
 // ---------------------------------------------------------------- stability region
 
 /// A stability-region map: initial disturbances `(d phi_hip_dot, d phi_splay_dot)` of `x*`.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RegionSpec {
     /// Points per axis (>= 2).
     pub grid: usize,

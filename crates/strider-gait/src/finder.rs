@@ -204,3 +204,58 @@ pub fn find_gait(
         jacobian: jac,
     })
 }
+
+/// The periodic gait of a walk configuration, as one call ([`find_periodic_gait`]): the
+/// thesis' 2D gait by default.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PeriodicGaitSpec {
+    /// The model.
+    pub model: strider_biped::BipedConfig,
+    /// The controller's parameters.
+    pub params: WalkParams,
+    /// Relative tolerance of the step-map integrations (`atol = rtol / 100`), `0 < rtol <
+    /// 1e-3`.
+    pub rtol: f64,
+    /// Steps of the walk from the push start that gives the first guess (1 ..= 1000).
+    pub guess_steps: usize,
+}
+
+impl Default for PeriodicGaitSpec {
+    fn default() -> Self {
+        PeriodicGaitSpec {
+            model: strider_biped::BipedConfig::default(),
+            params: WalkParams::two_d(),
+            rtol: 1e-9,
+            guess_steps: 20,
+        }
+    }
+}
+
+/// The periodic gait `spec` describes: a walk of `guess_steps` from the push start, then
+/// Newton on the step map in [`Section::World`] coordinates ([`find_gait`] with the
+/// default [`GaitOptions`] at `spec.rtol`).
+pub fn find_periodic_gait(spec: &PeriodicGaitSpec) -> Result<PeriodicGait, GaitError> {
+    if !(spec.rtol > 0.0 && spec.rtol < 1e-3) {
+        return Err(GaitError::Params(format!(
+            "rtol = {}; accepted: 0 < rtol < 1e-3",
+            spec.rtol
+        )));
+    }
+    if !(1..=1000).contains(&spec.guess_steps) {
+        return Err(GaitError::Params(format!(
+            "guess_steps = {}; accepted: 1 ..= 1000",
+            spec.guess_steps
+        )));
+    }
+    spec.params.validate()?;
+    let biped = Biped::new(spec.model.clone())?;
+    let opts = GaitOptions {
+        simulation: SimulationOptions::default().with_rtol(spec.rtol),
+        ..GaitOptions::default()
+    };
+    let guess = opts
+        .step_map(&biped, &spec.params)
+        .guess_from_walk(spec.guess_steps)?;
+    find_gait(&biped, &spec.params, &guess, &opts)
+}

@@ -18,8 +18,8 @@ pub mod finder;
 pub mod orbit;
 pub mod step_map;
 
-pub use design::{compute_family, FamilyOptions};
-pub use finder::{find_gait, GaitOptions, PeriodicGait};
+pub use design::{compute_family, FamilyOptions, FamilyProgress, FamilySpec};
+pub use finder::{find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec};
 pub use step_map::{StepMap, SubMapEnd, SubMapResult};
 
 /// Errors of gait analysis, typed where a caller may branch on them.
@@ -56,4 +56,19 @@ pub enum GaitError {
     /// The biped layer refused something.
     #[error(transparent)]
     Biped(#[from] strider_biped::BipedError),
+}
+
+impl GaitError {
+    /// Whether the error is the caller's input (a value out of range, a gait that does not
+    /// exist where it was looked for) rather than a failure of the machinery.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            GaitError::Params(_)
+            | GaitError::StepUndefined(_)
+            | GaitError::NewtonStalled { .. }
+            | GaitError::Biped(_) => true,
+            GaitError::Walk(e) => e.is_bad_input(),
+            GaitError::AtLevel { source, .. } => source.is_bad_input(),
+        }
+    }
 }

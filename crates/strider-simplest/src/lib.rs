@@ -274,6 +274,12 @@ pub struct SimplestGait {
     pub iterations: usize,
 }
 
+/// The integration options of the published check: the stride to `rtol = 1e-12`,
+/// `atol = 1e-14` (the gait agrees with Garcia et al.'s to 1e-10 at these).
+pub fn gait_options() -> StrideOptions {
+    StrideOptions::with_tolerances(1e-12, 1e-14)
+}
+
 /// Finds a period-one gait of `walker` by Newton on `S(x) - x` over all four components,
 /// from `guess` or, if `None`, from [`SimplestWalker::default_guess`] (the stable
 /// long-period gait).

@@ -14,6 +14,8 @@
 //! - [`lqr`]: the step-to-step and periodic LQR policies over a [`GaitFamily`];
 //! - [`section`]: where a step is cut ([`SectionEvent`]), the state there ([`GaitState`])
 //!   and its coordinates ([`Section`]);
+//! - [`spec`]: one walk from one serialisable [`WalkSpec`] by [`run_walk`], the walk
+//!   configuration file;
 //! - [`runner`]: the walk engine [`walk_with`] and its result ([`WalkResult`]);
 //! - [`tune`]: what the CMA-ES search of the controller's unstated parameters tunes.
 //!
@@ -29,6 +31,7 @@ pub mod placement;
 pub mod policy;
 pub mod runner;
 pub mod section;
+pub mod spec;
 pub mod tune;
 
 pub use controller::{Phase, WalkingController};
@@ -43,3 +46,7 @@ pub use runner::{
     WalkResult,
 };
 pub use section::{GaitState, Section, SectionEvent};
+pub use spec::{
+    demo_walks, read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource,
+    FootPlacement, LqrRun, Start, StartKind, StepLqrTable, WalkOverview, WalkReport, WalkSpec,
+};

@@ -43,7 +43,7 @@ pub struct SpeedControl {
 }
 
 /// A forward-velocity shape over one step, mean 1, sampled at equal phase steps
-/// (see [`SpeedControl::profile`]); from [`crate::walk::velocity_profile`].
+/// (see [`SpeedControl::profile`]); from [`crate::runner::velocity_profile`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SpeedProfile {
     /// The nominal step time the phase is measured against (s).
@@ -169,6 +169,20 @@ impl WalkParams {
             aligner: AlignerParams::WALK_3D,
             ..WalkParams::two_d()
         }
+    }
+
+    /// The defaults of `mode`: [`WalkParams::two_d`] or [`WalkParams::three_d`].
+    pub fn for_mode(mode: WalkMode) -> Self {
+        match mode {
+            WalkMode::TwoD => WalkParams::two_d(),
+            WalkMode::ThreeD => WalkParams::three_d(),
+        }
+    }
+
+    /// Sets the ankle speed controller's reference to `v_ref` (m/s), switching the tuned
+    /// controller ([`SpeedControl::tuned`]) on if it is off.
+    pub fn set_speed_reference(&mut self, v_ref: f64) {
+        self.speed.get_or_insert(SpeedControl::tuned(v_ref)).v_ref = v_ref;
     }
 
     /// Checks the values; the error names the first bad one and its range.

@@ -85,7 +85,7 @@ pub enum Placement {
     /// torque), and the target becomes a splay through the swing hip's predicted position
     /// and the hip body's actual rotation (torso roll and pitch, hip angle), in closed form.
     /// Experimental: with the aligner below about 50 it does not yet walk (see the report
-    /// of `examples/sweep_xcom.rs`).
+    /// of `research/src/bin/sweep_xcom.rs`).
     Xcom {
         /// Foot outward of the predicted capture point (m).
         offset: f64,
@@ -131,7 +131,7 @@ pub enum Placement {
 ///   foot's contact point (the heel, in heel walking).
 ///
 /// Besides, its `step_time` of 0.65 s is the 2D gait's; the 3D gait's steps take about
-/// 0.9 s (`examples/diag3d.rs`).
+/// 0.9 s (`research/src/bin/diag3d.rs`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PredictorParams {
@@ -200,6 +200,38 @@ fn lip(y0: f64, v0: f64, p: f64, w: f64, t: f64) -> (f64, f64) {
 }
 
 impl Placement {
+    /// The thesis' trajectory predictor toward the walking line `y = 0`, as first
+    /// implemented ([`Placement::Predictor`]).
+    pub fn predictor() -> Self {
+        Placement::Predictor { y_desired: 0.0 }
+    }
+
+    /// The continuous symmetry rule with its tuned gains (from `search3d`; see
+    /// docs/biped.md): 1 rad per m/s of sideways velocity, no position term.
+    pub fn symmetry() -> Self {
+        Placement::SymmetryContinuous {
+            gain: 1.0,
+            position_gain: 0.0,
+            y_line: 0.0,
+        }
+    }
+
+    /// The capture point with the foot 5 cm outward of it.
+    pub fn capture() -> Self {
+        Placement::CapturePoint { offset: 0.05 }
+    }
+
+    /// The XCoM rule: 1 cm outward of the capture point predicted at touchdown, a 0.8 s
+    /// step, a horizon of at most 0.4 s.
+    pub fn xcom() -> Self {
+        Placement::Xcom {
+            offset: 0.01,
+            gain: 1.0,
+            step_time: 0.8,
+            max_horizon: 0.4,
+        }
+    }
+
     /// Whether the rule acts continuously (through [`Placement::continuous_setpoint`])
     /// rather than once at mid-swing.
     pub fn is_continuous(&self) -> bool {

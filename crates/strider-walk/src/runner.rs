@@ -35,6 +35,39 @@ pub struct TorsoPush {
     pub delta_v: [f64; 3],
 }
 
+impl TorsoPush {
+    /// The latest phase a push may come at (the fraction of the previous step's duration
+    /// after the step's touchdown; a step may last longer than the previous one).
+    pub const MAX_PHASE: f64 = 1.5;
+
+    /// A sideways push of `dvy` (m/s, world y) at `phase` of step `step`.
+    pub fn sideways(step: usize, phase: f64, dvy: f64) -> Self {
+        TorsoPush {
+            step,
+            phase,
+            delta_v: [0.0, dvy, 0.0],
+        }
+    }
+
+    /// Checks the push; the error names the bad value and its range.
+    pub fn validate(&self) -> Result<(), WalkError> {
+        if !(0.0..=Self::MAX_PHASE).contains(&self.phase) {
+            return Err(WalkError::Params(format!(
+                "disturbances.push.phase = {}; accepted: 0 ..= {}",
+                self.phase,
+                Self::MAX_PHASE
+            )));
+        }
+        if self.delta_v.iter().any(|v| !v.is_finite()) {
+            return Err(WalkError::Params(format!(
+                "disturbances.push.delta_v = {:?}; accepted: finite (m/s)",
+                self.delta_v
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// Disturbances of a walk.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -204,6 +237,11 @@ pub struct GaitSummary {
 }
 
 impl WalkResult {
+    /// The torso's yaw at the end of the walk (rad, ZYX Euler angles).
+    pub fn final_heading(&self) -> f64 {
+        torso_orientation(&self.final_state).euler_angles().2
+    }
+
     /// Averages over the steps after the first `skip`.
     pub fn summary(&self, skip: usize) -> GaitSummary {
         let s: Vec<&StepMetrics> = self.steps.iter().skip(skip).collect();
@@ -357,6 +395,9 @@ where
             "v0 = {}; accepted: >= 0 m/s",
             options.v0
         )));
+    }
+    if let Some(p) = &options.disturbances.push {
+        p.validate()?;
     }
     if options.v_ramp.is_some() && params.speed.is_none() {
         return Err(WalkError::Params(

@@ -1,5 +1,5 @@
 //! What the gain search tunes: named knobs mapped onto [`WalkParams`] and [`RunOptions`],
-//! and the costs it minimises.
+//! the costs it minimises, and the 2D search as one call ([`TuneSpec`], [`tune_2d`]).
 
 use std::ops::ControlFlow;
 
@@ -116,4 +116,164 @@ pub fn try_walk(biped: &Biped, params: &WalkParams, options: &RunOptions) -> Opt
         ControlFlow::Continue(())
     })
     .ok()
+}
+
+/// A CMA-ES search of the 2D gait's unstated parameters ([`knobs_2d`]) over seeded noisy
+/// walks, minimising the mean [`cost_2d`]. `Default` is the CLI's `strider biped tune`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TuneSpec {
+    /// The model.
+    pub model: strider_biped::BipedConfig,
+    /// CMA-ES generations (1 ..= 1000).
+    pub generations: usize,
+    /// Candidates per generation (4 ..= 1000).
+    pub population: usize,
+    /// Seeded noisy walks per candidate (1 ..= 1000).
+    pub seeds: u64,
+    /// Steps per walk (2 ..= 10 000).
+    pub steps: usize,
+    /// Torso velocity kick at every touchdown, standard deviation (m/s, 0 ..= 1).
+    pub noise: f64,
+    /// Seed of the search; walk `k` of a candidate is seeded `seed * 1000 + k`.
+    pub seed: u64,
+    /// Initial CMA-ES step size (fraction of each knob's range).
+    pub sigma: f64,
+}
+
+impl Default for TuneSpec {
+    fn default() -> Self {
+        TuneSpec {
+            model: strider_biped::BipedConfig::default(),
+            generations: 10,
+            population: 20,
+            seeds: 10,
+            steps: 12,
+            noise: 0.01,
+            seed: 7,
+            sigma: 0.25,
+        }
+    }
+}
+
+impl TuneSpec {
+    /// Walks the search takes.
+    pub fn walks(&self) -> usize {
+        self.generations * self.population * self.seeds as usize
+    }
+
+    /// Checks every value; the error names the first bad one and its accepted range.
+    pub fn validate(&self) -> Result<(), crate::WalkError> {
+        let bad = |m: String| Err(crate::WalkError::Params(format!("tune: {m}")));
+        if !(1..=1000).contains(&self.generations) {
+            return bad(format!(
+                "generations = {}; accepted: 1 ..= 1000",
+                self.generations
+            ));
+        }
+        if !(4..=1000).contains(&self.population) {
+            return bad(format!(
+                "population = {}; accepted: 4 ..= 1000",
+                self.population
+            ));
+        }
+        if !(1..=1000).contains(&self.seeds) {
+            return bad(format!("seeds = {}; accepted: 1 ..= 1000", self.seeds));
+        }
+        if !(2..=10_000).contains(&self.steps) {
+            return bad(format!("steps = {}; accepted: 2 ..= 10000", self.steps));
+        }
+        if !(self.noise.is_finite() && (0.0..=1.0).contains(&self.noise)) {
+            return bad(format!("noise = {}; accepted: 0 ..= 1 m/s", self.noise));
+        }
+        Ok(())
+    }
+}
+
+/// What [`tune_2d`] found.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct TuneReport {
+    /// The best mean cost (minus mean steps survived, plus the distance to the thesis gait).
+    pub best_cost: f64,
+    /// The best knob values by name.
+    pub knobs: std::collections::BTreeMap<String, f64>,
+    /// The same in the knobs' order.
+    #[serde(skip)]
+    pub values: Vec<(String, f64)>,
+    /// The best push-start speed (m/s).
+    pub v0: f64,
+    /// The best push-start half angle (rad).
+    pub start_angle: f64,
+    /// Walks taken.
+    pub walks: usize,
+    /// The best controller parameters (a walk configuration).
+    #[serde(skip)]
+    pub params: WalkParams,
+    /// Per-generation history.
+    #[serde(skip)]
+    pub history: Vec<strider_search::Generation>,
+}
+
+/// Runs the search `spec` describes; `walk_done` is called (from any thread) after each
+/// walk with the number done so far.
+pub fn tune_2d(
+    spec: &TuneSpec,
+    walk_done: &(dyn Fn(usize) + Sync),
+) -> Result<TuneReport, crate::WalkError> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    spec.validate()?;
+    let biped = Biped::new(spec.model.clone())?;
+    let base = WalkParams::two_d();
+    let mut options = RunOptions {
+        steps: spec.steps,
+        ..Default::default()
+    };
+    options.simulation.sample_dt = f64::INFINITY;
+    let knobs = knobs_2d();
+    let done = AtomicUsize::new(0);
+    let opts = strider_search::SearchOptions {
+        population: spec.population,
+        generations: spec.generations,
+        sigma: spec.sigma,
+        seed: spec.seed,
+    };
+    let result = strider_search::search(
+        &knobs,
+        &opts,
+        |x| {
+            let (p, o) = apply(&knobs, x, &base, &options);
+            let mut c = 0.0;
+            for k in 0..spec.seeds {
+                let o = RunOptions {
+                    disturbances: crate::WalkDisturbances {
+                        noise: spec.noise,
+                        seed: spec.seed * 1000 + k,
+                        push: None,
+                    },
+                    ..o
+                };
+                c += try_walk(&biped, &p, &o).map_or(0.0, |r| cost_2d(&r, spec.steps));
+                walk_done(done.fetch_add(1, Ordering::Relaxed) + 1);
+            }
+            c / spec.seeds as f64
+        },
+        |_| {},
+    )?;
+    let (params, best_options) = apply(&knobs, &result.best, &base, &options);
+    let values: Vec<(String, f64)> = result
+        .knobs
+        .iter()
+        .zip(&result.best)
+        .map(|(k, v)| (k.name.clone(), *v))
+        .collect();
+    Ok(TuneReport {
+        best_cost: result.best_cost,
+        knobs: values.iter().cloned().collect(),
+        values,
+        v0: best_options.v0,
+        start_angle: best_options.start_angle,
+        walks: spec.walks(),
+        params,
+        history: result.history,
+    })
 }

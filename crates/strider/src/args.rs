@@ -1,7 +1,15 @@
-//! Flag definitions shared by several subcommands (raw values; validation is in the library).
+//! Flag definitions shared by several subcommands and their parsers (raw values; the
+//! library validates them).
 
-use clap::Args;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use strider_control::study::{ControllerKind, ControllerSpec};
+use strider_control::DEFAULT_LINEAR_GAIN;
 use strider_simple::{PushOff, SimpleWalker, SpeedSpec};
+
+use crate::output::usage;
 
 /// The flags that pick one limit cycle of the very simple walker.
 #[derive(Args, Debug, Clone, serde::Serialize)]
@@ -20,13 +28,13 @@ pub struct CycleArgs {
     #[arg(long = "speed", allow_hyphen_values = true)]
     pub speed: Option<f64>,
     /// Leg length l (m).
-    #[arg(long = "leg-length", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long = "leg-length", default_value_t = SimpleWalker::default().leg_length, allow_hyphen_values = true)]
     pub leg_length: f64,
     /// Gravitational acceleration g (m/s^2).
-    #[arg(long = "gravity", default_value_t = 9.81, allow_hyphen_values = true)]
+    #[arg(long = "gravity", default_value_t = SimpleWalker::default().gravity, allow_hyphen_values = true)]
     pub gravity: f64,
     /// Hip mass m (kg).
-    #[arg(long = "mass", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long = "mass", default_value_t = SimpleWalker::default().mass, allow_hyphen_values = true)]
     pub mass: f64,
     /// Foot friction coefficient: the walker falls (slips) when the ground force leaves the
     /// friction cone. Default: no slip check.
@@ -115,6 +123,23 @@ pub fn parse_range(s: &str) -> Result<Vec<f64>, String> {
     }
 }
 
+/// Two numbers `A,B` as a flag value (shown as its default by `--help`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Pair(pub (f64, f64));
+
+impl std::fmt::Display for Pair {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{}", self.0 .0, self.0 .1)
+    }
+}
+
+impl std::str::FromStr for Pair {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        parse_pair(s).map(Pair)
+    }
+}
+
 /// A list of values given as `VALUE` or `FROM:TO:COUNT` (one flag value, many numbers).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Values(pub Vec<f64>);
@@ -122,4 +147,159 @@ pub struct Values(pub Vec<f64>);
 /// Parses [`Values`].
 pub fn parse_values(s: &str) -> Result<Values, String> {
     parse_range(s).map(Values)
+}
+
+/// A comma-separated list of poles `(re, im)`, real (`0.1`) or complex (`0.1+0.2i`, given with
+/// its conjugate); a newtype because clap reads `Option<Vec<_>>` as repeats.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Poles(pub Vec<(f64, f64)>);
+
+/// Parses [`Poles`].
+pub fn parse_poles(s: &str) -> Result<Poles, String> {
+    s.split(',')
+        .map(|t| parse_complex(t.trim()))
+        .collect::<Result<_, _>>()
+        .map(Poles)
+}
+
+/// Parses `a`, `a+bi` or `a-bi` (also with `j`), e.g. `0.1+0.2i`.
+fn parse_complex(t: &str) -> Result<(f64, f64), String> {
+    let bad = |e: &dyn std::fmt::Display| format!("{t:?}: {e} (expected a real pole or re+imi)");
+    let Some(body) = t.strip_suffix(['i', 'j']) else {
+        return t.parse::<f64>().map(|r| (r, 0.0)).map_err(|e| bad(&e));
+    };
+    // The sign that starts the imaginary part: the last + or - not leading and not an exponent's.
+    let b = body.as_bytes();
+    let split = (1..b.len())
+        .rev()
+        .find(|&k| (b[k] == b'+' || b[k] == b'-') && !matches!(b[k - 1], b'e' | b'E'))
+        .ok_or_else(|| bad(&"no imaginary part"))?;
+    let re = body[..split].parse::<f64>().map_err(|e| bad(&e))?;
+    let im_s = &body[split..];
+    let im = match im_s {
+        "+" => 1.0,
+        "-" => -1.0,
+        _ => im_s.parse::<f64>().map_err(|e| bad(&e))?,
+    };
+    Ok((re, im))
+}
+
+/// Which controller of the simple walker.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerArg {
+    /// u = u* always.
+    Open,
+    /// Pole placement about the design cycle.
+    Pole,
+    /// Discrete LQR about the design cycle.
+    Lqr,
+    /// Model-predictive symmetry controller (next mid-stance splay rate = 0).
+    Symmetry,
+    /// Linear symmetry rule u2 = phi_splay + c sqrt(l/g) phi_splay_dot(mid-stance).
+    SymmetryLinear,
+}
+
+impl ControllerArg {
+    /// The library's kind.
+    pub fn kind(self) -> ControllerKind {
+        match self {
+            ControllerArg::Open => ControllerKind::Open,
+            ControllerArg::Pole => ControllerKind::Pole,
+            ControllerArg::Lqr => ControllerKind::Lqr,
+            ControllerArg::Symmetry => ControllerKind::Symmetry,
+            ControllerArg::SymmetryLinear => ControllerKind::SymmetryLinear,
+        }
+    }
+}
+
+/// Flags that choose and tune a controller of the simple walker.
+#[derive(Args, Debug, Clone, serde::Serialize)]
+pub struct ControlArgs {
+    /// The controller.
+    #[arg(long, value_enum, default_value_t = ControllerArg::Open)]
+    pub controller: ControllerArg,
+    /// Poles P1,P2,P3 of the controllable part, real or complex pairs like 0.1+0.2i,0.1-0.2i
+    /// (pole controller; default 0.1,0,-0.1).
+    #[arg(long, value_parser = parse_poles, allow_hyphen_values = true)]
+    pub poles: Option<Poles>,
+    /// LQR weights Q,R (lqr controller; default 1,1).
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
+    pub lqr: Option<(f64, f64)>,
+    /// Design the pole/LQR controller at this hip rate of the family instead of the
+    /// walk's cycle (rad/s).
+    #[arg(long, allow_hyphen_values = true)]
+    pub design_hip_rate: Option<f64>,
+    /// Dimensionless gain c of the linear symmetry rule.
+    #[arg(long, default_value_t = DEFAULT_LINEAR_GAIN, allow_hyphen_values = true)]
+    pub gain: f64,
+    /// Controller's model gravity (m/s^2; default: the plant's): parameter mismatch.
+    #[arg(long, allow_hyphen_values = true)]
+    pub model_gravity: Option<f64>,
+    /// Controller's model leg length (m; default: the plant's): parameter mismatch.
+    #[arg(long, allow_hyphen_values = true)]
+    pub model_leg_length: Option<f64>,
+}
+
+impl ControlArgs {
+    /// The controller these flags describe.
+    pub fn spec(&self) -> ControllerSpec {
+        ControllerSpec {
+            kind: self.controller.kind(),
+            poles: self.poles.clone().map(|p| p.0),
+            lqr: self.lqr,
+            design_hip_rate: self.design_hip_rate,
+            gain: self.gain,
+            model_gravity: self.model_gravity,
+            model_leg_length: self.model_leg_length,
+        }
+    }
+}
+
+/// The biped's model file flag.
+#[derive(Args, Debug)]
+pub struct ConfigArg {
+    /// Model configuration (TOML; missing fields take the defaults of the model note).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+impl ConfigArg {
+    /// The model configuration of `--config` (the defaults without it).
+    pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
+        match &self.config {
+            Some(p) => {
+                let text = std::fs::read_to_string(p)
+                    .with_context(|| format!("reading {}", p.display()))?;
+                Ok(strider_biped::BipedConfig::from_toml(&text)
+                    .with_context(|| p.display().to_string())?)
+            }
+            None => Ok(strider_biped::BipedConfig::default()),
+        }
+    }
+
+    /// The biped of `--config`.
+    pub fn load(&self) -> anyhow::Result<strider_biped::Biped> {
+        Ok(strider_biped::Biped::new(self.config()?)?)
+    }
+}
+
+/// Parses flag `name`'s value `s` as two finite numbers `A,B`.
+pub fn finite_pair(name: &str, s: &str) -> anyhow::Result<(f64, f64)> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| usage(format!("{name} = {s:?}: {e}; accepted: two numbers A,B")))?;
+    match v.as_slice() {
+        [a, b] if a.is_finite() && b.is_finite() => Ok((*a, *b)),
+        _ => Err(usage(format!(
+            "{name} = {s:?}; accepted: two finite numbers A,B"
+        ))),
+    }
+}
+
+/// Parses flag `name`'s value `s` as a comma-separated list of numbers.
+pub fn number_list(name: &str, s: &str) -> anyhow::Result<Vec<f64>> {
+    parse_list(s).map_err(|e| usage(format!("{name} = {s:?}: {e}")))
 }

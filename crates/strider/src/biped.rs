@@ -1,17 +1,16 @@
 //! `strider biped …`: the 8-DOF biped of thesis ch. 2.
 
-use std::io::BufWriter;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Subcommand, ValueEnum};
 use strider_biped::export::Format;
-use strider_biped::output::TrajectoryWriter;
 use strider_biped::scenarios::{run_scenario, Scenario, Summary};
-use strider_biped::{Biped, BipedConfig, BODY_NAMES, JOINT_NAMES};
+use strider_biped::{Biped, SimulationOptions, BODY_NAMES, JOINT_NAMES};
 
-use crate::output::{print_json, write_json, UsageError};
+use crate::args::ConfigArg;
+use crate::files::maybe_trajectory;
+use crate::output::{print_json, usage, write_json, write_text};
 
 #[derive(Subcommand, Debug)]
 pub enum BipedCommand {
@@ -22,32 +21,12 @@ pub enum BipedCommand {
     /// Simulate a ready-made scenario on the compliant floor.
     Simulate(SimulateArgs),
     /// Walk under the thesis' state-machine controller (2D with the aligner, or 3D).
-    Walk(crate::biped_walk::WalkArgs),
-    /// Find the periodic 2D gait and its Floquet multipliers.
-    Gait(crate::biped_walk::GaitArgs),
+    Walk(crate::walk::WalkArgs),
+    /// The periodic gait: 2D and its Floquet multipliers, or the 3D gait family with its
+    /// step-to-step LQR.
+    Gait(crate::walk::GaitArgs),
     /// Search the walking controller's unstated parameters with CMA-ES over seeded walks.
-    Tune(crate::biped_walk::TuneArgs),
-}
-
-#[derive(Args, Debug)]
-pub struct ConfigArg {
-    /// Model configuration (TOML; missing fields take the defaults of the model note).
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
-}
-
-impl ConfigArg {
-    pub fn load(&self) -> anyhow::Result<Biped> {
-        let config = match &self.config {
-            Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .with_context(|| format!("reading {}", p.display()))?;
-                BipedConfig::from_toml(&text).with_context(|| p.display().to_string())?
-            }
-            None => BipedConfig::default(),
-        };
-        Ok(Biped::new(config)?)
-    }
+    Tune(crate::walk::TuneArgs),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -106,7 +85,7 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Spacing of the trajectory's rows (s).
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = SimulationOptions::default().sample_dt)]
     sample_dt: f64,
     /// Print the summary as JSON.
     #[arg(long)]
@@ -125,9 +104,9 @@ pub fn run(c: BipedCommand) -> anyhow::Result<()> {
         BipedCommand::Model(a) => model(&a),
         BipedCommand::Aba(a) => aba(&a),
         BipedCommand::Simulate(a) => simulate(&a),
-        BipedCommand::Walk(a) => crate::biped_walk::walk_cmd(&a),
-        BipedCommand::Gait(a) => crate::biped_walk::gait_cmd(&a),
-        BipedCommand::Tune(a) => crate::biped_walk::tune_cmd(&a),
+        BipedCommand::Walk(a) => crate::walk::walk_cmd(&a),
+        BipedCommand::Gait(a) => crate::walk::gait_cmd(&a),
+        BipedCommand::Tune(a) => crate::walk::tune_cmd(&a),
     }
 }
 
@@ -139,13 +118,20 @@ fn model(a: &ModelArgs) -> anyhow::Result<()> {
             ExportFormat::Mjcf => Format::Mjcf,
         });
         match &a.out {
-            Some(p) => {
-                std::fs::write(p, text).with_context(|| format!("writing {}", p.display()))?
-            }
+            Some(p) => write_text(p, text)?,
             None => print!("{text}"),
         }
         return Ok(());
     }
+    if a.json {
+        return print_json(&model_json(&biped));
+    }
+    print_model(&biped);
+    Ok(())
+}
+
+/// The model's summary as JSON: sizes, masses, the tree.
+fn model_json(biped: &Biped) -> serde_json::Value {
     let m = &biped.model;
     let bodies: Vec<_> = (0..m.nbodies())
         .map(|i| {
@@ -158,17 +144,18 @@ fn model(a: &ModelArgs) -> anyhow::Result<()> {
             })
         })
         .collect();
-    let summary = serde_json::json!({
+    serde_json::json!({
         "nq": m.nq,
         "nv": m.nv,
         "total_mass": m.total_mass(),
         "standing_hip_height": biped.config.standing_hip_height(),
         "bodies": bodies,
         "joints": JOINT_NAMES,
-    });
-    if a.json {
-        return print_json(&summary);
-    }
+    })
+}
+
+fn print_model(biped: &Biped) {
+    let m = &biped.model;
     println!(
         "8-DOF biped: nq = {}, nv = {}, mass {:.3} kg",
         m.nq,
@@ -191,7 +178,6 @@ fn model(a: &ModelArgs) -> anyhow::Result<()> {
             m.inertias[i].mass
         );
     }
-    Ok(())
 }
 
 fn read_state(p: &Path) -> anyhow::Result<StateFile> {
@@ -201,7 +187,7 @@ fn read_state(p: &Path) -> anyhow::Result<StateFile> {
     } else {
         serde_json::from_str(&text).map_err(|e| e.to_string())
     };
-    parsed.map_err(|e| crate::output::UsageError(format!("{}: {e}", p.display())).into())
+    parsed.map_err(|e| usage(format!("{}: {e}", p.display())))
 }
 
 fn aba(a: &AbaArgs) -> anyhow::Result<()> {
@@ -209,7 +195,10 @@ fn aba(a: &AbaArgs) -> anyhow::Result<()> {
     let s = read_state(&a.state)?;
     Biped::check_state(&s.q, &s.v)?;
     if let Some(i) = s.tau.iter().position(|x| !x.is_finite()) {
-        return Err(UsageError(format!("tau[{i}] = {}; accepted: finite (N m)", s.tau[i])).into());
+        return Err(usage(format!(
+            "tau[{i}] = {}; accepted: finite (N m)",
+            s.tau[i]
+        )));
     }
     let mut ws = strider_biped::Workspace::new(&biped);
     let qdd = biped.free_dynamics(&mut ws, &s.q, &s.v, &s.tau)?;
@@ -235,32 +224,31 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         ScenarioArg::PassiveFall => Scenario::PassiveFall,
     };
     if !(a.sample_dt.is_finite() && a.sample_dt > 0.0) {
-        return Err(crate::output::UsageError(format!(
+        return Err(usage(format!(
             "--sample-dt = {}; accepted: finite and > 0 s",
             a.sample_dt
-        ))
-        .into());
+        )));
     }
     let duration = a.duration.unwrap_or(scenario.default_duration());
-    let settings = strider_biped::SimulationOptions::default().with_sample_dt(a.sample_dt);
+    let settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
     let config_text = biped.config.to_toml();
-    let summary: Summary = if let Some(dir) = &a.out {
-        let s = with_trajectory(
-            dir,
-            |_| {},
-            |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
-        )?;
-        write_json(&dir.join("summary.json"), &s)?;
-        std::fs::write(dir.join("config.toml"), &config_text)?;
-        s
-    } else {
-        run_scenario(biped, scenario, duration, &settings, |_| {
-            ControlFlow::Continue(())
-        })?
-    };
+    let summary: Summary = maybe_trajectory(
+        a.out.as_deref(),
+        |_| {},
+        |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
+    )?;
+    if let Some(dir) = &a.out {
+        write_json(&dir.join("summary.json"), &summary)?;
+        write_text(&dir.join("config.toml"), &config_text)?;
+    }
     if a.json {
         return print_json(&summary);
     }
+    print_simulation(&summary, a.out.as_deref());
+    Ok(())
+}
+
+fn print_simulation(summary: &Summary, out: Option<&Path>) {
     println!(
         "scenario {} for {:.3} s",
         summary.scenario, summary.duration
@@ -290,43 +278,10 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         summary.jacobians,
         summary.segments
     );
-    if let Some(dir) = &a.out {
+    if let Some(dir) = out {
         println!(
             "  wrote {}/{{trajectory.csv, summary.json, config.toml}}",
             dir.display()
         );
     }
-    Ok(())
-}
-
-/// Runs `run` with an observer that streams every sample to `dir/trajectory.csv` (after
-/// handing it to `also`). A write error stops the run at that sample and is returned.
-pub fn with_trajectory<T>(
-    dir: &Path,
-    mut also: impl FnMut(&strider_biped::sim::Sample),
-    run: impl FnOnce(
-        &mut dyn FnMut(&strider_biped::sim::Sample) -> ControlFlow<()>,
-    ) -> anyhow::Result<T>,
-) -> anyhow::Result<T> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let path = dir.join("trajectory.csv");
-    let file =
-        std::fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-    let mut w = TrajectoryWriter::new(BufWriter::new(file))?;
-    let mut io_err = None;
-    let out = run(&mut |sample| {
-        also(sample);
-        match w.write(sample) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                io_err = Some(e);
-                ControlFlow::Break(())
-            }
-        }
-    })?;
-    if let Some(e) = io_err {
-        return Err(e).with_context(|| format!("writing {}", path.display()));
-    }
-    w.finish()?;
-    Ok(out)
 }

@@ -1,16 +1,16 @@
-//! `strider demo`: the main job on built-in defaults.
+//! `strider demo`: the main job on built-in defaults: the simple walker's study
+//! ([`strider_control::study::demo_study`]) and the biped's walks
+//! ([`strider_walk::demo_walks`]), rendered to `out/demo/`.
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use clap::Args;
-use strider_simple::{
-    describe_fall, find_cycle, walk, CycleOptions, SimpleWalker, SpeedSpec, StepRecord, WalkEnd,
-    WalkOptions,
-};
+use strider_control::study::{demo_study, DemoSpec, DemoStudy};
+use strider_simple::WalkEnd;
 
-use crate::output::write_json;
-use crate::simple::{cycle_json, print_cycle, WalkFiles};
+use crate::files::WalkFiles;
+use crate::output::{create_dir, write_json};
+use crate::simple::{cycle_json, design_json, print_cycle};
 
 /// `strider demo`.
 #[derive(Args, Debug)]
@@ -19,47 +19,58 @@ pub struct DemoArgs {
     #[arg(long, default_value = "out/demo")]
     pub out: PathBuf,
     /// Steps to walk.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = DemoSpec::default().steps)]
     pub steps: usize,
 }
 
-/// Finds a 3D limit cycle on the defaults, walks from it and writes everything to `out`.
+/// Finds a 3D limit cycle on the defaults, walks from it open loop and under every
+/// controller, and walks the biped; writes everything to `out`.
 pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
-    let w = SimpleWalker::default();
-    let u = [-0.3, 0.05];
-    let spec = SpeedSpec::HipRate(1.2);
-    let c = find_cycle(&w, u, spec, &CycleOptions::default())?;
-    println!("Strider demo: the very simple 3D walker (l = 1 m, g = 9.81 m/s^2, m = 1 kg)");
-    print_cycle(&c);
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    write_json(&a.out.join("cycle.json"), &cycle_json(&c))?;
+    let spec = DemoSpec {
+        steps: a.steps,
+        ..Default::default()
+    };
+    create_dir(&a.out)?;
+    let linear = "symmetry-linear";
+    let region_csv = a.out.join(format!("region_{linear}.csv"));
+    // The demo's coarse map starts afresh (`strider simple region` resumes).
+    let _ = std::fs::remove_file(&region_csv);
+    let pb = crate::output::bar(
+        spec.region.grid * spec.region.grid,
+        &format!("region {linear}"),
+    );
+    let d = demo_study(&spec, Some(&region_csv), &crate::output::follow(&pb))?;
+    pb.finish_and_clear();
+    open_loop(a, &d)?;
+    crate::figures::phase_planes(&a.out, &d.cycle, &d.stride)?;
+    println!("wrote {}/cycle_phase_planes.{{png,svg}}", a.out.display());
+    controlled(a, &d)?;
+    crate::walk::demo_walks(&a.out)
+}
+
+/// The cycle and the open-loop walk from it: printed, and its files.
+fn open_loop(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
+    let (w, c) = (&d.spec.walker, &d.cycle);
+    println!(
+        "Strider demo: the very simple 3D walker (l = {} m, g = {} m/s^2, m = {} kg)",
+        w.leg_length, w.gravity, w.mass
+    );
+    print_cycle(c);
+    write_json(&a.out.join("cycle.json"), &cycle_json(c))?;
     write_json(
         &a.out.join("config.json"),
-        &serde_json::json!({"command": "demo", "walker": w, "u": u, "spec": spec, "steps": a.steps}),
+        &serde_json::json!({"command": "demo", "walker": w, "u": d.spec.u,
+            "spec": strider_simple::SpeedSpec::HipRate(d.spec.hip_rate), "steps": a.steps}),
     )?;
     let mut files = WalkFiles::create(&a.out)?;
-    let mut samples = Vec::new();
-    let mut records: Vec<StepRecord> = Vec::new();
-    let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| samples.push((t, hip, *x));
-    let s = walk(
-        &w,
-        &c.x_star,
-        a.steps,
-        &WalkOptions {
-            midstance: true,
-            ..Default::default()
-        },
-        |_, _| u,
-        |r| records.push(*r),
-        Some((0.01, &mut obs)),
-    );
-    for r in &records {
+    for r in &d.open_loop.records {
         files.step(r)?;
     }
-    for (t, hip, x) in &samples {
+    for (t, hip, x) in &d.open_loop.samples {
         files.sample(*t, *hip, x)?;
     }
     files.finish()?;
+    let s = &d.open_loop.summary;
     println!(
         "open-loop walk from x*: {} of {} steps, {:.3} s",
         s.steps_taken, a.steps, s.time
@@ -67,86 +78,25 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
     if let WalkEnd::Fell { step, time, fall } = &s.end {
         println!(
             "  fell in step {step} at t = {time:.3} s: {}",
-            describe_fall(&fall.cause)
+            strider_simple::describe_fall(&fall.cause)
         );
     }
     println!(
         "wrote {}/{{cycle.json, config.json, steps.csv, trajectory.csv}}",
         a.out.display()
     );
-    cycle_phase_planes(a, &w, &c)?;
-    controlled(a, &w, &c)?;
-    crate::biped_walk::demo_walks(&a.out)
-}
-
-/// The limit cycle in its two phase planes, one step from impact to impact.
-fn cycle_phase_planes(
-    a: &DemoArgs,
-    w: &SimpleWalker,
-    c: &strider_simple::LimitCycle,
-) -> anyhow::Result<()> {
-    use strider_plot::{Chart, Series, Style};
-    let mut pts = Vec::new();
-    let mut obs = |_t: f64, x: &[f64; 4]| pts.push(*x);
-    strider_hybrid::stride_observed(
-        w,
-        &c.x_star,
-        &c.u_star,
-        &Default::default(),
-        Some((c.step_time / 400.0, &mut obs)),
-    )
-    .map_err(|f| anyhow::anyhow!("the cycle's own stride fell: {:?}", f.cause))?;
-    let panel = |title: &str, xl: &str, yl: &str, i: usize, j: usize| {
-        let line: Vec<(f64, f64)> = pts.iter().map(|x| (x[i], x[j])).collect();
-        let ends = vec![
-            (c.x_star[i], c.x_star[j]),
-            (pts[pts.len() - 1][i], pts[pts.len() - 1][j]),
-        ];
-        (
-            Chart::new(title, xl, yl),
-            vec![
-                Series::new("stance phase", line, Style::Line),
-                Series::new("after / before impact", ends, Style::Markers),
-            ],
-        )
-    };
-    let panels = [
-        panel("sagittal", "phi_hip (rad)", "phi_hip_dot (rad/s)", 0, 1),
-        panel("lateral", "phi_splay (rad)", "phi_splay_dot (rad/s)", 2, 3),
-    ];
-    strider_plot::grid_of_charts(
-        &a.out.join("cycle_phase_planes"),
-        "limit cycle in the phase planes (one step; the impact jumps back to x*)",
-        &panels,
-        2,
-    )?;
-    println!("wrote {}/cycle_phase_planes.{{png,svg}}", a.out.display());
     Ok(())
 }
 
-/// The controlled part: the same cycle under the controllers, a push, and the figures.
-fn controlled(
-    a: &DemoArgs,
-    w: &SimpleWalker,
-    c: &strider_simple::LimitCycle,
-) -> anyhow::Result<()> {
-    use strider_control::{Controller, Disturbances, Push};
-    let ctrls = crate::control::all_controllers(w, w, c)?;
-    let push = Disturbances {
-        push: Some(Push {
-            step: 3,
-            phase: 0.3,
-            dv: 0.04,
-        }),
-        ..Default::default()
-    };
-    let steps = a.steps.max(10);
-    let traces: Vec<crate::control::Trace> = ctrls
-        .iter()
-        .map(|(ct, _)| crate::control::trace(w, c, ct, &c.x_star, steps, &push))
-        .collect();
-    println!("controlled walks from x* with a sideways push of 0.04 m/s in step 3 at phase 0.3:");
-    for t in &traces {
+/// The controlled part: the pushed walks, the animation, the analyses and their figures.
+fn controlled(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
+    let p = d.spec.push;
+    let push = format!("push {} m/s in step {}", p.dv, p.step);
+    println!(
+        "controlled walks from x* with a sideways push of {} m/s in step {} at phase {}:",
+        p.dv, p.step, p.phase
+    );
+    for t in &d.traces {
         let last = t.mids.iter().rev().find(|m| m.is_finite()).copied();
         match &t.outcome.fell {
             Some(f) => println!("  {:>16}: fell in step {} ({})", t.name, f.step, f.reason),
@@ -158,180 +108,37 @@ fn controlled(
             ),
         }
     }
-    crate::control::trace_figures(&a.out, &traces, "push 0.04 m/s in step 3")?;
-    let lin_ctrl = ctrls
-        .iter()
-        .map(|(ct, _)| ct)
-        .find(|ct| ct.name() == "symmetry-linear")
-        .ok_or_else(|| anyhow::anyhow!("no symmetry-linear controller"))?;
-    walk_animation(
-        &a.out.join("walk.gif"),
-        w,
-        c,
-        lin_ctrl,
-        &push,
-        steps.min(12),
+    crate::figures::trace_figures(&a.out, &d.traces, &push)?;
+    let gif = a.out.join("walk.gif");
+    let frames = crate::figures::walk_animation(&gif, d, &push)?;
+    println!("wrote {} ({frames} frames)", gif.display());
+    crate::figures::eigen_figure(&a.out.join("eigen_vs_speed"), &d.eigen)?;
+    crate::simple::write_region(&a.out, &d.region)?;
+    let s = &d.spec;
+    let curves: Vec<(String, &strider_control::study::NoiseLevel)> =
+        d.survival.iter().map(|(n, l)| (n.clone(), l)).collect();
+    crate::figures::survival_figure(
+        &a.out.join("survival"),
+        format!(
+            "survival at noise sigma = {} ({} seeded runs)",
+            s.survival_sigma, s.survival_runs
+        ),
+        &curves,
+        s.survival_steps,
     )?;
-    let designs: Vec<_> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
-    let hd: Vec<f64> = (0..15).map(|i| 0.8 + 0.08 * i as f64).collect();
-    let eig = crate::control::eigen_vs_speed(w, c.u_star, &hd, &designs);
-    crate::control::eigen_figure(&a.out.join("eigen_vs_speed"), &eig)?;
-    // A coarse stability region and survival curves (the full ones: `strider simple compare`).
-    let lin = &ctrls[4].0;
-    let spec = strider_control::sweep::RegionSpec {
-        grid: 31,
-        dh: (-0.3, 0.3),
-        ds: (-0.3, 0.3),
-        steps: 30,
-    };
-    let _ = std::fs::remove_file(a.out.join(format!("region_{}.csv", lin.name())));
-    let r = crate::control::region_map(w, c, lin, &spec, &a.out)?;
-    let mut surv = Vec::new();
-    for (ct, _) in &ctrls {
-        let cells = strider_control::sweep::noise_robustness(
-            w,
-            c,
-            ct,
-            &[0.01],
-            20,
-            60,
-            1,
-            false,
-            None,
-            &strider_control::sweep::no_progress,
-        )?;
-        let st: Vec<usize> = cells.iter().flatten().map(|c| c.steps_taken).collect();
-        surv.push(strider_plot::Series::new(
-            ct.name(),
-            (0..=60)
-                .map(|k| {
-                    (
-                        k as f64,
-                        st.iter().filter(|&&s| s >= k).count() as f64 / 20.0,
-                    )
-                })
-                .collect(),
-            strider_plot::Style::Line,
-        ));
-    }
-    let ch = strider_plot::Chart::new(
-        "survival at noise sigma = 0.01 (20 seeded runs)",
-        "step",
-        "fraction still walking",
-    );
-    strider_plot::line_chart(&a.out.join("survival"), &ch, &surv)?;
     write_json(
         &a.out.join("controlled.json"),
         &serde_json::json!({
-            "push": push,
-            "walks": traces.iter().map(|t| serde_json::json!({"controller": t.name, "outcome": t.outcome, "midstance_splay_rate": t.mids})).collect::<Vec<_>>(),
-            "designs": designs.iter().map(crate::control::design_json).collect::<Vec<_>>(),
-            "region_settled_fraction": r.fraction,
+            "push": d.push,
+            "walks": d.traces.iter().map(|t| serde_json::json!({"controller": t.name, "outcome": t.outcome, "midstance_splay_rate": t.mids})).collect::<Vec<_>>(),
+            "designs": d.designs.iter().map(design_json).collect::<Vec<_>>(),
+            "region_settled_fraction": d.region.fraction,
         }),
     )?;
     println!(
         "wrote {}/{{controlled.json, hip_path, convergence, eigen_vs_speed, region_{}, survival}}.{{png,svg}}",
         a.out.display(),
-        lin.name()
+        d.region.controller
     );
-    Ok(())
-}
-
-/// Time between animation frames (s): 12.5 frames per second keeps the GIF quick to encode.
-const FRAME_DT: f64 = 0.08;
-
-/// An animated GIF of a controlled walk: the walker from the side and from the front, the
-/// camera following the hip, footprints left behind.
-fn walk_animation(
-    path: &std::path::Path,
-    w: &SimpleWalker,
-    c: &strider_simple::LimitCycle,
-    ctrl: &strider_control::AnyController,
-    dist: &strider_control::Disturbances,
-    steps: usize,
-) -> anyhow::Result<()> {
-    use strider_control::Controller;
-    use strider_plot::{AnimContent, AnimFrame, AnimPanel};
-    let mut samples: Vec<(f64, [f64; 3])> = Vec::new();
-    let mut step_info: Vec<(f64, f64, [f64; 2], strider_simple::World)> = Vec::new();
-    let mut obs = |t: f64, hip: [f64; 3], _x: &[f64; 4]| samples.push((t, hip));
-    let opts = strider_control::SimOptions {
-        nominal_step_time: c.step_time,
-        ..Default::default()
-    };
-    let mut ctrl = ctrl.clone();
-    strider_control::simulate(
-        w,
-        &c.x_star,
-        steps,
-        &mut ctrl,
-        dist,
-        &opts,
-        &mut |s| step_info.push((s.t_start, s.step_time, s.u, s.world)),
-        Some((FRAME_DT, &mut obs)),
-    );
-    let l = w.leg_length;
-    let mut frames = Vec::new();
-    for &(t, hip) in &samples {
-        let Some(&(_, _, u, world)) = step_info
-            .iter()
-            .find(|(t0, dt, _, _)| t >= *t0 && t <= t0 + dt)
-        else {
-            continue;
-        };
-        // The swing leg sits at its placement angles u for the whole step (massless legs).
-        let side = if world.stance_left { 1.0 } else { -1.0 };
-        let e = [
-            u[1].cos() * u[0].sin(),
-            side * u[1].sin(),
-            u[1].cos() * u[0].cos(),
-        ];
-        let swing: [f64; 3] = std::array::from_fn(|i| hip[i] - l * e[i]);
-        let foot = world.stance_foot;
-        let feet: Vec<(f64, f64, f64)> = step_info
-            .iter()
-            .filter(|s| s.0 <= t)
-            .map(|s| (s.3.stance_foot[0], s.3.stance_foot[1], s.3.stance_foot[2]))
-            .collect();
-        let view = |a: usize, b: usize, half: f64| AnimContent {
-            lines: vec![
-                (vec![(foot[a], foot[b]), (hip[a], hip[b])], 0),
-                (vec![(hip[a], hip[b]), (swing[a], swing[b])], 1),
-                (vec![(hip[a] - 3.0, 0.0), (hip[a] + 3.0, 0.0)], 7),
-            ],
-            dots: feet
-                .iter()
-                .map(|f| (([f.0, f.1, f.2][a], [f.0, f.1, f.2][b]), 4, 7))
-                .chain(std::iter::once(((hip[a], hip[b]), 9, 3)))
-                .collect(),
-            view: Some(((hip[a] - half, hip[a] + half), (-0.1, 1.2))),
-        };
-        frames.push(AnimFrame {
-            caption: format!(
-                "{} controller, push 0.04 m/s in step 3: t = {t:.2} s",
-                ctrl.name()
-            ),
-            panels: vec![view(0, 2, 1.0), view(1, 2, 0.6)],
-        });
-    }
-    let panels = [
-        AnimPanel {
-            title: "from the side".into(),
-            x_label: "x (m)".into(),
-            y_label: "z (m)".into(),
-            x_range: (-1.0, 1.0),
-            y_range: (-0.1, 1.2),
-        },
-        AnimPanel {
-            title: "from the front".into(),
-            x_label: "y (m)".into(),
-            y_label: "z (m)".into(),
-            x_range: (-0.6, 0.6),
-            y_range: (-0.1, 1.2),
-        },
-    ];
-    let delay_ms = (FRAME_DT * 1000.0).round() as u32; // real time
-    strider_plot::animation_gif(path, &panels, &frames, delay_ms, (720, 360))?;
-    println!("wrote {} ({} frames)", path.display(), frames.len());
     Ok(())
 }

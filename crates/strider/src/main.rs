@@ -1,17 +1,21 @@
-//! `strider`: the command-line front end. It parses flags, calls one library function per
-//! subcommand and prints a table or JSON. Only this crate prints.
+//! `strider`: the command-line front end. Every command parses its flags into a library
+//! spec, makes one library call and renders the result (tables, JSON, CSV, figures). Only
+//! this crate prints. Modules: one per command group (`simple`, `simplest`, `biped`,
+//! `walk`, `demo`); the shared flag parsers (`args`), file writers (`files`), figures
+//! (`figures`) and output, progress and exit-code helpers (`output`).
 //!
-//! Exit codes: 0 success; 2 bad input or no such limit cycle (the message says which value
-//! and why); 1 any other failure (I/O, ...).
+//! Exit codes: 0 success; 2 bad input, or no such limit cycle or gait (the message says
+//! which value and why); 1 any other failure (I/O, ...).
 
 mod args;
 mod biped;
-mod biped_walk;
-mod control;
 mod demo;
+mod figures;
+mod files;
 mod output;
 mod simple;
 mod simplest;
+mod walk;
 
 use clap::{Parser, Subcommand};
 
@@ -68,12 +72,9 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)
-                .map_err(|e| output::UsageError(format!("{}: {e}", file.display())))?;
+                .map_err(|e| output::usage(format!("{}: {e}", file.display())))?;
             if matches!(cli.command, Command::Replay { .. }) {
-                return Err(output::UsageError(
-                    "a saved configuration cannot replay another".into(),
-                )
-                .into());
+                return Err(output::usage("a saved configuration cannot replay another"));
             }
             run(cli, &argv)
         }

@@ -1,16 +1,26 @@
-//! `strider simple ...`: the very simple 3D walker.
+//! `strider simple ...`: the very simple 3D walker and its controllers. Every command
+//! turns its flags into a library spec, makes one library call and renders the result.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Subcommand};
-use strider_simple::{family, find_cycle, CycleOptions, LimitCycle, SpeedSpec, StepRecord};
+use strider_control::study::{
+    compare, controlled_walk, cycle_of, family_grid, region_map, step_record, CompareReport,
+    CompareSpec, ControlledWalk, ControlledWalkSpec, ControllerKind, ControllerSpec, DemoSpec,
+    RegionReport, REGION_HALF_WIDTHS,
+};
+use strider_control::sweep::{sweep_stride_options, RegionSpec};
+use strider_control::{Design, Disturbances, Push};
+use strider_simple::{LimitCycle, SimpleWalker, SpeedSpec};
 
-use crate::args::{parse_pair, parse_values, CycleArgs, Values};
-use crate::output::{complex_pairs, print_json, write_json, UsageError};
-use strider_control::Controller;
+use crate::args::{
+    parse_pair, parse_poles, parse_values, ControlArgs, CycleArgs, Pair, Poles, Values,
+};
+use crate::files::WalkFiles;
+use crate::output::{
+    bar, complex_pairs, follow, print_json, usage, write_json, write_text, Stages,
+};
 
 /// Subcommands for the very simple walker.
 #[derive(Subcommand, Debug)]
@@ -28,11 +38,11 @@ pub enum SimpleCommand {
     /// Continuation along families: a table of cycles over ranges of u1, u2 and speed.
     Family(Box<FamilyArgs>),
     /// Design a state-feedback controller (pole placement or LQR) about one cycle.
-    Design(Box<crate::control::DesignArgs>),
+    Design(Box<DesignArgs>),
     /// Stability region of a controller: a grid of initial (d phi_hip_dot, d phi_splay_dot).
-    Region(Box<crate::control::RegionArgs>),
+    Region(Box<RegionArgs>),
     /// Compare all controllers (regions, pushes, range of cycles, noise) and write report.md.
-    Compare(crate::control::CompareArgs),
+    Compare(CompareArgs),
 }
 
 /// `strider simple walk`.
@@ -50,13 +60,13 @@ pub struct WalkArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Trajectory sample interval (s) for --out.
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DemoSpec::default().sample_dt, allow_hyphen_values = true)]
     pub sample_dt: f64,
     /// Print one JSON summary.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
-    pub control: crate::control::ControlArgs,
+    pub control: ControlArgs,
     /// Per-step noise sigma on the rates (rad/s) and on the foot placement (rad).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub noise: f64,
@@ -69,10 +79,10 @@ pub struct WalkArgs {
     /// A sideways push STEP,PHASE,DV: in step STEP at PHASE (fraction of the cycle's step
     /// time) a hip velocity change DV (m/s, > 0 toward the stance foot's side).
     #[arg(long, value_parser = parse_push, allow_hyphen_values = true)]
-    pub push: Option<strider_control::Push>,
+    pub push: Option<Push>,
 }
 
-fn parse_push(s: &str) -> Result<strider_control::Push, String> {
+fn parse_push(s: &str) -> Result<Push, String> {
     let v = crate::args::parse_list(s)?;
     if v.len() != 3
         || v[0] < 0.0
@@ -84,7 +94,7 @@ fn parse_push(s: &str) -> Result<strider_control::Push, String> {
             "expected STEP,PHASE,DV with STEP a whole number >= 0, PHASE in [0, 1) and DV a finite velocity (m/s), got {s:?}"
         ));
     }
-    Ok(strider_control::Push {
+    Ok(Push {
         step: v[0] as usize,
         phase: v[1],
         dv: v[2],
@@ -107,10 +117,10 @@ pub struct FamilyArgs {
     #[arg(long = "speed", value_parser = parse_values, allow_hyphen_values = true)]
     pub speed: Option<Values>,
     /// Leg length l (m).
-    #[arg(long = "leg-length", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long = "leg-length", default_value_t = SimpleWalker::default().leg_length, allow_hyphen_values = true)]
     pub leg_length: f64,
     /// Gravitational acceleration g (m/s^2).
-    #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SimpleWalker::default().gravity, allow_hyphen_values = true)]
     pub gravity: f64,
     /// Write the table as CSV here (default: print it).
     #[arg(long)]
@@ -120,15 +130,68 @@ pub struct FamilyArgs {
     pub json: bool,
 }
 
+/// `strider simple design`.
+#[derive(Args, Debug, Clone)]
+#[command(group(clap::ArgGroup::new("method").required(true).args(["poles", "lqr"])))]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub cycle: CycleArgs,
+    /// Poles P1,P2,P3 of the controllable part, real or complex pairs like 0.1+0.2i,0.1-0.2i.
+    #[arg(long, value_parser = parse_poles, allow_hyphen_values = true)]
+    pub poles: Option<Poles>,
+    /// LQR weights Q,R (state and input, scalar times identity).
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
+    pub lqr: Option<(f64, f64)>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `strider simple region`.
+#[derive(Args, Debug, Clone)]
+pub struct RegionArgs {
+    #[command(flatten)]
+    pub cycle: CycleArgs,
+    #[command(flatten)]
+    pub control: ControlArgs,
+    /// Grid points per axis.
+    #[arg(long, default_value_t = 101)]
+    pub grid: usize,
+    /// Steps per walk.
+    #[arg(long, default_value_t = 50)]
+    pub steps: usize,
+    /// Half-widths of the disturbance ranges DH,DS (rad/s): d phi_hip_dot in [-DH, DH],
+    /// d phi_splay_dot in [-DS, DS].
+    #[arg(long, default_value_t = Pair(REGION_HALF_WIDTHS), allow_hyphen_values = true)]
+    pub range: Pair,
+    /// Output folder (region_<controller>.csv is appended to as cells finish: rerun to resume).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `strider simple compare`.
+#[derive(Args, Debug, Clone)]
+pub struct CompareArgs {
+    /// Output folder.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Grid points per axis of the stability-region maps.
+    #[arg(long, default_value_t = CompareSpec::default().region.grid)]
+    pub grid: usize,
+    /// Seeded runs per noise level.
+    #[arg(long, default_value_t = CompareSpec::default().noise_runs)]
+    pub runs: usize,
+}
+
 /// Runs a `simple` subcommand.
 pub fn run(cmd: SimpleCommand) -> anyhow::Result<()> {
     match cmd {
         SimpleCommand::Cycle { cycle, json } => run_cycle(&cycle, json),
         SimpleCommand::Walk(a) => run_walk(&a),
         SimpleCommand::Family(a) => run_family(&a),
-        SimpleCommand::Design(a) => crate::control::run_design(&a),
-        SimpleCommand::Region(a) => crate::control::run_region(&a),
-        SimpleCommand::Compare(a) => crate::control::run_compare(&a),
+        SimpleCommand::Design(a) => run_design(&a),
+        SimpleCommand::Region(a) => run_region(&a),
+        SimpleCommand::Compare(a) => run_compare(&a),
     }
 }
 
@@ -155,14 +218,20 @@ pub fn cycle_json(c: &LimitCycle) -> serde_json::Value {
     })
 }
 
-fn find(cycle: &CycleArgs) -> anyhow::Result<LimitCycle> {
-    let w = cycle.walker().validated()?;
-    Ok(find_cycle(
-        &w,
-        cycle.u(),
-        cycle.spec(),
-        &CycleOptions::default(),
-    )?)
+/// The JSON of a design.
+pub fn design_json(d: &Design) -> serde_json::Value {
+    serde_json::json!({
+        "method": d.method,
+        "K": LimitCycle::rows(&d.k),
+        "x_star": d.x_star,
+        "u_star": d.u_star,
+        "controllable_dim": d.controllable_dim,
+        "ctrb_singular_values": d.ctrb_singular_values,
+        "placed": d.placed,
+        "closed_loop_eigenvalues": d.closed_loop_eigenvalues,
+        "uncontrollable": d.uncontrollable,
+        "input_direction": d.input_direction,
+    })
 }
 
 /// Prints a cycle as a short human-readable summary.
@@ -189,20 +258,17 @@ pub fn print_cycle(c: &LimitCycle) {
         .map(|(r, i)| format!("{r:+.6}{i:+.6}i"))
         .collect();
     println!("  eigenvalues of A: {}", ev.join(", "));
+    let modulus = c.lambda.0.hypot(c.lambda.1);
     println!(
         "  |lambda| = {:.6}: the cycle is open-loop {}",
-        c.lambda.0.hypot(c.lambda.1),
-        if c.lambda.0.hypot(c.lambda.1) < 1.0 {
-            "stable"
-        } else {
-            "unstable"
-        }
+        modulus,
+        if modulus < 1.0 { "stable" } else { "unstable" }
     );
     println!("  residual |S(x*) - x*| = {:.2e}", c.residual);
 }
 
 fn run_cycle(cycle: &CycleArgs, json: bool) -> anyhow::Result<()> {
-    let c = find(cycle)?;
+    let c = cycle_of(&cycle.walker(), cycle.u(), cycle.spec())?;
     if json {
         print_json(&cycle_json(&c))?;
     } else {
@@ -211,311 +277,123 @@ fn run_cycle(cycle: &CycleArgs, json: bool) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Streams a walk's step records and trajectory to CSV files in `dir`.
-pub struct WalkFiles {
-    steps: BufWriter<File>,
-    traj: BufWriter<File>,
-}
-
-impl WalkFiles {
-    /// Creates `dir/steps.csv` and `dir/trajectory.csv` with headers.
-    pub fn create(dir: &Path) -> anyhow::Result<Self> {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        let open = |name: &str| -> anyhow::Result<BufWriter<File>> {
-            let p = dir.join(name);
-            Ok(BufWriter::new(
-                File::create(&p).with_context(|| format!("creating {}", p.display()))?,
-            ))
-        };
-        let mut steps = open("steps.csv")?;
-        writeln!(steps, "k,t_start,phi_hip,phi_hip_dot,phi_splay,phi_splay_dot,u1,u2,step_time,phi_hip_minus,phi_hip_dot_minus,phi_splay_minus,phi_splay_dot_minus,foot_x,foot_y,foot_z,stance_left,energy,midstance_splay_rate")?;
-        let mut traj = open("trajectory.csv")?;
-        writeln!(
-            traj,
-            "t,hip_x,hip_y,hip_z,phi_hip,phi_hip_dot,phi_splay,phi_splay_dot"
-        )?;
-        Ok(WalkFiles { steps, traj })
+impl WalkArgs {
+    fn spec(&self) -> ControlledWalkSpec {
+        ControlledWalkSpec {
+            walker: self.cycle.walker(),
+            u: self.cycle.u(),
+            speed: self.cycle.spec(),
+            steps: self.steps,
+            perturb: self.perturb,
+            controller: self.control.spec(),
+            disturbances: Disturbances {
+                push: self.push,
+                state_noise: self.noise,
+                placement_noise: self.noise,
+                floor_noise: self.floor_noise,
+                seed: self.seed,
+            },
+            sample_dt: self.out.as_ref().map(|_| self.sample_dt),
+            measure_midstance: self.json || self.out.is_some(),
+        }
     }
-    /// Appends one step.
-    pub fn step(&mut self, r: &StepRecord) -> std::io::Result<()> {
-        let x = r.x_start;
-        let m = r.x_minus;
-        let f = r.stance_foot;
-        writeln!(
-            self.steps,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.k,
-            r.t_start,
-            x[0],
-            x[1],
-            x[2],
-            x[3],
-            r.u[0],
-            r.u[1],
-            r.step_time,
-            m[0],
-            m[1],
-            m[2],
-            m[3],
-            f[0],
-            f[1],
-            f[2],
-            r.stance_left as u8,
-            r.energy,
-            r.midstance.map_or(f64::NAN, |s| s[3])
-        )
-    }
-    /// Appends one trajectory sample.
-    pub fn sample(&mut self, t: f64, hip: [f64; 3], x: &[f64; 4]) -> std::io::Result<()> {
-        writeln!(
-            self.traj,
-            "{t},{},{},{},{},{},{},{}",
-            hip[0], hip[1], hip[2], x[0], x[1], x[2], x[3]
-        )
-    }
-    /// Flushes both files.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        self.steps.flush()?;
-        self.traj.flush()
-    }
-}
-
-/// The JSON summary of a controlled walk.
-pub fn run_json(
-    o: &strider_control::RunOutcome,
-    midstance: &[f64],
-    controller: &str,
-    design: Option<serde_json::Value>,
-) -> serde_json::Value {
-    serde_json::json!({
-        "steps_taken": o.steps_taken,
-        "fell": o.fell,
-        "final_state": o.final_state,
-        "time": o.time,
-        "midstance_splay_rate": midstance,
-        "controller": controller,
-        "design": design,
-    })
 }
 
 fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
-    let c = find(&a.cycle)?;
-    if !(a.sample_dt.is_finite() && a.sample_dt > 0.0) {
-        return Err(UsageError(format!(
-            "invalid --sample-dt {}: expected a time > 0 s",
-            a.sample_dt
-        ))
-        .into());
-    }
-    for (name, v) in [("--noise", a.noise), ("--floor-noise", a.floor_noise)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(UsageError(format!("invalid {name} {v}: expected a sigma >= 0")).into());
-        }
-    }
-    let w = a.cycle.walker().validated()?;
-    let mut x0 = c.x_star;
-    if let Some((dh, ds)) = a.perturb {
-        x0[1] += dh;
-        x0[3] += ds;
-    }
-    strider_simple::check_state(&x0)?;
-    let (mut ctrl, design) = crate::control::make_controller(&w, &c, &a.control)?;
-    let files = match &a.out {
-        Some(d) => {
-            let f = WalkFiles::create(d)?;
-            write_json(
-                &d.join("config.json"),
-                &serde_json::json!({"command": "simple walk", "args": a, "cycle": cycle_json(&c),
-                    "design": design.as_ref().map(crate::control::design_json)}),
-            )?;
-            Some(f)
-        }
-        None => None,
-    };
-    let opts = strider_control::SimOptions {
-        measure_midstance: a.json || a.out.is_some(),
-        nominal_step_time: c.step_time,
-        ..Default::default()
-    };
-    let dist = strider_control::Disturbances {
-        push: a.push,
-        state_noise: a.noise,
-        placement_noise: a.noise,
-        floor_noise: a.floor_noise,
-        seed: a.seed,
-    };
+    let spec = a.spec();
+    spec.validate()?;
+    let mut files = a.out.as_deref().map(WalkFiles::create).transpose()?;
     // Both callbacks write to the files, never at the same time: share them through a RefCell.
-    let files = std::cell::RefCell::new(files);
+    let files_cell = std::cell::RefCell::new(files.as_mut());
     let mut io_err: Option<std::io::Error> = None;
-    let mut mids = Vec::new();
+    let walker = spec.walker;
     let mut on_step = |r: &strider_control::StepInfo| {
-        mids.push(r.midstance.map_or(f64::NAN, |m| m[3]));
-        if let Some(f) = files.borrow_mut().as_mut() {
-            let rec = step_record(&w, r);
-            if let Err(e) = f.step(&rec) {
+        if let Some(f) = files_cell.borrow_mut().as_mut() {
+            if let Err(e) = f.step(&step_record(&walker, r)) {
                 io_err.get_or_insert(e);
             }
         }
     };
     let mut traj_err: Option<std::io::Error> = None;
     let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| {
-        if let Some(f) = files.borrow_mut().as_mut() {
+        if let Some(f) = files_cell.borrow_mut().as_mut() {
             if let Err(e) = f.sample(t, hip, x) {
                 traj_err.get_or_insert(e);
             }
         }
     };
-    let traj: Option<(f64, strider_control::sim::HipObserver<'_>)> = if a.out.is_some() {
-        Some((a.sample_dt, &mut obs))
-    } else {
-        None
-    };
-    let summary = strider_control::simulate(
-        &w,
-        &x0,
-        a.steps,
-        &mut ctrl,
-        &dist,
-        &opts,
-        &mut on_step,
-        traj,
-    );
+    let w = controlled_walk(&spec, &mut on_step, &mut obs)?;
     if let Some(e) = io_err.or(traj_err) {
         return Err(e).context("writing walk output");
     }
-    if let Some(f) = files.into_inner() {
+    if let (Some(d), Some(f)) = (&a.out, files) {
+        write_json(
+            &d.join("config.json"),
+            &serde_json::json!({"command": "simple walk", "args": a, "cycle": cycle_json(&w.cycle),
+                "design": w.design.as_ref().map(design_json)}),
+        )?;
         f.finish().context("writing walk output")?;
     }
-    if a.json {
-        print_json(&run_json(
-            &summary,
-            &mids,
-            &ctrl.name(),
-            design.as_ref().map(crate::control::design_json),
-        ))?;
-    } else {
-        println!(
-            "walked {} of {} steps in {:.3} s ({} controller)",
-            summary.steps_taken,
-            a.steps,
-            summary.time,
-            ctrl.name()
-        );
-        if let Some(f) = &summary.fell {
-            println!(
-                "fell in step {} at t = {:.4} s: {}",
-                f.step, f.time, f.description
-            );
-        }
-        let f = summary.final_state;
-        println!(
-            "final state ({:+.6}, {:+.6}, {:+.6}, {:+.6})",
-            f[0], f[1], f[2], f[3]
-        );
-        if let Some(d) = &a.out {
-            println!(
-                "wrote {}/steps.csv, trajectory.csv, config.json",
-                d.display()
-            );
-        }
-    }
-    Ok(())
+    print_walk(a, &w)
 }
 
-/// A controlled step as the record the walk files take.
-pub fn step_record(w: &strider_simple::SimpleWalker, r: &strider_control::StepInfo) -> StepRecord {
-    StepRecord {
-        k: r.k,
-        t_start: r.t_start,
-        x_start: r.x_start,
-        u: r.u,
-        step_time: r.step_time,
-        x_minus: r.x_minus,
-        x_plus: r.x_plus,
-        stance_foot: r.world.stance_foot,
-        stance_left: r.world.stance_left,
-        energy: w.energy(&r.x_start),
-        midstance: r.midstance,
+fn print_walk(a: &WalkArgs, w: &ControlledWalk) -> anyhow::Result<()> {
+    let o = &w.outcome;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "steps_taken": o.steps_taken,
+            "fell": o.fell,
+            "final_state": o.final_state,
+            "time": o.time,
+            "midstance_splay_rate": w.midstance_splay_rate,
+            "controller": w.controller,
+            "design": w.design.as_ref().map(design_json),
+        }));
     }
+    println!(
+        "walked {} of {} steps in {:.3} s ({} controller)",
+        o.steps_taken, a.steps, o.time, w.controller
+    );
+    if let Some(f) = &o.fell {
+        println!(
+            "fell in step {} at t = {:.4} s: {}",
+            f.step, f.time, f.description
+        );
+    }
+    let f = o.final_state;
+    println!(
+        "final state ({:+.6}, {:+.6}, {:+.6}, {:+.6})",
+        f[0], f[1], f[2], f[3]
+    );
+    if let Some(d) = &a.out {
+        println!(
+            "wrote {}/steps.csv, trajectory.csv, config.json",
+            d.display()
+        );
+    }
+    Ok(())
 }
 
 fn run_family(a: &FamilyArgs) -> anyhow::Result<()> {
     let specs: Vec<SpeedSpec> = match (&a.hip_rate, &a.speed) {
         (Some(h), _) => h.0.iter().map(|&v| SpeedSpec::HipRate(v)).collect(),
         (None, Some(v)) => v.0.iter().map(|&v| SpeedSpec::Speed(v)).collect(),
-        (None, None) => {
-            return Err(
-                UsageError("give --hip-rate or --speed (VALUE or FROM:TO:COUNT)".into()).into(),
-            )
-        }
+        (None, None) => return Err(usage("give --hip-rate or --speed (VALUE or FROM:TO:COUNT)")),
     };
     let w = strider_simple::SimpleWalker::new(a.leg_length, a.gravity, 1.0)?;
-    let opts = CycleOptions::default();
-    let mut grid = Vec::new();
-    for &u1 in &a.hip.0 {
-        for &u2 in &a.splay.0 {
-            grid.push([u1, u2]);
-        }
-    }
-    use rayon::prelude::*;
-    type Row = (
-        usize,
-        [f64; 2],
-        Vec<Result<LimitCycle, strider_simple::SimpleError>>,
-    );
-    let rows: Vec<Row> = grid
-        .par_iter()
-        .enumerate()
-        .map(|(i, &u)| (i, u, family(&w, u, &specs, &opts)))
-        .collect();
+    let rows = family_grid(&w, &a.hip.0, &a.splay.0, &specs);
     let header = "u1,u2,hip_rate,phi_splay_dot,step_time,step_length,step_width,speed,pushoff_rate,energy_loss,min_leg_force,max_leg_force,lambda_re,lambda_im,residual,error";
     let mut lines = vec![header.to_string()];
     let mut json_rows = Vec::new();
-    for (_, u, fam) in &rows {
+    for (u, fam) in &rows {
         for (spec, r) in specs.iter().zip(fam) {
-            match r {
-                Ok(c) => {
-                    lines.push(format!(
-                        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e},",
-                        u[0],
-                        u[1],
-                        c.x_star[1],
-                        c.x_star[3],
-                        c.step_time,
-                        c.step_length,
-                        c.step_width,
-                        c.speed,
-                        c.pushoff_rate,
-                        c.energy_loss,
-                        c.min_leg_force,
-                        c.max_leg_force,
-                        c.lambda.0,
-                        c.lambda.1,
-                        c.residual
-                    ));
-                    json_rows.push(cycle_json(c));
-                }
-                Err(e) => {
-                    let (hd, v) = match spec {
-                        SpeedSpec::HipRate(h) => (*h, f64::NAN),
-                        SpeedSpec::Speed(v) => (f64::NAN, *v),
-                    };
-                    lines.push(format!(
-                        "{},{},{hd},,,,,{v},,,,,,,,\"{}\"",
-                        u[0],
-                        u[1],
-                        e.to_string().replace('"', "'")
-                    ));
-                    json_rows.push(
-                        serde_json::json!({"u_star": u, "spec": spec, "error": e.to_string()}),
-                    );
-                }
-            }
+            let (line, json) = family_row(u, spec, r);
+            lines.push(line);
+            json_rows.push(json);
         }
     }
     if let Some(p) = &a.csv {
-        std::fs::write(p, lines.join("\n") + "\n")
-            .with_context(|| format!("writing {}", p.display()))?;
+        write_text(p, lines.join("\n") + "\n")?;
     }
     if a.json {
         print_json(&json_rows)?;
@@ -525,4 +403,310 @@ fn run_family(a: &FamilyArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// One cycle of a family table: its CSV line and JSON.
+fn family_row(
+    u: &[f64; 2],
+    spec: &SpeedSpec,
+    r: &Result<LimitCycle, strider_simple::SimpleError>,
+) -> (String, serde_json::Value) {
+    match r {
+        Ok(c) => (
+            format!(
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:e},",
+                u[0],
+                u[1],
+                c.x_star[1],
+                c.x_star[3],
+                c.step_time,
+                c.step_length,
+                c.step_width,
+                c.speed,
+                c.pushoff_rate,
+                c.energy_loss,
+                c.min_leg_force,
+                c.max_leg_force,
+                c.lambda.0,
+                c.lambda.1,
+                c.residual
+            ),
+            cycle_json(c),
+        ),
+        Err(e) => {
+            let (hd, v) = match spec {
+                SpeedSpec::HipRate(h) => (*h, f64::NAN),
+                SpeedSpec::Speed(v) => (f64::NAN, *v),
+            };
+            (
+                format!(
+                    "{},{},{hd},,,,,{v},,,,,,,,\"{}\"",
+                    u[0],
+                    u[1],
+                    e.to_string().replace('"', "'")
+                ),
+                serde_json::json!({"u_star": u, "spec": spec, "error": e.to_string()}),
+            )
+        }
+    }
+}
+
+fn run_design(a: &DesignArgs) -> anyhow::Result<()> {
+    let w = a.cycle.walker().validated()?;
+    let c = cycle_of(&w, a.cycle.u(), a.cycle.spec())?;
+    let spec = ControllerSpec {
+        poles: a.poles.clone().map(|p| p.0),
+        lqr: a.lqr,
+        ..ControllerSpec::of(if a.lqr.is_some() {
+            ControllerKind::Lqr
+        } else {
+            ControllerKind::Pole
+        })
+    };
+    let d = spec.design(&w, &c)?;
+    if a.json {
+        return print_json(&design_json(&d));
+    }
+    println!(
+        "{} design about x* = {:?}, u* = {:?}",
+        d.method, d.x_star, d.u_star
+    );
+    for i in 0..2 {
+        println!(
+            "  K[{i}] = [{:+.6}, {:+.6}, {:+.6}, {:+.6}]",
+            d.k[(i, 0)],
+            d.k[(i, 1)],
+            d.k[(i, 2)],
+            d.k[(i, 3)]
+        );
+    }
+    let ev: Vec<String> = d
+        .closed_loop_eigenvalues
+        .iter()
+        .map(|e| format!("{:+.8}{:+.8}i", e[0], e[1]))
+        .collect();
+    println!("  eigenvalues of A - B K: {}", ev.join(", "));
+    for u in &d.uncontrollable {
+        println!(
+            "  uncontrollable {:+.8}{:+.8}i: {}",
+            u.eigenvalue[0], u.eigenvalue[1], u.why
+        );
+    }
+    Ok(())
+}
+
+/// Writes a region map's JSON and figure next to its CSV.
+pub fn write_region(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
+    crate::figures::region_figure(dir, r)?;
+    write_json(
+        &dir.join(format!("region_{}.json", r.controller)),
+        &serde_json::json!({"controller": r.controller, "spec": r.spec, "settled_fraction": r.fraction,
+            "seconds": r.seconds, "cells": r.cells.len(), "strides": r.strides,
+            "strides_per_second": r.strides as f64 / r.seconds.max(1e-9),
+            "stride_tolerance": sweep_stride_options().tol}),
+    )
+}
+
+/// A region map of `ctrl` with its progress bar, CSV, JSON and figure in `dir`.
+pub fn region(
+    w: &strider_simple::SimpleWalker,
+    c: &LimitCycle,
+    ctrl: &strider_control::AnyController,
+    spec: &RegionSpec,
+    dir: &Path,
+) -> anyhow::Result<RegionReport> {
+    use strider_control::Controller;
+    crate::output::create_dir(dir)?;
+    let csv = dir.join(format!("region_{}.csv", ctrl.name()));
+    let pb = bar(spec.grid * spec.grid, &format!("region {}", ctrl.name()));
+    let r = region_map(w, c, ctrl, spec, Some(&csv), &follow(&pb))?;
+    pb.finish_and_clear();
+    write_region(dir, &r)?;
+    Ok(r)
+}
+
+fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
+    let w = a.cycle.walker().validated()?;
+    let c = cycle_of(&w, a.cycle.u(), a.cycle.spec())?;
+    let (ctrl, _) = a.control.spec().build(&w, &c)?;
+    let range = a.range.0;
+    for (name, v) in [("DH", range.0), ("DS", range.1)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(usage(format!(
+                "invalid --range {name} = {v}: expected a half-width > 0 rad/s"
+            )));
+        }
+    }
+    let spec = RegionSpec {
+        grid: a.grid,
+        dh: (-range.0, range.0),
+        ds: (-range.1, range.1),
+        steps: a.steps,
+    };
+    let r = region(&w, &c, &ctrl, &spec, &a.out)?;
+    println!(
+        "{}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,png,svg}}",
+        r.controller,
+        r.settled(),
+        r.cells.len(),
+        100.0 * r.fraction,
+        r.seconds,
+        r.strides,
+        r.strides as f64 / r.seconds.max(1e-9),
+        a.out.display(),
+        r.controller
+    );
+    Ok(())
+}
+
+fn run_compare(a: &CompareArgs) -> anyhow::Result<()> {
+    let out = &a.out;
+    crate::output::create_dir(out)?;
+    let mut spec = CompareSpec::default();
+    spec.region.grid = a.grid;
+    spec.noise_runs = a.runs;
+    let stages = Stages::new();
+    let r = compare(&spec, Some(out), &|label, done, total| {
+        stages.update(label, done, total)
+    })?;
+    stages.finish();
+    crate::figures::compare_figures(out, &r)?;
+    for row in &r.rows {
+        write_region(out, &row.region)?;
+        write_region(&out.join("mismatch"), &row.region_mismatch)?;
+    }
+    write_json(&out.join("compare.json"), &compare_json(&r))?;
+    let rp = out.join("report.md");
+    write_text(&rp, compare_markdown(&r))?;
+    println!(
+        "wrote {} (and CSV, JSON, PNG, SVG next to it)",
+        rp.display()
+    );
+    Ok(())
+}
+
+/// The comparison as JSON: the cycle, one row per controller, the designs.
+fn compare_json(r: &CompareReport) -> serde_json::Value {
+    let rows: Vec<serde_json::Value> = r
+        .rows
+        .iter()
+        .map(|row| {
+            let [ow, ob, iw, ib] = row.push_extremes();
+            let (exist, settled) = row.range_counts();
+            serde_json::json!({
+                "controller": row.controller,
+                "region_settled_fraction": row.region.fraction,
+                "region_seconds": row.region.seconds,
+                "region_settled_fraction_mismatch": row.region_mismatch.fraction,
+                "max_push_outward_worst_phase": ow,
+                "max_push_outward_best_phase": ob,
+                "max_push_inward_worst_phase": iw,
+                "max_push_inward_best_phase": ib,
+                "family_cells_settled": settled,
+                "family_cells_existing": exist,
+                "noise_sigmas": row.noise.iter().map(|l| l.sigma).collect::<Vec<_>>(),
+                "noise_mean_steps": row.noise.iter().map(|l| l.mean_steps).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    serde_json::json!({"cycle": cycle_json(&r.cycle), "rows": rows,
+        "designs": r.designs.iter().map(design_json).collect::<Vec<_>>()})
+}
+
+/// The noise levels of the report's table, by value.
+const REPORT_SIGMAS: [f64; 3] = [0.005, 0.01, 0.02];
+
+/// `report.md`: the setup, one table row per controller, the designs, the figures.
+fn compare_markdown(r: &CompareReport) -> String {
+    let (s, c) = (&r.spec, &r.cycle);
+    let mut md = String::from("# Controller comparison: the very simple 3D walker\n\n");
+    md.push_str(&format!(
+        "Cycle u* = ({}, {}) rad, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step width {:.3} m, open-loop lambda = {:.3} (laterally unstable).\n\n",
+        s.u[0], s.u[1], s.hip_rate, c.speed, c.step_width, c.lambda.0
+    ));
+    md.push_str(&compare_setup(s));
+    let sigma_cols: Vec<String> = REPORT_SIGMAS
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            if i == 0 {
+                format!("mean steps sigma={x}")
+            } else {
+                format!("sigma={x}")
+            }
+        })
+        .collect();
+    md.push_str(&format!("| controller | region settled | region, mismatch | push out (worst..best) m/s | push in (worst..best) m/s | range settled / cycles | {} |\n|---|---|---|---|---|---|{}\n", sigma_cols.join(" | "), "---|".repeat(REPORT_SIGMAS.len())));
+    for row in &r.rows {
+        let [ow, ob, iw, ib] = row.push_extremes();
+        let (exist, settled) = row.range_counts();
+        let means: Vec<String> = REPORT_SIGMAS
+            .iter()
+            .map(|&x| {
+                row.noise_at(x)
+                    .map_or("n/a".into(), |l| format!("{:.1}", l.mean_steps))
+            })
+            .collect();
+        md.push_str(&format!(
+            "| {} | {:.1}% | {:.1}% | {ow:.3}..{ob:.3} | {iw:.3}..{ib:.3} | {settled}/{exist} | {} |\n",
+            row.controller,
+            100.0 * row.region.fraction,
+            100.0 * row.region_mismatch.fraction,
+            means.join(" | ")
+        ));
+    }
+    md.push_str("\n## Designs\n\n");
+    for d in &r.designs {
+        let ev: Vec<String> = d
+            .closed_loop_eigenvalues
+            .iter()
+            .map(|e| format!("{:.4}{:+.4}i", e[0], e[1]))
+            .collect();
+        md.push_str(&format!(
+            "- {}: closed-loop eigenvalues {} (the 1 is the energy, uncontrollable)\n",
+            d.method,
+            ev.join(", ")
+        ));
+    }
+    md.push_str("\n## Figures\n\n");
+    for row in &r.rows {
+        let n = &row.controller;
+        md.push_str(&format!(
+            "![region {n}](region_{n}.png)\n![range {n}](family_{n}.png)\n"
+        ));
+    }
+    for f in [
+        "push_vs_phase",
+        "noise",
+        "survival",
+        "eigen_vs_speed",
+        "hip_path",
+        "convergence",
+    ] {
+        md.push_str(&format!("![{f}]({f}.png)\n"));
+    }
+    md
+}
+
+/// The report's list of what was run.
+fn compare_setup(s: &CompareSpec) -> String {
+    let range = |v: &[f64]| (v[0], v[v.len() - 1]);
+    let (h0, h1) = range(&s.range_hip_rates);
+    let (w0, w1) = range(&s.range_u2);
+    format!(
+        "- Stability region: {g}x{g} initial disturbances (d phi_hip_dot, d phi_splay_dot) in [{dh0}, {dh1}]^2 rad/s, {steps} steps; \"settles\" = kept walking and max |x_M - x_(M-1)| < 1e-6 (energy is invariant: a hip-rate kick moves the walker to a neighbouring cycle). Mismatch: the controller's model has g +{mm}% (designs and predictions on that model).\n- Push: sideways velocity impulse in step 1 at a phase of the step, {ps} steps must follow; worst/best over {np} phases; bisection to 1/4096 of {pm} m/s.\n- Range: cycles (u1 = {u1}, phi_hip_dot* in [{h0:.1}, {h1:.1}], u2 in [{w0:.2}, {w1:.2}]) with d phi_splay_dot = {rp}, the controller designed at the reference cycle, {rs} steps.\n- Noise: sigma per step on both rates (rad/s) and both placement angles (rad), {runs} seeded runs of at most {ns} steps.\n- Sweeps at rtol 1e-8.\n\n",
+        g = s.region.grid,
+        dh0 = s.region.dh.0,
+        dh1 = s.region.dh.1,
+        steps = s.region.steps,
+        mm = 100.0 * s.gravity_mismatch,
+        ps = s.push_steps,
+        np = s.push_phases.len(),
+        pm = s.push_max,
+        u1 = s.u[0],
+        rp = s.range_perturb,
+        rs = s.range_steps,
+        runs = s.noise_runs,
+        ns = s.noise_steps,
+    )
 }

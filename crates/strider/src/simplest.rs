@@ -23,8 +23,7 @@ pub fn run(cmd: SimplestCommand) -> anyhow::Result<()> {
     match cmd {
         SimplestCommand::Cycle { slope, json } => {
             let w = strider_simplest::SimplestWalker::new(slope)?;
-            let opts = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
-            let g = strider_simplest::find_gait(&w, None, &opts)?;
+            let g = strider_simplest::find_gait(&w, None, &strider_simplest::gait_options())?;
             if json {
                 print_json(&serde_json::json!({
                     "slope": slope,

@@ -91,7 +91,7 @@ fn bad_walk_flags_exit_2_naming_the_value() {
                 "--steps",
                 "2",
             ],
-            "--mode 3d",
+            "mode = 3d",
         ),
         (
             vec!["biped", "walk", "--aligner", "100", "--steps", "2"],
@@ -99,11 +99,11 @@ fn bad_walk_flags_exit_2_naming_the_value() {
         ),
         (
             vec!["biped", "walk", "--noise=-1", "--steps", "2"],
-            "--noise",
+            "noise = -1",
         ),
         (
             vec!["biped", "walk", "--push", "1,7,0.1", "--steps", "2"],
-            "--push",
+            "push.phase = 7",
         ),
     ] {
         let o = strider(&args);
@@ -122,7 +122,7 @@ fn bad_walk_flags_exit_2_naming_the_value() {
 fn default_family() -> serde_json::Value {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../strider-gait/data/family3d.json"
+        "/../strider-walk/data/family3d.json"
     );
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }

@@ -24,12 +24,13 @@ use crate::WalkError;
 ///
 /// ```text
 /// strider biped gait --mode 3d --out out/family3d
-/// cp out/family3d/family.json crates/strider-gait/data/family3d.json
+/// cp out/family3d/family.json crates/strider-walk/data/family3d.json
 /// ```
 ///
-/// (default model, `WalkParams::three_d()`, levels [`default_levels`], touchdown section,
+/// (default model, `WalkParams::three_d()`, levels `strider_gait::design::default_levels`,
+/// touchdown section,
 /// rtol 1e-8; 6–9 minutes on 2 cores). Regenerate it whenever the model or the 3D
-/// controller's defaults change: the test `tests/lqr.rs` fails until then.
+/// controller's defaults change: the tests `strider-gait/tests/family.rs` fail until then.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaitFamily {
@@ -60,13 +61,53 @@ pub struct GaitFamily {
     #[serde(default)]
     pub pieces: usize,
     /// The gaits cut into `pieces` pieces with their periodic LQR
-    /// ([`crate::orbit_lqr`]), in the order of `levels`; when present, the family's
+    /// ([`crate::lqr::orbit`]), in the order of `levels`; when present, the family's
     /// controller decides `pieces` times a step instead of once.
     #[serde(default)]
     pub orbits: Vec<OrbitLqr>,
     /// The splay bound (rad, +-) of the orbits' controller.
     #[serde(default = "default_orbit_splay")]
     pub orbit_splay_range: f64,
+}
+
+/// One level of a [`FamilySummary`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LevelSummary {
+    /// The aligner's stiffness (N m/rad).
+    pub kp: f64,
+    /// Its damping (N m s/rad).
+    pub kd: f64,
+    /// Step time (s).
+    pub step_time: f64,
+    /// Newton's residual.
+    pub residual: f64,
+    /// Largest open-loop multiplier modulus.
+    pub open_loop_radius: f64,
+    /// Largest closed-loop multiplier modulus, one decision a step.
+    pub closed_loop_radius: f64,
+    /// The same with the orbit's periodic LQR, if the family has orbits.
+    pub orbit_closed_loop_radius: Option<f64>,
+    /// The gait's splay setpoints (swing, stance; rad).
+    pub splay: [f64; 2],
+}
+
+/// A gait family in a few numbers per level (what `strider biped gait --mode 3d` prints).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FamilySummary {
+    /// `"3d"`.
+    pub mode: &'static str,
+    /// The section.
+    pub at: SectionEvent,
+    /// Relative tolerance of the integrations.
+    pub rtol: f64,
+    /// Central-difference step.
+    pub eps: f64,
+    /// Newton's tolerance.
+    pub tol: f64,
+    /// Decisions per step of the orbits (0: none).
+    pub pieces: usize,
+    /// Per level, in the continuation's order.
+    pub levels: Vec<LevelSummary>,
 }
 
 /// The controller of a [`GaitFamily`]: one decision a step, or several.
@@ -132,13 +173,20 @@ impl GaitFamily {
 
     /// The embedded default family (`data/family3d.json`): the default model,
     /// `WalkParams::three_d()`, [`default_levels`], touchdown section, rtol 1e-8.
+    /// Parsed once per process (1.5 MB of JSON); each call returns a copy.
     pub fn default_3d() -> Result<GaitFamily, WalkError> {
-        Self::from_json(DEFAULT_3D).map_err(|e| match e {
-            WalkError::Family(m) => {
-                WalkError::Family(format!("embedded (data/family3d.json): {m}"))
-            }
-            e => e,
-        })
+        static PARSED: std::sync::OnceLock<Result<GaitFamily, WalkError>> =
+            std::sync::OnceLock::new();
+        PARSED
+            .get_or_init(|| {
+                Self::from_json(DEFAULT_3D).map_err(|e| match e {
+                    WalkError::Family(m) => {
+                        WalkError::Family(format!("embedded (data/family3d.json): {m}"))
+                    }
+                    e => e,
+                })
+            })
+            .clone()
     }
 
     /// A family from its JSON.
@@ -189,6 +237,33 @@ impl GaitFamily {
                 String::new()
             }
         )))
+    }
+
+    /// The family in a few numbers per level.
+    pub fn summary(&self) -> FamilySummary {
+        FamilySummary {
+            mode: "3d",
+            at: self.at,
+            rtol: self.rtol,
+            eps: self.eps,
+            tol: self.tol,
+            pieces: self.pieces,
+            levels: self
+                .gaits
+                .iter()
+                .enumerate()
+                .map(|(i, g)| LevelSummary {
+                    kp: g.aligner.kp,
+                    kd: g.aligner.kd,
+                    step_time: g.step_time,
+                    residual: g.residual,
+                    open_loop_radius: g.open_loop_radius(),
+                    closed_loop_radius: g.closed_loop_radius(),
+                    orbit_closed_loop_radius: self.orbits.get(i).map(|o| o.closed_loop_radius()),
+                    splay: g.state.splay,
+                })
+                .collect(),
+        }
     }
 
     /// The simulation options the family was computed with.

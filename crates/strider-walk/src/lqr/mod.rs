@@ -19,7 +19,7 @@ pub mod orbit;
 pub mod step;
 pub mod weights;
 
-pub use family::{GaitFamily, LqrPolicy};
+pub use family::{FamilySummary, GaitFamily, LevelSummary, LqrPolicy};
 pub use orbit::{periodic_lqr, OrbitLqr, OrbitPolicy, OrbitSection};
 pub use step::{LqrGait, StepLqr};
 pub use weights::{lqr_design, weight_matrices, LqrWeights, ORBIT_SPLAY_RANGE};

@@ -27,7 +27,7 @@ fn one() -> f64 {
 
 impl LqrWeights {
     /// The weights of the several-decisions-a-step controller at the aligner-off gait,
-    /// from a CMA-ES over seeded disturbance runs (`examples/search_lqr.rs`: 48 candidates,
+    /// from a CMA-ES over seeded disturbance runs (`research/src/bin/search_lqr.rs`: 48 candidates,
     /// 8 noise runs of 0.03-0.05 m/s and 4 sideways pushes of 0.08-0.2 m/s each; rounded to 3
     /// digits), with [`ORBIT_SPLAY_RANGE`].
     pub fn orbit_tuned() -> Self {

@@ -1,0 +1,1238 @@
+//! The simple walker's controller studies as library calls, what `strider simple walk |
+//! design | region | compare` and `strider demo` run: the controller catalogue
+//! ([`ControllerSpec`]), a controlled walk ([`controlled_walk`]) and its [`Trace`], the
+//! closed-loop spectral radius along the family ([`eigen_vs_speed`]), a stability-region
+//! map ([`region_map`]) and the comparison of every controller on the same cases
+//! ([`compare`]), each returning a data structure the CLI renders.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use strider_simple::{
+    family, find_cycle, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec, StepRecord,
+};
+
+use crate::controller::{AnyController, Controller, OpenLoop, StateFeedback, Symmetry};
+use crate::design::{design_lqr, design_poles, Design};
+use crate::sim::{
+    closed_loop_jacobian, simulate, spectral_radius_off_family, Disturbances, HipObserver,
+    RunOutcome, SimOptions, StepInfo,
+};
+use crate::sweep::{self, NoiseCell, RangeCell, RegionCell, RegionSpec};
+use crate::{invalid, ControlError, SymmetryMode, DEFAULT_LINEAR_GAIN};
+
+/// Which controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// u = u* always.
+    Open,
+    /// Pole placement about the design cycle.
+    Pole,
+    /// Discrete LQR about the design cycle.
+    Lqr,
+    /// Model-predictive symmetry controller (next mid-stance splay rate = 0).
+    Symmetry,
+    /// Linear symmetry rule u2 = phi_splay + c sqrt(l/g) phi_splay_dot(mid-stance).
+    SymmetryLinear,
+}
+
+impl ControllerKind {
+    /// All, in report order.
+    pub const ALL: [ControllerKind; 5] = [
+        ControllerKind::Open,
+        ControllerKind::Pole,
+        ControllerKind::Lqr,
+        ControllerKind::Symmetry,
+        ControllerKind::SymmetryLinear,
+    ];
+}
+
+/// Default poles of the pole-placement design (the controllable part, real).
+pub const DEFAULT_POLES: [f64; 3] = [0.1, 0.0, -0.1];
+
+/// Default LQR weights `(Q, R)` (scalar times identity).
+pub const DEFAULT_LQR_WEIGHTS: (f64, f64) = (1.0, 1.0);
+
+/// A controller and its settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    /// Which controller.
+    pub kind: ControllerKind,
+    /// Poles `(re, im)` of the pole placement (default [`DEFAULT_POLES`]).
+    pub poles: Option<Vec<(f64, f64)>>,
+    /// LQR weights `(Q, R)` (default [`DEFAULT_LQR_WEIGHTS`]).
+    pub lqr: Option<(f64, f64)>,
+    /// Design the pole/LQR controller at this hip rate of the family (rad/s) instead of the
+    /// walk's cycle.
+    pub design_hip_rate: Option<f64>,
+    /// Dimensionless gain `c` of the linear symmetry rule.
+    pub gain: f64,
+    /// The controller's model gravity (m/s^2; default the plant's): parameter mismatch.
+    pub model_gravity: Option<f64>,
+    /// The controller's model leg length (m; default the plant's).
+    pub model_leg_length: Option<f64>,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec {
+            kind: ControllerKind::Open,
+            poles: None,
+            lqr: None,
+            design_hip_rate: None,
+            gain: DEFAULT_LINEAR_GAIN,
+            model_gravity: None,
+            model_leg_length: None,
+        }
+    }
+}
+
+impl ControllerSpec {
+    /// The controller `kind` with its default settings.
+    pub fn of(kind: ControllerKind) -> Self {
+        ControllerSpec {
+            kind,
+            ..Default::default()
+        }
+    }
+
+    /// The pole or LQR design (by [`ControllerSpec::lqr`] for [`ControllerKind::Lqr`],
+    /// poles otherwise) about cycle `c` of the model walker `w`.
+    pub fn design(&self, w: &SimpleWalker, c: &LimitCycle) -> Result<Design, ControlError> {
+        match self.kind {
+            ControllerKind::Lqr => {
+                let (q, r) = self.lqr.unwrap_or(DEFAULT_LQR_WEIGHTS);
+                design_lqr(c, q, r, Some(w))
+            }
+            _ => {
+                let poles: Vec<(f64, f64)> = self
+                    .poles
+                    .clone()
+                    .unwrap_or_else(|| DEFAULT_POLES.iter().map(|&v| (v, 0.0)).collect());
+                design_poles(c, &poles, Some(w))
+            }
+        }
+    }
+
+    /// The controller for a walk starting on cycle `start` of `plant`: designs are made on
+    /// the controller's model (the mismatch settings) at the design hip rate (or the
+    /// walk's).
+    pub fn build(
+        &self,
+        plant: &SimpleWalker,
+        start: &LimitCycle,
+    ) -> Result<(AnyController, Option<Design>), ControlError> {
+        let mut model = *plant;
+        if let Some(g) = self.model_gravity {
+            model.gravity = g;
+        }
+        if let Some(l) = self.model_leg_length {
+            model.leg_length = l;
+        }
+        let model = model.validated()?;
+        if !(self.gain.is_finite() && self.gain > 0.0) {
+            return Err(invalid(
+                "gain",
+                self.gain,
+                "a finite dimensionless gain > 0",
+            ));
+        }
+        let u = start.u_star;
+        Ok(match self.kind {
+            ControllerKind::Open => (AnyController::Open(OpenLoop { u }), None),
+            ControllerKind::Pole | ControllerKind::Lqr => {
+                let needs_new = self.design_hip_rate.is_some() || model != *plant;
+                let dc = if needs_new {
+                    let hd = self.design_hip_rate.unwrap_or(start.x_star[1]);
+                    find_cycle(&model, u, SpeedSpec::HipRate(hd), &CycleOptions::default())?
+                } else {
+                    *start
+                };
+                let d = self.design(&model, &dc)?;
+                (
+                    AnyController::Feedback(StateFeedback::from_design(&d)),
+                    Some(d),
+                )
+            }
+            ControllerKind::Symmetry => (
+                AnyController::Symmetry(Symmetry::predictive(
+                    model,
+                    u[0],
+                    sweep::sweep_stride_options(),
+                )),
+                None,
+            ),
+            ControllerKind::SymmetryLinear => (
+                AnyController::Symmetry(Symmetry::linear(model, u[0], self.gain)),
+                None,
+            ),
+        })
+    }
+}
+
+/// The five controllers about cycle `c` of `plant`, designed on `model` (the controller's
+/// model), in report order.
+pub fn all_controllers(
+    plant: &SimpleWalker,
+    model: &SimpleWalker,
+    c: &LimitCycle,
+) -> Result<Vec<(AnyController, Option<Design>)>, ControlError> {
+    ControllerKind::ALL
+        .iter()
+        .map(|&kind| {
+            ControllerSpec {
+                kind,
+                model_gravity: Some(model.gravity),
+                model_leg_length: Some(model.leg_length),
+                ..Default::default()
+            }
+            .build(plant, c)
+        })
+        .collect()
+}
+
+/// A controlled walk of the simple walker from one of its limit cycles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlledWalkSpec {
+    /// The plant.
+    pub walker: SimpleWalker,
+    /// The cycle's foot placement `u*` (rad).
+    pub u: [f64; 2],
+    /// Which member of the family.
+    pub speed: SpeedSpec,
+    /// Steps to walk.
+    pub steps: usize,
+    /// Perturbation `(d phi_hip_dot, d phi_splay_dot)` of the start state (rad/s).
+    pub perturb: Option<(f64, f64)>,
+    /// The controller.
+    pub controller: ControllerSpec,
+    /// Pushes and noise.
+    pub disturbances: Disturbances,
+    /// Trajectory sample interval (s), if samples are wanted.
+    pub sample_dt: Option<f64>,
+    /// Measure mid-stance every step (for the per-step table), even if the controller does
+    /// not need it.
+    pub measure_midstance: bool,
+}
+
+/// What [`controlled_walk`] returns.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ControlledWalk {
+    /// The cycle the walk started from.
+    pub cycle: LimitCycle,
+    /// The controller's design, for a pole or LQR controller.
+    pub design: Option<Design>,
+    /// The controller's name.
+    pub controller: String,
+    /// How the walk ended.
+    pub outcome: RunOutcome,
+    /// The mid-stance splay rate of every step (rad/s; NaN where not measured).
+    pub midstance_splay_rate: Vec<f64>,
+}
+
+/// The limit cycle `u`, `speed` of `walker` (validated), with the default options.
+pub fn cycle_of(
+    walker: &SimpleWalker,
+    u: [f64; 2],
+    speed: SpeedSpec,
+) -> Result<LimitCycle, ControlError> {
+    let w = walker.validated()?;
+    Ok(find_cycle(&w, u, speed, &CycleOptions::default())?)
+}
+
+impl ControlledWalkSpec {
+    /// Checks the sample interval and the noise levels (the walker, cycle and controller are
+    /// checked as they are built).
+    pub fn validate(&self) -> Result<(), ControlError> {
+        if let Some(dt) = self.sample_dt {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(invalid("sample_dt", dt, "a time > 0 s"));
+            }
+        }
+        let d = &self.disturbances;
+        for (name, v) in [
+            ("state noise", d.state_noise),
+            ("placement noise", d.placement_noise),
+            ("floor noise", d.floor_noise),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(name, v, "a sigma >= 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Walks `spec`: finds the cycle, perturbs its state, builds the controller, and walks with
+/// the disturbances, handing every step to `on_step` and every trajectory sample to
+/// `observer` (if `spec.sample_dt` is set). Falling is an outcome, not an error.
+pub fn controlled_walk(
+    spec: &ControlledWalkSpec,
+    on_step: &mut dyn FnMut(&StepInfo),
+    observer: HipObserver<'_>,
+) -> Result<ControlledWalk, ControlError> {
+    let c = cycle_of(&spec.walker, spec.u, spec.speed)?;
+    spec.validate()?;
+    let d = &spec.disturbances;
+    let w = spec.walker.validated()?;
+    let mut x0 = c.x_star;
+    if let Some((dh, ds)) = spec.perturb {
+        x0[1] += dh;
+        x0[3] += ds;
+    }
+    strider_simple::check_state(&x0)?;
+    let (mut ctrl, design) = spec.controller.build(&w, &c)?;
+    let opts = SimOptions {
+        measure_midstance: spec.measure_midstance,
+        nominal_step_time: c.step_time,
+        ..Default::default()
+    };
+    let mut mids = Vec::new();
+    let mut steps = |r: &StepInfo| {
+        mids.push(r.midstance.map_or(f64::NAN, |m| m[3]));
+        on_step(r);
+    };
+    let traj = spec.sample_dt.map(|dt| (dt, observer));
+    let outcome = simulate(&w, &x0, spec.steps, &mut ctrl, d, &opts, &mut steps, traj);
+    Ok(ControlledWalk {
+        cycle: c,
+        design,
+        controller: ctrl.name(),
+        outcome,
+        midstance_splay_rate: mids,
+    })
+}
+
+/// A controlled step as the record of a walk's per-step table.
+pub fn step_record(w: &SimpleWalker, r: &StepInfo) -> StepRecord {
+    StepRecord {
+        k: r.k,
+        t_start: r.t_start,
+        x_start: r.x_start,
+        u: r.u,
+        step_time: r.step_time,
+        x_minus: r.x_minus,
+        x_plus: r.x_plus,
+        stance_foot: r.world.stance_foot,
+        stance_left: r.world.stance_left,
+        energy: w.energy(&r.x_start),
+        midstance: r.midstance,
+    }
+}
+
+/// Samples of a [`Trace`]'s hip path (s).
+pub const TRACE_SAMPLE_DT: f64 = 0.02;
+
+/// A controlled walk recorded for figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trace {
+    /// Controller name.
+    pub name: String,
+    /// World-frame hip path from above `(x, y)` (m), every [`TRACE_SAMPLE_DT`].
+    pub hip: Vec<(f64, f64)>,
+    /// Footprints `(x, y)` (m).
+    pub feet: Vec<(f64, f64)>,
+    /// `max |x_{k+1} - x_k|` per step: the step-to-step settling error.
+    pub change: Vec<f64>,
+    /// Mid-stance splay rate per step (rad/s).
+    pub mids: Vec<f64>,
+    /// How it ended.
+    pub outcome: RunOutcome,
+}
+
+/// Walks `steps` steps from `x0` with `ctrl` (about cycle `c`) and records a [`Trace`].
+pub fn trace(
+    w: &SimpleWalker,
+    c: &LimitCycle,
+    ctrl: &AnyController,
+    x0: &[f64; 4],
+    steps: usize,
+    dist: &Disturbances,
+) -> Trace {
+    let mut ctrl = ctrl.clone();
+    let mut hip = Vec::new();
+    let mut feet = Vec::new();
+    let mut change = Vec::new();
+    let mut mids = Vec::new();
+    let mut obs = |_t: f64, h: [f64; 3], _x: &[f64; 4]| hip.push((h[0], h[1]));
+    let opts = SimOptions {
+        nominal_step_time: c.step_time,
+        measure_midstance: true,
+        ..Default::default()
+    };
+    let outcome = simulate(
+        w,
+        x0,
+        steps,
+        &mut ctrl,
+        dist,
+        &opts,
+        &mut |s| {
+            feet.push((s.world.stance_foot[0], s.world.stance_foot[1]));
+            change.push(
+                (0..4)
+                    .map(|i| (s.x_plus[i] - s.x_start[i]).abs())
+                    .fold(0.0, f64::max),
+            );
+            mids.push(s.midstance.map_or(f64::NAN, |m| m[3]));
+        },
+        Some((TRACE_SAMPLE_DT, &mut obs)),
+    );
+    Trace {
+        name: ctrl.name(),
+        hip,
+        feet,
+        change,
+        mids,
+        outcome,
+    }
+}
+
+/// One curve of [`eigen_vs_speed`]: `(speed m/s, spectral radius)` points.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EigenCurve {
+    /// What the curve is.
+    pub name: String,
+    /// `(speed, largest |eigenvalue|)` along the family.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// Spectral radius along the family (neutral eigenvalues 1 left out: the energy, and for
+/// the symmetry controllers the step width as well): open loop (`|lambda|`), the
+/// state-feedback designs made at one cycle (`A - B K`, exact), and the symmetry
+/// controllers with their one setting (central differences of the closed-loop stride map,
+/// the predictive form solved tightly so its placement is a smooth function).
+pub fn eigen_vs_speed(
+    w: &SimpleWalker,
+    u: [f64; 2],
+    hip_rates: &[f64],
+    designs: &[Design],
+) -> Vec<EigenCurve> {
+    let fam = family(
+        w,
+        u,
+        &hip_rates
+            .iter()
+            .map(|&h| SpeedSpec::HipRate(h))
+            .collect::<Vec<_>>(),
+        &CycleOptions::default(),
+    );
+    let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
+    let mut predictive = Symmetry::predictive(*w, u[0], tight);
+    predictive.mode = SymmetryMode::Predictive {
+        max_iter: 30,
+        tol: 1e-13,
+    };
+    let mut symmetric: Vec<AnyController> = vec![
+        AnyController::Symmetry(predictive),
+        AnyController::Symmetry(Symmetry::linear(*w, u[0], DEFAULT_LINEAR_GAIN)),
+    ];
+    let curve = |name: String| EigenCurve {
+        name,
+        points: Vec::new(),
+    };
+    let mut out = vec![curve("open loop |lambda|".to_string())];
+    for d in designs {
+        out.push(curve(format!("{} closed loop rho", d.method)));
+    }
+    for s in &symmetric {
+        out.push(curve(format!("{} closed loop rho", s.name())));
+    }
+    for c in fam.iter().flatten() {
+        out[0].points.push((c.speed, c.lambda.0.hypot(c.lambda.1)));
+        for (j, d) in designs.iter().enumerate() {
+            let (rho, _) = spectral_radius_off_family(&(c.a - c.b * d.k));
+            out[j + 1].points.push((c.speed, rho));
+        }
+        for (j, s) in symmetric.iter_mut().enumerate() {
+            if let Some(jac) = closed_loop_jacobian(w, &c.x_star, s, &tight, 1e-5) {
+                out[designs.len() + 1 + j]
+                    .points
+                    .push((c.speed, spectral_radius_off_family(&jac).0));
+            }
+        }
+    }
+    out
+}
+
+/// Default half-widths `(DH, DS)` (rad/s) of a stability-region map's disturbances
+/// `d phi_hip_dot in [-DH, DH]`, `d phi_splay_dot in [-DS, DS]`.
+pub const REGION_HALF_WIDTHS: (f64, f64) = (0.6, 0.6);
+
+/// One stability-region map and what it cost.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RegionReport {
+    /// The controller's name.
+    pub controller: String,
+    /// The map.
+    pub spec: RegionSpec,
+    /// The cells, row by row (`iy * grid + ix`).
+    pub cells: Vec<RegionCell>,
+    /// Fraction of the map that settled.
+    pub fraction: f64,
+    /// Plant strides integrated (the predictive controller's own predictions not counted).
+    pub strides: usize,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+impl RegionReport {
+    /// Cells that settled.
+    pub fn settled(&self) -> usize {
+        self.cells.iter().filter(|c| c.outcome.converged).count()
+    }
+
+    /// The map's outcome classes (0 fell, 1 walks, 2 settles), row `iy` by column `ix`.
+    pub fn classes(&self) -> Vec<Vec<f64>> {
+        let n = self.spec.grid;
+        (0..n)
+            .map(|iy| {
+                (0..n)
+                    .map(|ix| self.cells[iy * n + ix].outcome.class())
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// The stability region of `ctrl` about cycle `c` of `w` ([`sweep::stability_region`]),
+/// resumable through `csv` if given.
+pub fn region_map(
+    w: &SimpleWalker,
+    c: &LimitCycle,
+    ctrl: &AnyController,
+    spec: &RegionSpec,
+    csv: Option<&Path>,
+    progress: sweep::Progress<'_>,
+) -> Result<RegionReport, ControlError> {
+    let t0 = std::time::Instant::now();
+    let cells = sweep::stability_region(w, c, ctrl, spec, csv, progress)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let cells: Vec<RegionCell> = cells.into_iter().flatten().collect();
+    let fraction = cells.iter().filter(|c| c.outcome.converged).count() as f64
+        / (spec.grid * spec.grid) as f64;
+    let strides = cells.iter().map(|c| c.outcome.strides).sum();
+    Ok(RegionReport {
+        controller: ctrl.name(),
+        spec: *spec,
+        cells,
+        fraction,
+        strides,
+        seconds,
+    })
+}
+
+/// The comparison of every controller on the same cases ([`compare`]). `Default` is the
+/// CLI's `strider simple compare`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CompareSpec {
+    /// The plant.
+    pub walker: SimpleWalker,
+    /// The reference cycle's foot placement (rad).
+    pub u: [f64; 2],
+    /// The reference cycle's post-impact hip rate (rad/s).
+    pub hip_rate: f64,
+    /// Relative error of the controllers' model gravity for the mismatch maps.
+    pub gravity_mismatch: f64,
+    /// The stability-region maps.
+    pub region: RegionSpec,
+    /// Push phases (fraction of the step time).
+    pub push_phases: Vec<f64>,
+    /// Steps that must follow a push.
+    pub push_steps: usize,
+    /// Largest push tried (m/s).
+    pub push_max: f64,
+    /// Hip rates of the range of cycles (rad/s).
+    pub range_hip_rates: Vec<f64>,
+    /// Widths `u2` of the range of cycles (rad).
+    pub range_u2: Vec<f64>,
+    /// Steps of each range walk.
+    pub range_steps: usize,
+    /// The range walks' perturbation of `phi_splay_dot` (rad/s).
+    pub range_perturb: f64,
+    /// Noise levels (rad/s on the rates, rad on the placement).
+    pub noise_sigmas: Vec<f64>,
+    /// Seeded runs per noise level.
+    pub noise_runs: usize,
+    /// Most steps of a noise run.
+    pub noise_steps: usize,
+    /// Seed of the noise.
+    pub noise_seed: u64,
+    /// The noise level of the survival curves.
+    pub survival_sigma: f64,
+    /// Hip rates of the spectral radius along the family (rad/s).
+    pub eigen_hip_rates: Vec<f64>,
+    /// The traces' perturbation of `phi_splay_dot` (rad/s).
+    pub trace_perturb: f64,
+    /// Steps of the traces.
+    pub trace_steps: usize,
+}
+
+impl Default for CompareSpec {
+    fn default() -> Self {
+        CompareSpec {
+            walker: SimpleWalker::default(),
+            u: [-0.3, 0.05],
+            hip_rate: 1.2,
+            gravity_mismatch: 0.02,
+            region: RegionSpec {
+                grid: 61,
+                dh: (-0.3, 0.3),
+                ds: (-0.3, 0.3),
+                steps: 50,
+            },
+            push_phases: (0..20).map(|i| i as f64 * 0.05).collect(),
+            push_steps: 20,
+            push_max: 1.0,
+            range_hip_rates: (0..13).map(|i| 0.8 + 0.1 * i as f64).collect(),
+            range_u2: (0..13).map(|i| 0.02 + 0.01 * i as f64).collect(),
+            range_steps: 40,
+            range_perturb: 0.02,
+            noise_sigmas: vec![0.0, 0.002, 0.005, 0.01, 0.02, 0.04],
+            noise_runs: 40,
+            noise_steps: 100,
+            noise_seed: 42,
+            survival_sigma: 0.01,
+            eigen_hip_rates: (0..25).map(|i| 0.8 + 0.05 * i as f64).collect(),
+            trace_perturb: 0.05,
+            trace_steps: 30,
+        }
+    }
+}
+
+/// Steps survived by the seeded runs at one noise level.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NoiseLevel {
+    /// The level (rad/s on the rates, rad on the placement).
+    pub sigma: f64,
+    /// Mean steps to fall (censored at the most steps).
+    pub mean_steps: f64,
+    /// Steps taken by each run.
+    pub steps_taken: Vec<usize>,
+}
+
+impl NoiseLevel {
+    /// The fraction of runs still walking after `k` steps.
+    pub fn surviving(&self, k: usize) -> f64 {
+        self.steps_taken.iter().filter(|&&s| s >= k).count() as f64
+            / self.steps_taken.len().max(1) as f64
+    }
+}
+
+/// One controller's results in a [`CompareReport`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CompareRow {
+    /// The controller's name.
+    pub controller: String,
+    /// Its stability region.
+    pub region: RegionReport,
+    /// Its stability region with the mismatched model.
+    pub region_mismatch: RegionReport,
+    /// Largest outward push survived per phase `(phase, dv m/s)`.
+    pub push_outward: Vec<(f64, f64)>,
+    /// Largest inward push survived per phase.
+    pub push_inward: Vec<(f64, f64)>,
+    /// The range of cycles, row `iw` (width) by column `ih` (hip rate).
+    pub range: Vec<RangeCell>,
+    /// Per noise level, labelled by its value.
+    pub noise: Vec<NoiseLevel>,
+}
+
+fn min_of(v: &[(f64, f64)]) -> f64 {
+    v.iter().map(|p| p.1).fold(f64::INFINITY, f64::min)
+}
+
+fn max_of(v: &[(f64, f64)]) -> f64 {
+    v.iter().map(|p| p.1).fold(0.0, f64::max)
+}
+
+impl CompareRow {
+    /// The noise level `sigma`, if it was run.
+    pub fn noise_at(&self, sigma: f64) -> Option<&NoiseLevel> {
+        self.noise.iter().find(|l| l.sigma == sigma)
+    }
+
+    /// Cycles of the range that exist, and of those the ones the walk settled on.
+    pub fn range_counts(&self) -> (usize, usize) {
+        let exist = self.range.iter().filter(|r| r.outcome.is_some()).count();
+        let settled = self
+            .range
+            .iter()
+            .filter(|r| r.outcome.as_ref().is_some_and(|o| o.converged))
+            .count();
+        (exist, settled)
+    }
+
+    /// Worst and best phase of the outward and the inward push `(out_worst, out_best,
+    /// in_worst, in_best)` (m/s).
+    pub fn push_extremes(&self) -> [f64; 4] {
+        [
+            min_of(&self.push_outward),
+            max_of(&self.push_outward),
+            min_of(&self.push_inward),
+            max_of(&self.push_inward),
+        ]
+    }
+}
+
+/// Everything [`compare`] measured.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CompareReport {
+    /// What was run.
+    pub spec: CompareSpec,
+    /// The reference cycle.
+    pub cycle: LimitCycle,
+    /// One row per controller, in [`ControllerKind::ALL`] order.
+    pub rows: Vec<CompareRow>,
+    /// The pole and LQR designs.
+    pub designs: Vec<Design>,
+    /// The spectral radius along the family.
+    pub eigen: Vec<EigenCurve>,
+    /// Traces from the perturbed cycle, one per controller.
+    pub traces: Vec<Trace>,
+}
+
+/// Runs every analysis for every controller on the same cases. The sweeps' resumable CSV
+/// files go to `csv_dir` (`region_<c>.csv`, `mismatch/region_<c>.csv`, `push_<c>.csv`,
+/// `family_<c>.csv`, `noise_<c>.csv`) if given; `progress(label, done, total)` follows each
+/// sweep.
+pub fn compare(
+    spec: &CompareSpec,
+    csv_dir: Option<&Path>,
+    progress: &(dyn Fn(&str, usize, usize) + Sync),
+) -> Result<CompareReport, ControlError> {
+    let w = spec.walker.validated()?;
+    let c = find_cycle(
+        &w,
+        spec.u,
+        SpeedSpec::HipRate(spec.hip_rate),
+        &CycleOptions::default(),
+    )?;
+    let ctrls = all_controllers(&w, &w, &c)?;
+    let mismatched = SimpleWalker {
+        gravity: w.gravity * (1.0 + spec.gravity_mismatch),
+        ..w
+    };
+    let ctrls_mm = all_controllers(&w, &mismatched, &c)?;
+    let file = |sub: &str, name: String| csv_dir.map(|d| d.join(sub).join(name));
+    if let Some(d) = csv_dir {
+        for sub in ["", "mismatch"] {
+            let dir = d.join(sub);
+            std::fs::create_dir_all(&dir).map_err(|e| ControlError::Io {
+                path: dir.display().to_string(),
+                message: e.to_string(),
+            })?;
+        }
+    }
+    let mut rows = Vec::new();
+    for ((ctrl, _), (ctrl_mm, _)) in ctrls.iter().zip(&ctrls_mm) {
+        let name = ctrl.name();
+        let follow = |label: String| {
+            move |done: usize, total: usize| {
+                progress(&label, done, total);
+                true
+            }
+        };
+        let csv = file("", format!("region_{name}.csv"));
+        let region = region_map(
+            &w,
+            &c,
+            ctrl,
+            &spec.region,
+            csv.as_deref(),
+            &follow(format!("region {name}")),
+        )?;
+        let csv = file("mismatch", format!("region_{name}.csv"));
+        let region_mismatch = region_map(
+            &w,
+            &c,
+            ctrl_mm,
+            &spec.region,
+            csv.as_deref(),
+            &follow(format!("region {name}")),
+        )?;
+        let csv = file("", format!("push_{name}.csv"));
+        let pushes: Vec<_> = sweep::push_survival(
+            &w,
+            &c,
+            ctrl,
+            &spec.push_phases,
+            spec.push_steps,
+            spec.push_max,
+            csv.as_deref(),
+            &follow(format!("push {name}")),
+        )?
+        .into_iter()
+        .flatten()
+        .collect();
+        let np = spec.push_phases.len();
+        let curve = |sign: usize| -> Vec<(f64, f64)> {
+            pushes[sign * np..(sign + 1) * np]
+                .iter()
+                .map(|p| (p.phase, p.max_push))
+                .collect()
+        };
+        let csv = file("", format!("family_{name}.csv"));
+        let range: Vec<_> = sweep::family_range(
+            &w,
+            spec.u[0],
+            &spec.range_hip_rates,
+            &spec.range_u2,
+            ctrl,
+            spec.range_steps,
+            spec.range_perturb,
+            csv.as_deref(),
+            &follow(format!("family {name}")),
+        )?
+        .into_iter()
+        .flatten()
+        .collect();
+        let csv = file("", format!("noise_{name}.csv"));
+        let noise = sweep::noise_robustness(
+            &w,
+            &c,
+            ctrl,
+            &spec.noise_sigmas,
+            spec.noise_runs,
+            spec.noise_steps,
+            spec.noise_seed,
+            false,
+            csv.as_deref(),
+            &follow(format!("noise {name}")),
+        )?;
+        rows.push(CompareRow {
+            controller: name,
+            region,
+            region_mismatch,
+            push_outward: curve(0),
+            push_inward: curve(1),
+            range,
+            noise: noise_levels(&noise, &spec.noise_sigmas, spec.noise_runs),
+        });
+    }
+    let designs: Vec<Design> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
+    let eigen = eigen_vs_speed(&w, spec.u, &spec.eigen_hip_rates, &designs);
+    let mut x0 = c.x_star;
+    x0[3] += spec.trace_perturb;
+    let traces = ctrls
+        .iter()
+        .map(|(ct, _)| trace(&w, &c, ct, &x0, spec.trace_steps, &Default::default()))
+        .collect();
+    Ok(CompareReport {
+        spec: spec.clone(),
+        cycle: c,
+        rows,
+        designs,
+        eigen,
+        traces,
+    })
+}
+
+/// The noise sweep's cells grouped by level, each labelled by its sigma.
+pub fn noise_levels(cells: &[Option<NoiseCell>], sigmas: &[f64], runs: usize) -> Vec<NoiseLevel> {
+    let means = sweep::mean_steps(cells, sigmas, runs);
+    sigmas
+        .iter()
+        .zip(means)
+        .enumerate()
+        .map(|(l, (&sigma, mean_steps))| NoiseLevel {
+            sigma,
+            mean_steps,
+            steps_taken: cells[l * runs..(l + 1) * runs]
+                .iter()
+                .flatten()
+                .map(|c| c.steps_taken)
+                .collect(),
+        })
+        .collect()
+}
+
+/// The cycles of `walker` at every foot placement `(u1, u2)` of `hips x splays` and every
+/// member `specs` of each family (continuation along `specs`), the placements in
+/// parallel: one row per placement, `u1` slowest.
+pub fn family_grid(
+    walker: &SimpleWalker,
+    hips: &[f64],
+    splays: &[f64],
+    specs: &[SpeedSpec],
+) -> Vec<(
+    [f64; 2],
+    Vec<Result<LimitCycle, strider_simple::SimpleError>>,
+)> {
+    use rayon::prelude::*;
+    let grid: Vec<[f64; 2]> = hips
+        .iter()
+        .flat_map(|&u1| splays.iter().map(move |&u2| [u1, u2]))
+        .collect();
+    let opts = CycleOptions::default();
+    grid.par_iter()
+        .map(|&u| (u, family(walker, u, specs, &opts)))
+        .collect()
+}
+
+/// What `strider demo` studies on the simple walker. `Default` is the demo.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DemoSpec {
+    /// The walker.
+    pub walker: SimpleWalker,
+    /// The cycle's foot placement (rad).
+    pub u: [f64; 2],
+    /// The cycle's post-impact hip rate (rad/s).
+    pub hip_rate: f64,
+    /// Steps of the open-loop walk (the controlled walks take at least 10).
+    pub steps: usize,
+    /// Trajectory sample interval of the open-loop walk (s).
+    pub sample_dt: f64,
+    /// The push of the controlled walks.
+    pub push: crate::sim::Push,
+    /// The coarse stability-region map (linear symmetry rule).
+    pub region: RegionSpec,
+    /// Hip rates of the spectral radius along the family (rad/s).
+    pub eigen_hip_rates: Vec<f64>,
+    /// Noise level of the survival curves.
+    pub survival_sigma: f64,
+    /// Seeded runs of the survival curves.
+    pub survival_runs: usize,
+    /// Most steps of a survival run.
+    pub survival_steps: usize,
+    /// Seed of the survival runs.
+    pub survival_seed: u64,
+    /// Steps of the animated walk (the linear symmetry rule, pushed).
+    pub animation_steps: usize,
+    /// Time between animation frames (s).
+    pub frame_dt: f64,
+}
+
+impl Default for DemoSpec {
+    fn default() -> Self {
+        DemoSpec {
+            walker: SimpleWalker::default(),
+            u: [-0.3, 0.05],
+            hip_rate: 1.2,
+            steps: 20,
+            sample_dt: 0.01,
+            push: crate::sim::Push {
+                step: 3,
+                phase: 0.3,
+                dv: 0.04,
+            },
+            region: RegionSpec {
+                grid: 31,
+                dh: (-0.3, 0.3),
+                ds: (-0.3, 0.3),
+                steps: 30,
+            },
+            eigen_hip_rates: (0..15).map(|i| 0.8 + 0.08 * i as f64).collect(),
+            survival_sigma: 0.01,
+            survival_runs: 20,
+            survival_steps: 60,
+            survival_seed: 1,
+            animation_steps: 12,
+            // 12.5 frames per second keeps the GIF quick to encode.
+            frame_dt: 0.08,
+        }
+    }
+}
+
+/// One frame of the demo's animated walk: the walker's points in the world (m).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AnimationFrame {
+    /// Time (s).
+    pub t: f64,
+    /// The hip.
+    pub hip: [f64; 3],
+    /// The stance foot.
+    pub stance_foot: [f64; 3],
+    /// The swing foot (the massless leg at its placement angles through the step).
+    pub swing_foot: [f64; 3],
+    /// The footprints so far.
+    pub footprints: Vec<[f64; 3]>,
+}
+
+/// The open-loop walk of the demo.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OpenLoopWalk {
+    /// Its steps.
+    pub records: Vec<StepRecord>,
+    /// Its trajectory `(t, hip in the world, stance state)`.
+    pub samples: Vec<(f64, [f64; 3], [f64; 4])>,
+    /// How it ended.
+    pub summary: strider_simple::WalkSummary,
+}
+
+/// What the demo measured on the simple walker.
+#[derive(Clone, Debug)]
+pub struct DemoStudy {
+    /// What was run.
+    pub spec: DemoSpec,
+    /// The limit cycle.
+    pub cycle: LimitCycle,
+    /// The open-loop walk from it.
+    pub open_loop: OpenLoopWalk,
+    /// The cycle's stride sampled 400 times (the phase planes).
+    pub stride: Vec<[f64; 4]>,
+    /// The disturbance of the controlled walks.
+    pub push: Disturbances,
+    /// The controlled walks, one per controller.
+    pub traces: Vec<Trace>,
+    /// The animated walk's controller.
+    pub animated: String,
+    /// Its frames.
+    pub frames: Vec<AnimationFrame>,
+    /// The pole and LQR designs.
+    pub designs: Vec<Design>,
+    /// The spectral radius along the family.
+    pub eigen: Vec<EigenCurve>,
+    /// The coarse region map of the linear symmetry rule.
+    pub region: RegionReport,
+    /// Survival at the noise level, per controller.
+    pub survival: Vec<(String, NoiseLevel)>,
+}
+
+/// Runs the demo's simple-walker study; the region map resumes from `region_csv` if given.
+pub fn demo_study(
+    spec: &DemoSpec,
+    region_csv: Option<&Path>,
+    progress: sweep::Progress<'_>,
+) -> Result<DemoStudy, ControlError> {
+    let w = spec.walker.validated()?;
+    let u = spec.u;
+    let c = find_cycle(
+        &w,
+        u,
+        SpeedSpec::HipRate(spec.hip_rate),
+        &CycleOptions::default(),
+    )?;
+    let mut records = Vec::new();
+    let mut samples = Vec::new();
+    let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| samples.push((t, hip, *x));
+    let summary = strider_simple::walk(
+        &w,
+        &c.x_star,
+        spec.steps,
+        &strider_simple::WalkOptions {
+            midstance: true,
+            ..Default::default()
+        },
+        |_, _| u,
+        |r| records.push(*r),
+        Some((spec.sample_dt, &mut obs)),
+    );
+    let mut stride = Vec::new();
+    let mut on_stride = |_t: f64, x: &[f64; 4]| stride.push(*x);
+    strider_hybrid::stride_observed(
+        &w,
+        &c.x_star,
+        &c.u_star,
+        &Default::default(),
+        Some((c.step_time / 400.0, &mut on_stride)),
+    )
+    .map_err(|f| {
+        ControlError::Design(format!(
+            "the cycle's own stride fell: {}",
+            strider_simple::describe_fall(&f.cause)
+        ))
+    })?;
+    let ctrls = all_controllers(&w, &w, &c)?;
+    let push = Disturbances {
+        push: Some(spec.push),
+        ..Default::default()
+    };
+    let steps = spec.steps.max(10);
+    let traces = ctrls
+        .iter()
+        .map(|(ct, _)| trace(&w, &c, ct, &c.x_star, steps, &push))
+        .collect();
+    let linear = ctrls
+        .iter()
+        .map(|(ct, _)| ct)
+        .find(|ct| ct.name() == "symmetry-linear")
+        .ok_or_else(|| ControlError::Design("no symmetry-linear controller".into()))?;
+    let frames = animation(
+        &w,
+        &c,
+        linear,
+        &push,
+        spec.animation_steps.min(steps),
+        spec.frame_dt,
+    );
+    let designs: Vec<Design> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
+    let eigen = eigen_vs_speed(&w, u, &spec.eigen_hip_rates, &designs);
+    let region = region_map(&w, &c, linear, &spec.region, region_csv, progress)?;
+    let mut survival = Vec::new();
+    for (ct, _) in &ctrls {
+        let cells = sweep::noise_robustness(
+            &w,
+            &c,
+            ct,
+            &[spec.survival_sigma],
+            spec.survival_runs,
+            spec.survival_steps,
+            spec.survival_seed,
+            false,
+            None,
+            &sweep::no_progress,
+        )?;
+        let level = noise_levels(&cells, &[spec.survival_sigma], spec.survival_runs);
+        survival.push((ct.name(), level.into_iter().next().expect("one level")));
+    }
+    Ok(DemoStudy {
+        spec: spec.clone(),
+        cycle: c,
+        open_loop: OpenLoopWalk {
+            records,
+            samples,
+            summary,
+        },
+        stride,
+        push,
+        traces,
+        animated: linear.name(),
+        frames,
+        designs,
+        eigen,
+        region,
+        survival,
+    })
+}
+
+/// The frames of a controlled walk every `frame_dt` seconds: hip, stance foot, the swing
+/// foot at its placement angles (massless legs), the footprints so far.
+fn animation(
+    w: &SimpleWalker,
+    c: &LimitCycle,
+    ctrl: &AnyController,
+    dist: &Disturbances,
+    steps: usize,
+    frame_dt: f64,
+) -> Vec<AnimationFrame> {
+    let mut samples: Vec<(f64, [f64; 3])> = Vec::new();
+    let mut step_info: Vec<(f64, f64, [f64; 2], strider_simple::World)> = Vec::new();
+    let mut obs = |t: f64, hip: [f64; 3], _x: &[f64; 4]| samples.push((t, hip));
+    let opts = SimOptions {
+        nominal_step_time: c.step_time,
+        ..Default::default()
+    };
+    let mut ctrl = ctrl.clone();
+    simulate(
+        w,
+        &c.x_star,
+        steps,
+        &mut ctrl,
+        dist,
+        &opts,
+        &mut |s| step_info.push((s.t_start, s.step_time, s.u, s.world)),
+        Some((frame_dt, &mut obs)),
+    );
+    let l = w.leg_length;
+    let mut frames = Vec::new();
+    for &(t, hip) in &samples {
+        let Some(&(_, _, u, world)) = step_info
+            .iter()
+            .find(|(t0, dt, _, _)| t >= *t0 && t <= t0 + dt)
+        else {
+            continue;
+        };
+        // The swing leg sits at its placement angles u for the whole step (massless legs).
+        let side = if world.stance_left { 1.0 } else { -1.0 };
+        let e = [
+            u[1].cos() * u[0].sin(),
+            side * u[1].sin(),
+            u[1].cos() * u[0].cos(),
+        ];
+        frames.push(AnimationFrame {
+            t,
+            hip,
+            stance_foot: world.stance_foot,
+            swing_foot: std::array::from_fn(|i| hip[i] - l * e[i]),
+            footprints: step_info
+                .iter()
+                .filter(|s| s.0 <= t)
+                .map(|s| s.3.stance_foot)
+                .collect(),
+        });
+    }
+    frames
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_levels_are_found_by_value_whatever_their_order() {
+        let cells = |sigmas: &[f64]| -> Vec<Option<NoiseCell>> {
+            sigmas
+                .iter()
+                .enumerate()
+                .flat_map(|(l, &sigma)| {
+                    (0..2).map(move |r| {
+                        Some(NoiseCell {
+                            index: 2 * l + r,
+                            sigma,
+                            // Steps taken encode the level's value.
+                            steps_taken: (1000.0 * sigma) as usize + r,
+                            fell: String::new(),
+                        })
+                    })
+                })
+                .collect()
+        };
+        for sigmas in [vec![0.0, 0.01, 0.02], vec![0.02, 0.005, 0.01, 0.0]] {
+            let levels = noise_levels(&cells(&sigmas), &sigmas, 2);
+            let row = CompareRow {
+                controller: "x".into(),
+                region: dummy_region(),
+                region_mismatch: dummy_region(),
+                push_outward: vec![],
+                push_inward: vec![],
+                range: vec![],
+                noise: levels,
+            };
+            let l = row.noise_at(0.01).unwrap();
+            assert_eq!(l.steps_taken, vec![10, 11]);
+            assert_eq!(l.mean_steps, 10.5);
+            assert_eq!(l.surviving(11), 0.5);
+            assert!(row.noise_at(0.03).is_none());
+        }
+    }
+
+    fn dummy_region() -> RegionReport {
+        RegionReport {
+            controller: "x".into(),
+            spec: RegionSpec {
+                grid: 0,
+                dh: (0.0, 0.0),
+                ds: (0.0, 0.0),
+                steps: 0,
+            },
+            cells: vec![],
+            fraction: 0.0,
+            strides: 0,
+            seconds: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_controller_catalogue_builds_every_kind_and_refuses_a_bad_gain() {
+        let w = SimpleWalker::default();
+        let c = cycle_of(&w, [-0.3, 0.05], SpeedSpec::HipRate(1.2)).unwrap();
+        let all = all_controllers(&w, &w, &c).unwrap();
+        let names: Vec<String> = all.iter().map(|(c, _)| c.name()).collect();
+        assert_eq!(names.len(), 5);
+        assert_eq!(all.iter().filter(|(_, d)| d.is_some()).count(), 2);
+        let bad = ControllerSpec {
+            gain: -1.0,
+            ..ControllerSpec::of(ControllerKind::SymmetryLinear)
+        };
+        assert!(matches!(
+            bad.build(&w, &c),
+            Err(ControlError::InvalidParameter { .. })
+        ));
+    }
+}

@@ -1,0 +1,415 @@
+//! Every figure the commands draw (PNG + SVG through `strider-plot`), from the library's
+//! reports.
+
+use std::collections::VecDeque;
+use std::path::Path;
+
+use strider_biped::sim::Sample;
+use strider_biped::JOINT_NAMES;
+use strider_control::study::{
+    CompareReport, CompareRow, DemoStudy, EigenCurve, RegionReport, Trace,
+};
+use strider_plot::{line_chart, Chart, Heatmap, Series, Style};
+use strider_simple::LimitCycle;
+use strider_walk::WalkResult;
+
+/// Hip path from above and the step-to-step convergence (log y) of several traces.
+pub fn trace_figures(out: &Path, traces: &[Trace], title: &str) -> anyhow::Result<()> {
+    let mut series = Vec::new();
+    for t in traces {
+        series.push(Series::new(
+            format!("{} hip", t.name),
+            t.hip.clone(),
+            Style::Line,
+        ));
+        series.push(Series::new(
+            format!("{} feet", t.name),
+            t.feet.clone(),
+            Style::Markers,
+        ));
+    }
+    let mut ch = Chart::new(format!("hip path from above: {title}"), "x (m)", "y (m)");
+    ch.size = (1200, 600);
+    line_chart(&out.join("hip_path"), &ch, &series)?;
+    let conv: Vec<Series> = traces
+        .iter()
+        .map(|t| {
+            Series::new(
+                t.name.clone(),
+                t.change
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, v)| **v > 0.0)
+                    .map(|(k, v)| (k as f64, *v))
+                    .collect(),
+                Style::LineMarkers,
+            )
+        })
+        .collect();
+    let mut ch = Chart::new(
+        format!("step-to-step convergence: {title}"),
+        "step k",
+        "max |x_(k+1) - x_k|",
+    );
+    ch.log_y = true;
+    line_chart(&out.join("convergence"), &ch, &conv)?;
+    Ok(())
+}
+
+/// The closed-loop spectral radius along the family.
+pub fn eigen_figure(stem: &Path, curves: &[EigenCurve]) -> anyhow::Result<()> {
+    let series: Vec<Series> = curves
+        .iter()
+        .map(|c| Series::new(c.name.clone(), c.points.clone(), Style::LineMarkers))
+        .collect();
+    let mut ch = Chart::new(
+        "closed-loop spectral radius along the family (neutral 1s left out; < 1 is stable)",
+        "speed (m/s)",
+        "largest |eigenvalue|",
+    );
+    ch.log_y = true;
+    line_chart(stem, &ch, &series)?;
+    Ok(())
+}
+
+/// A stability-region map as a heatmap `dir/region_<controller>.{png,svg}`.
+pub fn region_figure(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
+    let name = &r.controller;
+    let mut hm = Heatmap::new(
+        format!("stability region: {name} (0 fell, 1 walks, 2 settles)"),
+        "d phi_hip_dot (rad/s)",
+        "d phi_splay_dot (rad/s)",
+        r.spec.dh,
+        r.spec.ds,
+        r.classes(),
+    );
+    hm.value_label = "outcome".into();
+    hm.value_range = Some((0.0, 2.0));
+    strider_plot::heatmap(&dir.join(format!("region_{name}")), &hm)?;
+    Ok(())
+}
+
+/// One controller's range of cycles as a heatmap `dir/family_<controller>`.
+pub fn range_figure(
+    dir: &Path,
+    row: &CompareRow,
+    hip_rates: &[f64],
+    u2s: &[f64],
+) -> anyhow::Result<()> {
+    let name = &row.controller;
+    let values: Vec<Vec<f64>> = (0..u2s.len())
+        .map(|iw| {
+            (0..hip_rates.len())
+                .map(|ih| {
+                    row.range[iw * hip_rates.len() + ih]
+                        .outcome
+                        .as_ref()
+                        .map_or(f64::NAN, |o| o.class())
+                })
+                .collect()
+        })
+        .collect();
+    let mut hm = Heatmap::new(
+        format!("range of cycles: {name} (grey: no cycle; 0 fell, 1 walks, 2 settles)"),
+        "phi_hip_dot* (rad/s)",
+        "u2 (rad)",
+        (hip_rates[0], *hip_rates.last().expect("non-empty")),
+        (u2s[0], *u2s.last().expect("non-empty")),
+        values,
+    );
+    hm.value_range = Some((0.0, 2.0));
+    hm.value_label = "outcome".into();
+    strider_plot::heatmap(&dir.join(format!("family_{name}")), &hm)?;
+    Ok(())
+}
+
+/// Survival curves: the fraction of runs still walking after each step.
+pub fn survival_figure(
+    stem: &Path,
+    title: String,
+    curves: &[(String, &strider_control::study::NoiseLevel)],
+    steps: usize,
+) -> anyhow::Result<()> {
+    let series: Vec<Series> = curves
+        .iter()
+        .map(|(name, level)| {
+            Series::new(
+                name.clone(),
+                (0..=steps)
+                    .map(|k| (k as f64, level.surviving(k)))
+                    .collect(),
+                Style::Line,
+            )
+        })
+        .collect();
+    let ch = Chart::new(title, "step", "fraction still walking");
+    line_chart(stem, &ch, &series)?;
+    Ok(())
+}
+
+/// The comparison's figures: every controller's region and range maps, pushes vs phase,
+/// noise robustness, survival, the spectral radius along the family, and the traces.
+pub fn compare_figures(out: &Path, r: &CompareReport) -> anyhow::Result<()> {
+    let s = &r.spec;
+    let mut push_series = Vec::new();
+    let mut noise_series = Vec::new();
+    let mut survival = Vec::new();
+    for row in &r.rows {
+        region_figure(out, &row.region)?;
+        region_figure(&out.join("mismatch"), &row.region_mismatch)?;
+        range_figure(out, row, &s.range_hip_rates, &s.range_u2)?;
+        let name = &row.controller;
+        push_series.push(Series::new(
+            format!("{name} outward"),
+            row.push_outward.clone(),
+            Style::LineMarkers,
+        ));
+        push_series.push(Series::new(
+            format!("{name} inward"),
+            row.push_inward.clone(),
+            Style::Dashed,
+        ));
+        noise_series.push(Series::new(
+            name.clone(),
+            row.noise.iter().map(|l| (l.sigma, l.mean_steps)).collect(),
+            Style::LineMarkers,
+        ));
+        if let Some(level) = row.noise_at(s.survival_sigma) {
+            survival.push((name.clone(), level));
+        }
+    }
+    let mut ch = Chart::new(
+        format!(
+            "largest sideways push survived ({} steps after)",
+            s.push_steps
+        ),
+        "phase of the step",
+        "push dv (m/s)",
+    );
+    ch.size = (1100, 650);
+    line_chart(&out.join("push_vs_phase"), &ch, &push_series)?;
+    survival_figure(
+        &out.join("survival"),
+        format!(
+            "survival at noise sigma = {} ({} seeded runs)",
+            s.survival_sigma, s.noise_runs
+        ),
+        &survival,
+        s.noise_steps,
+    )?;
+    let ch = Chart::new(
+        format!(
+            "noise robustness ({} runs, max {} steps)",
+            s.noise_runs, s.noise_steps
+        ),
+        "noise sigma (rad/s on rates, rad on placement)",
+        "mean steps to fall",
+    );
+    line_chart(&out.join("noise"), &ch, &noise_series)?;
+    eigen_figure(&out.join("eigen_vs_speed"), &r.eigen)?;
+    trace_figures(
+        out,
+        &r.traces,
+        &format!("d phi_splay_dot = {} rad/s at the start", s.trace_perturb),
+    )
+}
+
+/// The limit cycle in its two phase planes, one step from impact to impact.
+pub fn phase_planes(out: &Path, c: &LimitCycle, pts: &[[f64; 4]]) -> anyhow::Result<()> {
+    let panel = |title: &str, xl: &str, yl: &str, i: usize, j: usize| {
+        let line: Vec<(f64, f64)> = pts.iter().map(|x| (x[i], x[j])).collect();
+        let ends = vec![
+            (c.x_star[i], c.x_star[j]),
+            (pts[pts.len() - 1][i], pts[pts.len() - 1][j]),
+        ];
+        (
+            Chart::new(title, xl, yl),
+            vec![
+                Series::new("stance phase", line, Style::Line),
+                Series::new("after / before impact", ends, Style::Markers),
+            ],
+        )
+    };
+    let panels = [
+        panel("sagittal", "phi_hip (rad)", "phi_hip_dot (rad/s)", 0, 1),
+        panel("lateral", "phi_splay (rad)", "phi_splay_dot (rad/s)", 2, 3),
+    ];
+    strider_plot::grid_of_charts(
+        &out.join("cycle_phase_planes"),
+        "limit cycle in the phase planes (one step; the impact jumps back to x*)",
+        &panels,
+        2,
+    )?;
+    Ok(())
+}
+
+/// The demo's animated walk as a GIF: the walker from the side and from the front, the
+/// camera following the hip, footprints left behind. Returns the number of frames.
+pub fn walk_animation(path: &Path, d: &DemoStudy, caption: &str) -> anyhow::Result<usize> {
+    use strider_plot::{AnimContent, AnimFrame, AnimPanel};
+    let frames: Vec<AnimFrame> = d
+        .frames
+        .iter()
+        .map(|f| {
+            let (hip, foot, swing) = (f.hip, f.stance_foot, f.swing_foot);
+            let view = |a: usize, b: usize, half: f64| AnimContent {
+                lines: vec![
+                    (vec![(foot[a], foot[b]), (hip[a], hip[b])], 0),
+                    (vec![(hip[a], hip[b]), (swing[a], swing[b])], 1),
+                    (vec![(hip[a] - 3.0, 0.0), (hip[a] + 3.0, 0.0)], 7),
+                ],
+                dots: f
+                    .footprints
+                    .iter()
+                    .map(|p| ((p[a], p[b]), 4, 7))
+                    .chain(std::iter::once(((hip[a], hip[b]), 9, 3)))
+                    .collect(),
+                view: Some(((hip[a] - half, hip[a] + half), (-0.1, 1.2))),
+            };
+            AnimFrame {
+                caption: format!("{} controller, {caption}: t = {:.2} s", d.animated, f.t),
+                panels: vec![view(0, 2, 1.0), view(1, 2, 0.6)],
+            }
+        })
+        .collect();
+    let panel = |title: &str, x_label: &str, x_range| AnimPanel {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: "z (m)".into(),
+        x_range,
+        y_range: (-0.1, 1.2),
+    };
+    let panels = [
+        panel("from the side", "x (m)", (-1.0, 1.0)),
+        panel("from the front", "y (m)", (-0.6, 0.6)),
+    ];
+    let delay_ms = (d.spec.frame_dt * 1000.0).round() as u32; // real time
+    strider_plot::animation_gif(path, &panels, &frames, delay_ms, (720, 360))?;
+    Ok(frames.len())
+}
+
+/// What a biped walk's figures need of its samples: the last few seconds, and a decimated
+/// torso path and actuator power.
+pub struct Recorder {
+    recent: VecDeque<Sample>,
+    keep: f64,
+    path: Vec<(f64, f64)>,
+    last_path_t: f64,
+    power: Vec<(f64, f64)>,
+}
+
+impl Recorder {
+    /// Keeps the last 4 s, and a path and power point every 20 ms.
+    pub fn new() -> Self {
+        Recorder {
+            recent: VecDeque::new(),
+            keep: 4.0,
+            path: Vec::new(),
+            last_path_t: f64::NEG_INFINITY,
+            power: Vec::new(),
+        }
+    }
+
+    /// Records one sample.
+    pub fn add(&mut self, s: &Sample) {
+        self.recent.push_back(s.clone());
+        while self.recent.front().is_some_and(|f| s.t - f.t > self.keep) {
+            self.recent.pop_front();
+        }
+        if s.t - self.last_path_t >= 0.02 {
+            self.path.push((s.q[0], s.q[1]));
+            let p: f64 = (0..8)
+                .map(|j| (s.actuator_torques[j] * s.v[6 + j]).abs())
+                .sum();
+            self.power.push((s.t, p));
+            self.last_path_t = s.t;
+        }
+    }
+}
+
+/// A biped walk's figures: joint angles over the last stride, the torso path from above
+/// with the footprints, the normal forces, the actuator power.
+pub fn walk_figures(dir: &Path, rec: &Recorder, result: &WalkResult) -> anyhow::Result<()> {
+    let n = result.steps.len();
+    let t_end = rec.recent.back().map_or(0.0, |s| s.t);
+    let t_stride = if n >= 2 {
+        result.steps[n - 2].t_start
+    } else {
+        rec.recent.front().map_or(0.0, |s| s.t)
+    };
+    let stride: Vec<&Sample> = rec.recent.iter().filter(|s| s.t >= t_stride).collect();
+    let series: Vec<Series> = [0usize, 2, 3, 4, 6, 7]
+        .iter()
+        .map(|&j| {
+            Series::new(
+                JOINT_NAMES[j],
+                stride
+                    .iter()
+                    .map(|s| (s.t - t_stride, s.q[7 + j]))
+                    .collect(),
+                if j < 4 { Style::Line } else { Style::Dashed },
+            )
+        })
+        .collect();
+    line_chart(
+        &dir.join("joint_angles"),
+        &Chart::new(
+            "Joint angles over the last stride",
+            "time in stride (s)",
+            "angle (rad)",
+        ),
+        &series,
+    )?;
+    path_figure(dir, rec, result)?;
+    force_and_power_figures(dir, rec, t_end)
+}
+
+/// The torso path from above with the footprints.
+fn path_figure(dir: &Path, rec: &Recorder, result: &WalkResult) -> anyhow::Result<()> {
+    let mut feet = [Vec::new(), Vec::new()];
+    for td in &result.footfalls {
+        feet[td.stance.index()].push((td.ankle[0], td.ankle[1]));
+    }
+    let mut chart = Chart::new("Torso path from above, with footprints", "x (m)", "y (m)");
+    chart.equal_aspect = true;
+    chart.size = (1200, 500);
+    line_chart(
+        &dir.join("path_from_above"),
+        &chart,
+        &[
+            Series::new("torso", rec.path.clone(), Style::Line),
+            Series::new("left foot", feet[0].clone(), Style::Markers),
+            Series::new("right foot", feet[1].clone(), Style::Markers),
+        ],
+    )?;
+    Ok(())
+}
+
+/// The normal forces over the last 3 s and the actuator power.
+fn force_and_power_figures(dir: &Path, rec: &Recorder, t_end: f64) -> anyhow::Result<()> {
+    let window: Vec<&Sample> = rec.recent.iter().filter(|s| s.t >= t_end - 3.0).collect();
+    let normal = |k: usize| -> Vec<(f64, f64)> {
+        window
+            .iter()
+            .map(|s| (s.t, s.feet[k].force.normal))
+            .collect()
+    };
+    line_chart(
+        &dir.join("contact_forces"),
+        &Chart::new("Normal forces", "time (s)", "normal force (N)"),
+        &[
+            Series::new("left", normal(0), Style::Line),
+            Series::new("right", normal(1), Style::Line),
+        ],
+    )?;
+    line_chart(
+        &dir.join("power"),
+        &Chart::new(
+            "Actuator power sum |tau omega| (20 ms samples)",
+            "time (s)",
+            "power (W)",
+        ),
+        &[Series::new("power", rec.power.clone(), Style::Line)],
+    )?;
+    Ok(())
+}
