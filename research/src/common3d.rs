@@ -37,6 +37,17 @@ pub fn from_env(steps: usize) -> (WalkParams, RunOptions, Placement) {
         });
     }
     let placement = placement_from_env();
+    (params, run_options_from_env(steps), placement)
+}
+
+/// The run's options the environment asks for (`RAMP`/`RKP`/`RKD`,
+/// `PUSHDV`/`PUSHSTEP`/`PUSHPHASE`, `V0`, `ANGLE`, `NOISE`, `SEED`) over the defaults.
+pub fn run_options_from_env(steps: usize) -> RunOptions {
+    let set = |v: &mut f64, k: &str| {
+        if let Some(x) = env(k) {
+            *v = x;
+        }
+    };
     let mut opts = RunOptions {
         steps,
         ..Default::default()
@@ -61,7 +72,7 @@ pub fn from_env(steps: usize) -> (WalkParams, RunOptions, Placement) {
     if let Some(s) = env("SEED") {
         opts.disturbances.seed = s as u64;
     }
-    (params, opts, placement)
+    opts
 }
 
 /// The placement rule of `PLACE` (fixed splays if unset).

@@ -15,7 +15,7 @@ use strider_biped::{AlignerParams, Biped, SimulationOptions};
 use strider_walk::lqr::GaitFamily;
 use strider_walk::{
     walk_with, GaitState, Placement, PlacementHook, RunOptions, SectionEvent, StepPolicy,
-    WalkParams, WalkResult,
+    TorsoPush, WalkDisturbances, WalkParams, WalkResult,
 };
 
 /// The `i`-th command-line argument (1 = the first), parsed, or `default`.
@@ -94,4 +94,131 @@ pub fn walk_policy(
 /// Steps a walk took (0 if it was refused).
 pub fn steps_taken(r: &Option<WalkResult>) -> usize {
     r.as_ref().map_or(0, |r| r.steps_taken)
+}
+
+/// The run options of the sweeps: `steps` steps without output samples, a step longer than
+/// 2 s counting as a fall, the disturbances `disturbances`.
+pub fn sweep_options(steps: usize, disturbances: WalkDisturbances) -> RunOptions {
+    RunOptions {
+        steps,
+        simulation: no_samples(),
+        max_step_time: 2.0,
+        disturbances,
+        ..Default::default()
+    }
+}
+
+/// Seeded per-step noise of `sigma` (m/s) and nothing else.
+pub fn noise(sigma: f64, seed: u64) -> WalkDisturbances {
+    WalkDisturbances {
+        noise: sigma,
+        seed,
+        push: None,
+    }
+}
+
+/// One sideways push of `dvy` (m/s) at `phase` of step `step`, and nothing else.
+pub fn push(step: usize, phase: f64, dvy: f64) -> WalkDisturbances {
+    WalkDisturbances {
+        push: Some(TorsoPush::sideways(step, phase, dvy)),
+        ..Default::default()
+    }
+}
+
+/// Steps taken and the fall's reason (`"error"` for a refused walk, empty if it did not
+/// fall), for CSV.
+pub fn outcome(r: &Option<WalkResult>) -> (usize, String) {
+    r.as_ref().map_or((0, "error".to_string()), |r| {
+        (
+            r.steps_taken,
+            r.fell
+                .as_ref()
+                .map_or(String::new(), |f| f.reason.to_string()),
+        )
+    })
+}
+
+/// Steps to fall vs aligner stiffness (`kd = 1.3 sqrt(kp)`, [`aligner`]) for each named
+/// placement rule from the push start: `seeds` runs of at most `steps` steps with per-step
+/// noise `sigma` at the 3D parameters with `splay`, in parallel. Prints CSV
+/// `controller,aligner_kp,aligner_kd,seed,steps_taken,fell_reason`.
+pub fn aligner_sweep(
+    controllers: &[(&str, Placement)],
+    kps: &[f64],
+    seeds: u64,
+    steps: usize,
+    splay: f64,
+    sigma: f64,
+) {
+    use rayon::prelude::*;
+    let biped = Biped::new(strider_biped::BipedConfig::default()).expect("default model");
+    let mut cells = Vec::new();
+    for &(name, rule) in controllers {
+        for &kp in kps {
+            for seed in 0..seeds {
+                cells.push((name, rule, kp, seed));
+            }
+        }
+    }
+    let rows: Vec<String> = cells
+        .par_iter()
+        .map(|&(name, rule, kp, seed)| {
+            let mut p = WalkParams::three_d();
+            p.splay = splay;
+            p.aligner = aligner(kp);
+            // The sweeps of docs/biped.md use the default longest step (3 s).
+            let o = RunOptions {
+                max_step_time: RunOptions::default().max_step_time,
+                ..sweep_options(steps, noise(sigma, seed))
+            };
+            let (n, why) = outcome(&walk_rule(&biped, &p, &o, rule));
+            format!("{name},{kp},{:.3},{seed},{n},{why}", p.aligner.kd)
+        })
+        .collect();
+    println!("controller,aligner_kp,aligner_kd,seed,steps_taken,fell_reason");
+    for r in rows {
+        println!("{r}");
+    }
+}
+
+/// A search's progress line per generation on stderr (best cost, evaluations, time since
+/// `t0`, the best knob values to `digits` decimals).
+pub fn print_generation(
+    t0: std::time::Instant,
+    digits: i32,
+) -> impl FnMut(&strider_search::Generation) {
+    let scale = 10f64.powi(digits);
+    move |g| {
+        eprintln!(
+            "gen {:3} best {:+.4} evals {} t {:.0}s {:?}",
+            g.generation,
+            g.best_cost,
+            g.evaluations,
+            t0.elapsed().as_secs_f64(),
+            g.best
+                .iter()
+                .map(|v| (v * scale).round() / scale)
+                .collect::<Vec<_>>()
+        )
+    }
+}
+
+/// The best knob values as `name = value` lines (TOML-ready).
+pub fn print_best(r: &strider_search::SearchResult) {
+    for (k, v) in r.knobs.iter().zip(&r.best) {
+        println!("{} = {v}", k.name);
+    }
+}
+
+/// Steps survived by `runs(sigma, seed)` at each noise level over seeds `0..seeds`, in
+/// parallel, printed one line per level.
+pub fn print_noise_runs(sigmas: &[f64], seeds: u64, runs: impl Fn(f64, u64) -> usize + Sync) {
+    use rayon::prelude::*;
+    for &sigma in sigmas {
+        let res: Vec<usize> = (0..seeds)
+            .into_par_iter()
+            .map(|seed| runs(sigma, seed))
+            .collect();
+        println!("noise {sigma}: steps {res:?}");
+    }
 }

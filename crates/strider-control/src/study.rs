@@ -851,6 +851,12 @@ pub fn noise_levels(cells: &[Option<NoiseCell>], sigmas: &[f64], runs: usize) ->
         .collect()
 }
 
+/// One foot placement's family: the cycle at each member, or why there is none.
+pub type FamilyRow = (
+    [f64; 2],
+    Vec<Result<LimitCycle, strider_simple::SimpleError>>,
+);
+
 /// The cycles of `walker` at every foot placement `(u1, u2)` of `hips x splays` and every
 /// member `specs` of each family (continuation along `specs`), the placements in
 /// parallel: one row per placement, `u1` slowest.
@@ -859,10 +865,7 @@ pub fn family_grid(
     hips: &[f64],
     splays: &[f64],
     specs: &[SpeedSpec],
-) -> Vec<(
-    [f64; 2],
-    Vec<Result<LimitCycle, strider_simple::SimpleError>>,
-)> {
+) -> Vec<FamilyRow> {
     use rayon::prelude::*;
     let grid: Vec<[f64; 2]> = hips
         .iter()

@@ -55,7 +55,7 @@ fn guard(x: &[f64; 4]) -> f64 {
 /// Brent on `[a, b]`, stopping when the half-bracket is below `max(1e-14, 1e-12 |b|)`: the
 /// rule `differential-equations`' `EventSolout` uses, so every method here stops alike.
 fn brent(fun: impl FnMut(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64) -> f64 {
-    strider_hybrid::brent(fun, a, b, fa, fb, 1e-12, 1e-14)
+    strider_numerics::brent(fun, a, b, fa, fb, 1e-12, 1e-14)
 }
 
 /// Result of one integration to the event: (t_event, x_event, rhs evaluations, accepted steps).

@@ -235,7 +235,7 @@ mod tests {
             Err(RiccatiError::Shape(_))
         ));
         assert!(matches!(
-            periodic_dare(&[a.clone()], &[], &q, &r),
+            periodic_dare(std::slice::from_ref(&a), &[], &q, &r),
             Err(RiccatiError::Shape(_))
         ));
     }

@@ -211,7 +211,7 @@ pub struct WalkResult {
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
 pub struct GaitSummary {
     /// Steps averaged.
-    pub steps: usize,
+    pub averaged_steps: usize,
     /// Mean step time (s).
     pub step_time: f64,
     /// Mean step length (m).
@@ -252,7 +252,7 @@ impl WalkResult {
         let mean = |f: &dyn Fn(&StepMetrics) -> f64| s.iter().map(|m| f(m)).sum::<f64>() / n as f64;
         let max = |f: &dyn Fn(&StepMetrics) -> f64| s.iter().map(|m| f(m)).fold(f64::MIN, f64::max);
         GaitSummary {
-            steps: n,
+            averaged_steps: n,
             step_time: mean(&|m| m.step_time),
             step_length: mean(&|m| m.step_length),
             speed: mean(&|m| m.speed),

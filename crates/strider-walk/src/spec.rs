@@ -165,8 +165,8 @@ pub enum Start {
     FamilyGait,
     /// A given state at a section (e.g. a periodic gait's).
     State {
-        /// The state.
-        state: GaitState,
+        /// The state (boxed: a state is 29 numbers and a mode).
+        state: Box<GaitState>,
         /// Its section.
         at: SectionEvent,
     },
@@ -344,30 +344,9 @@ pub struct WalkOverview {
     pub fell: Option<FallReport>,
     /// Simulated time (s).
     pub duration: f64,
-    /// Mean step time (s).
-    pub step_time: f64,
-    /// Mean step length (m).
-    pub step_length: f64,
-    /// Mean speed (m/s).
-    pub speed: f64,
-    /// Mean clearance (m).
-    pub clearance: f64,
-    /// Mean actuator power (W).
-    pub mean_power: f64,
-    /// Mean positive actuator power (W).
-    pub positive_power: f64,
-    /// Largest peak power (W).
-    pub peak_power: f64,
-    /// Mean power / (m g speed).
-    pub specific_resistance: f64,
-    /// Mean floor dissipation per step (J).
-    pub floor_dissipation: f64,
-    /// Largest stance penetration (m).
-    pub penetration: f64,
-    /// Largest hip drop (m).
-    pub hip_drop: f64,
-    /// Steps averaged.
-    pub averaged_steps: usize,
+    /// The means (and extremes) over the steps after the start-up.
+    #[serde(flatten)]
+    pub gait: GaitSummary,
     /// Integrator counters.
     pub integrator: SimStats,
     /// The LQR's keys, for a walk under it.
@@ -376,26 +355,14 @@ pub struct WalkOverview {
 }
 
 impl WalkOverview {
-    /// The summary of `result` (walked in `mode`), with the LQR's keys if `lqr` is given.
+    /// The overview of `result` (walked in `mode`), with the LQR's keys if `lqr` is given.
     pub fn of(result: &WalkResult, mode: WalkMode, lqr: Option<&LqrRun>) -> Self {
-        let g: GaitSummary = result.summary(result.steps.len().min(4));
         WalkOverview {
             mode,
             steps_taken: result.steps_taken,
             fell: result.fell.clone(),
             duration: result.duration,
-            step_time: g.step_time,
-            step_length: g.step_length,
-            speed: g.speed,
-            clearance: g.clearance,
-            mean_power: g.mean_power,
-            positive_power: g.positive_power,
-            peak_power: g.peak_power,
-            specific_resistance: g.specific_resistance,
-            floor_dissipation: g.floor_dissipation,
-            penetration: g.penetration,
-            hip_drop: g.hip_drop,
-            averaged_steps: g.steps,
+            gait: result.summary(result.steps.len().min(4)),
             integrator: result.stats,
             lqr: lqr.map(|l| LqrSummary {
                 controller: "lqr",
@@ -432,7 +399,7 @@ where
     let (result, lqr) = match &spec.placement {
         FootPlacement::Rule { rule } => {
             let start = match &spec.start {
-                Start::State { state, at } => Some((state, *at)),
+                Start::State { state, at } => Some((&**state, *at)),
                 _ => None,
             };
             let hook = PlacementHook::Rule(*rule);
@@ -479,7 +446,7 @@ fn lqr_start(
 ) -> Result<(Option<(GaitState, SectionEvent)>, StartKind), WalkError> {
     let matching = family.gait_at(spec.params.aligner);
     let kind = match &spec.start {
-        Start::State { state, at } => return Ok((Some((state.clone(), *at)), StartKind::Gait)),
+        Start::State { state, at } => return Ok((Some(((**state).clone(), *at)), StartKind::Gait)),
         Start::Push => StartKind::Push,
         Start::FamilyGait => StartKind::Gait,
         Start::Auto if spec.run.aligner_ramp.is_none() && matching.is_some() => StartKind::Gait,

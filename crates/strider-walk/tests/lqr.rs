@@ -81,11 +81,13 @@ fn a_family_of_another_model_or_controller_is_refused_naming_the_difference() {
         .to_string();
     assert!(e.contains("hip_angle"), "{e}");
     // The aligner gains and the floor's shape are not the family's model.
-    let mut config = BipedConfig::default();
-    config.floor_shape = strider_contact::FloorShape::Step {
-        x: 2.0,
-        before: 0.0,
-        after: -0.02,
+    let config = BipedConfig {
+        floor_shape: strider_contact::FloorShape::Step {
+            x: 2.0,
+            before: 0.0,
+            after: -0.02,
+        },
+        ..BipedConfig::default()
     };
     let mut params = WalkParams::three_d();
     params.aligner = AlignerParams::OFF;

@@ -396,7 +396,7 @@ fn write_walk_folder(
 }
 
 fn print_walk(r: &WalkReport, out: Option<&Path>) {
-    let (res, g) = (&r.result, &r.summary);
+    let (res, g) = (&r.result, &r.summary.gait);
     let lqr = r.lqr.as_ref().map_or(String::new(), |l| {
         format!(
             " under the step LQR (family {}, from the {}; final heading {:.3} rad)",
@@ -414,7 +414,11 @@ fn print_walk(r: &WalkReport, out: Option<&Path>) {
     let fell = res.fell.as_ref().map_or(String::new(), |f| {
         format!(", fell at {:.3} s: {}", f.t, f.reason)
     });
-    let dim = if g.mode == WalkMode::TwoD { "2D" } else { "3D" };
+    let dim = if r.summary.mode == WalkMode::TwoD {
+        "2D"
+    } else {
+        "3D"
+    };
     println!("{dim} walk{lqr}: {} steps{fell}", res.steps_taken);
     println!(
         "  averaged over {} steps (first {} skipped):",

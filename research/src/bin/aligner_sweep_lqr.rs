@@ -14,9 +14,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use strider_biped::{AlignerParams, Biped, BipedConfig};
 use strider_walk::lqr::{GaitFamily, StepLqr};
-use strider_walk::{
-    walk_with, AlignerRamp, Placement, PlacementHook, RunOptions, WalkDisturbances, WalkParams,
-};
+use strider_walk::{walk_with, AlignerRamp, Placement, PlacementHook, RunOptions, WalkParams};
 
 #[derive(Clone, Copy)]
 enum Ctrl {
@@ -90,11 +88,7 @@ fn main() {
                 simulation: strider_biped::SimulationOptions::default()
                     .with_sample_dt(f64::INFINITY),
                 max_step_time: 2.0,
-                disturbances: WalkDisturbances {
-                    noise,
-                    seed,
-                    push: None,
-                },
+                disturbances: strider_research::noise(noise, seed),
                 aligner_ramp: Some(AlignerRamp {
                     steps: 10,
                     kp,

@@ -1,12 +1,12 @@
 //! The one-decision-a-step LQR (`StepLqr` over the embedded family's gaits, or
 //! `FAMILY=family.json`'s) from the aligner-off gait: a 200-step walk, noise and pushes.
 use std::time::Instant;
+use strider_research::{noise, push, sweep_options};
 
 use rayon::prelude::*;
 use strider_biped::{Biped, BipedConfig};
 use strider_walk::lqr::{GaitFamily, StepLqr};
-use strider_walk::TorsoPush;
-use strider_walk::{walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams};
+use strider_walk::{walk_with, PlacementHook, WalkDisturbances, WalkParams};
 
 fn main() {
     let family = match std::env::var("FAMILY") {
@@ -21,13 +21,7 @@ fn main() {
     p0.aligner = off.aligner;
     let run = |dist: WalkDisturbances, steps: usize| {
         let mut lqr = StepLqr::new(family.clone()).unwrap();
-        let opts = RunOptions {
-            steps,
-            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
-            max_step_time: 2.0,
-            disturbances: dist,
-            ..Default::default()
-        };
+        let opts = sweep_options(steps, dist);
         let r = walk_with(
             &biped,
             &p0,
@@ -64,47 +58,13 @@ fn main() {
     }
     let q = strider_biped::torso_orientation(&r.final_state);
     println!("final yaw {:.3}", q.euler_angles().2);
-    // Noise on seeds.
-    for sigma in [0.01, 0.02, 0.05, 0.1] {
-        let res: Vec<usize> = (0..8u64)
-            .into_par_iter()
-            .map(|seed| {
-                run(
-                    WalkDisturbances {
-                        noise: sigma,
-                        seed,
-                        push: None,
-                    },
-                    60,
-                )
-                .0
-                .steps_taken
-            })
-            .collect();
-        println!("noise {sigma}: steps {res:?}");
-    }
+    strider_research::print_noise_runs(&[0.01, 0.02, 0.05, 0.1], 8, |sigma, seed| {
+        run(noise(sigma, seed), 60).0.steps_taken
+    });
     for dv in [0.05, 0.1, 0.2, 0.3, 0.4, 0.6] {
         let res: Vec<(f64, usize)> = [0.1, 0.3, 0.5, 0.7]
             .par_iter()
-            .map(|&ph| {
-                (
-                    ph,
-                    run(
-                        WalkDisturbances {
-                            noise: 0.0,
-                            seed: 0,
-                            push: Some(TorsoPush {
-                                step: 4,
-                                phase: ph,
-                                delta_v: [0.0, dv, 0.0],
-                            }),
-                        },
-                        30,
-                    )
-                    .0
-                    .steps_taken,
-                )
-            })
+            .map(|&ph| (ph, run(push(4, ph, dv), 30).0.steps_taken))
             .collect();
         println!("push {dv} m/s sideways: {res:?}");
     }

@@ -2,6 +2,7 @@
 //! the embedded family (or `FAMILY=family.json`), and its robustness to noise and sideways
 //! pushes: how the number of decisions a step matters.
 use std::time::Instant;
+use strider_research::{noise, push, sweep_options};
 
 use rayon::prelude::*;
 use strider_biped::{Biped, BipedConfig};
@@ -10,8 +11,7 @@ use strider_gait::orbit::orbit_lqr;
 use strider_gait::GaitOptions;
 use strider_walk::lqr::{GaitFamily, LqrWeights, OrbitPolicy, ORBIT_SPLAY_RANGE};
 use strider_walk::SectionEvent;
-use strider_walk::TorsoPush;
-use strider_walk::{walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams};
+use strider_walk::{walk_with, PlacementHook, WalkDisturbances, WalkParams};
 
 fn main() {
     let pieces: usize = std::env::var("PIECES")
@@ -56,13 +56,7 @@ fn main() {
     let run = |dist: WalkDisturbances, steps: usize| {
         let mut pol = OrbitPolicy::new(vec![orbit.clone()]).unwrap();
         pol.splay_range = (-ORBIT_SPLAY_RANGE, ORBIT_SPLAY_RANGE);
-        let o = RunOptions {
-            steps,
-            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
-            max_step_time: 2.0,
-            disturbances: dist,
-            ..Default::default()
-        };
+        let o = sweep_options(steps, dist);
         walk_with(
             &biped,
             &params,
@@ -75,36 +69,14 @@ fn main() {
     };
     let r = run(WalkDisturbances::default(), 200);
     println!("undisturbed: {} steps, fell {:?}", r.steps_taken, r.fell);
-    for sigma in [0.01, 0.02, 0.05] {
-        let res: Vec<usize> = (0..8u64)
-            .into_par_iter()
-            .map(|seed| {
-                run(
-                    WalkDisturbances {
-                        noise: sigma,
-                        seed,
-                        push: None,
-                    },
-                    60,
-                )
-                .steps_taken
-            })
-            .collect();
-        println!("noise {sigma}: steps {res:?}");
-    }
+    strider_research::print_noise_runs(&[0.01, 0.02, 0.05], 8, |sigma, seed| {
+        run(noise(sigma, seed), 60).steps_taken
+    });
     for dv in [0.02, 0.05, 0.1, 0.2, 0.3] {
         let res: Vec<(f64, usize)> = [0.1, 0.3, 0.5, 0.7]
             .par_iter()
             .map(|&ph| {
-                let d = WalkDisturbances {
-                    noise: 0.0,
-                    seed: 0,
-                    push: Some(TorsoPush {
-                        step: 4,
-                        phase: ph,
-                        delta_v: [0.0, dv, 0.0],
-                    }),
-                };
+                let d = push(4, ph, dv);
                 (ph, run(d, 30).steps_taken)
             })
             .collect();

@@ -31,7 +31,7 @@ use strider_research::walk_rule;
 use strider_search::{search, SearchOptions};
 use strider_walk::placement::PredictorParams;
 use strider_walk::tune::knob;
-use strider_walk::{AlignerRamp, Placement, RunOptions, WalkDisturbances, WalkParams};
+use strider_walk::{AlignerRamp, Placement, RunOptions, WalkParams};
 
 /// The predictor tuned by `-- tune` (CMA-ES seed 5, population 8, 8 generations, from
 /// step time 0.8, gain 0.5, aligner weight 0.5; best cost -4.0 steps against -2.95 for
@@ -80,11 +80,7 @@ fn steps_to_fall(
         simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
         max_step_time: 2.0,
         aligner_ramp,
-        disturbances: WalkDisturbances {
-            noise,
-            seed,
-            push: None,
-        },
+        disturbances: strider_research::noise(noise, seed),
         ..Default::default()
     };
     walk_rule(biped, &p, &o, placement).map_or(0, |r| r.steps_taken)
@@ -128,19 +124,12 @@ fn tune(biped: &Biped, ramp: usize) {
         sigma: 0.3,
         seed: 5,
     };
-    let r = search(&knobs, &options, cost, |g| {
-        eprintln!(
-            "gen {:2} best {:+.3} evals {:3} t {:4.0} s {:?}",
-            g.generation,
-            g.best_cost,
-            g.evaluations,
-            t0.elapsed().as_secs_f64(),
-            g.best
-                .iter()
-                .map(|v| (v * 1e4).round() / 1e4)
-                .collect::<Vec<_>>()
-        );
-    })
+    let r = search(
+        &knobs,
+        &options,
+        cost,
+        strider_research::print_generation(t0, 4),
+    )
     .expect("search");
     for (k, v) in r.knobs.iter().zip(&r.best) {
         println!("{} = {v:.4}", k.name);

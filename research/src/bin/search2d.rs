@@ -32,22 +32,8 @@ fn main() {
             let (p, o) = apply(&knobs, x, &base, &opts);
             try_walk(&biped, &p, &o).map_or(1e3, |r| cost_2d(&r, steps))
         },
-        |g| {
-            eprintln!(
-                "gen {:3} best {:+.4} evals {} t {:.0}s {:?}",
-                g.generation,
-                g.best_cost,
-                g.evaluations,
-                t0.elapsed().as_secs_f64(),
-                g.best
-                    .iter()
-                    .map(|v| (v * 1000.0).round() / 1000.0)
-                    .collect::<Vec<_>>()
-            )
-        },
+        strider_research::print_generation(t0, 3),
     )
     .unwrap();
-    for (k, v) in r.knobs.iter().zip(&r.best) {
-        println!("{} = {v}", k.name);
-    }
+    strider_research::print_best(&r);
 }

@@ -2,10 +2,11 @@
 //! rule, splay nominal and gains, stance roll control, hip angle.
 //! `cargo run --release -p strider-research --bin search3d -- [gens] [pop] [steps] [seeds]`.
 use strider_biped::{Biped, BipedConfig, Gains};
+use strider_research::noise;
 use strider_research::walk_rule;
 use strider_search::{search, SearchOptions};
 use strider_walk::tune::knob;
-use strider_walk::{AlignerRamp, Placement, RunOptions, WalkDisturbances, WalkParams};
+use strider_walk::{AlignerRamp, Placement, RunOptions, WalkParams};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -55,11 +56,7 @@ fn main() {
                     kp: 0.0,
                     kd: 0.0,
                 }),
-                disturbances: WalkDisturbances {
-                    noise: if seeds > 1 { 0.01 } else { 0.0 },
-                    seed,
-                    push: None,
-                },
+                disturbances: noise(if seeds > 1 { 0.01 } else { 0.0 }, seed),
                 ..Default::default()
             };
             total += walk_rule(&biped, &p, &o, rule).map_or(0.0, |r| r.steps_taken as f64);
@@ -75,22 +72,8 @@ fn main() {
             seed: 11,
         },
         cost,
-        |g| {
-            eprintln!(
-                "gen {:3} best {:+.3} evals {} t {:.0}s {:?}",
-                g.generation,
-                g.best_cost,
-                g.evaluations,
-                t0.elapsed().as_secs_f64(),
-                g.best
-                    .iter()
-                    .map(|v| (v * 1000.0).round() / 1000.0)
-                    .collect::<Vec<_>>()
-            );
-        },
+        strider_research::print_generation(t0, 3),
     )
     .unwrap();
-    for (k, v) in r.knobs.iter().zip(&r.best) {
-        println!("{} = {v}", k.name);
-    }
+    strider_research::print_best(&r);
 }

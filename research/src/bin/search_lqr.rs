@@ -14,6 +14,7 @@
 //! aligner-off gait. `eval W_RATES W_INPUTS W_STANCE RANGE` skips the search and evaluates
 //! the given values.
 use std::time::Instant;
+use strider_research::{noise, sweep_options};
 
 use rayon::prelude::*;
 use strider_biped::{AlignerParams, Biped, BipedConfig};
@@ -21,7 +22,7 @@ use strider_search::{search, Knob, SearchOptions};
 use strider_walk::lqr::{GaitFamily, LqrWeights};
 use strider_walk::lqr::{OrbitLqr, OrbitPolicy};
 use strider_walk::TorsoPush;
-use strider_walk::{walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams};
+use strider_walk::{walk_with, PlacementHook, WalkDisturbances, WalkParams};
 use strider_walk::{GaitState, SectionEvent};
 
 /// A candidate controller: weights and splay half range.
@@ -54,13 +55,7 @@ impl Bench {
         let Some(mut pol) = self.controller(c) else {
             return 0;
         };
-        let opts = RunOptions {
-            steps,
-            simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
-            max_step_time: 2.0,
-            disturbances: dist,
-            ..Default::default()
-        };
+        let opts = sweep_options(steps, dist);
         walk_with(
             &self.biped,
             &self.params,
@@ -125,14 +120,7 @@ fn training_set() -> Vec<(WalkDisturbances, usize)> {
     let mut set: Vec<(WalkDisturbances, usize)> = (0..8u64)
         .map(|seed| {
             let noise = [0.03, 0.04, 0.05][seed as usize % 3];
-            (
-                WalkDisturbances {
-                    noise,
-                    seed,
-                    push: None,
-                },
-                40,
-            )
+            (strider_research::noise(noise, seed), 40)
         })
         .collect();
     for (dv, phase) in [(0.08, 0.2), (-0.12, 0.4), (0.15, 0.6), (-0.2, 0.8)] {
@@ -173,17 +161,7 @@ fn report(bench: &Bench, name: &str, c: &Candidate) {
     for sigma in [0.02, 0.05] {
         let steps: Vec<usize> = (100..108u64)
             .into_par_iter()
-            .map(|seed| {
-                bench.run(
-                    c,
-                    WalkDisturbances {
-                        noise: sigma,
-                        seed,
-                        push: None,
-                    },
-                    60,
-                )
-            })
+            .map(|seed| bench.run(c, noise(sigma, seed), 60))
             .collect();
         let mean = steps.iter().sum::<usize>() as f64 / steps.len() as f64;
         let full = steps.iter().filter(|&&s| s == 60).count();

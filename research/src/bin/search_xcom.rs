@@ -87,22 +87,8 @@ fn main() {
             seed: 5,
         },
         cost,
-        |g| {
-            eprintln!(
-                "gen {:3} best {:+.3} evals {} t {:.0}s {:?}",
-                g.generation,
-                g.best_cost,
-                g.evaluations,
-                t0.elapsed().as_secs_f64(),
-                g.best
-                    .iter()
-                    .map(|v| (v * 1000.0).round() / 1000.0)
-                    .collect::<Vec<_>>()
-            );
-        },
+        strider_research::print_generation(t0, 3),
     )
     .unwrap();
-    for (k, v) in r.knobs.iter().zip(&r.best) {
-        println!("{} = {v}", k.name);
-    }
+    strider_research::print_best(&r);
 }

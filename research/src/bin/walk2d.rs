@@ -5,7 +5,7 @@
 //! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED.
 use std::ops::ControlFlow;
 use strider_biped::{Biped, BipedConfig};
-use strider_walk::{walk_with, Placement, PlacementHook, RunOptions, SpeedControl, WalkParams};
+use strider_walk::{walk_with, Placement, PlacementHook, SpeedControl, WalkParams};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -73,30 +73,7 @@ fn main() {
         },
         _ => Placement::Fixed,
     };
-    let mut opts = RunOptions {
-        steps,
-        ..Default::default()
-    };
-    if let Some(n) = env("RAMP") {
-        opts.aligner_ramp = Some(strider_walk::AlignerRamp {
-            steps: n as usize,
-            kp: env("RKP").unwrap_or(0.0),
-            kd: env("RKD").unwrap_or(0.0),
-        });
-    }
-    if let Some(dv) = env("PUSHDV") {
-        opts.disturbances.push = Some(strider_walk::TorsoPush {
-            step: env("PUSHSTEP").unwrap_or(10.0) as usize,
-            phase: env("PUSHPHASE").unwrap_or(0.3),
-            delta_v: [0.0, dv, 0.0],
-        });
-    }
-    set(&mut opts.v0, "V0");
-    set(&mut opts.start_angle, "ANGLE");
-    set(&mut opts.disturbances.noise, "NOISE");
-    if let Some(s) = env("SEED") {
-        opts.disturbances.seed = s as u64;
-    }
+    let opts = strider_research::common3d::run_options_from_env(steps);
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let t0 = std::time::Instant::now();
     let hook = PlacementHook::Rule(placement);
