@@ -18,10 +18,10 @@ fn main() -> Result<(), strider_walk::WalkError> {
             s.step, s.step_time, s.step_length, s.speed
         );
     }
-    let g = &report.summary;
+    let (s, g) = (&report.summary, &report.summary.gait);
     println!(
         "{} steps, fell: {:?}; after the start-up: {:.3} s, {:.3} m, {:.3} m/s",
-        g.steps_taken, g.fell, g.step_time, g.step_length, g.speed
+        s.steps_taken, s.fell, g.step_time, g.step_length, g.speed
     );
     Ok(())
 }
