@@ -9,11 +9,16 @@
 #                                    (exit 1) or says "bit-identical" (exit 0)
 #   scripts/golden.sh list           the case names
 #
+# scripts/golden/manifest-092ce4e.txt is the record of the base of issue 10 and
+# manifest-issue-10.txt of its branch (the differences between them are listed in the
+# issue's report); to check against one without running the base, copy it to
+# DIR/manifest.txt and run `check DIR`.
+#
 # Options (environment): STRIDER_BIN=path (default: builds and uses target/release/strider),
 # CASES="name1 name2" (run only these). Masked before hashing: wall-clock fields (`seconds`,
 # `strides_per_second`, `region_seconds`, the region command's timing line) and the row
-# order of the resumable sweeps' CSV files (cells are appended as they finish). Takes 4-8 minutes on 2
-# cores (the 2D gait finder is most of it); not part of .ci/run.
+# order of the resumable sweeps' CSV files (cells are appended as they finish). Takes 5-12
+# minutes on 2 shared cores (the 2D gait finder is most of it); not part of .ci/run.
 set -euo pipefail
 
 root="$(cd "$(dirname "$0")/.." && pwd)"

@@ -380,7 +380,7 @@ fn run_family(a: &FamilyArgs) -> anyhow::Result<()> {
         (None, Some(v)) => v.0.iter().map(|&v| SpeedSpec::Speed(v)).collect(),
         (None, None) => return Err(usage("give --hip-rate or --speed (VALUE or FROM:TO:COUNT)")),
     };
-    let w = strider_simple::SimpleWalker::new(a.leg_length, a.gravity, 1.0)?;
+    let w = SimpleWalker::new(a.leg_length, a.gravity, SimpleWalker::default().mass)?;
     let rows = family_grid(&w, &a.hip.0, &a.splay.0, &specs);
     let header = "u1,u2,hip_rate,phi_splay_dot,step_time,step_length,step_width,speed,pushoff_rate,energy_loss,min_leg_force,max_leg_force,lambda_re,lambda_im,residual,error";
     let mut lines = vec![header.to_string()];
@@ -694,7 +694,7 @@ fn compare_setup(s: &CompareSpec) -> String {
     let (h0, h1) = range(&s.range_hip_rates);
     let (w0, w1) = range(&s.range_u2);
     format!(
-        "- Stability region: {g}x{g} initial disturbances (d phi_hip_dot, d phi_splay_dot) in [{dh0}, {dh1}]^2 rad/s, {steps} steps; \"settles\" = kept walking and max |x_M - x_(M-1)| < 1e-6 (energy is invariant: a hip-rate kick moves the walker to a neighbouring cycle). Mismatch: the controller's model has g +{mm}% (designs and predictions on that model).\n- Push: sideways velocity impulse in step 1 at a phase of the step, {ps} steps must follow; worst/best over {np} phases; bisection to 1/4096 of {pm} m/s.\n- Range: cycles (u1 = {u1}, phi_hip_dot* in [{h0:.1}, {h1:.1}], u2 in [{w0:.2}, {w1:.2}]) with d phi_splay_dot = {rp}, the controller designed at the reference cycle, {rs} steps.\n- Noise: sigma per step on both rates (rad/s) and both placement angles (rad), {runs} seeded runs of at most {ns} steps.\n- Sweeps at rtol 1e-8.\n\n",
+        "- Stability region: {g}x{g} initial disturbances (d phi_hip_dot, d phi_splay_dot) in [{dh0}, {dh1}]^2 rad/s, {steps} steps; \"settles\" = kept walking and max |x_M - x_(M-1)| < {settle:e} (energy is invariant: a hip-rate kick moves the walker to a neighbouring cycle). Mismatch: the controller's model has g +{mm}% (designs and predictions on that model).\n- Push: sideways velocity impulse in step 1 at a phase of the step, {ps} steps must follow; worst/best over {np} phases; bisection to 1/4096 of {pm} m/s.\n- Range: cycles (u1 = {u1}, phi_hip_dot* in [{h0:.1}, {h1:.1}], u2 in [{w0:.2}, {w1:.2}]) with d phi_splay_dot = {rp}, the controller designed at the reference cycle, {rs} steps.\n- Noise: sigma per step on both rates (rad/s) and both placement angles (rad), {runs} seeded runs of at most {ns} steps.\n- Sweeps at rtol {rtol:e}.\n\n",
         g = s.region.grid,
         dh0 = s.region.dh.0,
         dh1 = s.region.dh.1,
@@ -708,5 +708,7 @@ fn compare_setup(s: &CompareSpec) -> String {
         rs = s.range_steps,
         runs = s.noise_runs,
         ns = s.noise_steps,
+        settle = strider_control::sweep::SETTLE_TOL,
+        rtol = sweep_stride_options().tol.rtol,
     )
 }
