@@ -6,9 +6,9 @@
 use nalgebra::{DVector, Rotation3, UnitQuaternion};
 use strider_biped::scenarios::Summary;
 use strider_biped::sim::{Sample as SimSample, SimEvent};
-use strider_biped::{Biped, Side, NQ, NV};
-use strider_gait::{Placement, WalkMode, WalkOptions, WalkParams, WalkResult};
+use strider_biped::{Biped, BipedConfig, Side, NQ, NV};
 use strider_multibody::{center_of_mass, momentum, Data};
+use strider_walk::{FootPlacement, Placement, WalkMode, WalkReport, WalkSpec};
 
 use crate::record::{Contact, FallMark, Motion, Pose, Sample, StateMark, StepMark, Touchdown};
 use crate::scene::Scene;
@@ -25,8 +25,16 @@ pub struct BipedRecorder {
     error: Option<String>,
 }
 
-/// A short name of a foot-placement rule, for the panel.
-pub fn placement_name(p: &Placement) -> &'static str {
+/// A short name of a walk's foot placement, for the panel.
+pub fn placement_name(p: &FootPlacement) -> &'static str {
+    match p {
+        FootPlacement::Rule { rule } => rule_name(rule),
+        FootPlacement::Lqr { .. } => "step-to-step LQR",
+    }
+}
+
+/// A short name of a foot-placement rule.
+fn rule_name(p: &Placement) -> &'static str {
     match p {
         Placement::Fixed => "none (splays at their setpoints)",
         Placement::Predictor { .. } | Placement::PredictorWith(_) => "trajectory predictor",
@@ -69,6 +77,11 @@ impl BipedRecorder {
             poses: Vec::with_capacity(n),
             error: None,
         }
+    }
+
+    /// A recorder for runs of the biped `config` describes (a walk's `spec.model`).
+    pub fn for_config(config: &BipedConfig) -> Result<BipedRecorder, ViewError> {
+        Ok(BipedRecorder::new(&Biped::new(config.clone())?))
     }
 
     /// Records one simulation sample (kept at the display rate). A bad sample is
@@ -142,17 +155,17 @@ impl BipedRecorder {
         }
     }
 
-    /// The record of a walk: touchdowns, the controller's states, every step with its
-    /// aligner gains and mean speed, the fall. `controller` names the foot placement.
+    /// The record of the walk `spec` that reported `report`: touchdowns, the controller's
+    /// states, every step with its aligner gains and mean speed, the fall.
     pub fn finish_walk(
         self,
-        result: &WalkResult,
-        params: &WalkParams,
-        options: &WalkOptions,
-        controller: &str,
+        spec: &WalkSpec,
+        report: &WalkReport,
     ) -> Result<(Scene, Motion), ViewError> {
+        let (result, params, options) = (&report.result, &report.params, &spec.run);
+        let controller = placement_name(&spec.placement);
         let touchdowns: Vec<Touchdown> = result
-            .touchdowns
+            .footfalls
             .iter()
             .map(|td| self.footprint(td.t, td.stance, td.ankle))
             .collect();
@@ -199,7 +212,7 @@ impl BipedRecorder {
         }
         m.fall = result.fell.as_ref().map(|f| FallMark {
             t: f.t,
-            reason: f.reason.clone(),
+            reason: f.reason.to_string(),
         });
         let mode = match params.mode {
             WalkMode::TwoD => "2D (aligner holds the torso upright)",
@@ -231,7 +244,7 @@ impl BipedRecorder {
     pub fn finish_scenario(self, summary: &Summary) -> Result<(Scene, Motion), ViewError> {
         let mut touchdowns = Vec::new();
         for e in &summary.events {
-            if let SimEvent::Touchdown { side, t } = *e {
+            if let SimEvent::Contact { side, t } = *e {
                 let k = self.motion.index_at(t);
                 let c = self.motion.pose(k, Biped::foot_body(side)).position;
                 touchdowns.push(self.footprint(t, side, c));
@@ -247,7 +260,7 @@ impl BipedRecorder {
         });
         m.fall = summary.fell.as_ref().map(|f| FallMark {
             t: f.t,
-            reason: f.reason.clone(),
+            reason: f.reason.to_string(),
         });
         m.title = format!(
             "8-DOF biped, scenario {name}: {:.2} s{}",

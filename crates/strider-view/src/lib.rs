@@ -50,6 +50,9 @@ pub enum ViewError {
     /// The run's data cannot be shown (out of range, out of order, non-finite, empty).
     #[error("viewer: {0}")]
     InvalidInput(String),
+    /// The run's model could not be built.
+    #[error("viewer: {0}")]
+    Model(#[from] strider_biped::BipedError),
     /// The GIF could not be drawn.
     #[error("viewer GIF: {0}")]
     Plot(#[from] strider_plot::PlotError),
@@ -91,12 +94,10 @@ pub fn write_run(
 pub fn write_biped_walk(
     dir: &Path,
     recorder: BipedRecorder,
-    result: &strider_gait::WalkResult,
-    params: &strider_gait::WalkParams,
-    options: &strider_gait::WalkOptions,
-    controller: &str,
+    spec: &strider_walk::WalkSpec,
+    report: &strider_walk::WalkReport,
 ) -> Result<Written, ViewError> {
-    let run = recorder.finish_walk(result, params, options, controller)?;
+    let run = recorder.finish_walk(spec, report)?;
     write_run(dir, &run, Some(&GifOptions::default()))
 }
 
@@ -121,4 +122,50 @@ pub fn write_simple_walk(
 ) -> Result<Written, ViewError> {
     let run = recorder.finish(fell, controller)?;
     write_run(dir, &run, gif.then(GifOptions::default).as_ref())
+}
+
+/// The fall of a controlled simple-walker walk as the page shows it: time (s) and reason.
+pub fn simple_fall(outcome: &strider_control::RunOutcome) -> Option<(f64, String)> {
+    outcome
+        .fell
+        .as_ref()
+        .map(|f| (f.time, f.description.clone()))
+}
+
+/// Writes the page (and, with `gif`, `walk.gif`) of a recorded controlled walk of
+/// `walker` (the demo's pushed walk).
+pub fn write_recorded_walk(
+    dir: &Path,
+    walker: &strider_simple::SimpleWalker,
+    walk: &strider_control::study::RecordedWalk,
+    controller: &str,
+    gif: bool,
+) -> Result<Written, ViewError> {
+    let mut rec = SimpleRecorder::new(walker);
+    walk.samples
+        .iter()
+        .for_each(|(t, h, x)| rec.sample(*t, *h, x));
+    walk.steps.iter().for_each(|s| rec.control_step(s));
+    write_simple_walk(dir, rec, simple_fall(&walk.outcome), controller, gif)
+}
+
+/// Writes the page of the demo's open-loop walk of `walker` (no GIF: the pushed walk has
+/// the demo's animation).
+pub fn write_open_loop_walk(
+    dir: &Path,
+    walker: &strider_simple::SimpleWalker,
+    walk: &strider_control::study::OpenLoopWalk,
+) -> Result<Written, ViewError> {
+    let mut rec = SimpleRecorder::new(walker);
+    walk.samples
+        .iter()
+        .for_each(|(t, h, x)| rec.sample(*t, *h, x));
+    walk.records.iter().for_each(|r| rec.walk_step(r));
+    let fell = match &walk.summary.end {
+        strider_simple::WalkEnd::Fell { time, fall, .. } => {
+            Some((*time, strider_simple::describe_fall(&fall.cause)))
+        }
+        strider_simple::WalkEnd::Completed => None,
+    };
+    write_simple_walk(dir, rec, fell, "open loop (u = u*)", false)
 }

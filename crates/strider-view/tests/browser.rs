@@ -12,9 +12,9 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use strider_biped::scenarios::{run_scenario, Scenario};
-use strider_biped::{Biped, BipedConfig};
-use strider_gait::{walk, WalkOptions, WalkParams};
+use strider_biped::{Biped, BipedConfig, SimulationOptions};
 use strider_view::{BipedRecorder, Motion, Scene};
+use strider_walk::{run_walk, WalkMode, WalkSpec};
 
 mod common;
 
@@ -208,24 +208,25 @@ fn centroid(s: &Shot, keep: impl Fn(usize, usize, [u8; 3]) -> bool) -> Option<(f
 fn biped_walk_page() -> &'static (PathBuf, Scene, Motion) {
     static PAGE: OnceLock<(PathBuf, Scene, Motion)> = OnceLock::new();
     PAGE.get_or_init(|| {
-        let biped = Biped::new(BipedConfig::default()).unwrap();
-        let params = WalkParams::three_d();
-        let options = WalkOptions {
-            steps: 4,
-            ..Default::default()
-        };
-        let mut rec = BipedRecorder::new(&biped);
-        let result = walk(&biped, &params, &options, |s| {
+        let mut spec = WalkSpec::new(WalkMode::ThreeD);
+        spec.run.steps = 4;
+        let mut rec = BipedRecorder::for_config(&spec.model).unwrap();
+        let report = run_walk(&spec, |s| {
             rec.sample(s);
             ControlFlow::Continue(())
         })
         .unwrap();
-        assert!(result.duration > 2.5, "{}", result.duration);
-        let (scene, motion) = rec.finish_walk(&result, &params, &options, "none").unwrap();
+        assert!(report.result.duration > 2.5, "{}", report.result.duration);
+        let (scene, motion) = rec.finish_walk(&spec, &report).unwrap();
         let dir = out_dir("biped3d");
         let page = strider_view::write_viewer(&dir, &scene, &motion).unwrap();
         (page, scene, motion)
     })
+}
+
+/// Simulation options with a sample every millisecond.
+fn sampled_every_ms() -> SimulationOptions {
+    SimulationOptions::default().with_sample_dt(1e-3)
 }
 
 fn scenario_page(
@@ -240,7 +241,7 @@ fn scenario_page(
     })
     .unwrap();
     let mut rec = BipedRecorder::new(&biped);
-    let summary = run_scenario(biped, scenario, duration, 1e-3, |s| {
+    let summary = run_scenario(biped, scenario, duration, &sampled_every_ms(), |s| {
         rec.sample(s);
         ControlFlow::Continue(())
     })

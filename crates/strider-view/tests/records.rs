@@ -53,9 +53,13 @@ fn biped_scene_and_poses_follow_the_config() {
             aligner_torque: nalgebra::Vector3::zeros(),
         });
     }
-    let summary = run_scenario(biped.clone(), Scenario::Stand, 0.01, 1e-3, |_| {
-        ControlFlow::Continue(())
-    })
+    let summary = run_scenario(
+        biped.clone(),
+        Scenario::Stand,
+        0.01,
+        &strider_biped::SimulationOptions::default().with_sample_dt(1e-3),
+        |_| ControlFlow::Continue(()),
+    )
     .unwrap();
     let (scene, m) = rec.finish_scenario(&summary).unwrap();
     assert_eq!(scene.bodies[0].shape, Shape::Box(c.torso.size));

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::Args;
 
-use crate::output::UsageError;
+use crate::output::usage;
 
 /// `strider view`.
 #[derive(Args, Debug)]
@@ -22,11 +22,10 @@ pub struct ViewArgs {
 pub fn run(a: &ViewArgs) -> anyhow::Result<()> {
     let page = a.dir.join("viewer.html");
     if !page.is_file() {
-        return Err(UsageError(format!(
+        return Err(usage(format!(
             "{} has no viewer.html; accepted: the --out folder of a walk or simulation (e.g. out/demo/biped_3d_lqr)",
             a.dir.display()
-        ))
-        .into());
+        )));
     }
     let page = page
         .canonicalize()
