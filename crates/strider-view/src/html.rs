@@ -2,7 +2,7 @@
 //!
 //! three.js ships only ES modules, and a page opened from `file://` may not fetch other
 //! files. The page therefore carries an import map whose entries are `data:` URLs of the
-//! vendored modules (`vendor/three/`, base64): `three/core`, `three` and
+//! vendored modules (`vendor/three/`, minified, base64): `three/core`, `three` and
 //! `three/addons/controls/OrbitControls.js`. The run's data sits in a
 //! `<script type="application/json">` element: the scene and events as JSON, the samples
 //! as base64 of little-endian `Float64` (times) and `Float32` (everything else) arrays.
@@ -20,9 +20,12 @@ use crate::ViewError;
 /// The vendored three.js version (`vendor/three/README.md`).
 pub const THREE_VERSION: &str = "0.187.0";
 
-const THREE_CORE: &str = include_str!("../vendor/three/three.core.js");
-const THREE_MODULE: &str = include_str!("../vendor/three/three.module.js");
-const ORBIT_CONTROLS: &str = include_str!("../vendor/three/OrbitControls.js");
+const THREE_CORE: &str = include_str!("../vendor/three/three.core.min.js");
+const THREE_MODULE: &str = include_str!("../vendor/three/three.module.min.js");
+const ORBIT_CONTROLS: &str = include_str!("../vendor/three/OrbitControls.min.js");
+/// How the minified `three.module` imports the core; a `data:` URL has no directory to
+/// resolve `./` against, so the page renames it to the import map's bare `three/core`.
+const CORE_IMPORT: &str = "from\"./three.core.js\"";
 const THREE_LICENSE: &str = include_str!("../vendor/three/LICENSE");
 const TEMPLATE: &str = include_str!("../assets/viewer.html");
 const SCRIPT: &str = include_str!("../assets/viewer.js");
@@ -87,7 +90,7 @@ pub fn viewer_html(scene: &Scene, m: &Motion) -> String {
     let import_map = json!({
         "imports": {
             "three/core": data_url(THREE_CORE),
-            "three": data_url(&THREE_MODULE.replace("'./three.core.js'", "'three/core'")),
+            "three": data_url(&THREE_MODULE.replace(CORE_IMPORT, "from\"three/core\"")),
             "three/addons/controls/OrbitControls.js": data_url(ORBIT_CONTROLS),
         }
     })
@@ -129,6 +132,16 @@ mod tests {
     use super::*;
     use crate::record::{Contact, Pose, Sample};
     use strider_biped::{Biped, BipedConfig};
+
+    /// The module imports the core (and re-exports from it) by the specifier the page
+    /// renames, and by no other, so no import is left unresolvable.
+    #[test]
+    fn the_core_import_is_the_one_renamed() {
+        assert_eq!(THREE_MODULE.matches(CORE_IMPORT).count(), 2);
+        assert_eq!(THREE_MODULE.matches("three.core.js").count(), 2);
+        assert!(ORBIT_CONTROLS.contains("from\"three\""));
+        assert!(!THREE_CORE.contains("import{") && !THREE_CORE.contains("from\""));
+    }
 
     /// A 200-step 3D walk lasts ~182 s (0.91 s steps, `strider biped walk --mode 3d
     /// --controller lqr --aligner 0,0 --steps 200`); sampled every 2 ms as the walk does,
