@@ -39,7 +39,7 @@
 #![warn(missing_docs)]
 
 mod animation;
-pub use animation::{animation_gif, AnimContent, AnimFrame, AnimPanel, AnimPolygon};
+pub use animation::{animation_gif, render_frame, AnimContent, AnimFrame, AnimPanel, AnimPolygon};
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};

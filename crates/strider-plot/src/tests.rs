@@ -560,3 +560,74 @@ fn animation_gif_writes_moving_frames() {
     assert!(matches!(e, PlotError::InvalidInput(_)), "{e}");
     assert!(!bad.exists());
 }
+
+/// The shared palette and the parallel encoder keep the pictures: every frame decodes to
+/// what `render_frame` drew, the background and the plot colours exactly, anti-aliased
+/// edges to within a few levels, in order and with the delay asked for.
+#[test]
+fn animation_gif_decodes_to_the_drawn_frames() {
+    let dir = out_dir("anim-roundtrip");
+    let path = dir.0.join("a.gif");
+    let panel = AnimPanel {
+        title: "panel".into(),
+        x_label: "x (m)".into(),
+        y_label: "z (m)".into(),
+        x_range: (0.0, 1.0),
+        y_range: (0.0, 1.0),
+    };
+    // More frames than one parallel chunk, so chunks must come out in order.
+    let frames: Vec<AnimFrame> = (0..20)
+        .map(|k| {
+            let x = 0.05 * k as f64;
+            AnimFrame {
+                caption: format!("t = {x:.2} s"),
+                panels: vec![AnimContent {
+                    polygons: vec![(
+                        vec![(x, 0.1), (x + 0.2, 0.1), (x + 0.1, 0.3)],
+                        (41, 128, 185),
+                    )],
+                    lines: vec![(vec![(0.0, 0.0), (x, 0.8)], 0)],
+                    dots: vec![((x, 0.5), 6, 3)],
+                    view: None,
+                }],
+            }
+        })
+        .collect();
+    let size = (320, 200);
+    animation_gif(&path, std::slice::from_ref(&panel), &frames, 80, size).unwrap();
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&path).unwrap())
+        .unwrap();
+    // Anti-aliased text and edges: more colours than a GIF palette holds, so the frames
+    // go through the quantiser, not an exact palette.
+    let colours: std::collections::HashSet<Vec<u8>> = frames
+        .iter()
+        .flat_map(|f| render_frame(std::slice::from_ref(&panel), f, size).unwrap())
+        .collect::<Vec<u8>>()
+        .chunks_exact(3)
+        .map(|c| c.to_vec())
+        .collect();
+    assert!(colours.len() > 256, "{} colours", colours.len());
+    let mut k = 0;
+    while let Some(f) = decoder.read_next_frame().unwrap() {
+        assert_eq!((f.width as u32, f.height as u32), size);
+        assert_eq!(f.delay, 8, "hundredths of a second");
+        let drawn = render_frame(std::slice::from_ref(&panel), &frames[k], size).unwrap();
+        let (mut worst_flat, mut total) = (0u32, 0u64);
+        for (d, g) in drawn.chunks_exact(3).zip(f.buffer.chunks_exact(4)) {
+            let err = (0..3).map(|i| d[i].abs_diff(g[i]) as u32).max().unwrap();
+            total += err as u64;
+            // White background and the flat plot colours are in the palette exactly.
+            if d == [255, 255, 255] || d == [41, 128, 185] {
+                worst_flat = worst_flat.max(err);
+            }
+        }
+        assert_eq!(worst_flat, 0, "frame {k}: a flat colour changed");
+        let mean = total as f64 / (size.0 * size.1) as f64;
+        assert!(mean < 1.0, "frame {k}: mean error {mean} levels");
+        k += 1;
+    }
+    assert_eq!(k, frames.len());
+}
