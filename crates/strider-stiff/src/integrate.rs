@@ -5,6 +5,7 @@ use std::ops::ControlFlow;
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::events::EventState;
 use crate::linalg::DenseLu;
 
 use crate::options::{Options, OptionsError};
@@ -80,6 +81,15 @@ pub enum StepFailure {
         /// Time of the last accepted state.
         t: f64,
         /// The last step size tried.
+        h: f64,
+    },
+    /// Fixed-step mode: Newton's iteration for the implicit stages did not converge at
+    /// the fixed step size, even with a fresh Jacobian.
+    #[error("Newton's iteration did not converge at the fixed step h = {h:e} from t = {t}")]
+    NewtonFailed {
+        /// Time of the last accepted state.
+        t: f64,
+        /// The step size.
         h: f64,
     },
     /// `max_steps` accepted steps were taken before `t_end`.
@@ -168,21 +178,39 @@ impl Integration {
     }
 }
 
-/// Dense output of one accepted step.
-struct Dense {
-    kind: DenseKind,
-    t0: f64,
-    h: f64,
-    y0: DVector<f64>,
-    y1: DVector<f64>,
-    f0: DVector<f64>,
-    f1: DVector<f64>,
-    q1: DVector<f64>,
-    q2: DVector<f64>,
+/// Dense output of one accepted step `[t0, t0 + h]`; `y1`/`f1` also hold the current
+/// state between steps.
+pub(crate) struct Dense {
+    pub(crate) kind: DenseKind,
+    pub(crate) t0: f64,
+    pub(crate) h: f64,
+    pub(crate) y0: DVector<f64>,
+    pub(crate) y1: DVector<f64>,
+    pub(crate) f0: DVector<f64>,
+    pub(crate) f1: DVector<f64>,
+    pub(crate) q1: DVector<f64>,
+    pub(crate) q2: DVector<f64>,
+    pub(crate) q3: DVector<f64>,
 }
 
 impl Dense {
-    fn eval(&self, t: f64, out: &mut DVector<f64>) {
+    pub(crate) fn new(kind: DenseKind, n: usize) -> Self {
+        let z = || DVector::<f64>::zeros(n);
+        Dense {
+            kind,
+            t0: 0.0,
+            h: 0.0,
+            y0: z(),
+            y1: z(),
+            f0: z(),
+            f1: z(),
+            q1: z(),
+            q2: z(),
+            q3: z(),
+        }
+    }
+
+    pub(crate) fn eval(&self, t: f64, out: &mut DVector<f64>) {
         let th = if self.h > 0.0 {
             (t - self.t0) / self.h
         } else {
@@ -195,6 +223,11 @@ impl Dense {
                     let (y0, y1) = (self.y0[i], self.y1[i]);
                     out[i] =
                         (1.0 - th) * y0 + th * (y1 + (1.0 - th) * (self.q1[i] + th * self.q2[i]));
+                }
+            }
+            DenseKind::Collocation => {
+                for i in 0..n {
+                    out[i] = self.y0[i] + th * (self.q1[i] + th * (self.q2[i] + th * self.q3[i]));
                 }
             }
             DenseKind::Hermite => {
@@ -252,7 +285,7 @@ pub fn no_observer(_: &StepView<'_>) -> ControlFlow<()> {
     ControlFlow::Continue(())
 }
 
-fn first_non_finite(v: &DVector<f64>) -> Option<usize> {
+pub(crate) fn first_non_finite(v: &DVector<f64>) -> Option<usize> {
     v.iter().position(|x| !x.is_finite())
 }
 
@@ -322,7 +355,10 @@ where
             expected: "a finite value",
         });
     }
-    Ok(Driver::new(system, n, options).run(t0, y0, t_end, &mut observer))
+    Ok(match Tableau::new(options.method) {
+        Some(tab) => Driver::new(system, n, options, tab).run(t0, y0, t_end, &mut observer),
+        None => crate::radau::Radau5::new(system, n, options).run(t0, y0, t_end, &mut observer),
+    })
 }
 
 struct Driver<'s, S: StiffSystem + ?Sized> {
@@ -331,7 +367,6 @@ struct Driver<'s, S: StiffSystem + ?Sized> {
     tab: Tableau,
     w_method: bool,
     n: usize,
-    ne: usize,
     stats: Stats,
     atol: DVector<f64>,
     jac: DMatrix<f64>,
@@ -340,7 +375,7 @@ struct Driver<'s, S: StiffSystem + ?Sized> {
     jac_age: Option<usize>,
     /// The Jacobian was formed at the current state.
     jac_fresh: bool,
-    lu: DenseLu,
+    lu: DenseLu<f64>,
     /// `lu` (or the system's own solver) holds valid factors (for `lu_h`).
     lu_ok: bool,
     /// The system factorized the last matrix itself ([`StiffSystem::factor_shifted`]).
@@ -353,16 +388,11 @@ struct Driver<'s, S: StiffSystem + ?Sized> {
     fnew: DVector<f64>,
     err: DVector<f64>,
     dense: Dense,
-    g_prev: Vec<f64>,
-    g_new: Vec<f64>,
-    g_tmp: Vec<f64>,
-    /// Scratch state for the event functions.
-    ev_y: DVector<f64>,
+    events: EventState,
 }
 
 impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
-    fn new(sys: &'s mut S, n: usize, opt: &'s Options) -> Self {
-        let tab = Tableau::new(opt.method);
+    fn new(sys: &'s mut S, n: usize, opt: &'s Options, tab: Tableau) -> Self {
         let ne = sys.n_events();
         let z = || DVector::<f64>::zeros(n);
         let atol = match &opt.atol_vec {
@@ -372,22 +402,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         Driver {
             w_method: opt.method.is_w_method(),
             u: (0..tab.s).map(|_| z()).collect(),
-            dense: Dense {
-                kind: tab.dense.clone(),
-                t0: 0.0,
-                h: 0.0,
-                y0: z(),
-                y1: z(),
-                f0: z(),
-                f1: z(),
-                q1: z(),
-                q2: z(),
-            },
+            dense: Dense::new(tab.dense.clone(), n),
             tab,
             sys,
             opt,
             n,
-            ne,
             stats: Stats::default(),
             atol,
             jac: DMatrix::zeros(n, n),
@@ -403,10 +422,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             ynew: z(),
             fnew: z(),
             err: z(),
-            g_prev: vec![0.0; ne],
-            g_new: vec![0.0; ne],
-            g_tmp: vec![0.0; ne],
-            ev_y: z(),
+            events: EventState::new(ne, n),
         }
     }
 
@@ -415,43 +431,20 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         self.sys.rhs(t, y, out);
     }
 
-    /// Weighted RMS norm of `v` with scale `atol + rtol·max(|a|, |b|)`.
     fn norm(&self, v: &DVector<f64>, a: &DVector<f64>, b: &DVector<f64>) -> f64 {
-        let mut s = 0.0;
-        for i in 0..self.n {
-            let sc = self.atol[i] + self.opt.rtol * a[i].abs().max(b[i].abs());
-            let r = v[i] / sc;
-            s += r * r;
-        }
-        (s / self.n.max(1) as f64).sqrt()
+        weighted_rms(v, a, b, &self.atol, self.opt.rtol)
     }
 
     /// Forms J and ∂f/∂t at the current state `(t, y)` with `f = f(t, y)` (in dense.y1/f1).
     fn form_jacobian(&mut self, t: f64) -> Result<(), StepFailure> {
-        let y = &self.dense.y1;
-        let f = &self.dense.f1;
-        self.stats.jac_evals += 1;
-        if !self.sys.jacobian(t, y, f, &mut self.jac) {
-            self.stats.fd_jacobians += 1;
-            self.stats.rhs_evals += self.n;
-            self.ytmp.copy_from(y);
-            fd_jacobian_into(
-                &mut *self.sys,
-                t,
-                &mut self.ytmp,
-                f,
-                self.opt.fd_scale,
-                &mut self.jac,
-                &mut self.ftmp,
-            );
-        }
-        if let Some(k) = self.jac.iter().position(|x| !x.is_finite()) {
-            return Err(StepFailure::NonFiniteJacobian {
-                t,
-                row: k % self.n,
-                col: k / self.n,
-            });
-        }
+        jacobian_at(
+            &mut *self.sys,
+            self.opt,
+            &mut self.stats,
+            (t, &self.dense.y1, &self.dense.f1),
+            &mut self.jac,
+            (&mut self.ytmp, &mut self.ftmp),
+        )?;
         if self.sys.is_autonomous() {
             self.ft.fill(0.0);
         } else if self
@@ -537,7 +530,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             let solved = if self.own_solver {
                 self.sys.solve_shifted(ui)
             } else {
-                self.lu.solve_mut(ui)
+                self.lu.solve_mut(ui.as_mut_slice())
             };
             if !self.lu_ok || !solved {
                 return Attempt::NonFinite;
@@ -560,97 +553,17 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     }
 
     fn initial_step(&mut self, t0: f64, t_end: f64) -> f64 {
-        if let Some(h0) = self.opt.h0 {
-            return h0.min(self.opt.max_step).min(t_end - t0);
-        }
-        // Hairer's estimate (Solving ODEs I, §II.4): h ≈ 0.01 ‖y‖/‖f‖, refined by a
-        // second-derivative estimate from one explicit Euler step.
-        let zero = DVector::zeros(self.n);
         let y = self.dense.y1.clone();
         let f = self.dense.f1.clone();
-        let d0 = self.norm(&y, &y, &zero);
-        let d1 = self.norm(&f, &y, &zero);
-        let mut h = if d0 < 1e-5 || d1 < 1e-5 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        };
-        h = h.min(self.opt.max_step).min(t_end - t0);
-        let mut y1 = y.clone();
-        y1.axpy(h, &f, 1.0);
-        let mut f1 = DVector::zeros(self.n);
-        self.rhs(t0 + h, &y1, &mut f1);
-        let d2 = if first_non_finite(&f1).is_none() {
-            (self.norm(&(&f1 - &f), &y, &zero)) / h
-        } else {
-            f64::INFINITY
-        };
-        let p = (self.tab.err_exp) as i32;
-        let big = d1.max(d2);
-        let h1 = if big <= 1e-15 {
-            (h * 1e-3).max(1e-6)
-        } else {
-            (0.01 / big).powf(1.0 / p as f64)
-        };
-        (100.0 * h).min(h1).min(self.opt.max_step).min(t_end - t0)
-    }
-
-    fn events_at(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
-        self.stats.event_evals += 1;
-        self.sys.events(t, y, out);
-    }
-
-    /// After an accepted step [t_a, t_b] with dense output set: the earliest event, if any.
-    fn locate_events(&mut self, t_a: f64, t_b: f64) -> Option<(usize, Direction, f64)> {
-        let mut best: Option<(usize, Direction, f64)> = None;
-        let mut y = std::mem::take(&mut self.ev_y);
-        let mut g = std::mem::take(&mut self.g_tmp);
-        for i in 0..self.ne {
-            let (ga, gb) = (self.g_prev[i], self.g_new[i]);
-            let crossed = (ga < 0.0 && gb >= 0.0) || (ga > 0.0 && gb <= 0.0);
-            if !crossed || !self.sys.event_direction(i).accepts(ga, gb) {
-                continue;
-            }
-            let dir = if gb > ga {
-                Direction::Rising
-            } else {
-                Direction::Falling
-            };
-            let tol = self.opt.event_tol;
-            let mut root = {
-                let this = &mut *self;
-                let mut gfun = |t: f64| {
-                    this.dense.eval(t, &mut y);
-                    this.stats.event_evals += 1;
-                    this.sys.events(t, &y, &mut g);
-                    g[i]
-                };
-                strider_hybrid::brent(&mut gfun, t_a, t_b, ga, gb, 4.0 * f64::EPSILON, tol)
-            };
-            // Move to the far side of the root (at most a few event_tol) so that a
-            // restart from the returned state sees the new sign.
-            let mut step = 0.5 * tol;
-            for _ in 0..8 {
-                if root >= t_b {
-                    root = t_b;
-                    break;
-                }
-                self.dense.eval(root, &mut y);
-                self.events_at(root, &y, &mut g);
-                let on_far_side = if ga < 0.0 { g[i] >= 0.0 } else { g[i] <= 0.0 };
-                if on_far_side {
-                    break;
-                }
-                root = (root + step).min(t_b);
-                step *= 2.0;
-            }
-            if best.is_none_or(|(_, _, tb)| root < tb) {
-                best = Some((i, dir, root));
-            }
-        }
-        self.g_tmp = g;
-        self.ev_y = y;
-        best
+        initial_step(
+            &mut *self.sys,
+            self.opt,
+            &self.atol,
+            &mut self.stats,
+            (t0, &y, &f),
+            t_end,
+            self.tab.err_exp,
+        )
     }
 
     fn run<O>(mut self, t0: f64, y0: &DVector<f64>, t_end: f64, observer: &mut O) -> Integration
@@ -675,12 +588,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
         if let Some(index) = first_non_finite(&self.dense.f1) {
             return fail(self, StepFailure::NonFiniteRhs { t, index }, t, 0.0);
         }
-        if self.ne > 0 {
-            let y = self.dense.y1.clone();
-            let mut g = std::mem::take(&mut self.g_prev);
-            self.events_at(t, &y, &mut g);
-            self.g_prev = g;
-        }
+        self.events
+            .start(&mut *self.sys, t, &self.dense.y1, &mut self.stats);
         if t_end == t0 {
             let y = self.dense.y1.clone();
             return Integration {
@@ -696,6 +605,9 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             if self.stats.steps >= self.opt.max_steps {
                 let max_steps = self.opt.max_steps;
                 return fail(self, StepFailure::MaxSteps { t, max_steps }, t, h);
+            }
+            if let Some(hf) = self.opt.fixed_step {
+                h = hf;
             }
             h = h.min(self.opt.max_step);
             let remaining = t_end - t;
@@ -744,7 +656,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             let t_new = if last { t_end } else { t + h };
             let mut accepted = false;
             if let Some(e) = err {
-                if e <= 1.0 {
+                if e <= 1.0 || self.opt.fixed_step.is_some() {
                     self.fnew.fill(0.0);
                     let ynew = std::mem::replace(&mut self.ynew, DVector::zeros(0));
                     let mut fnew = std::mem::replace(&mut self.fnew, DVector::zeros(0));
@@ -821,61 +733,166 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             h *= fac;
             last_rejected = false;
             // Events.
-            let mut event = None;
-            if self.ne > 0 {
-                // Scratch copies, not allocations: this runs at every step.
-                let mut y1 = std::mem::take(&mut self.ev_y);
-                y1.copy_from(&self.dense.y1);
-                let mut g = std::mem::take(&mut self.g_new);
-                self.events_at(t_new, &y1, &mut g);
-                self.g_new = g;
-                self.ev_y = y1;
-                event = self.locate_events(t, t_new);
-                std::mem::swap(&mut self.g_prev, &mut self.g_new);
-            }
-            if let Some((index, direction, te)) = event {
-                let mut y = DVector::zeros(self.n);
-                self.dense.eval(te, &mut y);
-                let _ = observer(&StepView {
-                    dense: &self.dense,
-                    t1: te,
-                    y1: &y,
-                });
-                // Restarting after the event: a step no larger than the one just taken.
-                let h_next = h.min(h_used.max(te - t));
+            let event = self.events.check(
+                &mut *self.sys,
+                &self.dense,
+                t,
+                t_new,
+                self.opt.event_tol,
+                &mut self.stats,
+            );
+            if let Some(stop) = report_step(observer, &self.dense, event, t_new, last) {
+                // Restarting after an event: a step no larger than the one just taken.
+                let h_next = match &stop {
+                    Stop::Event { t: te, .. } => h.min(h_used.max(te - t)),
+                    _ => h,
+                };
                 return Integration {
-                    stop: Stop::Event {
-                        index,
-                        direction,
-                        t: te,
-                        y,
-                    },
+                    stop,
                     stats: self.stats,
                     h_next,
                 };
             }
-            let flow = observer(&StepView {
-                dense: &self.dense,
-                t1: t_new,
-                y1: &self.dense.y1,
-            });
             t = t_new;
-            if flow.is_break() {
-                let y = self.dense.y1.clone();
-                return Integration {
-                    stop: Stop::Interrupted { t, y },
-                    stats: self.stats,
-                    h_next: h,
-                };
-            }
-            if last {
-                let y = self.dense.y1.clone();
-                return Integration {
-                    stop: Stop::End { t, y },
-                    stats: self.stats,
-                    h_next: h,
-                };
-            }
         }
     }
+}
+
+/// Hands an accepted step `[dense.t0, t_new]` to the observer, cut at `event`'s time if
+/// there is one, and says whether the integration stops there (event, observer's break,
+/// or `last` step).
+pub(crate) fn report_step<O>(
+    observer: &mut O,
+    dense: &Dense,
+    event: Option<(usize, Direction, f64)>,
+    t_new: f64,
+    last: bool,
+) -> Option<Stop>
+where
+    O: FnMut(&StepView<'_>) -> ControlFlow<()>,
+{
+    if let Some((index, direction, te)) = event {
+        let mut y = DVector::zeros(dense.y1.len());
+        dense.eval(te, &mut y);
+        let _ = observer(&StepView {
+            dense,
+            t1: te,
+            y1: &y,
+        });
+        return Some(Stop::Event {
+            index,
+            direction,
+            t: te,
+            y,
+        });
+    }
+    let flow = observer(&StepView {
+        dense,
+        t1: t_new,
+        y1: &dense.y1,
+    });
+    if flow.is_break() {
+        return Some(Stop::Interrupted {
+            t: t_new,
+            y: dense.y1.clone(),
+        });
+    }
+    if last {
+        return Some(Stop::End {
+            t: t_new,
+            y: dense.y1.clone(),
+        });
+    }
+    None
+}
+
+/// Weighted RMS norm of `v` with scale `atol + rtol·max(|a|, |b|)`.
+pub(crate) fn weighted_rms(
+    v: &DVector<f64>,
+    a: &DVector<f64>,
+    b: &DVector<f64>,
+    atol: &DVector<f64>,
+    rtol: f64,
+) -> f64 {
+    let n = v.len();
+    let mut s = 0.0;
+    for i in 0..n {
+        let sc = atol[i] + rtol * a[i].abs().max(b[i].abs());
+        let r = v[i] / sc;
+        s += r * r;
+    }
+    (s / n.max(1) as f64).sqrt()
+}
+
+/// The first step size: `options.h0`, or Hairer's estimate (Solving ODEs I, §II.4):
+/// `h ≈ 0.01 ‖y‖/‖f‖`, refined by a second-derivative estimate from one explicit Euler
+/// step (one RHS evaluation), for a method whose error behaves like `h^err_exp`.
+pub(crate) fn initial_step<S: StiffSystem + ?Sized>(
+    sys: &mut S,
+    opt: &Options,
+    atol: &DVector<f64>,
+    stats: &mut Stats,
+    (t0, y, f): (f64, &DVector<f64>, &DVector<f64>),
+    t_end: f64,
+    err_exp: f64,
+) -> f64 {
+    if let Some(h0) = opt.h0 {
+        return h0.min(opt.max_step).min(t_end - t0);
+    }
+    let n = y.len();
+    let zero = DVector::zeros(n);
+    let norm = |v: &DVector<f64>| weighted_rms(v, y, &zero, atol, opt.rtol);
+    let d0 = norm(y);
+    let d1 = norm(f);
+    let mut h = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    h = h.min(opt.max_step).min(t_end - t0);
+    let mut y1 = y.clone();
+    y1.axpy(h, f, 1.0);
+    let mut f1 = DVector::zeros(n);
+    stats.rhs_evals += 1;
+    sys.rhs(t0 + h, &y1, &mut f1);
+    let d2 = if first_non_finite(&f1).is_none() {
+        norm(&(&f1 - f)) / h
+    } else {
+        f64::INFINITY
+    };
+    let big = d1.max(d2);
+    let h1 = if big <= 1e-15 {
+        (h * 1e-3).max(1e-6)
+    } else {
+        (0.01 / big).powf(1.0 / err_exp)
+    };
+    (100.0 * h).min(h1).min(opt.max_step).min(t_end - t0)
+}
+
+/// Forms `J = ∂f/∂y` at `(t, y)` with `f = f(t, y)`: the system's own, or forward
+/// differences (`scratch`: two state-sized buffers). Counts the work in `stats`.
+pub(crate) fn jacobian_at<S: StiffSystem + ?Sized>(
+    sys: &mut S,
+    opt: &Options,
+    stats: &mut Stats,
+    (t, y, f): (f64, &DVector<f64>, &DVector<f64>),
+    jac: &mut DMatrix<f64>,
+    (ytmp, ftmp): (&mut DVector<f64>, &mut DVector<f64>),
+) -> Result<(), StepFailure> {
+    let n = y.len();
+    stats.jac_evals += 1;
+    if !sys.jacobian(t, y, f, jac) {
+        stats.fd_jacobians += 1;
+        stats.rhs_evals += n;
+        ytmp.copy_from(y);
+        fd_jacobian_into(sys, t, ytmp, f, opt.fd_scale, jac, ftmp);
+    }
+    if let Some(k) = jac.iter().position(|x| !x.is_finite()) {
+        return Err(StepFailure::NonFiniteJacobian {
+            t,
+            row: k % n,
+            col: k / n,
+        });
+    }
+    Ok(())
 }

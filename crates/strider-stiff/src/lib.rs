@@ -7,15 +7,18 @@
 //!   a dense LU otherwise —, event functions).
 //! * [`integrate`]: advances with a linearly implicit Rosenbrock-type method
 //!   ([`Method::Rodas4`], order 4(3), or the W-method [`Method::Ros34pw2`], order 3(2),
-//!   which reuses its Jacobian across steps), calls an observer per accepted step with
-//!   the dense output, and stops at `t_end`, at the first event (located with Brent's
-//!   method on the dense output), on request of the observer, or with a
-//!   [`StepFailure`] reason.
+//!   which reuses its Jacobian across steps) or the fully implicit Radau IIA
+//!   ([`Method::Radau5`], order 5, error estimate of order 3), calls an observer per
+//!   accepted step with the dense output, and stops at `t_end`, at the first event
+//!   (located with Brent's method on the dense output), on request of the observer, or
+//!   with a [`StepFailure`] reason.
 //!
-//! Each step solves linear systems with `I/(γh) − J` only (no Newton iterations), which
-//! is why these methods suit mechanical systems whose stiffness comes from a few
-//! dissipative contact terms: the cost per step is one Jacobian (or none, for the
-//! W-method), one LU and one RHS evaluation per stage.
+//! A Rosenbrock step solves linear systems with `I/(γh) − J` only (no Newton
+//! iterations): one Jacobian (or none, for the W-method), one LU and one RHS evaluation
+//! per stage. Radau5 solves its collocation system by simplified Newton with one real
+//! and one complex factorization, kept with the Jacobian across steps while Newton
+//! converges fast; it keeps its order where the Rosenbrock methods lose theirs (stiff
+//! components, see `docs/decisions.md`).
 //!
 //! ```
 //! use std::ops::ControlFlow;
@@ -47,9 +50,11 @@
 //! ```
 #![warn(missing_docs)]
 
+mod events;
 mod integrate;
 mod linalg;
 mod options;
+mod radau;
 mod system;
 mod tableau;
 

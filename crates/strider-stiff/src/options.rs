@@ -8,7 +8,7 @@ use crate::tableau::Method;
 /// is reused across steps); choose [`Method::Rodas4`] when an exact Jacobian is cheap.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Options {
-    /// The Rosenbrock-type method.
+    /// The method.
     pub method: Method,
     /// Relative tolerance, > 0.
     pub rtol: f64,
@@ -36,15 +36,32 @@ pub struct Options {
     /// every step), and at once after a rejected step if it is older than the current
     /// state. Ignored by [`Method::Rodas4`], which forms it at every step.
     pub jacobian_max_age: usize,
-    /// W-method only: when the controller proposes a step-size ratio in
+    /// W-method and Radau5: when the controller proposes a step-size ratio in
     /// `[1, hold_ratio]` the step size is kept, so the LU factors of `I/(γh) − J`
-    /// can be reused. ≥ 1 (1 disables).
+    /// can be reused (Radau5: only while the Jacobian is kept too). ≥ 1 (1 disables).
     pub hold_ratio: f64,
     /// Floor of the finite-difference increment scale: `δ_j = sqrt(ε)·max(|y_j|, fd_scale)`.
     /// > 0. The default 1 suits SI-unit mechanical states.
     pub fd_scale: f64,
     /// Absolute accuracy of located event times, > 0 (default 1e-12 s).
     pub event_tol: f64,
+    /// Fixed-step mode (for measuring a method's order): every step has this size (the
+    /// last one shortened to `t_end`), the error estimate neither rejects nor adapts;
+    /// `rtol`/`atol` still scale Radau5's Newton test. `None` (the default): adaptive.
+    pub fixed_step: Option<f64>,
+    /// Radau5: largest number of Newton iterations per step, ≥ 1 (Hairer's 7).
+    pub newton_max_iter: usize,
+    /// Radau5: Newton stops when the predicted remaining error of the stage values, in
+    /// the error norm, is below this, in (0, 1). `None`: Hairer's
+    /// `max(10 ε / rtol, min(0.03, sqrt(rtol)))`.
+    pub newton_tol: Option<f64>,
+    /// Radau5: the Jacobian is kept for the next step when Newton's observed contraction
+    /// rate was at most this (Hairer's `thet`, 0.001); < 1. A negative value forms it at
+    /// every step.
+    pub jacobian_reuse_rate: f64,
+    /// Radau5: Gustafsson's predictive step-size controller after accepted steps (Hairer
+    /// and Wanner II, §IV.8, (8.25)); `false` uses the classical controller alone.
+    pub predictive: bool,
 }
 
 impl Default for Options {
@@ -65,6 +82,11 @@ impl Default for Options {
             hold_ratio: 1.2,
             fd_scale: 1.0,
             event_tol: 1e-12,
+            fixed_step: None,
+            newton_max_iter: 7,
+            newton_tol: None,
+            jacobian_reuse_rate: 0.001,
+            predictive: true,
         }
     }
 }
@@ -222,6 +244,34 @@ impl Options {
             "event_tol",
             self.event_tol,
             "a finite value > 0",
+        )?;
+        if let Some(h) = self.fixed_step {
+            check(
+                h > 0.0 && h.is_finite(),
+                "fixed_step",
+                h,
+                "a finite value > 0",
+            )?;
+        }
+        check(
+            self.newton_max_iter >= 1,
+            "newton_max_iter",
+            self.newton_max_iter as f64,
+            "an integer >= 1",
+        )?;
+        if let Some(tol) = self.newton_tol {
+            check(
+                tol > 0.0 && tol < 1.0,
+                "newton_tol",
+                tol,
+                "a value in (0, 1)",
+            )?;
+        }
+        check(
+            self.jacobian_reuse_rate < 1.0 && !self.jacobian_reuse_rate.is_nan(),
+            "jacobian_reuse_rate",
+            self.jacobian_reuse_rate,
+            "a value < 1",
         )?;
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! The system interface: right-hand side, optional Jacobian, event functions.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// Which sign changes of an event function count as an event.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -101,6 +101,23 @@ pub trait StiffSystem {
     /// [`factor_shifted`](StiffSystem::factor_shifted) that returned `Some(true)`;
     /// `false` if the result is not finite. Only called after such a factorization.
     fn solve_shifted(&mut self, b: &mut DVector<f64>) -> bool {
+        let _ = b;
+        false
+    }
+
+    /// Factorizes `c·I − jac` for a complex shift `c` (Radau5's complex-conjugate block)
+    /// with the system's own solver, like [`factor_shifted`](StiffSystem::factor_shifted);
+    /// `None` (the default) has the integrator use its dense complex LU. Its factors are
+    /// kept apart from the real ones: Radau5 uses both in every Newton iteration.
+    fn factor_shifted_complex(&mut self, c: Complex<f64>, jac: &DMatrix<f64>) -> Option<bool> {
+        let _ = (c, jac);
+        None
+    }
+
+    /// Solves `(c·I − jac) x = b` in place for the last
+    /// [`factor_shifted_complex`](StiffSystem::factor_shifted_complex) that returned
+    /// `Some(true)`; `false` if the result is not finite.
+    fn solve_shifted_complex(&mut self, b: &mut [Complex<f64>]) -> bool {
         let _ = b;
         false
     }

@@ -6,8 +6,9 @@
 //! y_new = y + Σ m_i u_i,    error estimate = Σ e_i u_i
 //! ```
 
-/// Which Rosenbrock-type method to use.
+/// Which method to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Method {
     /// RODAS4 (Hairer & Wanner): 6 stages, order 4, embedded order 3, L-stable, stiffly
     /// accurate, own order-3 dense output. Needs the exact Jacobian; the Jacobian is
@@ -19,6 +20,14 @@ pub enum Method {
     /// (see [`Options::jacobian_max_age`](crate::Options::jacobian_max_age)).
     /// Dense output: cubic Hermite from the step ends.
     Ros34pw2,
+    /// Radau IIA of order 5 (Hairer & Wanner, Solving ODEs II, §IV.8; the method of their
+    /// RADAU5): 3-stage collocation, L-stable, stiffly accurate, stage order 3. Fully
+    /// implicit: each step solves the collocation system by simplified Newton iterations
+    /// on the transformed system, one real and one complex factorization of the size of
+    /// the state; the Jacobian and the factors are kept across steps while Newton
+    /// converges fast. Error estimate of order 3; dense output: the collocation
+    /// polynomial (cubic). See [`crate::Options`] for its Newton and reuse settings.
+    Radau5,
 }
 
 impl Method {
@@ -27,14 +36,30 @@ impl Method {
         match self {
             Method::Rodas4 => 4,
             Method::Ros34pw2 => 3,
+            Method::Radau5 => 5,
         }
     }
 
-    /// Number of stages (each costs one RHS evaluation and one linear solve).
+    /// Number of stages (Rosenbrock: each costs one RHS evaluation and one linear solve;
+    /// Radau5: each Newton iteration costs one RHS evaluation per stage).
     pub fn stages(self) -> usize {
         match self {
             Method::Rodas4 => 6,
             Method::Ros34pw2 => 4,
+            Method::Radau5 => 3,
+        }
+    }
+
+    /// All methods, in the order of their names.
+    pub const ALL: [Method; 3] = [Method::Rodas4, Method::Ros34pw2, Method::Radau5];
+
+    /// The method's name (as in the CLI's `--method` and the configs: `rodas4`,
+    /// `ros34pw2`, `radau5`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Rodas4 => "rodas4",
+            Method::Ros34pw2 => "ros34pw2",
+            Method::Radau5 => "radau5",
         }
     }
 
@@ -51,6 +76,8 @@ pub(crate) enum DenseKind {
     Own { h2: Vec<f64>, h3: Vec<f64> },
     /// Cubic Hermite from `y0, f0, y1, f1`.
     Hermite,
+    /// `y(θ) = y0 + θ (q1 + θ (q2 + θ q3))`: the collocation polynomial (Radau IIA).
+    Collocation,
 }
 
 #[derive(Clone, Debug)]
@@ -70,10 +97,12 @@ pub(crate) struct Tableau {
 }
 
 impl Tableau {
-    pub fn new(method: Method) -> Tableau {
+    /// The Rosenbrock tableau of `method`; `None` for a method of another family.
+    pub fn new(method: Method) -> Option<Tableau> {
         match method {
-            Method::Rodas4 => rodas4(),
-            Method::Ros34pw2 => ros34pw2(),
+            Method::Rodas4 => Some(rodas4()),
+            Method::Ros34pw2 => Some(ros34pw2()),
+            Method::Radau5 => None,
         }
     }
 }

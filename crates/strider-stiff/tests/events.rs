@@ -57,7 +57,7 @@ fn bounce_times_are_located_to_1e_10() {
     let t_impact2 = t_liftoff + 2.0 * v_in / G;
     let expected = [(0, t_impact), (0, t_liftoff), (1, t_mark), (0, t_impact2)];
 
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let mut ball = Ball { in_contact: false };
         let mut t = 0.0;
         let mut y = DVector::from_vec(vec![Z0, 0.0]);

@@ -55,7 +55,7 @@ fn one() -> DVector<f64> {
 
 #[test]
 fn finite_time_blowup_stops_cleanly() {
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let start = Instant::now();
         let opts = Options {
             method,
@@ -104,7 +104,7 @@ fn non_finite_rhs_at_the_start_stops_at_once() {
 
 #[test]
 fn non_finite_rhs_past_a_time_stops_with_the_reason() {
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let mut s = Blowup {
             nan_after: 0.5,
             ..sys()

@@ -79,7 +79,7 @@ fn stopping_distance_matches_coulomb_and_the_1d_law() {
         "mu_eff = {mu_eff}"
     );
 
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let (d, y, stats) = simulate(method, 1e-6);
         let rel = (d / d_quad - 1.0).abs();
         eprintln!("{method:?} rtol 1e-6: distance {d:.9e} (rel. error {rel:.2e}), {stats:?}");
@@ -99,7 +99,7 @@ fn stopping_distance_matches_coulomb_and_the_1d_law() {
 fn stopping_distance_converges_as_the_tolerance_tightens() {
     let block = FrictionBlock::new();
     let d_ref = distance_quadrature(block.weight() / block.m);
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let tols: Vec<f64> = (3..=10).map(|k| 10f64.powi(-k)).collect();
         let runs: Vec<(f64, usize)> = tols
             .iter()

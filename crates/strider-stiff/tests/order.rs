@@ -52,15 +52,15 @@ impl StiffSystem for Smooth {
 }
 
 fn fixed_step(method: Method, n: usize, age: usize) -> Options {
-    let h = 1.0 / n as f64;
-    // A huge tolerance never rejects; max_step pins every step to h.
+    // Fixed-step mode; the tight tolerances only scale Radau5's Newton test.
     Options {
         method,
-        rtol: 1e30,
-        atol: 1e30,
-        h0: Some(h),
-        max_step: h,
+        rtol: 1e-14,
+        atol: 1e-14,
+        fixed_step: Some(1.0 / n as f64),
         jacobian_max_age: age,
+        // Newton to round-off at large fixed steps (Radau5 only).
+        newton_max_iter: 40,
         ..Options::default()
     }
 }
@@ -78,7 +78,7 @@ fn errors(method: Method, jac_factor: Option<f64>, age: usize, n: usize) -> (f64
         ControlFlow::Continue(())
     })
     .unwrap();
-    assert!(matches!(res.stop, Stop::End { .. }));
+    assert!(matches!(res.stop, Stop::End { .. }), "{:?}", res.stop);
     assert_eq!(
         res.stats.steps, n,
         "fixed-step mode must take exactly n steps"
@@ -88,7 +88,12 @@ fn errors(method: Method, jac_factor: Option<f64>, age: usize, n: usize) -> (f64
 }
 
 fn observed_orders(method: Method, jac_factor: Option<f64>, age: usize) -> (Vec<f64>, Vec<f64>) {
-    let ns = [8usize, 16, 32, 64, 128];
+    // Radau5's errors reach round-off sooner.
+    let ns: &[usize] = if method == Method::Radau5 {
+        &[4, 8, 16, 32]
+    } else {
+        &[8, 16, 32, 64, 128]
+    };
     let errs: Vec<(f64, f64)> = ns
         .iter()
         .map(|&n| errors(method, jac_factor, age, n))
@@ -112,6 +117,27 @@ fn rodas4_is_fourth_order() {
     assert!((last(&p) - 4.0).abs() < 0.3, "RODAS4 observed order {p:?}");
     // Own dense output is of order 3 (local error O(h⁴)): observed ≥ 3.7 at midpoints.
     assert!(last(&pd) > 3.7, "RODAS4 dense order {pd:?}");
+}
+
+#[test]
+fn radau5_is_fifth_order_with_the_exact_or_a_differenced_jacobian() {
+    for jac in [Some(1.0), None] {
+        let (p, pd) = observed_orders(Method::Radau5, jac, 1);
+        assert!(
+            (last(&p) - 5.0).abs() < 0.4,
+            "Radau5 J {jac:?}: order {p:?}"
+        );
+        // The collocation polynomial is a cubic: local error O(h⁴) between the nodes.
+        assert!(last(&pd) > 3.7, "Radau5 dense order {pd:?}");
+    }
+}
+
+#[test]
+fn radau5_keeps_order_five_with_a_wrong_jacobian() {
+    // Newton converges (more slowly) with a scaled Jacobian; the solution of the
+    // collocation system, and so the order, does not depend on it.
+    let (p, _) = observed_orders(Method::Radau5, Some(0.7), 1);
+    assert!((last(&p) - 5.0).abs() < 0.4, "Radau5 J×0.7: order {p:?}");
 }
 
 #[test]
@@ -160,7 +186,7 @@ fn finite_difference_jacobian_keeps_order() {
 #[test]
 fn tolerance_sweep_converges() {
     // Adaptive mode: the error follows the tolerance (roughly proportionally).
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let mut prev = f64::INFINITY;
         for k in 4..=9 {
             let tol = 10f64.powi(-k);
@@ -189,5 +215,67 @@ fn tolerance_sweep_converges() {
             );
             prev = e;
         }
+    }
+}
+
+/// Prothero–Robinson: y' = λ (y − g(t)) + g'(t), y = g = sin(t) + 2, with λ = −1e6, the
+/// stiff model of a fast mode (a contact, a stiff hold) slaved to a slow trajectory.
+struct ProtheroRobinson;
+
+impl StiffSystem for ProtheroRobinson {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        dy[0] = -1e6 * (y[0] - t.sin() - 2.0) + t.cos();
+    }
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _y: &DVector<f64>,
+        _f: &DVector<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> bool {
+        j[(0, 0)] = -1e6;
+        true
+    }
+}
+
+fn pr_error(method: Method, n: usize) -> f64 {
+    let y0 = DVector::from_element(1, 2.0);
+    let res = integrate(
+        &mut ProtheroRobinson,
+        0.0,
+        &y0,
+        1.0,
+        &fixed_step(method, n, 1),
+        no_observer,
+    )
+    .unwrap();
+    assert_eq!(res.stats.steps, n);
+    (res.y()[0] - 1f64.sin() - 2.0).abs()
+}
+
+#[test]
+fn stiff_order_radau5_keeps_it_where_the_rosenbrock_methods_lose_it() {
+    // h λ from −1.25e5 to −8e3: the stiff regime of the biped's contacts and holds.
+    let ns = [8usize, 16, 32, 64, 128];
+    let order = |m: Method| {
+        let e: Vec<f64> = ns.iter().map(|&n| pr_error(m, n)).collect();
+        let p: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        eprintln!("Prothero-Robinson {m:?}: errors {e:.3?}, orders {p:.2?}");
+        (e, p)
+    };
+    let (e_radau, p_radau) = order(Method::Radau5);
+    let (e_rodas, _) = order(Method::Rodas4);
+    let (e_ros, _) = order(Method::Ros34pw2);
+    // Radau IIA: error O(h^(s+1)) / (h λ) in the stiff limit (stage order 3), so the
+    // observed order is at least 3 and it is the most accurate at every step size.
+    assert!(
+        p_radau.iter().all(|p| *p > 2.7),
+        "Radau5 orders {p_radau:?}"
+    );
+    for k in 0..ns.len() {
+        assert!(e_radau[k] < e_rodas[k] && e_radau[k] < e_ros[k]);
     }
 }

@@ -64,7 +64,7 @@ fn robertson_matches_published_values_in_few_steps() {
             "Radau5 reference {yr:?}"
         );
     }
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         for (jac_fd, label) in [(false, "analytic J"), (true, "FD J")] {
             let opts = Options {
                 method,
@@ -112,7 +112,7 @@ fn robertson_matches_published_values_in_few_steps() {
 fn robertson_long_interval() {
     // The standard long run to t = 1e11: mass is conserved and the step count stays small.
     let y0 = DVector::from_vec(vec![1.0, 0.0, 0.0]);
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let opts = Options {
             method,
             rtol: 1e-6,
@@ -171,7 +171,7 @@ fn van_der_pol_mu_1000() {
         tight.y().as_slice()
     );
     assert!((tight.y()[0] - yr[0]).abs() < 1e-6 && (tight.y()[1] / yr[1] - 1.0).abs() < 1e-5);
-    for method in [Method::Rodas4, Method::Ros34pw2] {
+    for method in Method::ALL {
         let opts = Options {
             method,
             rtol: 1e-6,
