@@ -127,7 +127,40 @@ impl AlignerParams {
     pub const OFF: AlignerParams = AlignerParams { kp: 0.0, kd: 0.0 };
 }
 
-/// Tolerances of the stiff integrator.
+/// The stiff integrator's method (`[integrator] method`, CLI `--method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodChoice {
+    /// Chosen by the tolerance, as measured on the biped's scenarios and walks
+    /// (`docs/decisions.md`, "Stiff integration at tight tolerances"): RODAS4 for
+    /// `rtol` above [`MethodChoice::RADAU5_BELOW`], Radau5 at and below it.
+    #[default]
+    Auto,
+    /// RODAS4 (order 4, Jacobian at every step).
+    Rodas4,
+    /// The W-method ROS34PW2 (order 3, Jacobian reused across steps).
+    Ros34pw2,
+    /// Radau IIA (order 5, simplified Newton, Jacobian reused while Newton converges fast).
+    Radau5,
+}
+
+impl MethodChoice {
+    /// `Auto` picks Radau5 for `rtol` at or below this.
+    pub const RADAU5_BELOW: f64 = 1e-7;
+
+    /// The method used at relative tolerance `rtol`.
+    pub fn resolve(self, rtol: f64) -> strider_stiff::Method {
+        use strider_stiff::Method;
+        match self {
+            MethodChoice::Auto if rtol <= Self::RADAU5_BELOW => Method::Radau5,
+            MethodChoice::Auto | MethodChoice::Rodas4 => Method::Rodas4,
+            MethodChoice::Ros34pw2 => Method::Ros34pw2,
+            MethodChoice::Radau5 => Method::Radau5,
+        }
+    }
+}
+
+/// Tolerances and method of the stiff integrator.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct IntegratorParams {
@@ -137,6 +170,8 @@ pub struct IntegratorParams {
     pub atol: f64,
     /// Largest step (s).
     pub max_step: f64,
+    /// The method (default: chosen by `rtol`).
+    pub method: MethodChoice,
 }
 
 impl Default for IntegratorParams {
@@ -145,6 +180,7 @@ impl Default for IntegratorParams {
             rtol: 1e-6,
             atol: 1e-8,
             max_step: 0.01,
+            method: MethodChoice::Auto,
         }
     }
 }

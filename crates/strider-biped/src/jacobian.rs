@@ -39,7 +39,7 @@
 // Index loops over the small fixed blocks read closer to the formulas than iterators.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
+use nalgebra::{Complex, ComplexField, DMatrix, Matrix3, Rotation3, Vector3};
 use strider_contact::{contact_force, ContactPoint};
 use strider_multibody::{crba, Force, Inertia, JointKind, Motion};
 
@@ -97,8 +97,10 @@ pub struct JacobianWorkspace {
     sup_active: bool,
     /// The last Jacobian call succeeded (its factor and state can be used).
     pub(crate) valid: bool,
-    /// The structured stage-system solver.
+    /// The structured stage-system solver (real shifts).
     pub(crate) solver: ShiftedSolver,
+    /// The same for Radau5's complex shift.
+    pub(crate) solver_complex: ShiftedSolver<Complex<f64>>,
     /// State components the supervisor's torques were seen to depend on, and how many
     /// Jacobians ago that was looked at in full (see [`JacobianWorkspace::reset_supervisor_pattern`]).
     sup_pattern: [bool; NY],
@@ -167,6 +169,7 @@ impl JacobianWorkspace {
             sup_active: false,
             valid: false,
             solver: ShiftedSolver::default(),
+            solver_complex: ShiftedSolver::default(),
             sup_pattern: [true; NY],
             sup_pattern_age: usize::MAX,
         }
@@ -972,26 +975,30 @@ fn quat_rotation_direction(u: &Vector3<f64>, w: f64, n2: f64, k: usize) -> Vecto
 }
 
 /// LU with partial pivoting of a small row-major matrix in place; `false` if singular.
-fn lu_factor<const N: usize>(a: &mut [[f64; N]; N], piv: &mut [usize; N]) -> bool {
+/// `T` is `f64` or `Complex<f64>` (pivot by `|re| + |im|`).
+fn lu_factor<T: ComplexField<RealField = f64> + Copy, const N: usize>(
+    a: &mut [[T; N]; N],
+    piv: &mut [usize; N],
+) -> bool {
     for k in 0..N {
         let mut p = k;
         for i in k + 1..N {
-            if a[i][k].abs() > a[p][k].abs() {
+            if a[i][k].norm1() > a[p][k].norm1() {
                 p = i;
             }
         }
-        let pivot = a[p][k];
+        let pivot = a[p][k].norm1();
         if !(pivot != 0.0 && pivot.is_finite()) {
             return false;
         }
         piv[k] = p;
         a.swap(k, p);
-        let inv = 1.0 / a[k][k];
+        let inv = T::one() / a[k][k];
         let rk = a[k];
         for row in a.iter_mut().skip(k + 1) {
             let l = row[k] * inv;
             row[k] = l;
-            if l != 0.0 {
+            if l != T::zero() {
                 for j in k + 1..N {
                     row[j] -= l * rk[j];
                 }
@@ -1002,7 +1009,11 @@ fn lu_factor<const N: usize>(a: &mut [[f64; N]; N], piv: &mut [usize; N]) -> boo
 }
 
 /// Solves with the factors of [`lu_factor`] in place.
-fn lu_solve<const N: usize>(a: &[[f64; N]; N], piv: &[usize; N], b: &mut [f64; N]) {
+fn lu_solve<T: ComplexField<RealField = f64> + Copy, const N: usize>(
+    a: &[[T; N]; N],
+    piv: &[usize; N],
+    b: &mut [T; N],
+) {
     for k in 0..N {
         b.swap(k, piv[k]);
     }
@@ -1022,52 +1033,61 @@ fn lu_solve<const N: usize>(a: &[[f64; N]; N], piv: &[usize; N], b: &mut [f64; N
     }
 }
 
+/// `Σ` in iteration order (as `Iterator::sum` for `f64`, for any scalar).
+fn sum<T: ComplexField<RealField = f64> + Copy>(terms: impl Iterator<Item = T>) -> T {
+    terms.fold(T::zero(), |a, b| a + b)
+}
+
 /// Solver of the integrator's stage systems `(c I − J) x = b` for the analytic Jacobian's
 /// structure: the kinematic rows are `c x_p − J_pq x_quat − R z_lin` (torso position),
 /// `(c I − J_qq) x_quat − J_qω z_ω` (quaternion) and `c x_j − z_j` (joints), so `x` is
 /// eliminated and only the 14 × 14 Schur complement on the velocities `z` is factorized
-/// (a 29 × 29 LU costs about six times as much).
+/// (a 29 × 29 LU costs about six times as much). `T = f64` for a real shift `c`
+/// (Rosenbrock stages, Radau5's real block), `T = Complex<f64>` for Radau5's complex one;
+/// `J` itself is real either way.
 #[derive(Clone, Debug)]
-pub struct ShiftedSolver {
-    c: f64,
-    q_lu: [[f64; 4]; 4],
+pub struct ShiftedSolver<T = f64> {
+    c: T,
+    q_lu: [[T; 4]; 4],
     q_piv: [usize; 4],
     jpq: [[f64; 4]; 3],
     rot: [[f64; 3]; 3],
     jqw: [[f64; 3]; 4],
     cm: [[f64; NQ]; NV],
-    s_lu: [[f64; NV]; NV],
+    s_lu: [[T; NV]; NV],
     s_piv: [usize; NV],
 }
 
-impl Default for ShiftedSolver {
+impl<T: ComplexField<RealField = f64> + Copy> Default for ShiftedSolver<T> {
     fn default() -> Self {
         ShiftedSolver {
-            c: 0.0,
-            q_lu: [[0.0; 4]; 4],
+            c: T::zero(),
+            q_lu: [[T::zero(); 4]; 4],
             q_piv: [0; 4],
             jpq: [[0.0; 4]; 3],
             rot: [[0.0; 3]; 3],
             jqw: [[0.0; 3]; 4],
             cm: [[0.0; NQ]; NV],
-            s_lu: [[0.0; NV]; NV],
+            s_lu: [[T::zero(); NV]; NV],
             s_piv: [0; NV],
         }
     }
 }
 
-impl ShiftedSolver {
+impl<T: ComplexField<RealField = f64> + Copy> ShiftedSolver<T> {
     /// Factorizes `c I − jac` for a `jac` with the structure of
-    /// [`Biped::analytic_jacobian`]; `false` if singular or of the wrong size.
-    pub fn factor(&mut self, c: f64, jac: &DMatrix<f64>) -> bool {
-        if jac.nrows() != NY || jac.ncols() != NY || !(c.is_finite() && c > 0.0) {
+    /// [`Biped::analytic_jacobian`]; `false` if singular or of the wrong size, or if `c`
+    /// is not finite with a positive real part.
+    pub fn factor(&mut self, c: T, jac: &DMatrix<f64>) -> bool {
+        if jac.nrows() != NY || jac.ncols() != NY || !(c.is_finite() && c.real() > 0.0) {
             return false;
         }
         let j = |r: usize, k: usize| jac[(r, k)];
+        let re = |x: f64| T::from_real(x);
         self.c = c;
         for r in 0..4 {
             for k in 0..4 {
-                self.q_lu[r][k] = if r == k { c } else { 0.0 } - j(3 + r, 3 + k);
+                self.q_lu[r][k] = if r == k { c } else { T::zero() } - re(j(3 + r, 3 + k));
             }
             for k in 0..3 {
                 self.jqw[r][k] = j(3 + r, NQ + 3 + k);
@@ -1085,23 +1105,23 @@ impl ShiftedSolver {
             return false;
         }
         // x_quat = Q J_qω z_ω; x_p = (J_pq x_quat + R z_lin) / c; x_j = z_j / c.
-        let mut qj = [[0.0f64; 3]; 4];
+        let mut qj = [[T::zero(); 3]; 4];
         for k in 0..3 {
             let mut col = [
-                self.jqw[0][k],
-                self.jqw[1][k],
-                self.jqw[2][k],
-                self.jqw[3][k],
+                re(self.jqw[0][k]),
+                re(self.jqw[1][k]),
+                re(self.jqw[2][k]),
+                re(self.jqw[3][k]),
             ];
             lu_solve(&self.q_lu, &self.q_piv, &mut col);
             for r in 0..4 {
                 qj[r][k] = col[r];
             }
         }
-        let mut pw = [[0.0f64; 3]; 3];
+        let mut pw = [[T::zero(); 3]; 3];
         for r in 0..3 {
             for k in 0..3 {
-                pw[r][k] = (0..4).map(|m| self.jpq[r][m] * qj[m][k]).sum::<f64>() / c;
+                pw[r][k] = sum((0..4).map(|m| qj[m][k].scale(self.jpq[r][m]))) / c;
             }
         }
         for i in 0..NV {
@@ -1111,50 +1131,51 @@ impl ShiftedSolver {
             let ci = &self.cm[i];
             let row = &mut self.s_lu[i];
             for k in 0..NV {
-                row[k] = if i == k { c } else { 0.0 } - j(NQ + i, NQ + k);
+                row[k] = if i == k { c } else { T::zero() } - re(j(NQ + i, NQ + k));
             }
             for k in 0..3 {
-                row[k] -= (0..3).map(|m| ci[m] * self.rot[m][k]).sum::<f64>() / c;
-                row[3 + k] -= (0..3).map(|m| ci[m] * pw[m][k]).sum::<f64>()
-                    + (0..4).map(|m| ci[3 + m] * qj[m][k]).sum::<f64>();
+                let lin: f64 = (0..3).map(|m| ci[m] * self.rot[m][k]).sum();
+                row[k] -= re(lin) / c;
+                row[3 + k] -= sum((0..3).map(|m| pw[m][k].scale(ci[m])))
+                    + sum((0..4).map(|m| qj[m][k].scale(ci[3 + m])));
             }
             for jj in 0..8 {
-                row[6 + jj] -= ci[7 + jj] / c;
+                row[6 + jj] -= re(ci[7 + jj]) / c;
             }
         }
         lu_factor(&mut self.s_lu, &mut self.s_piv)
     }
 
     /// Solves `(c I − jac) x = b` in place with the last factors; `false` if not finite.
-    pub fn solve(&self, b: &mut [f64]) -> bool {
+    pub fn solve(&self, b: &mut [T]) -> bool {
         if b.len() != NY {
             return false;
         }
         let c = self.c;
         let mut xq = [b[3], b[4], b[5], b[6]];
         lu_solve(&self.q_lu, &self.q_piv, &mut xq);
-        let mut x0 = [0.0f64; NQ];
+        let mut x0 = [T::zero(); NQ];
         for r in 0..3 {
-            x0[r] = (b[r] + (0..4).map(|m| self.jpq[r][m] * xq[m]).sum::<f64>()) / c;
+            x0[r] = (b[r] + sum((0..4).map(|m| xq[m].scale(self.jpq[r][m])))) / c;
         }
         x0[3..7].copy_from_slice(&xq);
         for k in 7..NQ {
             x0[k] = b[k] / c;
         }
-        let mut z = [0.0f64; NV];
+        let mut z = [T::zero(); NV];
         for i in 0..NV {
-            z[i] = b[NQ + i] + (0..NQ).map(|k| self.cm[i][k] * x0[k]).sum::<f64>();
+            z[i] = b[NQ + i] + sum((0..NQ).map(|k| x0[k].scale(self.cm[i][k])));
         }
         lu_solve(&self.s_lu, &self.s_piv, &mut z);
         let mut xquat = [b[3], b[4], b[5], b[6]];
         for r in 0..4 {
-            xquat[r] += (0..3).map(|k| self.jqw[r][k] * z[3 + k]).sum::<f64>();
+            xquat[r] += sum((0..3).map(|k| z[3 + k].scale(self.jqw[r][k])));
         }
         lu_solve(&self.q_lu, &self.q_piv, &mut xquat);
         for r in 0..3 {
             b[r] = (b[r]
-                + (0..4).map(|m| self.jpq[r][m] * xquat[m]).sum::<f64>()
-                + (0..3).map(|k| self.rot[r][k] * z[k]).sum::<f64>())
+                + sum((0..4).map(|m| xquat[m].scale(self.jpq[r][m])))
+                + sum((0..3).map(|k| z[k].scale(self.rot[r][k]))))
                 / c;
         }
         b[3..7].copy_from_slice(&xquat);

@@ -31,6 +31,7 @@ pub mod submodels;
 
 pub use config::{
     AlignerParams, BipedConfig, BoxBody, FootBody, Gains, IntegratorParams, JointParams,
+    MethodChoice,
 };
 pub use dynamics::{Evaluation, FootReport, Workspace};
 pub use model::{torso_orientation, Biped, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV};

@@ -4,8 +4,10 @@
 //! The discrete state ([`Mode`]) only changes at located events or between calls, so every
 //! integration segment is smooth apart from the floor's kinks, which are events too.
 //!
-//! Integration: RODAS4 with the analytic Jacobian ([`crate::jacobian`]) and the stage
-//! systems solved on the 14 velocities ([`crate::jacobian::ShiftedSolver`]). In walking the
+//! Integration: the configuration's method ([`crate::MethodChoice`]: RODAS4, or Radau5 at
+//! tight tolerances, where RODAS4 loses its order on the stiff holds and contacts) with
+//! the analytic Jacobian ([`crate::jacobian`]) and the stage systems solved on the 14
+//! velocities ([`crate::jacobian::ShiftedSolver`], real and complex shifts). In walking the
 //! step size is set by accuracy, not stability: the stiff joint holds and knee locks
 //! (kp 1e4), the aligner and the stance foot's friction ring down after every controller
 //! event and are resolved to `atol` in the velocities. The W-method ROS34PW2 reuses its
@@ -16,7 +18,7 @@
 
 use std::ops::ControlFlow;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 pub use strider_stiff::Direction;
 use strider_stiff::{integrate, Method, Options, StiffSystem, Stop};
 
@@ -218,6 +220,21 @@ impl StiffSystem for BipedOde<'_> {
     fn solve_shifted(&mut self, b: &mut DVector<f64>) -> bool {
         match self.jw.as_deref() {
             Some(jw) => jw.solver.solve(b.as_mut_slice()),
+            None => false,
+        }
+    }
+
+    fn factor_shifted_complex(&mut self, c: Complex<f64>, jac: &DMatrix<f64>) -> Option<bool> {
+        // Radau5's complex block, the same structured elimination.
+        self.jw
+            .as_deref_mut()
+            .filter(|jw| jw.valid)
+            .map(|jw| jw.solver_complex.factor(c, jac))
+    }
+
+    fn solve_shifted_complex(&mut self, b: &mut [Complex<f64>]) -> bool {
+        match self.jw.as_deref() {
+            Some(jw) => jw.solver_complex.solve(b),
             None => false,
         }
     }
@@ -440,16 +457,15 @@ impl Biped {
 
 impl Simulation {
     /// A simulation from `(q, v)` at `t = 0` under `mode`. Floor switches armed in `mode`
-    /// are completed at once if the foot is already out of the floor. Integrates with
-    /// [`Method::Rodas4`] and [`JacobianKind::Analytic`] (see [`Simulation::set_method`] and
+    /// are completed at once if the foot is already out of the floor. Integrates with the
+    /// configuration's method ([`crate::MethodChoice`]: by default RODAS4, Radau5 at tight
+    /// tolerances) and [`JacobianKind::Analytic`] (see [`Simulation::set_method`] and
     /// [`Simulation::set_jacobian`]) to the configuration's tolerances.
     pub fn new(biped: Biped, q: &[f64], v: &[f64], mode: Mode) -> Result<Self, BipedError> {
         Biped::check_state(q, v)?;
         let it = biped.config.integrator;
         let options = Options {
-            // With the exact analytic Jacobian the classical method takes far fewer steps
-            // than the W-method (whose reused Jacobian goes stale at contact changes).
-            method: Method::Rodas4,
+            method: it.method.resolve(it.rtol),
             rtol: it.rtol,
             atol: it.atol,
             max_step: it.max_step,
@@ -504,6 +520,13 @@ impl Simulation {
     /// The integration method in use.
     pub fn method(&self) -> Method {
         self.options.method
+    }
+
+    /// Fixed-step integration with step `h` (`None`: adaptive, the default), for
+    /// measuring a method's observed order; the tolerances then only scale Radau5's
+    /// Newton test.
+    pub fn set_fixed_step(&mut self, h: Option<f64>) {
+        self.options.fixed_step = h;
     }
 
     /// Uses `kind` of Jacobian for the following segments.

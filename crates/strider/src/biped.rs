@@ -50,6 +50,38 @@ impl ConfigArg {
     }
 }
 
+/// `--method` of the commands that integrate the biped.
+#[derive(Args, Debug)]
+pub struct MethodArg {
+    /// Integration method; default: the configuration's `[integrator] method` (`auto`:
+    /// RODAS4, or Radau5 at rtol <= 1e-7; see docs/decisions.md).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodValue>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MethodValue {
+    Auto,
+    Rodas4,
+    Ros34pw2,
+    Radau5,
+}
+
+impl MethodArg {
+    /// Sets the configuration's method if `--method` was given.
+    pub fn apply(&self, biped: &mut Biped) {
+        use strider_biped::MethodChoice as M;
+        if let Some(m) = self.method {
+            biped.config.integrator.method = match m {
+                MethodValue::Auto => M::Auto,
+                MethodValue::Rodas4 => M::Rodas4,
+                MethodValue::Ros34pw2 => M::Ros34pw2,
+                MethodValue::Radau5 => M::Radau5,
+            };
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum ExportFormat {
     Urdf,
@@ -96,6 +128,8 @@ pub enum ScenarioArg {
 pub struct SimulateArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    method: MethodArg,
     /// Which scenario.
     #[arg(long, value_enum)]
     scenario: ScenarioArg,
@@ -228,7 +262,8 @@ fn aba(a: &AbaArgs) -> anyhow::Result<()> {
 }
 
 fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
-    let biped = a.config.load()?;
+    let mut biped = a.config.load()?;
+    a.method.apply(&mut biped);
     let scenario = match a.scenario {
         ScenarioArg::Drop => Scenario::Drop,
         ScenarioArg::Stand => Scenario::Stand,

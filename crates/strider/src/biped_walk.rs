@@ -60,6 +60,8 @@ pub enum StartArg {
 pub struct WalkArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    method: crate::biped::MethodArg,
     /// 2D (aligner holds the torso, splays held) or 3D.
     #[arg(long, value_enum, default_value = "2d")]
     mode: ModeArg,
@@ -134,6 +136,8 @@ pub enum SectionArg {
 pub struct GaitArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    method: crate::biped::MethodArg,
     /// 2D: the thesis controller's periodic gait. 3D: the gait family by continuation in
     /// the aligner's gains with a step-to-step LQR at each (for --controller lqr).
     #[arg(long, value_enum, default_value = "2d")]
@@ -499,6 +503,7 @@ pub fn run_walk(
 
 pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     let mut biped: Biped = a.config.load()?;
+    a.method.apply(&mut biped);
     let (mut params, table) = load_walk_config(a.mode, &a.walk_config)?;
     let lqr_on = a.controller == ControllerArg::Lqr;
     if !lqr_on && (a.family.is_some() || a.start.is_some()) {
@@ -769,6 +774,7 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         return Err(UsageError(format!("--rtol = {rtol}; accepted: 0 < rtol < 1e-3")).into());
     }
     let mut biped = a.config.load()?;
+    a.method.apply(&mut biped);
     biped.config.integrator.rtol = rtol;
     biped.config.integrator.atol = rtol * 1e-2;
     let params = load_params(a.mode, &a.walk_config)?;
@@ -836,7 +842,8 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         .iter()
         .map(|&kp| strider_gait::step_lqr::level(kp))
         .collect();
-    let biped = a.config.load()?;
+    let mut biped = a.config.load()?;
+    a.method.apply(&mut biped);
     let params = load_params(ModeArg::ThreeD, &a.walk_config)?;
     let mut opts = GaitFamily::default_options();
     opts.gait.eps = a.eps;

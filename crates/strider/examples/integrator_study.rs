@@ -1,0 +1,455 @@
+//! Work-precision and observed-order study of the biped's stiff integration (issue 14):
+//!
+//!     cargo run --release -p strider --example integrator_study -- OUT_DIR [--quick]
+//!
+//! For each case (`stand`, `stand-rocking`, `slide`, `passive-fall`, `drop`, a 2D and a 3D
+//! walk), each method (RODAS4, ROS34PW2, Radau5) and Jacobian (analytic; finite
+//! differences for the scenarios) and rtol 1e-4 … 1e-10 (atol = rtol / 100): the state
+//! error at the end against a Radau5 reference at rtol 1e-12 (cross-checked against
+//! rtol 1e-11), wall time, steps, RHS evaluations and Jacobians. Then the observed order:
+//! fixed-step runs over a smooth stretch of each scenario, error against the reference
+//! at h = T/8 … T/1024. Writes `OUT/wp.json`, `OUT/order.json` and the figures
+//! `OUT/wp_<case>.png|svg`, `OUT/order.png|svg`; prints the tables.
+//!
+//! Cases with events: `drop` (touchdowns), `passive-fall` (lift-offs as it folds) and the
+//! walks (every controller transition and contact change restarts the integration);
+//! without: `stand`, `stand-rocking`, `slide`.
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use strider_biped::scenarios::Scenario;
+use strider_biped::sim::{Advance, JacobianKind, Simulation};
+use strider_biped::{Biped, BipedConfig, MethodChoice, NQ};
+use strider_gait::params::WalkParams;
+use strider_gait::walk::{walk, WalkOptions};
+use strider_plot::{grid_of_charts, Chart, Series, Style};
+use strider_stiff::Method;
+
+/// Analytic Jacobian cost in right-hand sides (`examples/integrator_cost.rs` in
+/// strider-biped: 14 µs against a 1.8 µs right-hand side at a loaded stand, about 8).
+const JACOBIAN_RHS: f64 = 8.0;
+/// Runs slower than this are abandoned (and reported as such).
+const WALL_LIMIT: f64 = 40.0;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Case {
+    Stand,
+    StandRocking,
+    Slide,
+    PassiveFall,
+    Drop,
+    Walk2d,
+    Walk3d,
+}
+
+impl Case {
+    const ALL: [Case; 7] = [
+        Case::Stand,
+        Case::StandRocking,
+        Case::Slide,
+        Case::PassiveFall,
+        Case::Drop,
+        Case::Walk2d,
+        Case::Walk3d,
+    ];
+    fn name(self) -> &'static str {
+        match self {
+            Case::Stand => "stand",
+            Case::StandRocking => "stand-rocking",
+            Case::Slide => "slide",
+            Case::PassiveFall => "passive-fall",
+            Case::Drop => "drop",
+            Case::Walk2d => "walk-2d",
+            Case::Walk3d => "walk-3d",
+        }
+    }
+    fn is_walk(self) -> bool {
+        matches!(self, Case::Walk2d | Case::Walk3d)
+    }
+    /// Simulated duration of a scenario run (s); walks run 6 steps.
+    fn duration(self) -> f64 {
+        match self {
+            Case::Stand => 2.0,
+            Case::StandRocking => 1.0,
+            Case::Slide => 0.3,
+            Case::PassiveFall => 1.1,
+            Case::Drop => 0.6,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// The scenario's simulation at `t = 0`.
+fn scenario_sim(case: Case, biped: Biped) -> Simulation {
+    let (sc, kick) = match case {
+        Case::Stand => (Scenario::Stand, None),
+        // Rocking in pitch on the curved soles, friction near stick (the docs' kicked stand).
+        Case::StandRocking => (Scenario::Stand, Some((NQ + 4, 0.5))),
+        // Every joint held, standing at rest penetration, sliding forward at 0.5 m/s.
+        Case::Slide => (Scenario::Drop, Some((NQ, 0.5))),
+        Case::PassiveFall => (Scenario::PassiveFall, None),
+        Case::Drop => (Scenario::Drop, None),
+        _ => unreachable!("walks are not scenarios"),
+    };
+    let (mut q, v, mode) = biped.scenario(sc);
+    if case == Case::Slide {
+        // Lower the held, upright biped onto the floor at its rest penetration.
+        let d = biped
+            .config
+            .floor
+            .static_penetration(biped.config.total_mass() * biped.config.gravity / 2.0);
+        q = biped.standing_q(d).as_slice().to_vec();
+    }
+    let mut sim = Simulation::new(biped, &q, &v, mode).expect("scenario state");
+    if let Some((k, x)) = kick {
+        sim.y[k] = x;
+    }
+    sim
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+struct Run {
+    case: &'static str,
+    method: &'static str,
+    jacobian: &'static str,
+    rtol: f64,
+    /// Max-norm of the end-state error (m, rad, m/s, rad/s) against the reference.
+    error: f64,
+    wall: f64,
+    sim_time: f64,
+    steps: usize,
+    rejected: usize,
+    rhs: usize,
+    jacobians: usize,
+    segments: usize,
+    rhs_equivalents: f64,
+    completed: bool,
+}
+
+struct Outcome {
+    y: Vec<f64>,
+    sim_time: f64,
+    stats: strider_biped::sim::SimStats,
+    completed: bool,
+}
+
+fn biped_at(rtol: f64, method: Method) -> Biped {
+    let mut config = BipedConfig::default();
+    config.integrator.rtol = rtol;
+    config.integrator.atol = rtol * 1e-2;
+    config.integrator.method = match method {
+        Method::Rodas4 => MethodChoice::Rodas4,
+        Method::Ros34pw2 => MethodChoice::Ros34pw2,
+        Method::Radau5 => MethodChoice::Radau5,
+    };
+    Biped::new(config).expect("default model")
+}
+
+/// One run; `fixed`: fixed-step mode with that step over `duration`.
+fn simulate(
+    case: Case,
+    method: Method,
+    jac: JacobianKind,
+    rtol: f64,
+    fixed: Option<(f64, f64)>,
+) -> Outcome {
+    let biped = biped_at(rtol, method);
+    let t0 = Instant::now();
+    if case.is_walk() {
+        let (params, steps) = match case {
+            Case::Walk2d => (WalkParams::two_d(), 6),
+            _ => (WalkParams::three_d(), 6),
+        };
+        let options = WalkOptions {
+            steps,
+            sample_dt: 0.05,
+            ..Default::default()
+        };
+        let res = walk(&biped, &params, &options, |_| {
+            if t0.elapsed().as_secs_f64() > WALL_LIMIT {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .expect("walk runs");
+        let completed = res.steps_taken == steps && res.fell.is_none();
+        let mut y = res.final_state.clone();
+        y.push(res.duration);
+        return Outcome {
+            y,
+            sim_time: res.duration,
+            stats: res.stats,
+            completed,
+        };
+    }
+    let mut sim = scenario_sim(case, biped);
+    sim.set_jacobian(jac);
+    sim.sample_dt = 0.05;
+    let duration = match fixed {
+        Some((h, t)) => {
+            sim.set_fixed_step(Some(h));
+            t
+        }
+        None => case.duration(),
+    };
+    let out = sim
+        .advance(duration, |_| {
+            if t0.elapsed().as_secs_f64() > WALL_LIMIT {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .expect("valid end time");
+    Outcome {
+        y: sim.y.as_slice().to_vec(),
+        sim_time: sim.t,
+        stats: sim.stats,
+        completed: out == Advance::Reached,
+    }
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn jac_name(j: JacobianKind) -> &'static str {
+    match j {
+        JacobianKind::Analytic => "analytic",
+        JacobianKind::FiniteDifference => "fd",
+    }
+}
+
+/// Wall time of a run, repeated until 0.2 s have passed (short runs are noisy).
+fn timed(case: Case, method: Method, jac: JacobianKind, rtol: f64) -> (Outcome, f64) {
+    let t0 = Instant::now();
+    let mut n = 0;
+    loop {
+        let out = simulate(case, method, jac, rtol, None);
+        n += 1;
+        let el = t0.elapsed().as_secs_f64();
+        if el > 0.2 || !out.completed {
+            return (out, el / n as f64);
+        }
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let out = PathBuf::from(args.first().map(String::as_str).unwrap_or("out/integrator"));
+    let quick = args.iter().any(|a| a == "--quick");
+    std::fs::create_dir_all(&out)?;
+    let rtols: Vec<f64> = if quick {
+        vec![1e-5, 1e-7, 1e-9]
+    } else {
+        (4..=10).map(|k| 10f64.powi(-k)).collect()
+    };
+    let cases: Vec<Case> = if quick {
+        vec![Case::StandRocking, Case::Walk3d]
+    } else {
+        Case::ALL.to_vec()
+    };
+    let mut runs = Vec::new();
+    let mut refs = Vec::new();
+    for &case in &cases {
+        let reference = simulate(case, Method::Radau5, JacobianKind::Analytic, 1e-12, None);
+        let check = simulate(case, Method::Radau5, JacobianKind::Analytic, 1e-11, None);
+        let ref_err = max_diff(&reference.y, &check.y);
+        eprintln!(
+            "{}: reference (Radau5, rtol 1e-12) {} steps, differs from rtol 1e-11 by {ref_err:.2e}",
+            case.name(),
+            reference.stats.steps
+        );
+        refs.push(
+            serde_json::json!({"case": case.name(), "steps": reference.stats.steps,
+            "vs_rtol_1e-11": ref_err, "completed": reference.completed}),
+        );
+        let jacs: &[JacobianKind] = if case.is_walk() {
+            &[JacobianKind::Analytic]
+        } else {
+            &[JacobianKind::Analytic, JacobianKind::FiniteDifference]
+        };
+        for &method in &Method::ALL {
+            for &jac in jacs {
+                for &rtol in &rtols {
+                    let (o, wall) = timed(case, method, jac, rtol);
+                    let analytic = jac == JacobianKind::Analytic;
+                    let r = Run {
+                        case: case.name(),
+                        method: method.name(),
+                        jacobian: jac_name(jac),
+                        rtol,
+                        error: max_diff(&o.y, &reference.y),
+                        wall,
+                        sim_time: o.sim_time,
+                        steps: o.stats.steps,
+                        rejected: o.stats.rejected,
+                        rhs: o.stats.rhs_evaluations,
+                        jacobians: o.stats.jacobians,
+                        segments: o.stats.segments,
+                        rhs_equivalents: o.stats.rhs_evaluations as f64
+                            + if analytic {
+                                JACOBIAN_RHS * o.stats.jacobians as f64
+                            } else {
+                                0.0
+                            },
+                        completed: o.completed,
+                    };
+                    eprintln!(
+                        "{:>14} {:>8} {:>8} rtol {:.0e}: err {:.2e}, {:.4} s wall, {:>7} steps ({:.0}/sim-s), {:>8} rhs, {:>7} jac{}",
+                        r.case, r.method, r.jacobian, rtol, r.error, r.wall, r.steps,
+                        r.steps as f64 / r.sim_time.max(1e-9), r.rhs, r.jacobians,
+                        if r.completed { "" } else { "  (abandoned)" }
+                    );
+                    let stop = !r.completed;
+                    runs.push(r);
+                    if stop {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    std::fs::write(
+        out.join("wp.json"),
+        serde_json::to_string_pretty(&serde_json::json!({"references": refs, "runs": runs}))?,
+    )?;
+    for &case in &cases {
+        wp_figure(&out, case.name(), &runs)?;
+    }
+    let orders = order_study(&out, quick)?;
+    std::fs::write(
+        out.join("order.json"),
+        serde_json::to_string_pretty(&orders)?,
+    )?;
+    Ok(())
+}
+
+fn wp_figure(out: &Path, case: &str, runs: &[Run]) -> anyhow::Result<()> {
+    let mut by_wall = Vec::new();
+    let mut by_rhs = Vec::new();
+    for &method in &Method::ALL {
+        for jac in ["analytic", "fd"] {
+            let pts: Vec<&Run> = runs
+                .iter()
+                .filter(|r| r.case == case && r.method == method.name() && r.jacobian == jac)
+                .filter(|r| r.completed && r.error > 0.0)
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            let label = format!("{} ({})", method.name(), jac);
+            let style = if jac == "fd" {
+                Style::Dashed
+            } else {
+                Style::LineMarkers
+            };
+            by_wall.push(Series::new(
+                label.clone(),
+                pts.iter().map(|r| (r.error.log10(), r.wall)).collect(),
+                style,
+            ));
+            by_rhs.push(Series::new(
+                label,
+                pts.iter()
+                    .map(|r| (r.error.log10(), r.rhs_equivalents))
+                    .collect(),
+                style,
+            ));
+        }
+    }
+    let mut c1 = Chart::new(
+        format!("{case}: wall time"),
+        "log10 end-state error vs rtol 1e-12 reference",
+        "wall time per run (s)",
+    );
+    c1.log_y = true;
+    let mut c2 = Chart::new(
+        format!("{case}: work"),
+        "log10 end-state error vs rtol 1e-12 reference",
+        "RHS evaluations + 8 x analytic Jacobians",
+    );
+    c2.log_y = true;
+    grid_of_charts(
+        &out.join(format!("wp_{case}")),
+        &format!("Work-precision, {case} (rtol 1e-4 ... 1e-10)"),
+        &[(c1, by_wall), (c2, by_rhs)],
+        2,
+    )?;
+    Ok(())
+}
+
+/// Observed order: fixed-step error vs h on a smooth stretch of each scenario.
+fn order_study(out: &Path, quick: bool) -> anyhow::Result<serde_json::Value> {
+    // (case, stretch length T): no contact change inside.
+    let stretches = [
+        (Case::Stand, 0.2),
+        (Case::StandRocking, 0.2),
+        (Case::Slide, 0.1),
+        (Case::PassiveFall, 0.3),
+        (Case::Drop, 0.05),
+    ];
+    let ks: Vec<u32> = if quick {
+        vec![4, 6, 8]
+    } else {
+        (3..=10).collect()
+    };
+    let mut rows = Vec::new();
+    let mut panels = Vec::new();
+    for (case, span) in stretches {
+        let mut sim = scenario_sim(case, biped_at(1e-12, Method::Radau5));
+        sim.advance(span, |_| ControlFlow::Continue(()))
+            .expect("reference");
+        let reference = sim.y.as_slice().to_vec();
+        let mut series = Vec::new();
+        for &method in &Method::ALL {
+            let mut pts = Vec::new();
+            for &k in &ks {
+                let h = span / 2f64.powi(k as i32);
+                let o = simulate(case, method, JacobianKind::Analytic, 1e-12, Some((h, span)));
+                let err = if o.completed {
+                    max_diff(&o.y, &reference)
+                } else {
+                    f64::NAN
+                };
+                pts.push((h, err));
+            }
+            let slopes: Vec<f64> = pts.windows(2).map(|w| (w[0].1 / w[1].1).log2()).collect();
+            eprintln!(
+                "order {:>14} {:>8}: errors {:?}\n    observed orders {:.2?}",
+                case.name(),
+                method.name(),
+                pts.iter()
+                    .map(|p| format!("{:.1e}", p.1))
+                    .collect::<Vec<_>>(),
+                slopes
+            );
+            rows.push(
+                serde_json::json!({"case": case.name(), "method": method.name(),
+                "span": span, "h": pts.iter().map(|p| p.0).collect::<Vec<_>>(),
+                "error": pts.iter().map(|p| p.1).collect::<Vec<_>>(), "orders": slopes}),
+            );
+            series.push(Series::new(
+                method.name(),
+                pts.iter().map(|&(h, e)| (h.log10(), e)).collect(),
+                Style::LineMarkers,
+            ));
+        }
+        let mut c = Chart::new(case.name(), "log10 h (s)", "end-state error (fixed step)");
+        c.log_y = true;
+        c.size = (600, 450);
+        panels.push((c, series));
+    }
+    grid_of_charts(
+        &out.join("order"),
+        "Observed order: fixed-step error vs h on smooth stretches (analytic Jacobian)",
+        &panels,
+        3,
+    )?;
+    Ok(serde_json::Value::Array(rows))
+}
