@@ -241,9 +241,49 @@ fn timed(case: Case, method: Method, jac: JacobianKind, rtol: f64) -> (Outcome, 
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("serve") {
+        return serve(&args[1]);
+    }
+    if args.first().map(String::as_str) == Some("probe") {
+        // probe CASE METHOD RTOL [fd]: one run, its counters (for profiling).
+        let case = *Case::ALL
+            .iter()
+            .find(|c| c.name() == args[1])
+            .ok_or_else(|| anyhow::anyhow!("unknown case {}", args[1]))?;
+        let method = *Method::ALL
+            .iter()
+            .find(|m| m.name() == args[2])
+            .ok_or_else(|| anyhow::anyhow!("unknown method {}", args[2]))?;
+        let rtol: f64 = args[3].parse()?;
+        let jac = if args.get(4).is_some_and(|a| a == "fd") {
+            JacobianKind::FiniteDifference
+        } else {
+            JacobianKind::Analytic
+        };
+        let t0 = Instant::now();
+        let o = simulate(case, method, jac, rtol, None);
+        println!(
+            "{} {} rtol {rtol:e}: {:.3} s wall for {:.3} s simulated, {:?}, completed {}",
+            case.name(),
+            method.name(),
+            t0.elapsed().as_secs_f64(),
+            o.sim_time,
+            o.stats,
+            o.completed
+        );
+        return Ok(());
+    }
     let out = PathBuf::from(args.first().map(String::as_str).unwrap_or("out/integrator"));
     let quick = args.iter().any(|a| a == "--quick");
     std::fs::create_dir_all(&out)?;
+    if args.iter().any(|a| a == "--order-only") {
+        let orders = order_study(&out, quick)?;
+        std::fs::write(
+            out.join("order.json"),
+            serde_json::to_string_pretty(&orders)?,
+        )?;
+        return Ok(());
+    }
     let rtols: Vec<f64> = if quick {
         vec![1e-5, 1e-7, 1e-9]
     } else {
@@ -384,36 +424,46 @@ fn wp_figure(out: &Path, case: &str, runs: &[Run]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Observed order: fixed-step error vs h on a smooth stretch of each scenario.
+/// Observed order: fixed-step error vs h on a smooth stretch `[t_a, t_a + T]` of each
+/// scenario (after its start-up transient, no contact change inside), from the state of a
+/// Radau5 rtol 1e-12 run at `t_a`; error at `t_a + T` against that run. The fixed-step
+/// runs use rtol 1e-8 for the scale of Radau5's Newton test (converged far below the
+/// truncation errors measured).
 fn order_study(out: &Path, quick: bool) -> anyhow::Result<serde_json::Value> {
-    // (case, stretch length T): no contact change inside.
     let stretches = [
-        (Case::Stand, 0.2),
-        (Case::StandRocking, 0.2),
-        (Case::Slide, 0.1),
-        (Case::PassiveFall, 0.3),
-        (Case::Drop, 0.05),
+        (Case::Stand, 0.5, 0.2),
+        (Case::StandRocking, 0.1, 0.2),
+        (Case::Slide, 0.05, 0.1),
+        (Case::PassiveFall, 0.3, 0.3),
+        (Case::Drop, 0.0, 0.05),
     ];
-    let ks: Vec<u32> = if quick {
-        vec![4, 6, 8]
-    } else {
-        (3..=10).collect()
-    };
     let mut rows = Vec::new();
     let mut panels = Vec::new();
-    for (case, span) in stretches {
+    for (case, t_a, span) in stretches {
+        // From the largest step the configuration allows (max_step 0.01 s) down by 2^9.
+        let k0 = (span / BipedConfig::default().integrator.max_step)
+            .log2()
+            .ceil() as u32;
+        let ks: Vec<u32> = if quick {
+            vec![k0, k0 + 3, k0 + 6]
+        } else {
+            (k0..=k0 + 9).collect()
+        };
         let mut sim = scenario_sim(case, biped_at(1e-12, Method::Radau5));
-        sim.advance(span, |_| ControlFlow::Continue(()))
-            .expect("reference");
+        sim.advance(t_a, |_| ControlFlow::Continue(()))?;
+        let (q_a, v_a, mode_a) = (sim.q().to_vec(), sim.v().to_vec(), sim.mode);
+        sim.advance(t_a + span, |_| ControlFlow::Continue(()))?;
         let reference = sim.y.as_slice().to_vec();
         let mut series = Vec::new();
         for &method in &Method::ALL {
             let mut pts = Vec::new();
             for &k in &ks {
                 let h = span / 2f64.powi(k as i32);
-                let o = simulate(case, method, JacobianKind::Analytic, 1e-12, Some((h, span)));
-                let err = if o.completed {
-                    max_diff(&o.y, &reference)
+                let mut fixed = Simulation::new(biped_at(1e-8, method), &q_a, &v_a, mode_a)?;
+                fixed.set_fixed_step(Some(h));
+                let done = fixed.advance(span, |_| ControlFlow::Continue(()))? == Advance::Reached;
+                let err = if done {
+                    max_diff(fixed.y.as_slice(), &reference)
                 } else {
                     f64::NAN
                 };
@@ -431,7 +481,7 @@ fn order_study(out: &Path, quick: bool) -> anyhow::Result<serde_json::Value> {
             );
             rows.push(
                 serde_json::json!({"case": case.name(), "method": method.name(),
-                "span": span, "h": pts.iter().map(|p| p.0).collect::<Vec<_>>(),
+                "t_a": t_a, "span": span, "h": pts.iter().map(|p| p.0).collect::<Vec<_>>(),
                 "error": pts.iter().map(|p| p.1).collect::<Vec<_>>(), "orders": slopes}),
             );
             series.push(Series::new(
@@ -452,4 +502,60 @@ fn order_study(out: &Path, quick: bool) -> anyhow::Result<serde_json::Value> {
         3,
     )?;
     Ok(serde_json::Value::Array(rows))
+}
+
+/// `serve CASE`: the scenario's right-hand side and analytic Jacobian over stdin/stdout for
+/// an outside integrator (`bench/peer/scipy_biped.py`). First line out: JSON with `n`,
+/// `y0`, `duration` and `reference` (the end state of Radau5 at rtol 1e-12). Then
+/// requests: one byte `f` or `j`, `t` and `y` (f64 little endian); answers `f(t, y)` (n
+/// values) or `∂f/∂y` (n × n, row-major). `q` ends.
+fn serve(case: &str) -> anyhow::Result<()> {
+    use std::io::{Read, Write};
+    let case = *Case::ALL
+        .iter()
+        .find(|c| c.name() == case && !c.is_walk())
+        .ok_or_else(|| anyhow::anyhow!("unknown scenario {case}"))?;
+    let reference = simulate(case, Method::Radau5, JacobianKind::Analytic, 1e-12, None);
+    let biped = biped_at(1e-12, Method::Radau5);
+    let sim = scenario_sim(case, biped.clone());
+    let (mode, y0) = (sim.mode, sim.y.as_slice().to_vec());
+    let n = y0.len();
+    let mut ws = strider_biped::Workspace::new(&biped);
+    let mut jw = strider_biped::jacobian::JacobianWorkspace::new(&biped);
+    let mut jac = nalgebra::DMatrix::zeros(n, n);
+    let (mut f, mut y) = (vec![0.0; n], vec![0.0; n]);
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    writeln!(
+        out,
+        "{}",
+        serde_json::json!({"n": n, "y0": y0, "duration": case.duration(),
+            "reference": reference.y, "reference_steps": reference.stats.steps,
+            "segments": reference.stats.segments})
+    )?;
+    out.flush()?;
+    let mut input = std::io::stdin().lock();
+    let mut buf = vec![0u8; 8 * (n + 1)];
+    loop {
+        let mut op = [0u8; 1];
+        if input.read_exact(&mut op).is_err() || op[0] == b'q' {
+            return Ok(());
+        }
+        input.read_exact(&mut buf)?;
+        let vals: Vec<f64> = buf
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
+        y.copy_from_slice(&vals[1..]);
+        biped.rhs(&mut ws, &mode, &y, &mut f, None);
+        let answer: Vec<f64> = if op[0] == b'j' {
+            biped.analytic_jacobian(&mut ws, &mut jw, &mode, &y, &f, None, &mut jac)?;
+            (0..n * n).map(|k| jac[(k / n, k % n)]).collect()
+        } else {
+            f.clone()
+        };
+        for v in answer {
+            out.write_all(&v.to_le_bytes())?;
+        }
+        out.flush()?;
+    }
 }
