@@ -2,10 +2,11 @@
 """Walking speed of the biped per integration method, measured side by side in one run.
 
     cargo build --release -p strider
-    python3 bench/walk_speed.py [--repeats 3] [--rtol 1e-8] [--steps 40] [--json OUT]
+    python3 bench/walk_speed.py [--repeats 3] [--rtol 1e-8] [--steps 40]
+                                [--methods rodas4,radau5] [--json OUT]
 
 Runs the two walks of issue 14 with the release CLI, pinned to one core (`taskset -c 0`
-if present), for each method (`rodas4`, the previous default, `ros34pw2`, `radau5`),
+if present), for each method (default `rodas4`, the previous default, and `radau5`; `ros34pw2` on request),
 interleaved so that the machine's load affects every method alike:
 
   walk-3d:      strider biped walk --mode 3d --steps N            (aligner 100/13)
@@ -32,7 +33,6 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 EXE = os.path.join(ROOT, "target", "release", "strider")
-METHODS = ["rodas4", "ros34pw2", "radau5"]
 WALKS = {
     "walk-3d": ["--mode", "3d"],
     "walk-lqr-off": ["--mode", "3d", "--controller", "lqr", "--aligner", "0,0"],
@@ -82,8 +82,12 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--rtol", type=float, default=1e-8)
     ap.add_argument("--steps", type=int, default=40)
+    ap.add_argument("--methods", default="rodas4,radau5")
     ap.add_argument("--json")
     a = ap.parse_args()
+    methods = a.methods.split(",")
+    if "rodas4" not in methods:
+        methods.insert(0, "rodas4")
     if not os.path.exists(EXE):
         print("build first: cargo build --release -p strider", file=sys.stderr)
         sys.exit(2)
@@ -93,15 +97,15 @@ def main():
         ref_dir = os.path.join(tmp, f"{walk}-ref")
         run(walk, "radau5", 1e-11, a.steps, tmp, ref_dir)
         ref = read_steps(os.path.join(ref_dir, "steps.csv"))
-        walls = {m: [] for m in METHODS}
+        walls = {m: [] for m in methods}
         summary = {}
         for _ in range(a.repeats):
-            for m in METHODS:
+            for m in methods:
                 wall, s = run(walk, m, a.rtol, a.steps, tmp)
                 walls[m].append(wall)
                 summary[m] = s
         diffs = {}
-        for m in METHODS:
+        for m in methods:
             d = os.path.join(tmp, f"{walk}-{m}")
             run(walk, m, a.rtol, a.steps, tmp, d)
             diffs[m] = metric_diff(read_steps(os.path.join(d, "steps.csv")), ref)
@@ -110,7 +114,7 @@ def main():
               f"{a.repeats} interleaved repeats, one core")
         print(f"{'method':>9} {'best s':>8} {'median s':>9} {'sim s':>7} {'x real':>7} "
               f"{'vs rodas4':>9} {'steps':>8} {'rhs':>9} {'jac':>7} {'seg':>5}  max metric diff")
-        for m in METHODS:
+        for m in methods:
             s = summary[m]
             best = min(walls[m])
             it = s["integrator"]

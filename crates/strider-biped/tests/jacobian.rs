@@ -289,6 +289,62 @@ fn structured_solver_matches_a_dense_solve() {
 }
 
 #[test]
+fn structured_solver_with_a_complex_shift_matches_a_dense_solve() {
+    // Radau5's complex block: (c I − J) x = b with c = (α + iβ)/h.
+    use nalgebra::Complex;
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (y, mode) = stand_state(&biped);
+    let mut ws = Workspace::new(&biped);
+    let mut f = vec![0.0; NY];
+    biped.rhs(&mut ws, &mode, &y, &mut f, Some((&SpeedLike, 0.3)));
+    let mut jw = JacobianWorkspace::new(&biped);
+    let mut jac = DMatrix::zeros(NY, NY);
+    biped
+        .analytic_jacobian(
+            &mut ws,
+            &mut jw,
+            &mode,
+            &y,
+            &f,
+            Some((&SpeedLike, 0.3)),
+            &mut jac,
+        )
+        .unwrap();
+    let zero = Complex::new(0.0, 0.0);
+    for h in [1e-2, 1e-4, 1e-7] {
+        let c = Complex::new(2.681_082_873_627_752, 3.050_430_199_247_411) / h;
+        let mut solver = strider_biped::jacobian::ShiftedSolver::<Complex<f64>>::default();
+        assert!(solver.factor(c, &jac));
+        let m = DMatrix::from_fn(NY, NY, |i, k| {
+            (if i == k { c } else { zero }) - Complex::new(jac[(i, k)], 0.0)
+        });
+        let b = DVector::from_fn(NY, |i, _| {
+            Complex::new((i as f64 * 0.37).sin(), (i as f64).cos())
+        });
+        let mut x = b.clone();
+        assert!(solver.solve(x.as_mut_slice()));
+        let norm = |v: &DVector<Complex<f64>>| v.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        let res = norm(&(&m * &x - &b));
+        let scale = m.iter().map(|z| z.norm()).fold(0.0, f64::max) * norm(&x) + norm(&b);
+        assert!(
+            res < 1e-12 * scale,
+            "h = {h}: residual {res} (scale {scale})"
+        );
+        // A real shift through the generic code gives the real solver's answer exactly.
+        let mut real = strider_biped::jacobian::ShiftedSolver::default();
+        assert!(real.factor(c.re, &jac));
+        let mut xr = DVector::from_fn(NY, |i, _| (i as f64 * 0.37).sin());
+        let mut xc = xr.map(|v| Complex::new(v, 0.0));
+        let mut as_complex = strider_biped::jacobian::ShiftedSolver::<Complex<f64>>::default();
+        assert!(as_complex.factor(Complex::new(c.re, 0.0), &jac));
+        assert!(real.solve(xr.as_mut_slice()) && as_complex.solve(xc.as_mut_slice()));
+        for i in 0..NY {
+            assert!((xc[i].re - xr[i]).abs() <= 1e-12 * xr.amax() && xc[i].im == 0.0);
+        }
+    }
+}
+
+#[test]
 fn analytic_and_difference_jacobians_give_the_same_motion() {
     use std::ops::ControlFlow;
     use strider_biped::sim::{Advance, JacobianKind, Simulation};
@@ -319,6 +375,13 @@ fn analytic_and_difference_jacobians_give_the_same_motion() {
         sa.rhs_evaluations * 3 < sf.rhs_evaluations,
         "{sa:?} vs {sf:?}"
     );
+    // Radau5 with the structured real and complex solves (analytic) and with the dense
+    // LUs (differences): the same motion within the tolerance.
+    let (yr, sr) = run(JacobianKind::Analytic, Method::Radau5);
+    let (yrf, _) = run(JacobianKind::FiniteDifference, Method::Radau5);
+    assert!((&yr - &yrf).amax() < 1e-7, "{}", (&yr - &yrf).amax());
+    assert!((&ya - &yr).amax() < 1e-5, "{}", (&ya - &yr).amax());
+    assert!(sr.jacobians < sr.steps, "Radau5 keeps its Jacobian: {sr:?}");
     // Deterministic.
     assert_eq!(run(JacobianKind::Analytic, Method::Rodas4).0, ya);
 }
