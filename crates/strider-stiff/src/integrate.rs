@@ -572,10 +572,16 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     {
         // The current state lives in dense.y1 / dense.f1 (end of the last step).
         let mut t = t0;
-        self.dense.y1.copy_from(y0);
-        let mut f = DVector::zeros(self.n);
-        self.rhs(t, y0, &mut f);
-        self.dense.f1 = f;
+        if let Some(done) = begin(
+            &mut *self.sys,
+            &mut self.dense,
+            &mut self.events,
+            &mut self.stats,
+            (t0, y0),
+            t_end,
+        ) {
+            return done;
+        }
         let fail = |s: Self, reason: StepFailure, t: f64, h: f64| Integration {
             stop: Stop::Failure {
                 reason,
@@ -585,47 +591,14 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             stats: s.stats,
             h_next: h,
         };
-        if let Some(index) = first_non_finite(&self.dense.f1) {
-            return fail(self, StepFailure::NonFiniteRhs { t, index }, t, 0.0);
-        }
-        self.events
-            .start(&mut *self.sys, t, &self.dense.y1, &mut self.stats);
-        if t_end == t0 {
-            let y = self.dense.y1.clone();
-            return Integration {
-                stop: Stop::End { t, y },
-                stats: self.stats,
-                h_next: 0.0,
-            };
-        }
         let mut h = self.initial_step(t0, t_end);
         let mut last_rejected = false;
         let mut nonfinite_streak = 0usize;
         loop {
-            if self.stats.steps >= self.opt.max_steps {
-                let max_steps = self.opt.max_steps;
-                return fail(self, StepFailure::MaxSteps { t, max_steps }, t, h);
-            }
-            if let Some(hf) = self.opt.fixed_step {
-                h = hf;
-            }
-            h = h.min(self.opt.max_step);
-            let remaining = t_end - t;
-            // Stretch to t_end rather than leave a sliver.
-            let last = h >= remaining * (1.0 - 1e-10) || t + h >= t_end;
-            if last {
-                h = remaining;
-            }
-            // Relative to |t| only: a long span (Robertson to 1e11) must not forbid small steps early.
-            let h_min = self
-                .opt
-                .min_step
-                .max(16.0 * f64::EPSILON * t.abs())
-                .max(1e-300);
-            if h < h_min && !last {
-                // Steps this small no longer advance t (t + h == t): give up.
-                return fail(self, StepFailure::StepSizeUnderflow { t, h, h_min }, t, h);
-            }
+            let (last, h_min) = match bound_step(self.opt, self.stats.steps, t, &mut h, t_end) {
+                Ok(b) => b,
+                Err(reason) => return fail(self, reason, t, h),
+            };
             // Jacobian policy.
             let need_jac = match (self.w_method, self.jac_age) {
                 (_, None) => true,
@@ -895,4 +868,75 @@ pub(crate) fn jacobian_at<S: StiffSystem + ?Sized>(
         });
     }
     Ok(())
+}
+
+/// The start shared by the drivers: `y0` and `f(t0, y0)` into `dense.y1`/`dense.f1` and
+/// the event functions at `t0`; `Some(result)` if the run ends there (non-finite `f`, or
+/// `t_end == t0`).
+pub(crate) fn begin<S: StiffSystem + ?Sized>(
+    sys: &mut S,
+    dense: &mut Dense,
+    events: &mut EventState,
+    stats: &mut Stats,
+    (t0, y0): (f64, &DVector<f64>),
+    t_end: f64,
+) -> Option<Integration> {
+    dense.y1.copy_from(y0);
+    stats.rhs_evals += 1;
+    sys.rhs(t0, y0, &mut dense.f1);
+    let stop = if let Some(index) = first_non_finite(&dense.f1) {
+        Stop::Failure {
+            reason: StepFailure::NonFiniteRhs { t: t0, index },
+            t: t0,
+            y: dense.y1.clone(),
+        }
+    } else {
+        events.start(sys, t0, &dense.y1, stats);
+        if t_end > t0 {
+            return None;
+        }
+        Stop::End {
+            t: t0,
+            y: dense.y1.clone(),
+        }
+    };
+    Some(Integration {
+        stop,
+        stats: *stats,
+        h_next: 0.0,
+    })
+}
+
+/// The step to try from `t` after `steps` accepted steps: `h` (or the fixed step) capped
+/// by `max_step` and stretched to `t_end` rather than leave a sliver. Returns whether it
+/// is the last step and the step-size floor, or why the run must stop.
+pub(crate) fn bound_step(
+    opt: &Options,
+    steps: usize,
+    t: f64,
+    h: &mut f64,
+    t_end: f64,
+) -> Result<(bool, f64), StepFailure> {
+    if steps >= opt.max_steps {
+        return Err(StepFailure::MaxSteps {
+            t,
+            max_steps: opt.max_steps,
+        });
+    }
+    if let Some(hf) = opt.fixed_step {
+        *h = hf;
+    }
+    *h = h.min(opt.max_step);
+    let remaining = t_end - t;
+    let last = *h >= remaining * (1.0 - 1e-10) || t + *h >= t_end;
+    if last {
+        *h = remaining;
+    }
+    // Relative to |t| only: a long span (Robertson to 1e11) must not forbid small steps early.
+    let h_min = opt.min_step.max(16.0 * f64::EPSILON * t.abs()).max(1e-300);
+    if *h < h_min && !last {
+        // Steps this small no longer advance t (t + h == t): give up.
+        return Err(StepFailure::StepSizeUnderflow { t, h: *h, h_min });
+    }
+    Ok((last, h_min))
 }

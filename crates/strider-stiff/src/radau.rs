@@ -28,8 +28,8 @@ use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 
 use crate::events::EventState;
 use crate::integrate::{
-    first_non_finite, initial_step, jacobian_at, report_step, weighted_rms, Dense, Integration,
-    Stats, StepFailure, StepView, Stop,
+    begin, bound_step, first_non_finite, initial_step, jacobian_at, report_step, weighted_rms,
+    Dense, Integration, Stats, StepFailure, StepView, Stop,
 };
 use crate::linalg::DenseLu;
 use crate::options::Options;
@@ -461,11 +461,16 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
         O: FnMut(&StepView<'_>) -> ControlFlow<()>,
     {
         let mut t = t0;
-        self.dense.y1.copy_from(y0);
-        let mut f = std::mem::take(&mut self.dense.f1);
-        self.stats.rhs_evals += 1;
-        self.sys.rhs(t, y0, &mut f);
-        self.dense.f1 = f;
+        if let Some(done) = begin(
+            &mut *self.sys,
+            &mut self.dense,
+            &mut self.events,
+            &mut self.stats,
+            (t0, y0),
+            t_end,
+        ) {
+            return done;
+        }
         let fail = |s: Self, reason: StepFailure, t: f64, h: f64| Integration {
             stop: Stop::Failure {
                 reason,
@@ -475,21 +480,6 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
             stats: s.stats,
             h_next: h,
         };
-        if let Some(index) = first_non_finite(&self.dense.f1) {
-            return fail(self, StepFailure::NonFiniteRhs { t, index }, t, 0.0);
-        }
-        self.events
-            .start(&mut *self.sys, t, &self.dense.y1, &mut self.stats);
-        if t_end == t0 {
-            return Integration {
-                stop: Stop::End {
-                    t,
-                    y: self.dense.y1.clone(),
-                },
-                stats: self.stats,
-                h_next: 0.0,
-            };
-        }
         let opt = self.opt;
         let mut h = match opt.fixed_step {
             Some(hf) => hf,
@@ -515,23 +505,10 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
         let mut prev_acc: Option<(f64, f64)> = None;
         let mut newton_fails_fixed = 0usize;
         loop {
-            if self.stats.steps >= opt.max_steps {
-                let max_steps = opt.max_steps;
-                return fail(self, StepFailure::MaxSteps { t, max_steps }, t, h);
-            }
-            if let Some(hf) = opt.fixed_step {
-                h = hf;
-            }
-            h = h.min(opt.max_step);
-            let remaining = t_end - t;
-            let last = h >= remaining * (1.0 - 1e-10) || t + h >= t_end;
-            if last {
-                h = remaining;
-            }
-            let h_min = opt.min_step.max(16.0 * f64::EPSILON * t.abs()).max(1e-300);
-            if h < h_min && !last {
-                return fail(self, StepFailure::StepSizeUnderflow { t, h, h_min }, t, h);
-            }
+            let (last, h_min) = match bound_step(opt, self.stats.steps, t, &mut h, t_end) {
+                Ok(b) => b,
+                Err(reason) => return fail(self, reason, t, h),
+            };
             if !self.have_jac || (need_jac && !self.jac_fresh) {
                 if let Err(reason) = self.form_jacobian(t) {
                     return fail(self, reason, t, h);
@@ -673,6 +650,8 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
 
 #[cfg(test)]
 mod tests {
+    // Index loops mirror the matrix formulas.
+    #![allow(clippy::needless_range_loop)]
     use super::*;
 
     #[test]
