@@ -253,8 +253,8 @@ fn time_derivative_of_a_clocked_supervisor() {
     }
 }
 
-#[test]
-fn structured_solver_matches_a_dense_solve() {
+/// The analytic Jacobian at the loaded standing state under the speed-like supervisor.
+fn stand_jacobian() -> DMatrix<f64> {
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let (y, mode) = stand_state(&biped);
     let mut ws = Workspace::new(&biped);
@@ -273,6 +273,12 @@ fn structured_solver_matches_a_dense_solve() {
             &mut jac,
         )
         .unwrap();
+    jac
+}
+
+#[test]
+fn structured_solver_matches_a_dense_solve() {
+    let jac = stand_jacobian();
     for c in [1e2, 1e4, 1e7] {
         let mut solver = strider_biped::jacobian::ShiftedSolver::default();
         assert!(solver.factor(c, &jac));
@@ -292,24 +298,7 @@ fn structured_solver_matches_a_dense_solve() {
 fn structured_solver_with_a_complex_shift_matches_a_dense_solve() {
     // Radau5's complex block: (c I − J) x = b with c = (α + iβ)/h.
     use nalgebra::Complex;
-    let biped = Biped::new(BipedConfig::default()).unwrap();
-    let (y, mode) = stand_state(&biped);
-    let mut ws = Workspace::new(&biped);
-    let mut f = vec![0.0; NY];
-    biped.rhs(&mut ws, &mode, &y, &mut f, Some((&SpeedLike, 0.3)));
-    let mut jw = JacobianWorkspace::new(&biped);
-    let mut jac = DMatrix::zeros(NY, NY);
-    biped
-        .analytic_jacobian(
-            &mut ws,
-            &mut jw,
-            &mode,
-            &y,
-            &f,
-            Some((&SpeedLike, 0.3)),
-            &mut jac,
-        )
-        .unwrap();
+    let jac = stand_jacobian();
     let zero = Complex::new(0.0, 0.0);
     for h in [1e-2, 1e-4, 1e-7] {
         let c = Complex::new(2.681_082_873_627_752, 3.050_430_199_247_411) / h;
