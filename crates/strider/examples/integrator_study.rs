@@ -245,7 +245,8 @@ fn main() -> anyhow::Result<()> {
         return serve(&args[1]);
     }
     if args.first().map(String::as_str) == Some("probe") {
-        // probe CASE METHOD RTOL [fd]: one run, its counters (for profiling).
+        // probe CASE METHOD RTOL [fd] [state]: one run, its counters (for profiling), and
+        // with `state` its end state as JSON.
         let case = *Case::ALL
             .iter()
             .find(|c| c.name() == args[1])
@@ -271,6 +272,9 @@ fn main() -> anyhow::Result<()> {
             o.stats,
             o.completed
         );
+        if args.iter().any(|a| a == "state") {
+            println!("STATE {}", serde_json::to_string(&o.y)?);
+        }
         return Ok(());
     }
     let out = PathBuf::from(args.first().map(String::as_str).unwrap_or("out/integrator"));
