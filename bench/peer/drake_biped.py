@@ -5,7 +5,7 @@
     bench/peer/.venv/bin/pip install drake scipy numpy
     cargo build --release -p strider -p strider --example integrator_study
     bench/peer/.venv/bin/python bench/peer/drake_biped.py [--cases drop,slide,passive-fall]
-                                                          [--json OUT]
+                                                          [--accuracies 1e-3,...] [--json OUT]
 
 Drake side: the URDF of `strider biped model --export urdf`, an ellipsoid collision geometry
 per foot (semi-axes 0.15, 0.075, 0.05 m) and a half-space floor, point contact with
@@ -158,6 +158,10 @@ def strider_side(case, ref):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="drop,slide,passive-fall")
+    ap.add_argument("--accuracies", default="1e-3,1e-4,1e-5,1e-6,1e-7,1e-8",
+                    help="Drake's target accuracies")
+    ap.add_argument("--reference", default="radau3",
+                    help="Drake integrator of the accuracy-1e-10 reference")
     ap.add_argument("--json")
     a = ap.parse_args()
     for exe in (CLI, STUDY):
@@ -176,11 +180,11 @@ def main():
         y0, duration, strider_ref = scenario(case)
         held = [n for n in names if case != "passive-fall" or n.endswith("knee")]
         built = build(urdf, held)
-        _, ref, _, _ = drake_run(built, "radau3", 1e-10, y0, names, duration)
-        print(f"\n{case} ({duration} s): Drake radau3 1e-10 reference")
+        _, ref, _, _ = drake_run(built, a.reference, 1e-10, y0, names, duration)
+        print(f"\n{case} ({duration} s): Drake {a.reference} 1e-10 reference")
         drake_rows = []
         for integrator in ("runge_kutta3", "radau3"):
-            for acc in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
+            for acc in (float(x) for x in a.accuracies.split(",")):
                 wall, x, steps, nfev = drake_run(built, integrator, acc, y0, names, duration)
                 err = float(np.max(np.abs(x - ref)))
                 drake_rows.append({"integrator": integrator, "accuracy": acc, "wall": wall,

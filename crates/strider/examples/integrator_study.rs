@@ -264,7 +264,7 @@ fn main() -> anyhow::Result<()> {
         let t0 = Instant::now();
         let o = simulate(case, method, jac, rtol, None);
         println!(
-            "{} {} rtol {rtol:e}: {:.3} s wall for {:.3} s simulated, {:?}, completed {}",
+            "{} {} rtol {rtol:e}: {:.6} s wall for {:.3} s simulated, {:?}, completed {}",
             case.name(),
             method.name(),
             t0.elapsed().as_secs_f64(),
