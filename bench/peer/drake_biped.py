@@ -18,7 +18,7 @@ evaluation. Initial state and duration from `integrator_study serve CASE` (Strid
 integrators `runge_kutta3` and `radau3` at target accuracies 1e-3 … 1e-8, max step 0.01 s.
 Error: max-norm of the end state against Drake's own `radau3` at accuracy 1e-10 (the models
 differ, so each side is measured against itself). Strider's side: `integrator_study probe CASE
-METHOD RTOL state` timed, its error against its Radau5 rtol 1e-12 reference (from `serve`).
+METHOD RTOL state` timed (best of 5), its error against its Radau5 rtol 1e-12 reference (from `serve`).
 `stand` needs the ankles' pitch balance and the aligner, which are not Drake systems here, and
 the walks need the controller: not compared.
 
@@ -147,9 +147,13 @@ def strider_side(case, ref):
     for method in ("radau5", "rodas4"):
         for k in range(3, 11):
             rtol = 10.0 ** -k
-            out = subprocess.run([STUDY, "probe", case, method, repr(rtol), "state"],
-                                 check=True, capture_output=True, text=True).stdout
-            wall = float(out.split(": ")[1].split(" s wall")[0])
+            # Best of 5: single runs of a few ms scatter on a loaded machine.
+            walls = []
+            for _ in range(5):
+                out = subprocess.run([STUDY, "probe", case, method, repr(rtol), "state"],
+                                     check=True, capture_output=True, text=True).stdout
+                walls.append(float(out.split(": ")[1].split(" s wall")[0]))
+            wall = min(walls)
             y = np.array(json.loads(out.split("STATE ")[1]))
             rows.append((rtol, method, wall, float(np.max(np.abs(y - ref)))))
     return rows
