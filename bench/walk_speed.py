@@ -12,7 +12,7 @@ interleaved so that the machine's load affects every method alike:
   walk-3d:      strider biped walk --mode 3d --steps N            (aligner 100/13)
   walk-lqr-off: strider biped walk --mode 3d --controller lqr --aligner 0,0 --steps N
 
-at `[integrator] rtol = RTOL, atol = RTOL / 100`. Prints per method the best and median
+at `--rtol RTOL` (atol = RTOL / 100). Prints per method the best and median
 wall time, the real-time factor (simulated / wall seconds), the ratio to RODAS4, the
 integrator counters, and how far the per-step metrics (steps.csv: step time, length,
 speed, clearance, mean power, penetration, torso y and vy) are from a tight reference
@@ -41,16 +41,9 @@ COLUMNS = ["step_time", "step_length", "speed", "clearance", "mean_power", "pene
            "torso_y", "torso_vy"]
 
 
-def config(tmp, rtol):
-    path = os.path.join(tmp, f"rtol{rtol:g}.toml")
-    with open(path, "w") as f:
-        f.write(f"[integrator]\nrtol = {rtol!r}\natol = {rtol * 1e-2!r}\n")
-    return path
-
-
 def run(walk, method, rtol, steps, tmp, out=None):
     cmd = [EXE, "biped", "walk", *WALKS[walk], "--steps", str(steps), "--method", method,
-           "--config", config(tmp, rtol), "--json"]
+           "--rtol", repr(rtol), "--json"]
     if out:
         cmd += ["--out", out]
     if shutil.which("taskset"):

@@ -3,7 +3,7 @@
 `passive-fall`) against Strider at matched accuracy (each against its own tight reference).
 
     bench/peer/.venv/bin/pip install drake scipy numpy
-    cargo build --release -p strider -p strider --example integrator_study
+    cargo build --release -p strider-research --bin integrator_study
     bench/peer/.venv/bin/python bench/peer/drake_biped.py [--cases drop,slide,passive-fall]
                                                           [--accuracies 1e-3,...] [--json OUT]
 
@@ -51,7 +51,7 @@ from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CLI = os.path.join(ROOT, "target", "release", "strider")
-STUDY = os.path.join(ROOT, "target", "release", "examples", "integrator_study")
+STUDY = os.path.join(ROOT, "target", "release", "integrator_study")
 HOLD_KP, HOLD_KD = 1e4, 100.0
 
 
@@ -170,7 +170,7 @@ def main():
     a = ap.parse_args()
     for exe in (CLI, STUDY):
         if not os.path.exists(exe):
-            print(f"build first: cargo build --release -p strider --example integrator_study ({exe})",
+            print(f"build first: cargo build --release -p strider-research --bin integrator_study ({exe})",
                   file=sys.stderr)
             sys.exit(2)
     tmp = tempfile.mkdtemp()

@@ -2,7 +2,7 @@
 """scipy's Radau (order 5) on Strider's biped, against Strider's Radau5 and RODAS4: the
 same right-hand side and analytic Jacobian, so only the integrators differ.
 
-    cargo build --release -p strider --example integrator_study
+    cargo build --release -p strider-research --bin integrator_study
     python3 bench/peer/scipy_biped.py [--cases stand,stand-rocking,slide,passive-fall,drop]
                                       [--rtols 1e-6,1e-7,1e-8,1e-9,1e-10] [--json OUT]
 
@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 import scipy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-EXE = os.path.join(ROOT, "target", "release", "examples", "integrator_study")
+EXE = os.path.join(ROOT, "target", "release", "integrator_study")
 
 
 class Server:
@@ -80,7 +80,7 @@ def main():
     ap.add_argument("--json")
     a = ap.parse_args()
     if not os.path.exists(EXE):
-        print("build first: cargo build --release -p strider --example integrator_study",
+        print("build first: cargo build --release -p strider-research --bin integrator_study",
               file=sys.stderr)
         sys.exit(2)
     rows = []

@@ -127,65 +127,9 @@ impl AlignerParams {
     pub const OFF: AlignerParams = AlignerParams { kp: 0.0, kd: 0.0 };
 }
 
-/// The stiff integrator's method (`[integrator] method`, CLI `--method`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MethodChoice {
-    /// Chosen by the tolerance, as measured on the biped's scenarios and walks
-    /// (`docs/decisions.md`, "Stiff integration at tight tolerances"): RODAS4 for
-    /// `rtol` above [`MethodChoice::RADAU5_BELOW`], Radau5 at and below it.
-    #[default]
-    Auto,
-    /// RODAS4 (order 4, Jacobian at every step).
-    Rodas4,
-    /// The W-method ROS34PW2 (order 3, Jacobian reused across steps).
-    Ros34pw2,
-    /// Radau IIA (order 5, simplified Newton, Jacobian reused while Newton converges fast).
-    Radau5,
-}
-
-impl MethodChoice {
-    /// `Auto` picks Radau5 for `rtol` at or below this.
-    pub const RADAU5_BELOW: f64 = 1e-7;
-
-    /// The method used at relative tolerance `rtol`.
-    pub fn resolve(self, rtol: f64) -> strider_stiff::Method {
-        use strider_stiff::Method;
-        match self {
-            MethodChoice::Auto if rtol <= Self::RADAU5_BELOW => Method::Radau5,
-            MethodChoice::Auto | MethodChoice::Rodas4 => Method::Rodas4,
-            MethodChoice::Ros34pw2 => Method::Ros34pw2,
-            MethodChoice::Radau5 => Method::Radau5,
-        }
-    }
-}
-
-/// Tolerances and method of the stiff integrator.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct IntegratorParams {
-    /// Relative tolerance.
-    pub rtol: f64,
-    /// Absolute tolerance (m, rad, m/s, rad/s alike).
-    pub atol: f64,
-    /// Largest step (s).
-    pub max_step: f64,
-    /// The method (default: chosen by `rtol`).
-    pub method: MethodChoice,
-}
-
-impl Default for IntegratorParams {
-    fn default() -> Self {
-        IntegratorParams {
-            rtol: 1e-6,
-            atol: 1e-8,
-            max_step: 0.01,
-            method: MethodChoice::Auto,
-        }
-    }
-}
-
-/// The whole biped: bodies, geometry, floor, submodels, aligner, integrator.
+/// The whole biped: bodies, geometry, floor and joint submodels. How it is simulated
+/// (integrator, tolerances, sampling) is [`crate::SimulationOptions`]; the aligner's gains
+/// are the controller's ([`crate::Mode::aligner`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BipedConfig {
@@ -213,10 +157,6 @@ pub struct BipedConfig {
     pub floor_shape: FloorShape,
     /// Joint submodels and default actuator gains.
     pub joints: JointParams,
-    /// Aligner gains (default: off).
-    pub aligner: AlignerParams,
-    /// Integrator tolerances.
-    pub integrator: IntegratorParams,
 }
 
 impl Default for BipedConfig {
@@ -254,8 +194,6 @@ impl Default for BipedConfig {
             floor: FloorParams::default(),
             floor_shape: FloorShape::default(),
             joints: JointParams::default(),
-            aligner: AlignerParams::OFF,
-            integrator: IntegratorParams::default(),
         }
     }
 }
@@ -298,6 +236,25 @@ fn check_inertia(name: &str, i: [f64; 3]) -> Result<(), BipedError> {
 impl BipedConfig {
     /// Reads a TOML file's text; missing fields take the defaults.
     pub fn from_toml(text: &str) -> Result<Self, BipedError> {
+        // Two former fields, named with where they went rather than as unknown.
+        if let Ok(t) = text.parse::<toml::Table>() {
+            for (key, home) in [
+                (
+                    "integrator",
+                    "the simulation options (SimulationOptions; --rtol)",
+                ),
+                (
+                    "aligner",
+                    "the walk parameters' `aligner` (WalkParams; --aligner)",
+                ),
+            ] {
+                if t.contains_key(key) {
+                    return Err(BipedError::Config(format!(
+                        "`{key}` is no longer a model field: it is {home}"
+                    )));
+                }
+            }
+        }
         let c: BipedConfig =
             toml::from_str(text).map_err(|e| BipedError::Config(format!("TOML: {e}")))?;
         c.validate()?;
@@ -352,17 +309,6 @@ impl BipedConfig {
             non_negative(&format!("{name}.kp"), g.kp)?;
             non_negative(&format!("{name}.kd"), g.kd)?;
         }
-        non_negative("aligner.kp", self.aligner.kp)?;
-        non_negative("aligner.kd", self.aligner.kd)?;
-        let it = &self.integrator;
-        if !(it.rtol.is_finite() && it.rtol > 0.0 && it.rtol < 1.0) {
-            return Err(BipedError::Config(format!(
-                "integrator.rtol = {}; accepted: 0 < rtol < 1",
-                it.rtol
-            )));
-        }
-        positive("integrator.atol", it.atol)?;
-        positive("integrator.max_step", it.max_step)?;
         Ok(())
     }
 
@@ -416,11 +362,22 @@ mod tests {
         let c = BipedConfig::default();
         let back = BipedConfig::from_toml(&c.to_toml()).unwrap();
         assert_eq!(back, c);
-        let p =
-            BipedConfig::from_toml("gravity = 1.62\n[aligner]\nkp = 100.0\nkd = 13.0\n").unwrap();
+        let p = BipedConfig::from_toml("gravity = 1.62\n[joints.hip]\nkp = 100.0\nkd = 13.0\n")
+            .unwrap();
         assert_eq!(p.gravity, 1.62);
-        assert_eq!(p.aligner, AlignerParams::WALK_3D);
+        assert_eq!(
+            p.joints.hip,
+            Gains {
+                kp: 100.0,
+                kd: 13.0
+            }
+        );
         assert_eq!(p.torso, c.torso);
+        // Former fields are refused naming where they went.
+        let e = BipedConfig::from_toml("[integrator]\nrtol = 1e-6\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("simulation options"), "{e}");
     }
 
     #[test]

@@ -23,18 +23,19 @@ pub mod config;
 pub mod dynamics;
 pub mod export;
 pub mod jacobian;
+pub mod layout;
 pub mod model;
 pub mod output;
 pub mod scenarios;
 pub mod sim;
 pub mod submodels;
+pub mod supervisor;
 
-pub use config::{
-    AlignerParams, BipedConfig, BoxBody, FootBody, Gains, IntegratorParams, JointParams,
-    MethodChoice,
-};
+pub use config::{AlignerParams, BipedConfig, BoxBody, FootBody, Gains, JointParams};
 pub use dynamics::{Evaluation, FootReport, Workspace};
-pub use model::{torso_orientation, Biped, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV};
+pub use layout::{torso_orientation, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV, NY};
+pub use model::Biped;
+pub use sim::{FallReason, FallReport, MethodChoice, SimEnd, Simulation, SimulationOptions};
 pub use submodels::{Drive, KneeLock, Mode};
 
 /// Errors of the biped layer: bad configuration or bad input, each message naming the value

@@ -3,8 +3,8 @@
 
 use nalgebra::DVector;
 
-use crate::integrate::{Dense, Stats};
-use crate::system::{Direction, StiffSystem};
+use crate::outcome::{Dense, Stats};
+use crate::system::{Crossing, StiffSystem};
 
 /// Event-function values at the last step end and scratch buffers.
 pub(crate) struct EventState {
@@ -52,13 +52,13 @@ impl EventState {
         t_b: f64,
         tol: f64,
         stats: &mut Stats,
-    ) -> Option<(usize, Direction, f64)> {
+    ) -> Option<(usize, Crossing, f64)> {
         if self.ne == 0 {
             return None;
         }
         stats.event_evals += 1;
         sys.events(t_b, &dense.y1, &mut self.g_new);
-        let mut best: Option<(usize, Direction, f64)> = None;
+        let mut best: Option<(usize, Crossing, f64)> = None;
         for i in 0..self.ne {
             let (ga, gb) = (self.g_prev[i], self.g_new[i]);
             let crossed = (ga < 0.0 && gb >= 0.0) || (ga > 0.0 && gb <= 0.0);
@@ -66,9 +66,9 @@ impl EventState {
                 continue;
             }
             let dir = if gb > ga {
-                Direction::Rising
+                Crossing::Rising
             } else {
-                Direction::Falling
+                Crossing::Falling
             };
             let (y, g) = (&mut self.y, &mut self.g_tmp);
             let mut root = {
@@ -78,7 +78,7 @@ impl EventState {
                     sys.events(t, y, g);
                     g[i]
                 };
-                strider_hybrid::brent(&mut gfun, t_a, t_b, ga, gb, 4.0 * f64::EPSILON, tol)
+                strider_numerics::brent(&mut gfun, t_a, t_b, ga, gb, 4.0 * f64::EPSILON, tol)
             };
             // Move to the far side of the root (at most a few `tol`) so that a restart
             // from the returned state sees the new sign.

@@ -11,7 +11,7 @@
 //!   ([`Method::Radau5`], order 5, error estimate of order 3), calls an observer per
 //!   accepted step with the dense output, and stops at `t_end`, at the first event
 //!   (located with Brent's method on the dense output), on request of the observer, or
-//!   with a [`StepFailure`] reason.
+//!   with a [`IntegrationFailure`] reason.
 //!
 //! A Rosenbrock step solves linear systems with `I/(γh) − J` only (no Newton
 //! iterations): one Jacobian (or none, for the W-method), one LU and one RHS evaluation
@@ -54,11 +54,15 @@ mod events;
 mod integrate;
 mod linalg;
 mod options;
+mod outcome;
 mod radau;
+mod rosenbrock;
+mod step;
 mod system;
 mod tableau;
 
-pub use integrate::{integrate, no_observer, Integration, Stats, StepFailure, StepView, Stop};
+pub use integrate::integrate;
 pub use options::{Options, OptionsError};
-pub use system::{finite_difference_jacobian, Direction, StiffSystem};
+pub use outcome::{no_observer, Integration, IntegrationFailure, Stats, StepView, Stop};
+pub use system::{finite_difference_jacobian, Crossing, StiffSystem};
 pub use tableau::Method;

@@ -27,12 +27,12 @@ use std::ops::ControlFlow;
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 
 use crate::events::EventState;
-use crate::integrate::{
-    begin, bound_step, first_non_finite, initial_step, jacobian_at, report_step, weighted_rms,
-    Dense, Integration, Stats, StepFailure, StepView, Stop,
-};
 use crate::linalg::DenseLu;
 use crate::options::Options;
+use crate::outcome::{
+    first_non_finite, report_step, Dense, Integration, IntegrationFailure, Stats, StepView, Stop,
+};
+use crate::step::{begin, bound_step, initial_step, jacobian_at, weighted_rms};
 use crate::system::StiffSystem;
 use crate::tableau::DenseKind;
 
@@ -220,7 +220,7 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
         }
     }
 
-    fn form_jacobian(&mut self, t: f64) -> Result<(), StepFailure> {
+    fn form_jacobian(&mut self, t: f64) -> Result<(), IntegrationFailure> {
         jacobian_at(
             &mut *self.sys,
             self.opt,
@@ -471,7 +471,7 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
         ) {
             return done;
         }
-        let fail = |s: Self, reason: StepFailure, t: f64, h: f64| Integration {
+        let fail = |s: Self, reason: IntegrationFailure, t: f64, h: f64| Integration {
             stop: Stop::Failure {
                 reason,
                 t,
@@ -520,7 +520,7 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
                 h *= 0.5;
                 need_jac = true;
                 if h < h_min {
-                    return fail(self, StepFailure::SingularMatrix { t, h }, t, h);
+                    return fail(self, IntegrationFailure::SingularMatrix { t, h }, t, h);
                 }
                 continue;
             }
@@ -531,7 +531,7 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
                         // Fixed step: retry once with a fresh Jacobian, then give up.
                         newton_fails_fixed += 1;
                         if self.jac_fresh || newton_fails_fixed > 1 {
-                            return fail(self, StepFailure::NewtonFailed { t, h }, t, h);
+                            return fail(self, IntegrationFailure::NewtonFailed { t, h }, t, h);
                         }
                         need_jac = true;
                         continue;
@@ -544,7 +544,7 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
                         _ => 0.5,
                     };
                     if h < h_min {
-                        return fail(self, StepFailure::NonFiniteStages { t, h }, t, h);
+                        return fail(self, IntegrationFailure::NonFiniteStages { t, h }, t, h);
                     }
                     continue;
                 }
@@ -579,7 +579,12 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
                 rejected = true;
                 need_jac = true;
                 if h < h_min {
-                    return fail(self, StepFailure::StepSizeUnderflow { t, h, h_min }, t, h);
+                    return fail(
+                        self,
+                        IntegrationFailure::StepSizeUnderflow { t, h, h_min },
+                        t,
+                        h,
+                    );
                 }
                 continue;
             }
