@@ -9,7 +9,7 @@ use strider_biped::scenarios::{run_scenario, Scenario, Summary};
 use strider_biped::{Biped, SimulationOptions, BODY_NAMES, JOINT_NAMES};
 use strider_view::BipedRecorder;
 
-use crate::args::ConfigArg;
+use crate::args::{ConfigArg, IntegrationArgs};
 use crate::files::maybe_trajectory;
 use crate::output::{print_json, usage, write_json, write_text};
 
@@ -76,6 +76,8 @@ pub enum ScenarioArg {
 pub struct SimulateArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// Which scenario.
     #[arg(long, value_enum)]
     scenario: ScenarioArg,
@@ -231,7 +233,8 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         )));
     }
     let duration = a.duration.unwrap_or(scenario.default_duration());
-    let settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    let mut settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    a.integration.apply(&mut settings);
     let config_text = biped.config.to_toml();
     let mut view = a.out.as_ref().map(|_| BipedRecorder::new(&biped));
     let summary: Summary = maybe_trajectory(
