@@ -17,7 +17,7 @@ use strider_walk::{
     WalkReport, WalkSpec,
 };
 
-use crate::args::{finite_pair, number_list, ConfigArg};
+use crate::args::{finite_pair, number_list, ConfigArg, IntegrationArgs, MethodArg};
 use crate::figures::{walk_figures, Recorder};
 use crate::files::{maybe_trajectory, write_decisions, write_steps};
 use crate::output::{bar, create_dir, print_json, sorted, spinner, usage, write_json, write_text};
@@ -82,6 +82,8 @@ pub enum StartArg {
 pub struct WalkArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// 2D (aligner holds the torso, splays held) or 3D.
     #[arg(long, value_enum, default_value = "2d")]
     mode: ModeArg,
@@ -156,6 +158,8 @@ pub enum SectionArg {
 pub struct GaitArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    method: MethodArg,
     /// 2D: the thesis controller's periodic gait. 3D: the gait family by continuation in
     /// the aligner's gains with a step-to-step LQR at each (for --controller lqr).
     #[arg(long, value_enum, default_value = "2d")]
@@ -294,6 +298,7 @@ impl WalkArgs {
         self.schedule(&mut spec)?;
         spec.run.steps = self.steps;
         spec.run.simulation.sample_dt = self.sample_dt;
+        self.integration.apply(&mut spec.run.simulation);
         spec.run.disturbances.noise = self.noise;
         spec.run.disturbances.seed = self.seed;
         spec.run.disturbances.push = self.push()?;
@@ -474,6 +479,7 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         model: a.config.config()?,
         params,
         rtol: a.rtol.unwrap_or(PeriodicGaitSpec::default().rtol),
+        method: a.method.choice().unwrap_or_default(),
         ..Default::default()
     };
     let bar = spinner("finding the periodic gait");
@@ -518,6 +524,7 @@ impl GaitArgs {
                 SectionArg::Pass => SectionEvent::Pass,
             },
             rtol: self.rtol.unwrap_or(d.rtol),
+            method: self.method.choice().unwrap_or(d.method),
             eps: self.eps,
             pieces: self.pieces,
             ..d
