@@ -29,6 +29,13 @@ pub enum FloorParamsError {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FloorParams {
+    /// Which floor model acts ([`crate::FloorModel`]); the laws below are the compliant
+    /// floor's, and the hybrid floor's friction.
+    pub model: crate::FloorModel,
+    /// Rigid and hybrid floors: time constant (s) of the critically damped correction that
+    /// pulls a drifting constraint back (`h'' = -2 h'/tau - h/tau^2`, slip `w' = -w/tau`).
+    /// The state is also projected onto the constraints at every event.
+    pub constraint_time: f64,
     /// Stiffness `k` (N/m^n).
     pub k: f64,
     /// Hunt–Crossley damping `lambda` (N s/m^(n+1)).
@@ -52,6 +59,8 @@ pub struct FloorParams {
 impl Default for FloorParams {
     fn default() -> Self {
         FloorParams {
+            model: crate::FloorModel::Compliant,
+            constraint_time: 2e-3,
             k: 1e4,
             lambda: 3e4,
             n: 1.0,
@@ -68,7 +77,13 @@ impl Default for FloorParams {
 impl FloorParams {
     /// Checks every parameter; the error names the first bad one with its accepted range.
     pub fn validate(&self) -> Result<(), FloorParamsError> {
-        let checks: [(&'static str, f64, bool, &str); 9] = [
+        let checks: [(&'static str, f64, bool, &str); 10] = [
+            (
+                "floor.constraint_time",
+                self.constraint_time,
+                self.constraint_time >= 1e-6 && self.constraint_time <= 1.0,
+                "in [1e-6, 1] s",
+            ),
             ("floor.k", self.k, self.k > 0.0, "> 0 N/m^n"),
             ("floor.lambda", self.lambda, self.lambda >= 0.0, ">= 0"),
             (

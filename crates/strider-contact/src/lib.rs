@@ -1,4 +1,5 @@
-//! The compliant floor of van Oort (2005) §2.3.2 and §2.4.2: an ellipsoid foot touching a
+//! The floors of van Oort (2005) §2.3: the compliant floor of §2.3.2 and §2.4.2 (below),
+//! the rigid floor of §2.3.1 and the hybrid floor of §2.3.3 ([`rigid`]). The compliant floor: an ellipsoid foot touching a
 //! horizontal plane at its lowest point, with a Hunt–Crossley normal force, a
 //! Stribeck/Coulomb/viscous friction law on the slip velocity and torsional friction about
 //! the normal.
@@ -15,9 +16,11 @@
 
 mod ellipsoid;
 mod friction;
+pub mod rigid;
 
 pub use ellipsoid::Ellipsoid;
 pub use friction::{FloorParams, FloorParamsError};
+pub use rigid::{ContactMode, FloorModel};
 
 use nalgebra::{Matrix3, Vector2, Vector3};
 
