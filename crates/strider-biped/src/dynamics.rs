@@ -53,6 +53,13 @@ pub struct Workspace {
     pub actuator_torques: [f64; 8],
     /// Number of right-hand-side evaluations since creation.
     pub evaluations: u64,
+    /// Rigid and hybrid floors: the constraint rows' forces and velocities of the last
+    /// evaluation.
+    pub constraints: crate::constrained::ConstraintReport,
+    /// Rigid and hybrid floors: `dv/dt` of the last constrained evaluation.
+    pub(crate) constrained_acc: DVector<f64>,
+    /// Rigid and hybrid floors: contact-space solves since creation.
+    pub constraint_solves: u64,
 }
 
 /// The result of one forward-dynamics evaluation.
@@ -85,6 +92,9 @@ impl Workspace {
             actuator_torques: [0.0; 8],
             supervisor_torques: [0.0; 8],
             evaluations: 0,
+            constraints: Default::default(),
+            constrained_acc: DVector::zeros(NV),
+            constraint_solves: 0,
         }
     }
 }
@@ -193,7 +203,9 @@ impl Biped {
                 &self.config.floor_shape,
             );
             let on = mode.floors[side.index()].active;
-            let force = if on {
+            // Floor-model dispatch: a rigid or hybrid floor's force is a constraint force,
+            // filled in by `evaluate_constrained`.
+            let force = if on && !self.config.floor.model.is_constrained() {
                 contact_force(&self.config.floor, &contact, omega.z)
             } else {
                 ContactForce::default()
@@ -345,6 +357,12 @@ impl Biped {
                 return;
             }
         }
+        self.kinematic_rates(ws, q, v, dy);
+    }
+
+    /// `dq/dt` (the first `NQ` entries of `dy`) from the body twist `v` at `q`, with the
+    /// torso pose of the kinematics in `ws.data`.
+    pub(crate) fn kinematic_rates(&self, ws: &Workspace, q: &[f64], v: &[f64], dy: &mut [f64]) {
         // Kinematics: dq/dt from the body twist (translation rate R v_lin, quaternion rate
         // 1/2 quat ⊗ (omega, 0)), plus the norm stabilisation.
         let r = ws.data.o_m_i[0].rotation;
@@ -377,13 +395,14 @@ impl Biped {
         let kinetic = kinetic_energy(&self.model, &mut ws.data, &ws.q, &ws.v).map_err(model_err)?;
         let potential = potential_energy(&self.model, &mut ws.data, &ws.q).map_err(model_err)?;
         let fl = &self.config.floor;
+        let springs = !fl.model.is_constrained();
         let floor = ws
             .feet
             .iter()
             .filter(|f| f.floor_on)
             .filter_map(|f| f.contact)
             .map(|c| {
-                if c.penetration > 0.0 {
+                if springs && c.penetration > 0.0 {
                     fl.k * c.penetration.powf(fl.n + 1.0) / (fl.n + 1.0)
                 } else {
                     0.0

@@ -20,6 +20,7 @@
 #![warn(missing_docs)]
 
 pub mod config;
+pub mod constrained;
 pub mod dynamics;
 pub mod export;
 pub mod jacobian;

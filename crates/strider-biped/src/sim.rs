@@ -24,6 +24,7 @@ use crate::dynamics::{Energy, FootReport};
 use crate::jacobian::JacobianWorkspace;
 use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::submodels::Mode;
+use strider_contact::{rigid as rigid_floor, ContactMode};
 use crate::{BipedError, Workspace};
 
 /// Dimension of the ODE state `y = [q; v]`.
@@ -33,7 +34,9 @@ pub const NY: usize = NQ + NV;
 const EV_FOOT: usize = 0; // + side: lowest point height above the floor
 const EV_KNEE: usize = 2; // + side: knee angle while a lock waits to engage
 const EV_FALL: usize = 4; // torso centre height above the fall threshold
-const N_EVENTS: usize = 5;
+const EV_LIFT: usize = 5; // + side: rigid/hybrid normal force of a foot in contact
+const EV_SLIP: usize = 7; // + side: rigid stick: cone margin; rigid slide: slip along its start
+const N_EVENTS: usize = 9;
 
 /// What a controller sees of the biped at one instant: the (normalised) state, the
 /// kinematics of every body (`data`, after forward kinematics) and the floor's reports.
@@ -145,6 +148,8 @@ struct BipedOde<'a> {
     mode: &'a Mode,
     fall_height: f64,
     sup: &'a dyn Supervisor,
+    /// Rigid and hybrid floors: the feet's contact modes (`None`: compliant floor).
+    contacts: Option<&'a [ContactMode; 2]>,
 }
 
 impl StiffSystem for BipedOde<'_> {
@@ -153,6 +158,16 @@ impl StiffSystem for BipedOde<'_> {
     }
 
     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        if let Some(contacts) = self.contacts {
+            return self.biped.rhs_constrained(
+                self.ws,
+                self.mode,
+                contacts,
+                y.as_slice(),
+                dy.as_mut_slice(),
+                Some((self.sup, t)),
+            );
+        }
         self.biped.rhs(
             self.ws,
             self.mode,
@@ -228,11 +243,17 @@ impl StiffSystem for BipedOde<'_> {
 
     fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
         let (q, v) = y.as_slice().split_at(NQ);
-        // Events need the kinematics and the floor's reports, not the accelerations.
-        let feet = match self
-            .biped
-            .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t)))
-        {
+        // Events need the kinematics and the floor's reports, not the accelerations (but a
+        // rigid or hybrid floor's forces are the constraint solve's).
+        let ok = match self.contacts {
+            Some(c) => self
+                .biped
+                .evaluate_constrained(self.ws, self.mode, c, q, v, Some((self.sup, t))),
+            None => self
+                .biped
+                .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t))),
+        };
+        let feet = match ok {
             Ok(()) => self.ws.feet,
             Err(_) => [FootReport::default(); 2],
         };
@@ -250,10 +271,30 @@ impl StiffSystem for BipedOde<'_> {
         for side in Side::BOTH {
             let s = side.index();
             let sw = self.mode.floors[s];
+            let in_contact = self.contacts.is_some_and(|c| c[s].in_contact());
             out[EV_FOOT + s] = match feet[s].contact {
-                Some(c) if sw.active || sw.armed => -c.penetration,
+                Some(c) if (sw.active || sw.armed) && !in_contact => -c.penetration,
                 _ => 1.0,
             };
+            out[EV_LIFT + s] = 1.0;
+            out[EV_SLIP + s] = 1.0;
+            if let Some(contacts) = self.contacts {
+                let rep = &self.ws.constraints;
+                let p = &self.biped.config.floor;
+                if contacts[s].in_contact() {
+                    out[EV_LIFT + s] = rep.lambda[s][0];
+                }
+                match contacts[s] {
+                    ContactMode::Stick => {
+                        out[EV_SLIP + s] = rigid_floor::cone_margin(p, rep.lambda[s].as_slice())
+                    }
+                    ContactMode::Slide { direction } => {
+                        let w = rigid_floor::generalized_slip(rep.u[s].as_slice(), p.r_t);
+                        out[EV_SLIP + s] = w.dot(&nalgebra::Vector3::from(direction));
+                    }
+                    _ => {}
+                }
+            }
             let lock = self.mode.knee_locks[s];
             out[EV_KNEE + s] = if lock.locked && !lock.engaged {
                 q[Biped::q_index(Joint::Knee.of(side))]
@@ -266,6 +307,9 @@ impl StiffSystem for BipedOde<'_> {
 
     fn event_direction(&self, index: usize) -> Direction {
         match index {
+            // A constrained foot in flight only touches down; the compliant floor's
+            // penetration crosses both ways.
+            EV_FOOT | 1 if self.contacts.is_some() => Direction::Falling,
             EV_FOOT | 1 => Direction::Both,
             i if i >= N_EVENTS => self.sup.event_direction(i - N_EVENTS),
             _ => Direction::Falling,
@@ -329,6 +373,13 @@ pub struct SimStats {
     pub jacobians: usize,
     /// Integration segments (restarts after events).
     pub segments: usize,
+    /// Rigid and hybrid floors: contact-space constraint solves (right-hand sides,
+    /// events and samples with a foot in contact).
+    pub constraint_solves: u64,
+    /// Rigid and hybrid floors: impacts applied at touchdowns.
+    pub impacts: usize,
+    /// Rigid and hybrid floors: largest |h| (m) removed by the projection at an event.
+    pub max_projection: f64,
 }
 
 /// One output sample: the state and what the floor and joints do at that instant.
@@ -378,6 +429,9 @@ pub struct Simulation {
     obs_ws: Workspace,
     next_sample: f64,
     touching: [bool; 2],
+    /// Rigid and hybrid floors: each foot's contact mode, left then right (always
+    /// [`ContactMode::Flight`] on the compliant floor).
+    pub contacts: [ContactMode; 2],
 }
 
 /// How a call to [`Simulation::advance`] ended.
@@ -480,6 +534,7 @@ impl Simulation {
             obs_ws,
             next_sample: 0.0,
             touching: [false; 2],
+            contacts: [ContactMode::Flight; 2],
         };
         sim.settle_switches();
         // Feet already in the floor at the start are not touchdowns.
@@ -538,7 +593,40 @@ impl Simulation {
     /// Floor reports now.
     pub fn feet(&mut self) -> [FootReport; 2] {
         let (q, v) = self.y.as_slice().split_at(NQ);
+        if self.biped.config.floor.model.is_constrained() {
+            let r = self
+                .biped
+                .evaluate_constrained(&mut self.ws, &self.mode, &self.contacts, q, v, None);
+            return match r {
+                Ok(()) => self.ws.feet,
+                Err(_) => [FootReport::default(); 2],
+            };
+        }
         self.biped.feet_now(&mut self.ws, &self.mode, q, v)
+    }
+
+    /// Rigid and hybrid floors: the constraint report now (forces, row velocities,
+    /// heights), after [`Simulation::feet`].
+    pub fn constraints(&mut self) -> crate::constrained::ConstraintReport {
+        let _ = self.feet();
+        self.ws.constraints
+    }
+
+    /// Floor-model dispatch at an event on a rigid or hybrid floor: projection, impacts
+    /// and the choice of contact modes ([`crate::constrained::settle_contacts`]). A
+    /// failure (a singular contact set) leaves the modes as they were; the next segment
+    /// then reports the trouble as a numerical failure.
+    fn settle_constrained(&mut self) {
+        if let Ok(s) = crate::constrained::settle_contacts(
+            &self.biped,
+            &mut self.ws,
+            &self.mode,
+            &mut self.contacts,
+            &mut self.y,
+        ) {
+            self.stats.impacts += s.impacts;
+            self.stats.max_projection = self.stats.max_projection.max(s.projected);
+        }
     }
 
     /// Mechanical energy now.
@@ -554,10 +642,18 @@ impl Simulation {
     /// this compares every foot rather than trusting the event's index), completes armed
     /// floor switches and engages knee locks that are due.
     fn settle_switches(&mut self) {
+        let constrained = self.biped.config.floor.model.is_constrained();
+        if constrained {
+            self.settle_constrained();
+        }
         let feet = self.feet();
         for side in Side::BOTH {
             let s = side.index();
-            let touching = feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0);
+            let touching = if constrained {
+                self.contacts[s].in_contact()
+            } else {
+                feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0)
+            };
             if touching != self.touching[s] {
                 self.touching[s] = touching;
                 let t = self.t;
@@ -622,16 +718,21 @@ impl Simulation {
                 let next_sample = &mut self.next_sample;
                 let dt = self.sample_dt;
                 let sup_ref: &dyn Supervisor = &*sup;
+                let constrained = biped.config.floor.model.is_constrained();
+                let contacts = self.contacts;
                 let mut ode = BipedOde {
                     biped,
                     ws: &mut self.ws,
+                    // The analytic Jacobian is the compliant floor's; a constrained floor's
+                    // is differenced.
                     jw: match self.jacobian {
-                        JacobianKind::Analytic => Some(&mut self.jac_ws),
-                        JacobianKind::FiniteDifference => None,
+                        JacobianKind::Analytic if !constrained => Some(&mut self.jac_ws),
+                        _ => None,
                     },
                     mode: &mode,
                     fall_height: self.fall_height,
                     sup: sup_ref,
+                    contacts: constrained.then_some(&contacts),
                 };
                 let mut buf = DVector::zeros(NY);
                 let mut options = self.options.clone();
@@ -645,8 +746,21 @@ impl Simulation {
                         }
                         step.eval(ts.min(step.t1()), &mut buf);
                         let (q, v) = buf.as_slice().split_at(NQ);
-                        // A sample reports forces and torques, not accelerations: no ABA.
-                        let _ = biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)));
+                        // A sample reports forces and torques, not accelerations: no ABA (but
+                        // a constrained floor's forces need the solve).
+                        if constrained {
+                            let _ = biped.evaluate_constrained(
+                                obs_ws,
+                                &mode,
+                                &contacts,
+                                q,
+                                v,
+                                Some((sup_ref, ts)),
+                            );
+                        } else {
+                            let _ =
+                                biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)));
+                        }
                         let sample = Sample {
                             t: ts,
                             q: DVector::from_column_slice(q),
@@ -673,6 +787,7 @@ impl Simulation {
             self.stats.rhs_evaluations += st.rhs_evals;
             self.stats.jacobians += st.jac_evals;
             self.stats.segments += 1;
+            self.stats.constraint_solves = self.ws.constraint_solves + self.obs_ws.constraint_solves;
             match integration.stop {
                 Stop::End { t, y } => {
                     self.t = t;

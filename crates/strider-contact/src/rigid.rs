@@ -121,7 +121,8 @@ pub enum Law {
 
 /// Solves the contact-space problem `C (W λ + b) = target` for the constrained rows `C`
 /// of `laws` (one law per foot, four rows each), with `λ` restricted by the laws. Returns
-/// `λ` (all rows), or `None` if the reduced matrix is singular (or the result not finite).
+/// `λ` (all rows), or `None` if the result is not finite. Redundant rows (a rank-deficient
+/// reduced matrix) get the minimum-norm least-squares force.
 ///
 /// Used at the acceleration level (`b` the free contact accelerations, `target` the
 /// stabilisation) and for the rates of an impact (`b = 0`, `target = 0`, one driven foot).
@@ -183,7 +184,12 @@ pub fn solve(
             a[(i, j)] = wc[r];
         }
     }
-    let x = a.lu().solve(&rhs)?;
+    // Redundant rows are common (both feet's spin rows coincide with the torso's yaw
+    // when the legs are vertical, as no joint yaws): the minimum-norm least-squares
+    // solution shares the indeterminate force between them.
+    let svd = a.svd(true, true);
+    let smax = svd.singular_values.max();
+    let x = svd.solve(&rhs, 1e-10 * smax).ok()?;
     let mut lambda = fixed;
     for (j, e) in cols.iter().enumerate() {
         lambda.axpy(x[j], e, 1.0);

@@ -34,6 +34,15 @@ pub struct ConfigArg {
     /// Model configuration (TOML; missing fields take the defaults of the model note).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Floor model: compliant (Hunt-Crossley springs, the default), rigid (constraint,
+    /// inelastic impact, Coulomb stick/slip) or hybrid (constraint normal force, compliant
+    /// friction); overrides the config's `[floor] model`.
+    #[arg(long, value_name = "MODEL", value_parser = parse_floor)]
+    pub floor: Option<strider_contact::FloorModel>,
+}
+
+fn parse_floor(s: &str) -> Result<strider_contact::FloorModel, String> {
+    s.parse()
 }
 
 impl ConfigArg {
@@ -46,6 +55,10 @@ impl ConfigArg {
             }
             None => BipedConfig::default(),
         };
+        let mut config = config;
+        if let Some(m) = self.floor {
+            config.floor.model = m;
+        }
         Ok(Biped::new(config)?)
     }
 }
