@@ -118,11 +118,21 @@ impl Biped {
         })
     }
 
-    /// The law of a foot in `mode` at row velocities `u`.
-    fn law(&self, mode: ContactMode, u: &Vector4<f64>) -> Law {
+    /// The law of a foot in `mode` at row velocities `u`; `alone`: the only foot in
+    /// contact.
+    ///
+    /// The spin row of a sticking foot is constrained only while it is the only foot in
+    /// contact. With both feet sticking their spin rows are nearly dependent (no joint
+    /// yaws, so a foot's spin differs from the torso's yaw rate only through the small
+    /// vertical components of the tilted joint axes) and the couple of the two feet's
+    /// tangential forces already holds the yaw; constraining them too makes the solve
+    /// ill-conditioned (measured: 13x the steps on `stand`).
+    fn law(&self, mode: ContactMode, u: &Vector4<f64>, alone: bool) -> Law {
         let p = &self.config.floor;
         match mode {
-            ContactMode::Stick => Law::Stick { spin: p.r_t > 0.0 },
+            ContactMode::Stick => Law::Stick {
+                spin: p.r_t > 0.0 && alone,
+            },
             ContactMode::Slide { direction } => {
                 let d = rigid::slip_direction(u.as_slice(), p.r_t, &Vector3::from(direction), 1e-9);
                 Law::Ratio(rigid::slide_ratio(p, &d))
@@ -196,7 +206,7 @@ impl Biped {
             for i in 1..4 {
                 target[4 * k + i] = -r.u[i] / tau_c;
             }
-            laws.push(self.law(contacts[side.index()], &r.u));
+            laws.push(self.law(contacts[side.index()], &r.u, active.len() == 1));
         }
         let minv_jt = chol.solve(&j.transpose());
         let w = &j * &minv_jt;
@@ -491,7 +501,7 @@ pub fn settle_contacts(
         let mut idx = Vec::new();
         for (k, s) in sides.iter().enumerate() {
             let n = match contacts[s.index()] {
-                ContactMode::Stick if params.r_t > 0.0 => 4,
+                ContactMode::Stick if params.r_t > 0.0 && sides.len() == 1 => 4,
                 ContactMode::Stick => 3,
                 _ => 1,
             };

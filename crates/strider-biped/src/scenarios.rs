@@ -7,6 +7,9 @@
 //!   hips and splays PD-held at zero, knees locked, the aligner at its 2D setting holding
 //!   roll and yaw, and the ankles balancing the torso's pitch (the curved soles make a held
 //!   biped an inverted pendulum that topples otherwise).
+//! - `slide`: the `stand` scenario's pose and control on level feet (no lean) with the whole
+//!   biped moving forward at [`SLIDE_SPEED`]: the feet slide and friction stops them (on the
+//!   rigid floor: Coulomb sliding, then stick).
 //! - `passive-fall`: knees locked, every other joint passive, aligner off, a 0.05 rad
 //!   forward lean: the biped folds at the hips and falls; the run ends when the torso's
 //!   centre drops below half the standing hip height.
@@ -31,6 +34,8 @@ pub enum Scenario {
     Stand,
     /// Collapsing with passive hips.
     PassiveFall,
+    /// Standing, launched forward: the feet slide and stop.
+    Slide,
 }
 
 impl Scenario {
@@ -40,6 +45,7 @@ impl Scenario {
             Scenario::Drop => 1.5,
             Scenario::Stand => 10.0,
             Scenario::PassiveFall => 3.0,
+            Scenario::Slide => 2.0,
         }
     }
 
@@ -49,6 +55,7 @@ impl Scenario {
             Scenario::Drop => "drop",
             Scenario::Stand => "stand",
             Scenario::PassiveFall => "passive-fall",
+            Scenario::Slide => "slide",
         }
     }
 }
@@ -56,6 +63,9 @@ impl Scenario {
 /// Ankle balance gains of the `stand` scenario: well above the toppling stiffness
 /// `m g h ≈ 50 N m/rad` shared by two ankles, damped near critical.
 pub const STAND_BALANCE: Gains = Gains { kp: 80.0, kd: 12.0 };
+
+/// Initial forward speed of every body in the `slide` scenario (m/s).
+pub const SLIDE_SPEED: f64 = 0.2;
 
 /// Upright biped leaning forward by `lean` (rad) as one rigid body about its ankles, with
 /// the feet level on a flat floor at penetration `penetration` (m).
@@ -87,6 +97,14 @@ impl Biped {
         let v = vec![0.0; crate::NV];
         let mut mode = Mode::default();
         let weight = c.total_mass() * c.gravity;
+        // A rigid or hybrid floor is not penetrated: the feet start on it.
+        let rest = |w: f64| {
+            if c.floor.model.is_constrained() {
+                0.0
+            } else {
+                c.floor.static_penetration(w)
+            }
+        };
         match scenario {
             Scenario::Drop => {
                 let q = self.standing_q(-0.05).as_slice().to_vec();
@@ -98,9 +116,15 @@ impl Biped {
                 }
                 (q, v, mode)
             }
-            Scenario::Stand => {
-                let d = c.floor.static_penetration(weight / 2.0);
-                let q = leaned(self, d, 0.02);
+            Scenario::Stand | Scenario::Slide => {
+                let d = rest(weight / 2.0);
+                let lean = if scenario == Scenario::Slide { 0.0 } else { 0.02 };
+                let q = leaned(self, d, lean);
+                let mut v = v;
+                if scenario == Scenario::Slide {
+                    // Torso-frame linear velocity; the torso is upright.
+                    v[0] = SLIDE_SPEED;
+                }
                 for side in Side::BOTH {
                     mode.drives[Joint::Hip.of(side)] = Drive::Pd {
                         setpoint: 0.0,
@@ -123,7 +147,7 @@ impl Biped {
                 (q, v, mode)
             }
             Scenario::PassiveFall => {
-                let d = c.floor.static_penetration(weight / 2.0);
+                let d = rest(weight / 2.0);
                 let q = leaned(self, d, 0.05);
                 for side in Side::BOTH {
                     mode.knee_locks[side.index()] = KneeLock {
@@ -164,6 +188,20 @@ pub struct Summary {
     pub jacobians: usize,
     /// Integration segments (restarts at located events).
     pub segments: usize,
+    /// The floor model (compliant, rigid, hybrid).
+    pub floor: strider_contact::FloorModel,
+    /// Rigid and hybrid floors: contact-space constraint solves.
+    pub constraint_solves: u64,
+    /// Rigid and hybrid floors: impacts applied at touchdowns.
+    pub impacts: usize,
+    /// Largest penetration of a loaded foot over the output samples (m): the spring's
+    /// on the compliant floor, the constraint drift on the others.
+    pub max_penetration: f64,
+    /// Largest |support-point height| of a foot in contact over the output samples (m):
+    /// the constraint drift of a rigid or hybrid floor (0 on the compliant floor).
+    pub max_drift: f64,
+    /// Forward (x) distance the feet's mean position travelled from start to end (m).
+    pub foot_travel: f64,
     /// `null`, or why and when the biped fell.
     pub fell: Option<Fall>,
     /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
@@ -187,19 +225,31 @@ where
         )));
     }
     let (q, v, mode) = biped.scenario(scenario);
+    let floor = biped.config.floor.model;
     let mut sim = Simulation::new(biped, &q, &v, mode)?;
     sim.sample_dt = sample_dt;
     let energy_start = sim.energy().total();
+    let feet_x = |f: &[crate::FootReport; 2]| {
+        0.5 * f.iter().map(|f| f.contact.map_or(0.0, |c| c.point.x)).sum::<f64>()
+    };
+    let x_start = feet_x(&sim.feet());
     let mut max_slip: f64 = 0.0;
+    let mut max_pen: f64 = 0.0;
+    let mut max_drift: f64 = 0.0;
     let outcome = sim.advance(duration, |s| {
         for f in &s.feet {
             if let (true, Some(c)) = (f.force.normal > 0.0, f.contact) {
                 max_slip = max_slip.max(c.slip_velocity().norm());
+                max_pen = max_pen.max(c.penetration);
+                if floor.is_constrained() {
+                    max_drift = max_drift.max(c.penetration.abs());
+                }
             }
         }
         observer(s)
     })?;
     let feet = sim.feet();
+    let foot_travel = feet_x(&feet) - x_start;
     let energy_end = sim.energy().total();
     let stats: SimStats = sim.stats;
     Ok(Summary {
@@ -215,6 +265,12 @@ where
         rhs_evaluations: stats.rhs_evaluations,
         jacobians: stats.jacobians,
         segments: stats.segments,
+        floor,
+        constraint_solves: stats.constraint_solves,
+        impacts: stats.impacts,
+        max_penetration: max_pen,
+        max_drift,
+        foot_travel,
         fell: match outcome {
             Advance::Fell(f) => Some(f),
             _ => None,

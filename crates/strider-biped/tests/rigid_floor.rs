@@ -13,13 +13,15 @@ fn biped(model: FloorModel) -> Biped {
 }
 
 #[test]
-fn dbg_drop() {
+fn dbg_slide() {
     let b = biped(FloorModel::Rigid);
-    let (q, v, mode) = b.scenario(Scenario::Drop);
+    let (q, v, mode) = b.scenario(Scenario::Slide);
     let mut sim = Simulation::new(b, &q, &v, mode).unwrap();
-    let r = sim.advance(1.5, |_| std::ops::ControlFlow::Continue(())).unwrap();
-    eprintln!("{r:?} {:?} {:?}", sim.contacts, sim.stats);
-    eprintln!("{:?}", sim.events);
-    eprintln!("{:?}", sim.constraints());
+    let c = sim.constraints();
+    eprintln!("start {:?} {:?}", sim.contacts, c);
+    for k in 1..20 {
+        let r = sim.advance(1e-3 * k as f64, |_| std::ops::ControlFlow::Continue(())).unwrap();
+        eprintln!("{r:?} t {} {:?} {:?}", sim.t, sim.contacts, sim.stats);
+    }
     panic!();
 }

@@ -292,7 +292,7 @@ pub enum Partner {
 /// `w` is the contact-space inverse inertia of the feet in contact (landing foot
 /// included, four rows each), `u0` their contact velocities before the impact,
 /// `partners[k]` the law of foot `k` (ignored for `landing`), `rigid` chooses the landing
-/// foot's law.
+/// foot's law. The spin rows of sticking feet are held only when `partners` has one foot.
 pub fn impact(
     w: &DMatrix<f64>,
     u0: &DVector<f64>,
@@ -303,7 +303,9 @@ pub fn impact(
 ) -> Result<Impact, ImpactError> {
     let nc = u0.len();
     let o = 4 * landing;
-    let spin = params.r_t > 0.0;
+    // Spin rows are held only for a lone contact (with two, the tangential couple holds
+    // the yaw and the spin rows are nearly dependent; see strider-biped's constrained.rs).
+    let spin = params.r_t > 0.0 && partners.len() == 1;
     let zero = DVector::zeros(nc);
     let mut u = u0.clone();
     let mut impulse = DVector::zeros(nc);

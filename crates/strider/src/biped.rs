@@ -103,6 +103,7 @@ pub enum ScenarioArg {
     Drop,
     Stand,
     PassiveFall,
+    Slide,
 }
 
 #[derive(Args, Debug)]
@@ -112,7 +113,7 @@ pub struct SimulateArgs {
     /// Which scenario.
     #[arg(long, value_enum)]
     scenario: ScenarioArg,
-    /// Simulated time (s); default: 1.5 (drop), 10 (stand), 3 (passive-fall).
+    /// Simulated time (s); default: 1.5 (drop), 10 (stand), 3 (passive-fall), 2 (slide).
     #[arg(long)]
     duration: Option<f64>,
     /// Folder for trajectory.csv, summary.json and config.toml.
@@ -246,6 +247,7 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         ScenarioArg::Drop => Scenario::Drop,
         ScenarioArg::Stand => Scenario::Stand,
         ScenarioArg::PassiveFall => Scenario::PassiveFall,
+        ScenarioArg::Slide => Scenario::Slide,
     };
     if !(a.sample_dt.is_finite() && a.sample_dt > 0.0) {
         return Err(crate::output::UsageError(format!(
