@@ -81,7 +81,8 @@ impl Biped {
         let omega = rot * twist.angular;
         let mut j = DMatrix::zeros(4, NV);
         {
-            let pj = point_jacobian(&self.model, &mut ws.data, i, &c.point_body).map_err(model_err)?;
+            let pj =
+                point_jacobian(&self.model, &mut ws.data, i, &c.point_body).map_err(model_err)?;
             for col in 0..NV {
                 j[(0, col)] = pj[(2, col)];
                 j[(1, col)] = pj[(0, col)];
@@ -95,7 +96,8 @@ impl Biped {
             }
         }
         // Bias: the foot origin's classical acceleration and the angular one at a = 0.
-        let a_c = point_acceleration(&self.model, &ws.data, i, &Vector3::zeros()).map_err(model_err)?;
+        let a_c =
+            point_acceleration(&self.model, &ws.data, i, &Vector3::zeros()).map_err(model_err)?;
         let alpha = rot * ws.data.a[i].angular;
         let semi = self.foot.semi_axes();
         let s_mat = rot * Matrix3::from_diagonal(&semi.component_mul(&semi)) * rot.transpose();
@@ -144,9 +146,9 @@ impl Biped {
     }
 
     /// Forward dynamics on a rigid or hybrid floor: `dv/dt` at `(q, v)` with the feet in
-    /// `contacts`, written to `ws.constrained_acc`; the contact forces go to `ws.feet` and
-    /// `ws.constraints`. Counts one constraint solve.
-    pub(crate) fn evaluate_constrained(
+    /// `contacts`, written to the workspace ([`Workspace::constrained_acceleration`]); the
+    /// contact forces go to `ws.feet` and `ws.constraints`. Counts one constraint solve.
+    pub fn evaluate_constrained(
         &self,
         ws: &mut Workspace,
         mode: &crate::Mode,
@@ -178,7 +180,8 @@ impl Biped {
         }
         ws.constraint_solves += 1;
         let zero = DVector::zeros(NV);
-        forward_kinematics_acc(&self.model, &mut ws.data, &ws.q, &ws.v, &zero).map_err(model_err)?;
+        forward_kinematics_acc(&self.model, &mut ws.data, &ws.q, &ws.v, &zero)
+            .map_err(model_err)?;
         let rows: Vec<FootRows> = active
             .iter()
             .map(|&s| self.foot_rows(ws, s))
@@ -216,10 +219,16 @@ impl Biped {
         ws.constrained_acc.copy_from(&(a0 + &minv_jt * &lambda));
         for (k, side) in active.iter().enumerate() {
             let s = side.index();
-            let l = Vector4::new(lambda[4 * k], lambda[4 * k + 1], lambda[4 * k + 2], lambda[4 * k + 3]);
+            let l = Vector4::new(
+                lambda[4 * k],
+                lambda[4 * k + 1],
+                lambda[4 * k + 2],
+                lambda[4 * k + 3],
+            );
             ws.constraints.lambda[s] = l;
             ws.constraints.u[s] = rows[k].u;
-            ws.constraints.acc[s] = Vector4::new(acc[4 * k], acc[4 * k + 1], acc[4 * k + 2], acc[4 * k + 3]);
+            ws.constraints.acc[s] =
+                Vector4::new(acc[4 * k], acc[4 * k + 1], acc[4 * k + 2], acc[4 * k + 3]);
             ws.feet[s].force = ContactForce {
                 normal: l[0],
                 friction: nalgebra::Vector2::new(l[1], l[2]),
@@ -240,7 +249,10 @@ impl Biped {
         control: Option<(&dyn Supervisor, f64)>,
     ) {
         let (q, v) = y.split_at(NQ);
-        if self.evaluate_constrained(ws, mode, contacts, q, v, control).is_err() {
+        if self
+            .evaluate_constrained(ws, mode, contacts, q, v, control)
+            .is_err()
+        {
             dy.fill(f64::NAN);
             return;
         }
@@ -311,7 +323,10 @@ fn both_rows(
     biped.prepare_forces(ws, mode, q, v, None)?;
     let zero = DVector::zeros(NV);
     forward_kinematics_acc(&biped.model, &mut ws.data, &ws.q, &ws.v, &zero).map_err(model_err)?;
-    Ok([biped.foot_rows(ws, Side::Left)?, biped.foot_rows(ws, Side::Right)?])
+    Ok([
+        biped.foot_rows(ws, Side::Left)?,
+        biped.foot_rows(ws, Side::Right)?,
+    ])
 }
 
 /// Chooses the contact modes after an event (or at the start) and makes the state
@@ -342,8 +357,14 @@ pub fn settle_contacts(
     // Position projection of the touching feet onto h = 0 (Gauss-Newton in the M metric).
     for _ in 0..4 {
         let rows = both_rows(biped, ws, mode, y.as_slice())?;
-        let sides: Vec<Side> = Side::BOTH.into_iter().filter(|&s| touching(&rows, s)).collect();
-        let hmax = sides.iter().map(|s| rows[s.index()].h.abs()).fold(0.0, f64::max);
+        let sides: Vec<Side> = Side::BOTH
+            .into_iter()
+            .filter(|&s| touching(&rows, s))
+            .collect();
+        let hmax = sides
+            .iter()
+            .map(|s| rows[s.index()].h.abs())
+            .fold(0.0, f64::max);
         if sides.is_empty() || hmax < 1e-13 {
             break;
         }
@@ -364,7 +385,10 @@ pub fn settle_contacts(
     // Impacts, the most approaching touching foot first, until none approaches.
     for _ in 0..6 {
         let rows = both_rows(biped, ws, mode, y.as_slice())?;
-        let sides: Vec<Side> = Side::BOTH.into_iter().filter(|&s| touching(&rows, s)).collect();
+        let sides: Vec<Side> = Side::BOTH
+            .into_iter()
+            .filter(|&s| touching(&rows, s))
+            .collect();
         let Some(&landing) = sides
             .iter()
             .filter(|s| rows[s.index()].u[0] < -1e-9)
@@ -421,7 +445,8 @@ pub fn settle_contacts(
         out.impacts += 1;
         if rigid_floor {
             let li = set.iter().position(|&s| s == landing).unwrap_or(0);
-            let slip = rigid::generalized_slip(&imp.velocity.as_slice()[4 * li..4 * li + 4], params.r_t);
+            let slip =
+                rigid::generalized_slip(&imp.velocity.as_slice()[4 * li..4 * li + 4], params.r_t);
             contacts[landing.index()] = if imp.stuck || slip.norm() <= STICK_SPEED {
                 ContactMode::Stick
             } else {
@@ -440,6 +465,13 @@ pub fn settle_contacts(
         let i = s.index();
         if !touching(&rows, s) {
             contacts[i] = ContactMode::Flight;
+        } else if let ContactMode::Slide { direction } = contacts[i] {
+            // The slide-end event: the slip along the slide's direction reached zero; try
+            // sticking (the cone check below turns it back into a slide if it must).
+            let w = rigid::generalized_slip(rows[i].u.as_slice(), params.r_t);
+            if w.dot(&Vector3::from(direction)) <= STICK_SPEED {
+                contacts[i] = ContactMode::Stick;
+            }
         } else if !contacts[i].in_contact() && rows[i].u[0] <= 1e-9 {
             contacts[i] = if !rigid_floor {
                 ContactMode::Friction
@@ -477,9 +509,19 @@ pub fn settle_contacts(
             if changed {
                 break;
             }
-            if contacts[i] == ContactMode::Stick && rigid::cone_margin(&params, rep.lambda[i].as_slice()) < 0.0 {
+            if contacts[i] == ContactMode::Stick
+                && rigid::cone_margin(&params, rep.lambda[i].as_slice()) < 0.0
+            {
                 let l = rep.lambda[i];
-                let g = Vector3::new(l[1], l[2], if params.r_t > 0.0 { l[3] / params.r_t } else { 0.0 });
+                let g = Vector3::new(
+                    l[1],
+                    l[2],
+                    if params.r_t > 0.0 {
+                        l[3] / params.r_t
+                    } else {
+                        0.0
+                    },
+                );
                 contacts[i] = ContactMode::Slide {
                     direction: (-g.normalize()).into(),
                 };

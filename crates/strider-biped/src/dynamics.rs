@@ -78,6 +78,11 @@ impl Workspace {
         self.q.as_slice()
     }
 
+    /// `dv/dt` of the last [`Biped::evaluate_constrained`].
+    pub fn constrained_acceleration(&self) -> &DVector<f64> {
+        &self.constrained_acc
+    }
+
     /// Scratch space for `biped`.
     pub fn new(biped: &Biped) -> Self {
         Workspace {

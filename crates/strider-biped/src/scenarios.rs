@@ -118,7 +118,11 @@ impl Biped {
             }
             Scenario::Stand | Scenario::Slide => {
                 let d = rest(weight / 2.0);
-                let lean = if scenario == Scenario::Slide { 0.0 } else { 0.02 };
+                let lean = if scenario == Scenario::Slide {
+                    0.0
+                } else {
+                    0.02
+                };
                 let q = leaned(self, d, lean);
                 let mut v = v;
                 if scenario == Scenario::Slide {
@@ -230,7 +234,10 @@ where
     sim.sample_dt = sample_dt;
     let energy_start = sim.energy().total();
     let feet_x = |f: &[crate::FootReport; 2]| {
-        0.5 * f.iter().map(|f| f.contact.map_or(0.0, |c| c.point.x)).sum::<f64>()
+        0.5 * f
+            .iter()
+            .map(|f| f.contact.map_or(0.0, |c| c.point.x))
+            .sum::<f64>()
     };
     let x_start = feet_x(&sim.feet());
     let mut max_slip: f64 = 0.0;

@@ -24,8 +24,8 @@ use crate::dynamics::{Energy, FootReport};
 use crate::jacobian::JacobianWorkspace;
 use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::submodels::Mode;
-use strider_contact::{rigid as rigid_floor, ContactMode};
 use crate::{BipedError, Workspace};
+use strider_contact::{rigid as rigid_floor, ContactMode};
 
 /// Dimension of the ODE state `y = [q; v]`.
 pub const NY: usize = NQ + NV;
@@ -246,9 +246,10 @@ impl StiffSystem for BipedOde<'_> {
         // Events need the kinematics and the floor's reports, not the accelerations (but a
         // rigid or hybrid floor's forces are the constraint solve's).
         let ok = match self.contacts {
-            Some(c) => self
-                .biped
-                .evaluate_constrained(self.ws, self.mode, c, q, v, Some((self.sup, t))),
+            Some(c) => {
+                self.biped
+                    .evaluate_constrained(self.ws, self.mode, c, q, v, Some((self.sup, t)))
+            }
             None => self
                 .biped
                 .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t))),
@@ -594,9 +595,14 @@ impl Simulation {
     pub fn feet(&mut self) -> [FootReport; 2] {
         let (q, v) = self.y.as_slice().split_at(NQ);
         if self.biped.config.floor.model.is_constrained() {
-            let r = self
-                .biped
-                .evaluate_constrained(&mut self.ws, &self.mode, &self.contacts, q, v, None);
+            let r = self.biped.evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                None,
+            );
             return match r {
                 Ok(()) => self.ws.feet,
                 Err(_) => [FootReport::default(); 2],
@@ -610,6 +616,36 @@ impl Simulation {
     pub fn constraints(&mut self) -> crate::constrained::ConstraintReport {
         let _ = self.feet();
         self.ws.constraints
+    }
+
+    /// A supervisor's event functions now, on a rigid or hybrid floor with a supervisor
+    /// that has events (`None` otherwise).
+    fn supervisor_events(&mut self, sup: &dyn Supervisor, t: f64) -> Option<Vec<f64>> {
+        if !self.biped.config.floor.model.is_constrained() || sup.n_events() == 0 {
+            return None;
+        }
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        self.biped
+            .evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                Some((sup, t)),
+            )
+            .ok()?;
+        let probe = Probe {
+            biped: &self.biped,
+            t,
+            q: self.ws.q_normalised(),
+            v,
+            data: &self.ws.data,
+            feet: &self.ws.feet,
+        };
+        let mut out = vec![0.0; sup.n_events()];
+        sup.events(&probe, &mut out);
+        Some(out)
     }
 
     /// Floor-model dispatch at an event on a rigid or hybrid floor: projection, impacts
@@ -758,8 +794,7 @@ impl Simulation {
                                 Some((sup_ref, ts)),
                             );
                         } else {
-                            let _ =
-                                biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)));
+                            let _ = biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)));
                         }
                         let sample = Sample {
                             t: ts,
@@ -787,7 +822,8 @@ impl Simulation {
             self.stats.rhs_evaluations += st.rhs_evals;
             self.stats.jacobians += st.jac_evals;
             self.stats.segments += 1;
-            self.stats.constraint_solves = self.ws.constraint_solves + self.obs_ws.constraint_solves;
+            self.stats.constraint_solves =
+                self.ws.constraint_solves + self.obs_ws.constraint_solves;
             match integration.stop {
                 Stop::End { t, y } => {
                     self.t = t;
@@ -853,7 +889,42 @@ impl Simulation {
                         _ => {}
                     }
                     let _ = direction;
+                    // Floor-model dispatch: an impact makes the contact forces jump, which
+                    // a supervisor's events (say, a touchdown by normal force) cannot see
+                    // by sign changes within a segment; fire those that jumped.
+                    let before = self.supervisor_events(&*sup, t);
                     self.settle_switches();
+                    if let Some(before) = before {
+                        let after = self.supervisor_events(&*sup, t).unwrap_or_default();
+                        let jumped = (0..before.len().min(after.len())).find(|&i| {
+                            (before[i] < 0.0) != (after[i] < 0.0)
+                                && sup.event_direction(i).accepts(before[i], after[i])
+                        });
+                        if let Some(i) = jumped {
+                            let (q, v) = self.y.as_slice().split_at(NQ);
+                            let _ = self.biped.evaluate_constrained(
+                                &mut self.ws,
+                                &self.mode,
+                                &self.contacts,
+                                q,
+                                v,
+                                Some((&*sup, t)),
+                            );
+                            let probe = Probe {
+                                biped: &self.biped,
+                                t,
+                                q: self.ws.q_normalised(),
+                                v,
+                                data: &self.ws.data,
+                                feet: &self.ws.feet,
+                            };
+                            let flow = sup.on_event(i, &probe, &mut self.mode);
+                            self.settle_switches();
+                            if flow.is_break() {
+                                return Ok(Advance::Stopped);
+                            }
+                        }
+                    }
                 }
             }
         }
