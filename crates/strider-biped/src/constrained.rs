@@ -12,8 +12,9 @@
 //! `A` the semi-axes), `ḧ = e_z·(a_c + α × r + ω × ṙ)` — not the material point's
 //! acceleration, since the support point moves over the sole as the foot rolls
 //! (`ṙ ≠ ω × r`); the tangential rows (rolling without slip is a velocity constraint) use
-//! the same expression in x, y and the spin row `α_z`. The rows a law constrains are set
-//! to a critically damped correction, `ḧ = -2 ḣ/τ - h/τ²` and `ẇ = -w/τ`
+//! the same expression in x, y and the spin row `α_z` (never constrained: torsion follows
+//! the torsion law). The rows a law constrains are set to a critically damped
+//! correction, `ḧ = -2 ḣ/τ - h/τ²` and `ẇ = -w/τ`
 //! (`τ = floor.constraint_time`), so drift decays instead of growing; the state is also
 //! projected onto the constraints at every event.
 //! `λ = solve(W, J a_0 + γ, target)` with `W = J M⁻¹ Jᵀ`, then `a = a_0 + M⁻¹ Jᵀ λ`.
@@ -120,25 +121,22 @@ impl Biped {
         })
     }
 
-    /// The law of a foot in `mode` at row velocities `u`; `alone`: the only foot in
-    /// contact.
-    ///
-    /// The spin row of a sticking foot is constrained only while it is the only foot in
-    /// contact. With both feet sticking their spin rows are nearly dependent (no joint
-    /// yaws, so a foot's spin differs from the torso's yaw rate only through the small
-    /// vertical components of the tilted joint axes) and the couple of the two feet's
-    /// tangential forces already holds the yaw; constraining them too makes the solve
-    /// ill-conditioned (measured: 13x the steps on `stand`).
-    fn law(&self, mode: ContactMode, u: &Vector4<f64>, alone: bool) -> Law {
+    /// The law of a foot in `mode` at row velocities `u`.
+    fn law(&self, mode: ContactMode, u: &Vector4<f64>) -> Law {
         let p = &self.config.floor;
         match mode {
             ContactMode::Stick => Law::Stick {
-                spin: p.r_t > 0.0 && alone,
+                torsion: rigid::torsion_ratio(p, u.as_slice()),
             },
-            ContactMode::Slide { direction } => {
-                let d = rigid::slip_direction(u.as_slice(), p.r_t, &Vector3::from(direction), 1e-9);
-                Law::Ratio(rigid::slide_ratio(p, &d))
-            }
+            // Friction along the slide's direction, fixed over the segment: the current
+            // slip's direction is singular at zero slip (a damper of mu λ_n W / |w|), so it
+            // is updated at the slide events instead (slip reversal, or a turn beyond
+            // SLIDE_TURN; see `slide_event`).
+            ContactMode::Slide { direction } => Law::Ratio(rigid::slide_ratio(
+                p,
+                &Vector3::from(direction),
+                u.as_slice(),
+            )),
             ContactMode::Friction | ContactMode::Flight => {
                 Law::Ratio(rigid::hybrid_ratio(p, u.as_slice()))
             }
@@ -206,10 +204,10 @@ impl Biped {
                 b[4 * k + i] = ja[i] + r.gamma[i];
             }
             target[4 * k] = -2.0 * r.u[0] / tau_c - r.h / (tau_c * tau_c);
-            for i in 1..4 {
+            for i in 1..3 {
                 target[4 * k + i] = -r.u[i] / tau_c;
             }
-            laws.push(self.law(contacts[side.index()], &r.u, active.len() == 1));
+            laws.push(self.law(contacts[side.index()], &r.u));
         }
         let minv_jt = chol.solve(&j.transpose());
         let w = &j * &minv_jt;
@@ -259,6 +257,20 @@ impl Biped {
         dy[NQ..].copy_from_slice(ws.constrained_acc.as_slice());
         self.kinematic_rates(ws, q, v, dy);
     }
+}
+
+/// Cosine of the angle by which a sliding foot's slip may turn away from its slide's
+/// direction before the direction is renewed (10°).
+pub const SLIDE_TURN: f64 = 0.984_807_753_012_208;
+
+/// The slide event of a rigid foot sliding along `direction` with rows `u`:
+/// `w·d - cos(10°) |w| + STICK_SPEED`, positive while the slip follows `d`, crossing
+/// zero when the slip reverses or turns away.
+pub fn slide_event(u: &[f64], direction: &[f64; 3]) -> f64 {
+    let w = rigid::generalized_slip(u);
+    // Offset by STICK_SPEED: a slide starts at zero slip, and a function that starts at
+    // zero would not fire when the slip develops against the direction.
+    w.dot(&Vector3::from(*direction)) - SLIDE_TURN * w.norm() + STICK_SPEED
 }
 
 /// What [`settle_contacts`] did.
@@ -445,8 +457,7 @@ pub fn settle_contacts(
         out.impacts += 1;
         if rigid_floor {
             let li = set.iter().position(|&s| s == landing).unwrap_or(0);
-            let slip =
-                rigid::generalized_slip(&imp.velocity.as_slice()[4 * li..4 * li + 4], params.r_t);
+            let slip = rigid::generalized_slip(&imp.velocity.as_slice()[4 * li..4 * li + 4]);
             contacts[landing.index()] = if imp.stuck || slip.norm() <= STICK_SPEED {
                 ContactMode::Stick
             } else {
@@ -468,15 +479,20 @@ pub fn settle_contacts(
         } else if let ContactMode::Slide { direction } = contacts[i] {
             // The slide-end event: the slip along the slide's direction reached zero; try
             // sticking (the cone check below turns it back into a slide if it must).
-            let w = rigid::generalized_slip(rows[i].u.as_slice(), params.r_t);
+            let w = rigid::generalized_slip(rows[i].u.as_slice());
             if w.dot(&Vector3::from(direction)) <= STICK_SPEED {
                 contacts[i] = ContactMode::Stick;
+            } else if slide_event(rows[i].u.as_slice(), &direction) <= 0.0 {
+                // Turned away: slide on along the slip.
+                contacts[i] = ContactMode::Slide {
+                    direction: w.normalize().into(),
+                };
             }
         } else if !contacts[i].in_contact() && rows[i].u[0] <= 1e-9 {
             contacts[i] = if !rigid_floor {
                 ContactMode::Friction
             } else {
-                let w = rigid::generalized_slip(rows[i].u.as_slice(), params.r_t);
+                let w = rigid::generalized_slip(rows[i].u.as_slice());
                 if w.norm() <= STICK_SPEED {
                     ContactMode::Stick
                 } else {
@@ -491,7 +507,7 @@ pub fn settle_contacts(
         let (q, v) = y.as_slice().split_at(NQ);
         (q.to_vec(), v.to_vec())
     };
-    for _ in 0..8 {
+    for _ in 0..12 {
         biped.evaluate_constrained(ws, mode, contacts, &q, &v, None)?;
         let rep = ws.constraints;
         let mut changed = false;
@@ -509,19 +525,28 @@ pub fn settle_contacts(
             if changed {
                 break;
             }
+            // A slide from rest must develop along its direction (friction opposes the
+            // slip): where the slip accelerates elsewhere, turn the direction towards it.
+            if let ContactMode::Slide { direction } = contacts[i] {
+                let w = rigid::generalized_slip(rep.u[i].as_slice());
+                let acc = Vector3::new(rep.acc[i][1], rep.acc[i][2], 0.0);
+                let d = Vector3::from(direction);
+                if w.norm() <= STICK_SPEED
+                    && acc.norm() > 0.0
+                    && acc.dot(&d) < SLIDE_TURN * acc.norm()
+                {
+                    contacts[i] = ContactMode::Slide {
+                        direction: acc.normalize().into(),
+                    };
+                    changed = true;
+                    continue;
+                }
+            }
             if contacts[i] == ContactMode::Stick
                 && rigid::cone_margin(&params, rep.lambda[i].as_slice()) < 0.0
             {
                 let l = rep.lambda[i];
-                let g = Vector3::new(
-                    l[1],
-                    l[2],
-                    if params.r_t > 0.0 {
-                        l[3] / params.r_t
-                    } else {
-                        0.0
-                    },
-                );
+                let g = Vector3::new(l[1], l[2], 0.0);
                 contacts[i] = ContactMode::Slide {
                     direction: (-g.normalize()).into(),
                 };
@@ -543,7 +568,6 @@ pub fn settle_contacts(
         let mut idx = Vec::new();
         for (k, s) in sides.iter().enumerate() {
             let n = match contacts[s.index()] {
-                ContactMode::Stick if params.r_t > 0.0 && sides.len() == 1 => 4,
                 ContactMode::Stick => 3,
                 _ => 1,
             };

@@ -273,8 +273,16 @@ impl StiffSystem for BipedOde<'_> {
             let s = side.index();
             let sw = self.mode.floors[s];
             let in_contact = self.contacts.is_some_and(|c| c[s].in_contact());
+            // A constrained floor's foot in flight may start at h = 0 up to rounding (it
+            // just lifted off): the touchdown is located half the touch tolerance below, so
+            // a foot that never rose still makes its crossing.
+            let offset = if self.contacts.is_some() && sw.active {
+                0.5 * crate::constrained::TOUCH_HEIGHT
+            } else {
+                0.0
+            };
             out[EV_FOOT + s] = match feet[s].contact {
-                Some(c) if (sw.active || sw.armed) && !in_contact => -c.penetration,
+                Some(c) if (sw.active || sw.armed) && !in_contact => offset - c.penetration,
                 _ => 1.0,
             };
             out[EV_LIFT + s] = 1.0;
@@ -290,8 +298,8 @@ impl StiffSystem for BipedOde<'_> {
                         out[EV_SLIP + s] = rigid_floor::cone_margin(p, rep.lambda[s].as_slice())
                     }
                     ContactMode::Slide { direction } => {
-                        let w = rigid_floor::generalized_slip(rep.u[s].as_slice(), p.r_t);
-                        out[EV_SLIP + s] = w.dot(&nalgebra::Vector3::from(direction));
+                        out[EV_SLIP + s] =
+                            crate::constrained::slide_event(rep.u[s].as_slice(), &direction);
                     }
                     _ => {}
                 }
@@ -308,9 +316,6 @@ impl StiffSystem for BipedOde<'_> {
 
     fn event_direction(&self, index: usize) -> Direction {
         match index {
-            // A constrained foot in flight only touches down; the compliant floor's
-            // penetration crosses both ways.
-            EV_FOOT | 1 if self.contacts.is_some() => Direction::Falling,
             EV_FOOT | 1 => Direction::Both,
             i if i >= N_EVENTS => self.sup.event_direction(i - N_EVENTS),
             _ => Direction::Falling,
@@ -653,6 +658,19 @@ impl Simulation {
     /// failure (a singular contact set) leaves the modes as they were; the next segment
     /// then reports the trouble as a numerical failure.
     fn settle_constrained(&mut self) {
+        // A foot resting on a constrained floor sits at h = 0 up to rounding: an armed
+        // switch-on completes within the touch tolerance (instead of waiting for a
+        // penetration of 1e-17 m to change sign).
+        let feet = self.feet();
+        for s in 0..2 {
+            if let Some(c) = feet[s].contact {
+                let t = self.t;
+                if self.mode.floors[s].update(c.penetration - crate::constrained::TOUCH_HEIGHT) {
+                    let side = Side::BOTH[s];
+                    self.events.push(SimEvent::FloorOn { side, t });
+                }
+            }
+        }
         if let Ok(s) = crate::constrained::settle_contacts(
             &self.biped,
             &mut self.ws,
@@ -747,6 +765,10 @@ impl Simulation {
             let mut broke = false;
             // The supervisor or the mode may have changed since the last segment.
             self.jac_ws.reset_supervisor_pattern();
+            if self.biped.config.floor.model.is_constrained() {
+                // A floor switched on or off between calls changes the constraints.
+                self.settle_switches();
+            }
             let integration = {
                 let biped = &self.biped;
                 let mode = self.mode;

@@ -139,8 +139,12 @@ fn rigid_landing_with_a_fast_slip_slides_then_sticks() {
 
 #[test]
 fn constrained_accelerations_match_a_null_space_solve_from_finite_differences() {
-    // Both feet sticking (no spin rows with two feet), all joints passive, aligner off.
-    let b = biped(FloorModel::Rigid);
+    // Both feet sticking, all joints passive, aligner off, no torsion (r_t = 0: the
+    // spin rows carry no force, so the constraint forces are the rows' alone).
+    let mut c = BipedConfig::default();
+    c.floor.model = FloorModel::Rigid;
+    c.floor.r_t = 0.0;
+    let b = Biped::new(c).unwrap();
     let mode = Mode::default();
     let contacts = [ContactMode::Stick; 2];
     let (mut q, _, _) = b.scenario(Scenario::Stand);

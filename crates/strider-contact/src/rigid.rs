@@ -12,13 +12,14 @@
 //! force changes the contact accelerations by `W λ`, an impulse the velocities by `W Λ`.
 //!
 //! # Friction in contact space
-//! Translation and spin share one Coulomb cone (the ellipsoidal limit surface of a small
-//! contact patch, Howe & Cutkosky 1996): with the generalized slip
-//! `w = (u_tx, u_ty, r_t u_s)` and the generalized friction `g = (λ_tx, λ_ty, λ_s / r_t)`,
-//! a sticking foot needs `|g| <= mu_st λ_n` and a sliding one has `g = -mu_c λ_n ŵ`.
-//! `r_t` is the compliant floor's torsion radius; with `r_t = 0` the spin row is free.
-//! The hybrid floor instead takes the compliant law of [`crate::FloorParams`] per unit
-//! normal force: `(λ_tx, λ_ty) = λ_n φ_t(u_t)`, `λ_s = λ_n φ_s(u_s)`.
+//! Rigid floor, translation: Coulomb on the slip `w = (u_tx, u_ty)` with the tangential
+//! force `g = (λ_tx, λ_ty)`: a sticking foot needs `|g| <= mu_st λ_n`, a sliding one has
+//! `g = -mu_c λ_n ŵ`. Rigid floor, spin: the compliant floor's torsion law per unit normal
+//! force, `λ_s = λ_n φ_s(u_s)` (a point contact has no torsional stiction of its own; the
+//! thesis' floor has torsional friction, and keeping the spin rows out of the constraint
+//! set means two feet never make redundant rows — no joint yaws, so both feet's spins
+//! follow the torso's yaw). The hybrid floor takes the compliant laws for both:
+//! `(λ_tx, λ_ty) = λ_n φ_t(u_t)`, `λ_s = λ_n φ_s(u_s)`.
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
@@ -76,13 +77,13 @@ pub enum ContactMode {
     /// Not touching: no constraint.
     #[default]
     Flight,
-    /// Rigid floor, rolling without slip: normal, tangential and spin rows constrained.
+    /// Rigid floor, rolling without slip: normal and tangential rows constrained.
     Stick,
-    /// Rigid floor, sliding with Coulomb friction against the generalized slip; `direction`
-    /// is the unit slip direction `ŵ` at the start of the slide (used while `|w|` is too
-    /// small to give a direction, and by the slide-end event `w · direction = 0`).
+    /// Rigid floor, sliding with Coulomb friction against the slip; `direction` is the unit
+    /// slip direction `ŵ` at the start of the slide (used while `|w|` is too small to give
+    /// a direction, and by the slide-end event `w · direction = 0`).
     Slide {
-        /// Unit generalized slip direction (x, y, r_t·spin).
+        /// Unit slip direction (x, y, 0).
         direction: [f64; 3],
     },
     /// Hybrid floor: normal row constrained, friction from the compliant law.
@@ -99,20 +100,20 @@ impl ContactMode {
 /// How one foot's four contact-space rows enter a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law {
-    /// All rows constrained (normal, tangential, and the spin if `spin`); every force
-    /// component unknown. Rigid stick.
+    /// Normal and tangential rows constrained, their forces unknown; the spin force is
+    /// `torsion` per unit normal force. Rigid stick.
     Stick {
-        /// Whether the spin row is constrained (torsion radius > 0).
-        spin: bool,
+        /// Torsion per unit normal force (m), from the torsion law at the current spin.
+        torsion: f64,
     },
     /// The normal row constrained; the force is `λ_n · ratio` (`ratio[0] = 1`). Rigid slide
     /// and the hybrid floor.
     Ratio(Vector4<f64>),
-    /// Impact driver: the normal force rate is fixed at 1, the tangential (and spin) rows
-    /// are constrained. The landing foot sticking during an impact.
+    /// Impact driver: the normal force rate is fixed at 1 (with `torsion` on the spin row),
+    /// the tangential rows are constrained. The landing foot sticking during an impact.
     DrivenStick {
-        /// Whether the spin row is constrained.
-        spin: bool,
+        /// Torsion per unit normal force (m).
+        torsion: f64,
     },
     /// Impact driver: the force rate is exactly `ratio` (`ratio[0] = 1`), nothing
     /// constrained. The landing foot sliding during an impact.
@@ -146,9 +147,12 @@ pub fn solve(
             e
         };
         match *law {
-            Law::Stick { spin } => {
-                let n = if spin { 4 } else { 3 };
-                for i in 0..n {
+            Law::Stick { torsion } => {
+                let mut e = unit(o);
+                e[o + 3] = torsion;
+                cols.push(e);
+                rows.push(o);
+                for i in 1..3 {
                     cols.push(unit(o + i));
                     rows.push(o + i);
                 }
@@ -159,10 +163,10 @@ pub fn solve(
                 cols.push(e);
                 rows.push(o);
             }
-            Law::DrivenStick { spin } => {
+            Law::DrivenStick { torsion } => {
                 fixed[o] = 1.0;
-                let n = if spin { 4 } else { 3 };
-                for i in 1..n {
+                fixed[o + 3] = torsion;
+                for i in 1..3 {
                     cols.push(unit(o + i));
                     rows.push(o + i);
                 }
@@ -184,9 +188,8 @@ pub fn solve(
             a[(i, j)] = wc[r];
         }
     }
-    // Redundant rows are common (both feet's spin rows coincide with the torso's yaw
-    // when the legs are vertical, as no joint yaws): the minimum-norm least-squares
-    // solution shares the indeterminate force between them.
+    // Redundant rows (two feet on a kinematic singularity, say straight legs) get the
+    // minimum-norm least-squares force.
     let svd = a.svd(true, true);
     let smax = svd.singular_values.max();
     let x = svd.solve(&rhs, 1e-10 * smax).ok()?;
@@ -197,30 +200,35 @@ pub fn solve(
     lambda.iter().all(|v| v.is_finite()).then_some(lambda)
 }
 
-/// The generalized slip `w = (u_tx, u_ty, r_t u_s)` of one foot's contact velocity rows.
-pub fn generalized_slip(u: &[f64], r_t: f64) -> Vector3<f64> {
-    Vector3::new(u[1], u[2], r_t * u[3])
+/// The slip `w = (u_tx, u_ty, 0)` of one foot's contact velocity rows.
+pub fn generalized_slip(u: &[f64]) -> Vector3<f64> {
+    Vector3::new(u[1], u[2], 0.0)
 }
 
-/// The force per unit normal force of a sliding rigid contact: `(1, -mu_c ŵ)` mapped back
-/// to `(λ_tx, λ_ty, λ_s)` (the spin component times `r_t`). `direction` is the unit slip
-/// direction.
-pub fn slide_ratio(params: &FloorParams, direction: &Vector3<f64>) -> Vector4<f64> {
+/// Torsion per unit normal force (m) at contact velocity rows `u`: the compliant torsion
+/// law at `λ_n = 1` (both constrained floors use it).
+pub fn torsion_ratio(params: &FloorParams, u: &[f64]) -> f64 {
+    params.torsion_torque(1.0, u[3])
+}
+
+/// The force per unit normal force of a sliding rigid contact at rows `u`:
+/// `(1, -mu_c ŵ, torsion)`, `direction` the unit slip direction.
+pub fn slide_ratio(params: &FloorParams, direction: &Vector3<f64>, u: &[f64]) -> Vector4<f64> {
     let g = -params.mu_c * direction;
-    Vector4::new(1.0, g.x, g.y, params.r_t * g.z)
+    Vector4::new(1.0, g.x, g.y, torsion_ratio(params, u))
 }
 
 /// The hybrid floor's force per unit normal force at contact velocity rows `u`: the
 /// compliant friction and torsion laws at `λ_n = 1`.
 pub fn hybrid_ratio(params: &FloorParams, u: &[f64]) -> Vector4<f64> {
     let f = params.friction_force(1.0, &nalgebra::Vector2::new(u[1], u[2]));
-    Vector4::new(1.0, f.x, f.y, params.torsion_torque(1.0, u[3]))
+    Vector4::new(1.0, f.x, f.y, torsion_ratio(params, u))
 }
 
 /// The slide direction to use at contact velocity rows `u`: the current slip direction,
 /// or `fallback` while the slip is below `eps` (m/s).
-pub fn slip_direction(u: &[f64], r_t: f64, fallback: &Vector3<f64>, eps: f64) -> Vector3<f64> {
-    let w = generalized_slip(u, r_t);
+pub fn slip_direction(u: &[f64], fallback: &Vector3<f64>, eps: f64) -> Vector3<f64> {
+    let w = generalized_slip(u);
     let n = w.norm();
     if n > eps {
         w / n
@@ -230,14 +238,9 @@ pub fn slip_direction(u: &[f64], r_t: f64, fallback: &Vector3<f64>, eps: f64) ->
 }
 
 /// Margin of a sticking contact force inside the static cone: `mu_st λ_n - |g|` (N),
-/// negative outside.
+/// negative outside (`g` the tangential force).
 pub fn cone_margin(params: &FloorParams, lambda: &[f64]) -> f64 {
-    let g = if params.r_t > 0.0 {
-        Vector3::new(lambda[1], lambda[2], lambda[3] / params.r_t)
-    } else {
-        Vector3::new(lambda[1], lambda[2], 0.0)
-    };
-    params.mu_st * lambda[0] - g.norm()
+    params.mu_st * lambda[0] - lambda[1].hypot(lambda[2])
 }
 
 /// Errors of the impact solver.
@@ -292,7 +295,7 @@ pub enum Partner {
 /// `w` is the contact-space inverse inertia of the feet in contact (landing foot
 /// included, four rows each), `u0` their contact velocities before the impact,
 /// `partners[k]` the law of foot `k` (ignored for `landing`), `rigid` chooses the landing
-/// foot's law. The spin rows of sticking feet are held only when `partners` has one foot.
+/// foot's law.
 pub fn impact(
     w: &DMatrix<f64>,
     u0: &DVector<f64>,
@@ -303,15 +306,12 @@ pub fn impact(
 ) -> Result<Impact, ImpactError> {
     let nc = u0.len();
     let o = 4 * landing;
-    // Spin rows are held only for a lone contact (with two, the tangential couple holds
-    // the yaw and the spin rows are nearly dependent; see strider-biped's constrained.rs).
-    let spin = params.r_t > 0.0 && partners.len() == 1;
     let zero = DVector::zeros(nc);
     let mut u = u0.clone();
     let mut impulse = DVector::zeros(nc);
     let mut stuck = false;
     let mut direction = {
-        let w0 = generalized_slip(&u0.as_slice()[o..o + 4], params.r_t);
+        let w0 = generalized_slip(&u0.as_slice()[o..o + 4]);
         if w0.norm() > 0.0 {
             w0.normalize()
         } else {
@@ -330,14 +330,17 @@ pub fn impact(
             stuck: false,
         });
     }
+    // The torsion law (and the hybrid floor's friction law) is a steep damper near zero
+    // slip: the explicit increments stay below its stability limit.
+    let steep = params.mu_st / params.v_sl + params.mu_v;
     let mut dp = p_est / 400.0;
-    if !rigid {
-        let wtt = w[(o + 1, o + 1)].max(w[(o + 2, o + 2)]);
-        let slope = (params.mu_st / params.v_sl + params.mu_v) * wtt;
-        let wss = w[(o + 3, o + 3)] * params.r_t * params.r_t;
-        let slope_s = (params.mu_st / params.v_sl + params.mu_v) * wss / params.r_t.max(1e-300);
-        dp = dp.min(1.0 / slope.max(slope_s).max(1e-300));
-    }
+    let slope_s = steep * params.r_t * params.r_t * w[(o + 3, o + 3)];
+    let slope_t = if rigid {
+        0.0
+    } else {
+        steep * w[(o + 1, o + 1)].max(w[(o + 2, o + 2)])
+    };
+    dp = dp.min(1.0 / slope_s.max(slope_t).max(1e-300));
     let max_increments = 2_000_000usize;
     let laws_at = |u: &DVector<f64>, stuck: bool, direction: &Vector3<f64>| -> Vec<Law> {
         partners
@@ -349,19 +352,22 @@ pub fn impact(
                     if !rigid {
                         Law::DrivenRatio(hybrid_ratio(params, uk))
                     } else if stuck {
-                        Law::DrivenStick { spin }
+                        Law::DrivenStick {
+                            torsion: torsion_ratio(params, uk),
+                        }
                     } else {
-                        let d = slip_direction(uk, params.r_t, direction, 1e-12);
-                        Law::DrivenRatio(slide_ratio(params, &d))
+                        let d = slip_direction(uk, direction, 1e-12);
+                        Law::DrivenRatio(slide_ratio(params, &d, uk))
                     }
                 } else {
                     match *p {
-                        Partner::Stick => Law::Stick { spin },
+                        Partner::Stick => Law::Stick {
+                            torsion: torsion_ratio(params, uk),
+                        },
                         Partner::Slide { hybrid: true, .. } => Law::Ratio(hybrid_ratio(params, uk)),
                         Partner::Slide { direction, .. } => {
-                            let d =
-                                slip_direction(uk, params.r_t, &Vector3::from(direction), 1e-12);
-                            Law::Ratio(slide_ratio(params, &d))
+                            let d = slip_direction(uk, &Vector3::from(direction), 1e-12);
+                            Law::Ratio(slide_ratio(params, &d, uk))
                         }
                     }
                 }
@@ -387,17 +393,16 @@ pub fn impact(
             // tangential impulse at unchanged normal velocities (the constrained rates then
             // keep it at zero).
             let mut target = u.clone();
-            target.rows_mut(o + 1, 3).fill(0.0);
-            if !spin {
-                target[o + 3] = u[o + 3];
-            }
+            target.rows_mut(o + 1, 2).fill(0.0);
             let mut laws = laws_at(u, true, direction);
-            laws[landing] = Law::Stick { spin };
+            laws[landing] = Law::Stick {
+                torsion: torsion_ratio(params, &u.as_slice()[o..o + 4]),
+            };
             let fix = solve(w, u, &target, &laws).ok_or(ImpactError::Singular(n))?;
             *impulse += &fix;
             *u += w * &fix;
         } else {
-            let g = Vector3::new(k[o + 1], k[o + 2], k[o + 3] / params.r_t.max(1e-300));
+            let g = Vector3::new(k[o + 1], k[o + 2], 0.0);
             *direction = -g.normalize();
         }
         Ok(())
@@ -411,9 +416,9 @@ pub fn impact(
         if rigid && !stuck {
             let du1 = w * &k1 * dp;
             let uo = &u.as_slice()[o..o + 4];
-            let now = slip_direction(uo, params.r_t, &direction, 1e-12);
-            let a = generalized_slip(uo, params.r_t).dot(&now);
-            let b = generalized_slip(&(&u + &du1).as_slice()[o..o + 4], params.r_t).dot(&now);
+            let now = slip_direction(uo, &direction, 1e-12);
+            let a = generalized_slip(uo).dot(&now);
+            let b = generalized_slip(&(&u + &du1).as_slice()[o..o + 4]).dot(&now);
             let un_end = u[o] + du1[o];
             if a > 0.0 && b <= 0.0 && (un_end < 0.0 || a / (a - b) < -u[o] / du1[o]) {
                 let f = a / (a - b);
@@ -443,9 +448,9 @@ pub fn impact(
         let mut cut = frac;
         let mut sticks_now = false;
         if rigid && !stuck {
-            let wa = generalized_slip(&u.as_slice()[o..o + 4], params.r_t);
-            let wb = generalized_slip(&(&u + &du).as_slice()[o..o + 4], params.r_t);
-            let now = slip_direction(&u.as_slice()[o..o + 4], params.r_t, &direction, 1e-12);
+            let wa = generalized_slip(&u.as_slice()[o..o + 4]);
+            let wb = generalized_slip(&(&u + &du).as_slice()[o..o + 4]);
+            let now = slip_direction(&u.as_slice()[o..o + 4], &direction, 1e-12);
             let a = wa.dot(&now);
             let b = wb.dot(&now);
             if a > 0.0 && b <= 0.0 {
@@ -618,12 +623,13 @@ mod tests {
         let b = DVector::from_fn(8, |i, _| (i as f64 - 3.5) * 0.3);
         let target = DVector::from_fn(8, |i, _| 0.01 * i as f64);
         let ratio = Vector4::new(1.0, -0.4, 0.2, 0.01);
-        let laws = [Law::Stick { spin: true }, Law::Ratio(ratio)];
+        let laws = [Law::Stick { torsion: 0.01 }, Law::Ratio(ratio)];
         let l = solve(&w, &b, &target, &laws).unwrap();
         let acc = &w * &l + &b;
-        for r in 0..5 {
+        for r in [0, 1, 2, 4] {
             assert!((acc[r] - target[r]).abs() < 1e-12);
         }
+        assert!((l[3] - 0.01 * l[0]).abs() < 1e-12);
         for i in 0..4 {
             assert!((l[4 + i] - l[4] * ratio[i]).abs() < 1e-12);
         }
