@@ -49,8 +49,11 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--strider", default="target/release/strider")
     ap.add_argument("--limit", type=float, default=240.0)
+    ap.add_argument("--only-slide-trend", action="store_true")
     a = ap.parse_args()
     d = tempfile.mkdtemp()
+    if a.only_slide_trend:
+        return slide_trend(a, d)
     print("| case | floor | wall s / sim s | steps | RHS | constraint solves | impacts | "
           "error vs tight (max |Δq| at end) | penetration / drift (mm) | extra |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -69,7 +72,8 @@ def main():
                 continue
             err = max(abs(q[k] - qt[k]) for k in q) if qt else float("nan")
             pen = s["max_penetration"] if floor == "compliant" else s["max_drift"]
-            extra = f"foot travel {1e3 * s['foot_travel']:.2f} mm" if name == "slide" else ""
+            extra = (f"slip {1e3 * s['slip_distance']:.3f} mm, support point moved "
+                     f"{1e3 * s['foot_travel']:.2f} mm" if name == "slide" else "")
             if s["fell"]:
                 extra += f" fell at {s['fell']['t']:.3f} s"
             print(f"| {name} | {floor} | {wall / s['duration']:.3f} | {s['steps_taken']} | "
@@ -98,10 +102,14 @@ def main():
                   f"{err:.1e} | {1e3 * w['clearance']:.1f} | {1e3 * w['penetration']:.2e} | "
                   f"{w['step_time']:.3f} | {w['step_length']:.3f} | {w['speed']:.3f} | "
                   f"{w['steps_taken']}{' (fell)' if w['fell'] else ''} |")
+    slide_trend(a, d)
+
+
+def slide_trend(a, d):
     print()
-    print("| slide, compliant k (N/m), lambda = 3 k | foot travel mm | max penetration mm |")
+    print("| slide, compliant k (N/m), lambda = 3 k | slip distance mm | max penetration mm |")
     print("|---|---|---|")
-    for k in [1e4, 1e5, 1e6, 1e7]:
+    for k in [1e4, 1e5, 1e6, 1e7, 1e8]:
         path = os.path.join(d, f"k{k:g}.toml")
         with open(path, "w") as f:
             f.write(f"[floor]\nk = {k}\nlambda = {3 * k}\n")
@@ -109,13 +117,13 @@ def main():
                       "--config", path, "--json"], a.limit)
         s = out and json.loads(out)
         if s:
-            print(f"| {k:.0e} | {1e3 * s['foot_travel']:.4f} | {1e3 * s['max_penetration']:.4f} |")
+            print(f"| {k:.0e} | {1e3 * s['slip_distance']:.4f} | {1e3 * s['max_penetration']:.4f} |")
     for floor in ["hybrid", "rigid"]:
         out, _ = run([a.strider, "biped", "simulate", "--scenario", "slide", "--duration", "0.5",
                       "--floor", floor, "--json"], a.limit)
         s = out and json.loads(out)
         if s:
-            print(f"| {floor} | {1e3 * s['foot_travel']:.4f} | {1e3 * s['max_drift']:.1e} |")
+            print(f"| {floor} | {1e3 * s['slip_distance']:.4f} | {1e3 * s['max_drift']:.1e} |")
 
 
 if __name__ == "__main__":

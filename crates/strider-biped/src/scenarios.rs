@@ -204,8 +204,12 @@ pub struct Summary {
     /// Largest |support-point height| of a foot in contact over the output samples (m):
     /// the constraint drift of a rigid or hybrid floor (0 on the compliant floor).
     pub max_drift: f64,
-    /// Forward (x) distance the feet's mean position travelled from start to end (m).
+    /// Forward (x) distance the feet's mean support point travelled from start to end
+    /// (m): slip plus rolling.
     pub foot_travel: f64,
+    /// Slip distance: the loaded feet's slip speed integrated over the output samples,
+    /// averaged over the two feet (m).
+    pub slip_distance: f64,
     /// `null`, or why and when the biped fell.
     pub fell: Option<Fall>,
     /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
@@ -243,10 +247,12 @@ where
     let mut max_slip: f64 = 0.0;
     let mut max_pen: f64 = 0.0;
     let mut max_drift: f64 = 0.0;
+    let mut slip_distance = 0.0;
     let outcome = sim.advance(duration, |s| {
         for f in &s.feet {
             if let (true, Some(c)) = (f.force.normal > 0.0, f.contact) {
                 max_slip = max_slip.max(c.slip_velocity().norm());
+                slip_distance += 0.5 * c.slip_velocity().norm() * sample_dt;
                 max_pen = max_pen.max(c.penetration);
                 if floor.is_constrained() {
                     max_drift = max_drift.max(c.penetration.abs());
@@ -278,6 +284,7 @@ where
         max_penetration: max_pen,
         max_drift,
         foot_travel,
+        slip_distance,
         fell: match outcome {
             Advance::Fell(f) => Some(f),
             _ => None,

@@ -662,11 +662,11 @@ impl Simulation {
         // switch-on completes within the touch tolerance (instead of waiting for a
         // penetration of 1e-17 m to change sign).
         let feet = self.feet();
-        for s in 0..2 {
-            if let Some(c) = feet[s].contact {
+        for side in Side::BOTH {
+            if let Some(c) = feet[side.index()].contact {
                 let t = self.t;
-                if self.mode.floors[s].update(c.penetration - crate::constrained::TOUCH_HEIGHT) {
-                    let side = Side::BOTH[s];
+                let sw = &mut self.mode.floors[side.index()];
+                if sw.update(c.penetration - crate::constrained::TOUCH_HEIGHT) {
                     self.events.push(SimEvent::FloorOn { side, t });
                 }
             }
