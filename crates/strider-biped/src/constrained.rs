@@ -184,13 +184,6 @@ impl Biped {
             .iter()
             .map(|&s| self.foot_rows(ws, s))
             .collect::<Result<_, _>>()?;
-        crba(&self.model, &mut ws.data, &ws.q).map_err(model_err)?;
-        let chol = ws
-            .data
-            .mass_matrix
-            .clone()
-            .cholesky()
-            .ok_or_else(|| BipedError::Model("mass matrix not positive definite".into()))?;
         let nc = 4 * active.len();
         let mut j = DMatrix::zeros(nc, NV);
         let mut b = DVector::zeros(nc);
@@ -209,8 +202,7 @@ impl Biped {
             }
             laws.push(self.law(contacts[side.index()], &r.u));
         }
-        let minv_jt = chol.solve(&j.transpose());
-        let w = &j * &minv_jt;
+        let (minv_jt, w) = inverse_inertia(self, ws, &j)?;
         let lambda = rigid::solve(&w, &b, &target, &laws)
             .ok_or_else(|| BipedError::State("singular contact-space system".into()))?;
         let acc = &w * &lambda + &b;
@@ -298,20 +290,12 @@ fn assemble(
     rows: &[FootRows; 2],
     sides: &[Side],
 ) -> Result<Assembly, BipedError> {
-    crba(&biped.model, &mut ws.data, &ws.q).map_err(model_err)?;
-    let chol = ws
-        .data
-        .mass_matrix
-        .clone()
-        .cholesky()
-        .ok_or_else(|| BipedError::Model("mass matrix not positive definite".into()))?;
     let nc = 4 * sides.len();
     let mut j = DMatrix::zeros(nc, NV);
     for (k, s) in sides.iter().enumerate() {
         j.rows_mut(4 * k, 4).copy_from(&rows[s.index()].j);
     }
-    let minv_jt = chol.solve(&j.transpose());
-    let w = &j * &minv_jt;
+    let (minv_jt, w) = inverse_inertia(biped, ws, &j)?;
     let u = &j * &ws.v;
     Ok(Assembly { j, minv_jt, w, u })
 }
@@ -322,6 +306,24 @@ fn min_norm_solve(a: DMatrix<f64>, b: &DVector<f64>) -> Result<DVector<f64>, Bip
     let tol = 1e-10 * svd.singular_values.max();
     svd.solve(b, tol)
         .map_err(|e| BipedError::State(format!("projection: {e}")))
+}
+
+/// `M⁻¹ Jᵀ` and `W = J M⁻¹ Jᵀ` at the loaded configuration (CRBA, Cholesky).
+fn inverse_inertia(
+    biped: &Biped,
+    ws: &mut Workspace,
+    j: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), BipedError> {
+    crba(&biped.model, &mut ws.data, &ws.q).map_err(model_err)?;
+    let chol = ws
+        .data
+        .mass_matrix
+        .clone()
+        .cholesky()
+        .ok_or_else(|| BipedError::Model("mass matrix not positive definite".into()))?;
+    let minv_jt = chol.solve(&j.transpose());
+    let w = j * &minv_jt;
+    Ok((minv_jt, w))
 }
 
 /// Rows of both feet at `y` (kinematics, floor reports, bias accelerations).

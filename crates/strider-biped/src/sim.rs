@@ -623,6 +623,42 @@ impl Simulation {
         self.ws.constraints
     }
 
+    /// Hands the supervisor its event `index` at time `t` (the floor's forces evaluated by
+    /// the floor model in use), then settles the switches its mode change asks for.
+    fn fire_supervisor_event(
+        &mut self,
+        sup: &mut dyn Supervisor,
+        index: usize,
+        t: f64,
+    ) -> ControlFlow<()> {
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        if self.biped.config.floor.model.is_constrained() {
+            let _ = self.biped.evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                Some((&*sup, t)),
+            );
+        } else {
+            let _ =
+                self.biped
+                    .evaluate_controlled(&mut self.ws, &self.mode, q, v, Some((&*sup, t)));
+        }
+        let probe = Probe {
+            biped: &self.biped,
+            t,
+            q: self.ws.q_normalised(),
+            v,
+            data: &self.ws.data,
+            feet: &self.ws.feet,
+        };
+        let flow = sup.on_event(index, &probe, &mut self.mode);
+        self.settle_switches();
+        flow
+    }
+
     /// A supervisor's event functions now, on a rigid or hybrid floor with a supervisor
     /// that has events (`None` otherwise).
     fn supervisor_events(&mut self, sup: &dyn Supervisor, t: f64) -> Option<Vec<f64>> {
@@ -885,25 +921,7 @@ impl Simulation {
                         }
                         i if i >= N_EVENTS => {
                             self.settle_switches();
-                            let (q, v) = self.y.as_slice().split_at(NQ);
-                            let _ = self.biped.evaluate_controlled(
-                                &mut self.ws,
-                                &self.mode,
-                                q,
-                                v,
-                                Some((&*sup, t)),
-                            );
-                            let probe = Probe {
-                                biped: &self.biped,
-                                t,
-                                q: self.ws.q_normalised(),
-                                v,
-                                data: &self.ws.data,
-                                feet: &self.ws.feet,
-                            };
-                            let flow = sup.on_event(i - N_EVENTS, &probe, &mut self.mode);
-                            self.settle_switches();
-                            if flow.is_break() {
+                            if self.fire_supervisor_event(sup, i - N_EVENTS, t).is_break() {
                                 return Ok(Advance::Stopped);
                             }
                             continue;
@@ -923,26 +941,7 @@ impl Simulation {
                                 && sup.event_direction(i).accepts(before[i], after[i])
                         });
                         if let Some(i) = jumped {
-                            let (q, v) = self.y.as_slice().split_at(NQ);
-                            let _ = self.biped.evaluate_constrained(
-                                &mut self.ws,
-                                &self.mode,
-                                &self.contacts,
-                                q,
-                                v,
-                                Some((&*sup, t)),
-                            );
-                            let probe = Probe {
-                                biped: &self.biped,
-                                t,
-                                q: self.ws.q_normalised(),
-                                v,
-                                data: &self.ws.data,
-                                feet: &self.ws.feet,
-                            };
-                            let flow = sup.on_event(i, &probe, &mut self.mode);
-                            self.settle_switches();
-                            if flow.is_break() {
+                            if self.fire_supervisor_event(sup, i, t).is_break() {
                                 return Ok(Advance::Stopped);
                             }
                         }

@@ -304,6 +304,16 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         summary.jacobians,
         summary.segments
     );
+    if summary.floor.is_constrained() {
+        println!(
+            "  {} floor: {} constraint solves, {} impacts, drift up to {:.1e} m, slip {:.4} mm",
+            summary.floor.name(),
+            summary.constraint_solves,
+            summary.impacts,
+            summary.max_drift,
+            1e3 * summary.slip_distance
+        );
+    }
     if let Some(dir) = &a.out {
         println!(
             "  wrote {}/{{trajectory.csv, summary.json, config.toml}}",
