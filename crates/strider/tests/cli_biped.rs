@@ -383,7 +383,7 @@ fn aba_bad_states_exit_2_naming_the_value() {
 // ---------------------------------------------------------------------------------------
 // simulate
 
-const SUMMARY_KEYS: [&str; 14] = [
+const SUMMARY_KEYS: [&str; 21] = [
     "scenario",
     "duration",
     "penetration",
@@ -396,6 +396,13 @@ const SUMMARY_KEYS: [&str; 14] = [
     "rhs_evaluations",
     "jacobians",
     "segments",
+    "floor",
+    "constraint_solves",
+    "impacts",
+    "max_penetration",
+    "max_drift",
+    "foot_travel",
+    "slip_distance",
     "fell",
     "events",
 ];
@@ -418,6 +425,34 @@ fn check_summary_keys(v: &serde_json::Value) {
         assert!(v[k].as_u64().is_some(), "{k} is a count: {}", v[k]);
     }
     assert!(v["events"].is_array());
+}
+
+#[test]
+fn simulate_drop_on_the_rigid_floor_rests_on_it_with_half_the_weight_per_foot() {
+    let v = json(&[
+        "biped",
+        "simulate",
+        "--scenario",
+        "drop",
+        "--floor",
+        "rigid",
+        "--json",
+    ]);
+    check_summary_keys(&v);
+    assert_eq!(v["floor"].as_str(), Some("rigid"));
+    assert!(v["fell"].is_null(), "{}", v["fell"]);
+    let half = 6.8 * 9.81 / 2.0;
+    for d in f64s(&v["penetration"]) {
+        assert!(d.abs() < 1e-9, "{d}");
+    }
+    for f in f64s(&v["normal_force"]) {
+        assert!((f - half).abs() < 1e-6 * half, "{f}");
+    }
+    assert!(v["impacts"].as_u64().unwrap() >= 1);
+    // A bad model name is a usage error naming the value and the accepted ones.
+    let (code, _, err) = strider(&["biped", "simulate", "--scenario", "drop", "--floor", "soft"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("soft") && err.contains("rigid"), "{err}");
 }
 
 #[test]
