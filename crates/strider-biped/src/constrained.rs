@@ -28,7 +28,8 @@ use strider_multibody::{
 };
 
 use crate::model::{Biped, Side, NQ, NV};
-use crate::sim::Supervisor;
+pub use crate::supervisor::ConstraintReport;
+use crate::supervisor::Supervisor;
 use crate::{BipedError, Workspace};
 
 /// Slip speed (m/s) below which a touching rigid foot is taken to roll (stick) rather than
@@ -48,19 +49,6 @@ pub struct FootRows {
     pub u: Vector4<f64>,
     /// Height of the support point above the floor (m), `-penetration`.
     pub h: f64,
-}
-
-/// The constrained floor's results of the last evaluation, per foot (left, right).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ConstraintReport {
-    /// Contact force rows `λ` (N, N, N, N m); zero in flight.
-    pub lambda: [Vector4<f64>; 2],
-    /// Row velocities `u`.
-    pub u: [Vector4<f64>; 2],
-    /// Support-point heights (m).
-    pub h: [f64; 2],
-    /// Contact-space accelerations of the rows after the solve.
-    pub acc: [Vector4<f64>; 2],
 }
 
 fn model_err(e: strider_multibody::ModelError) -> BipedError {

@@ -20,7 +20,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use crate::model::{Biped, Joint, Side};
-use crate::sim::{Advance, Fall, Sample, SimEvent, SimStats, Simulation};
+use crate::sim::{FallReport, Sample, SimEnd, SimEvent, SimStats, Simulation, SimulationOptions};
 use crate::submodels::{Drive, KneeLock, Mode};
 use crate::{AlignerParams, BipedError, Gains};
 
@@ -126,8 +126,8 @@ impl Biped {
                 let q = leaned(self, d, lean);
                 let mut v = v;
                 if scenario == Scenario::Slide {
-                    // Torso-frame linear velocity; the torso is upright.
-                    v[0] = SLIDE_SPEED;
+                    // Torso-frame forward velocity; the torso is upright.
+                    v[crate::layout::v::TORSO_LINEAR.start] = SLIDE_SPEED;
                 }
                 for side in Side::BOTH {
                     mode.drives[Joint::Hip.of(side)] = Drive::Pd {
@@ -211,17 +211,18 @@ pub struct Summary {
     /// averaged over the two feet (m).
     pub slip_distance: f64,
     /// `null`, or why and when the biped fell.
-    pub fell: Option<Fall>,
+    pub fell: Option<FallReport>,
     /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
     pub events: Vec<SimEvent>,
 }
 
-/// Runs `scenario` for `duration` seconds, handing every output sample to `observer`.
+/// Runs `scenario` for `duration` seconds, integrated and sampled as `settings` says,
+/// handing every output sample to `observer`.
 pub fn run_scenario<O>(
     biped: Biped,
     scenario: Scenario,
     duration: f64,
-    sample_dt: f64,
+    settings: &SimulationOptions,
     mut observer: O,
 ) -> Result<Summary, BipedError>
 where
@@ -234,8 +235,8 @@ where
     }
     let (q, v, mode) = biped.scenario(scenario);
     let floor = biped.config.floor.model;
-    let mut sim = Simulation::new(biped, &q, &v, mode)?;
-    sim.sample_dt = sample_dt;
+    let sample_dt = settings.sample_dt;
+    let mut sim = Simulation::new(biped, &q, &v, mode, settings)?;
     let energy_start = sim.energy().total();
     let feet_x = |f: &[crate::FootReport; 2]| {
         0.5 * f
@@ -286,7 +287,7 @@ where
         foot_travel,
         slip_distance,
         fell: match outcome {
-            Advance::Fell(f) => Some(f),
+            SimEnd::Fell(f) => Some(f),
             _ => None,
         },
         events: sim.events.clone(),

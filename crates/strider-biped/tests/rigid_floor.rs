@@ -7,7 +7,7 @@ use std::ops::ControlFlow;
 use nalgebra::{DMatrix, DVector};
 use strider_biped::constrained::settle_contacts;
 use strider_biped::scenarios::{run_scenario, Scenario};
-use strider_biped::sim::Simulation;
+use strider_biped::sim::{Simulation, SimulationOptions};
 use strider_biped::{Biped, BipedConfig, Mode, Workspace, NQ, NV};
 use strider_contact::{ContactMode, FloorModel};
 use strider_multibody::{configuration, crba, momentum};
@@ -16,6 +16,11 @@ fn biped(model: FloorModel) -> Biped {
     let mut c = BipedConfig::default();
     c.floor.model = model;
     Biped::new(c).unwrap()
+}
+
+/// The default integration, sampled every millisecond.
+fn opts() -> SimulationOptions {
+    SimulationOptions::default().with_sample_dt(1e-3)
 }
 
 fn go() -> impl FnMut(&strider_biped::sim::Sample) -> ControlFlow<()> {
@@ -27,7 +32,7 @@ fn drop_comes_to_rest_on_the_floor_with_half_the_weight_on_each_foot() {
     for model in [FloorModel::Rigid, FloorModel::Hybrid] {
         let b = biped(model);
         let half = 0.5 * b.config.total_mass() * b.config.gravity;
-        let s = run_scenario(b, Scenario::Drop, 0.6, 1e-3, go()).unwrap();
+        let s = run_scenario(b, Scenario::Drop, 0.6, &opts(), go()).unwrap();
         assert!(s.fell.is_none(), "{model:?}: {:?}", s.fell);
         assert!(s.impacts >= 1, "{model:?}");
         for k in 0..2 {
@@ -123,7 +128,7 @@ fn impact_keeps_horizontal_momentum_without_friction_and_never_adds_energy() {
 fn rigid_landing_with_a_fast_slip_slides_then_sticks() {
     let b = biped(FloorModel::Rigid);
     let (y0, mode) = landing_state(&b, 1.5);
-    let mut sim = Simulation::new(b, &y0[..NQ], &y0[NQ..], mode).unwrap();
+    let mut sim = Simulation::new(b, &y0[..NQ], &y0[NQ..], mode, &opts()).unwrap();
     assert!(
         matches!(sim.contacts[0], ContactMode::Slide { .. }),
         "{:?}",
@@ -242,7 +247,7 @@ fn drift_stays_below_a_nanometre_in_stance_and_grows_with_the_correction_time() 
             Biped::new(c).unwrap(),
             Scenario::PassiveFall,
             0.8,
-            1e-3,
+            &opts(),
             go(),
         )
         .unwrap();
@@ -256,7 +261,7 @@ fn drift_stays_below_a_nanometre_in_stance_and_grows_with_the_correction_time() 
 fn hybrid_slide_slides_and_stops_like_the_compliant_floor() {
     let mut travel = Vec::new();
     for model in [FloorModel::Compliant, FloorModel::Hybrid] {
-        let s = run_scenario(biped(model), Scenario::Slide, 0.5, 1e-3, go()).unwrap();
+        let s = run_scenario(biped(model), Scenario::Slide, 0.5, &opts(), go()).unwrap();
         assert!(s.fell.is_none());
         travel.push(s.foot_travel);
     }
@@ -274,7 +279,7 @@ fn compliant_floor_is_the_default_and_unchanged_by_the_dispatch() {
         biped(FloorModel::Compliant),
         Scenario::Drop,
         1.5,
-        1e-3,
+        &opts(),
         go(),
     )
     .unwrap();
