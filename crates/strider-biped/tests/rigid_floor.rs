@@ -8,7 +8,9 @@ use nalgebra::{DMatrix, DVector};
 use strider_biped::constrained::settle_contacts;
 use strider_biped::scenarios::{run_scenario, Scenario};
 use strider_biped::sim::{Simulation, SimulationOptions};
-use strider_biped::{Biped, BipedConfig, Mode, Workspace, NQ, NV};
+use strider_biped::{
+    Biped, BipedConfig, Drive, Gains, Joint, Mode, Side, SimEnd, Workspace, NQ, NV,
+};
 use strider_contact::{ContactMode, FloorModel};
 use strider_multibody::{configuration, crba, momentum};
 
@@ -259,17 +261,32 @@ fn drift_stays_below_a_nanometre_in_stance_and_grows_with_the_correction_time() 
 
 #[test]
 fn hybrid_slide_slides_and_stops_like_the_compliant_floor() {
-    let mut travel = Vec::new();
+    // The hybrid floor is the compliant one's stiff limit: the same friction law, so the
+    // same slip (the compliant floor's creeps 1.9 % more at the default k = 1e4 N/m; the
+    // gap shrinks as k grows, bench/floors.py --only-slide-trend).
+    let mut slip = Vec::new();
     for model in [FloorModel::Compliant, FloorModel::Hybrid] {
-        let s = run_scenario(biped(model), Scenario::Slide, 0.5, &opts(), go()).unwrap();
+        let mut last_slip = f64::INFINITY;
+        let s = run_scenario(biped(model), Scenario::Slide, 1.0, &opts(), |x| {
+            last_slip = x
+                .feet
+                .iter()
+                .filter_map(|f| f.contact.map(|c| c.slip_velocity().norm()))
+                .fold(0.0, f64::max);
+            ControlFlow::Continue(())
+        })
+        .unwrap();
         assert!(s.fell.is_none());
-        travel.push(s.foot_travel);
+        // Slides (from 0.2 m/s) and stops.
+        assert!(s.max_slip_speed > 0.19, "{model:?}: {}", s.max_slip_speed);
+        assert!(
+            last_slip < 1e-4,
+            "{model:?}: still slipping at {last_slip} m/s"
+        );
+        slip.push(s.slip_distance);
     }
-    assert!(travel[1] > 1e-3, "{travel:?}");
-    assert!(
-        (travel[1] - travel[0]).abs() < 0.1 * travel[0],
-        "{travel:?}"
-    );
+    assert!(slip[1] > 1e-4, "{slip:?}");
+    assert!((slip[1] - slip[0]).abs() < 0.03 * slip[0], "{slip:?}");
 }
 
 #[test]
@@ -287,4 +304,68 @@ fn compliant_floor_is_the_default_and_unchanged_by_the_dispatch() {
     assert_eq!(s.steps_taken, 253);
     assert_eq!(s.rhs_evaluations, 1651);
     assert_eq!(s.constraint_solves, 0);
+}
+
+/// `E_kin + E_pot + E_floor` plus the PD drives' spring energy `kp (q - q_set)^2 / 2`: with
+/// every joint PD-held at a fixed setpoint and the aligner off, only the drives' dampers,
+/// the floor (impacts, friction, the compliant floor's damper) and the integration can
+/// change it, and all but the last take energy out.
+fn held_energy(sim: &mut Simulation, set: &[f64; 8], kp: f64) -> f64 {
+    let springs: f64 = (0..8)
+        .map(|j| 0.5 * kp * (sim.q()[Biped::q_index(j)] - set[j]).powi(2))
+        .sum();
+    sim.energy().total() + springs
+}
+
+#[test]
+fn energy_never_increases_through_impacts_slides_sticks_and_lift_offs() {
+    // A held biped dropped from 2 cm moving forward, sideways and spinning: both feet land
+    // with an impact while slipping, slide, stick, and it topples (lift-off) within 0.5 s.
+    let kp = 300.0;
+    let mut set = [0.0; 8];
+    set[Joint::Knee.of(Side::Left)] = 0.2;
+    set[Joint::Knee.of(Side::Right)] = 0.2;
+    for model in FloorModel::ALL {
+        let b = biped(model);
+        let mut q = b.standing_q(-0.02).as_slice().to_vec();
+        for j in 0..8 {
+            q[Biped::q_index(j)] = set[j];
+        }
+        let mut v = vec![0.0; NV];
+        v[0] = 0.4;
+        v[1] = 0.15;
+        v[2] = -0.5;
+        v[5] = 1.0;
+        let mut mode = Mode::default();
+        for (j, s) in set.iter().enumerate() {
+            mode.drives[j] = Drive::Pd {
+                setpoint: *s,
+                gains: Gains { kp, kd: 3.0 },
+            };
+        }
+        let opts = SimulationOptions::default().with_rtol(1e-8);
+        let mut sim = Simulation::new(b, &q, &v, mode, &opts).unwrap();
+        let mut e = held_energy(&mut sim, &set, kp);
+        let (e0, mut worst) = (e, f64::NEG_INFINITY);
+        for k in 1..=100 {
+            let end = sim.advance(5e-3 * k as f64, go()).unwrap();
+            assert!(matches!(end, SimEnd::Reached), "{model:?}: {end:?}");
+            let e1 = held_energy(&mut sim, &set, kp);
+            worst = worst.max(e1 - e);
+            e = e1;
+        }
+        let lifted = sim
+            .events
+            .iter()
+            .any(|ev| matches!(ev, strider_biped::sim::SimEvent::Liftoff { .. }));
+        assert!(
+            lifted && e < e0 - 0.1,
+            "{model:?}: {e0} -> {e}, lift-off {lifted}"
+        );
+        eprintln!("{model:?}: {e0:.6} J -> {e:.6} J, largest rise in 5 ms {worst:.1e} J");
+        assert!(
+            worst < 1e-6,
+            "{model:?}: energy rose by {worst:e} J in 5 ms"
+        );
+    }
 }

@@ -172,6 +172,9 @@ pub struct StepMetrics {
     pub floor_dissipation: f64,
     /// Largest stance-foot penetration (m).
     pub penetration: f64,
+    /// Distance the loaded stance foot's support point slipped over the floor during the
+    /// step: its slip speed integrated over the output samples (m).
+    pub slip: f64,
     /// Largest height difference between the two hip joints (torso roll) (m).
     pub hip_drop: f64,
     /// Torso world y at the step's touchdown (m).
@@ -232,6 +235,8 @@ pub struct GaitSummary {
     pub floor_dissipation: f64,
     /// Largest stance penetration (m).
     pub penetration: f64,
+    /// Mean stance-foot slip per step (m).
+    pub slip: f64,
     /// Largest hip drop (m).
     pub hip_drop: f64,
 }
@@ -263,6 +268,7 @@ impl WalkResult {
             specific_resistance: mean(&|m| m.specific_resistance),
             floor_dissipation: mean(&|m| m.floor_dissipation),
             penetration: max(&|m| m.penetration),
+            slip: mean(&|m| m.slip),
             hip_drop: max(&|m| m.hip_drop),
         }
     }
@@ -315,6 +321,7 @@ struct Accumulator {
     floor_work: f64,
     clearance: f64,
     penetration: f64,
+    slip: f64,
     hip_drop: f64,
 }
 
@@ -339,11 +346,17 @@ impl Accumulator {
             .iter()
             .filter_map(|f| f.contact.map(|c| f.force.force().dot(&c.velocity)))
             .sum();
+        let stance_foot = &s.feet[stance.index()];
+        let slip_speed = match stance_foot.contact {
+            Some(c) if stance_foot.force.normal > 0.0 => c.slip_velocity().norm(),
+            _ => 0.0,
+        };
         if let Some(t0) = self.last_t {
             let dt = s.t - t0;
             self.abs_work += p_abs * dt;
             self.pos_work += p_pos * dt;
             self.floor_work += floor_p * dt;
+            self.slip += slip_speed * dt;
         }
         self.last_t = Some(s.t);
         self.peak = self.peak.max(p_abs);
@@ -582,6 +595,7 @@ where
             },
             floor_dissipation: -acc.floor_work,
             penetration: acc.penetration,
+            slip: acc.slip,
             hip_drop: acc.hip_drop,
             torso_y: y_td.0,
             torso_vy: y_td.1,

@@ -88,6 +88,9 @@ pub struct SimulateArgs {
     /// Spacing of the trajectory's rows (s).
     #[arg(long, default_value_t = SimulationOptions::default().sample_dt)]
     sample_dt: f64,
+    /// Integration tolerance: rtol, with atol = rtol / 100 (default: the library's).
+    #[arg(long)]
+    rtol: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -232,7 +235,10 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         )));
     }
     let duration = a.duration.unwrap_or(scenario.default_duration());
-    let settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    let mut settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    if let Some(rtol) = a.rtol {
+        settings = settings.with_rtol(rtol);
+    }
     let config_text = biped.config.to_toml();
     let summary: Summary = maybe_trajectory(
         a.out.as_deref(),

@@ -138,6 +138,9 @@ pub struct WalkArgs {
     /// Spacing of the trajectory's rows (s).
     #[arg(long, default_value_t = RunOptions::default().simulation.sample_dt)]
     sample_dt: f64,
+    /// Integration tolerance: rtol, with atol = rtol / 100 (default: the library's).
+    #[arg(long)]
+    rtol: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -293,6 +296,9 @@ impl WalkArgs {
         self.schedule(&mut spec)?;
         spec.run.steps = self.steps;
         spec.run.simulation.sample_dt = self.sample_dt;
+        if let Some(rtol) = self.rtol {
+            spec.run.simulation = spec.run.simulation.with_rtol(rtol);
+        }
         spec.run.disturbances.noise = self.noise;
         spec.run.disturbances.seed = self.seed;
         spec.run.disturbances.push = self.push()?;
