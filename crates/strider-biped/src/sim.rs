@@ -28,6 +28,7 @@ use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::submodels::Mode;
 pub use crate::supervisor::{FootReport, NoSupervisor, Probe, Supervisor};
 use crate::{BipedError, Workspace};
+use strider_contact::{rigid as rigid_floor, ContactMode};
 
 pub use crate::layout::NY;
 
@@ -35,7 +36,9 @@ pub use crate::layout::NY;
 const EV_FOOT: usize = 0; // + side: lowest point height above the floor
 const EV_KNEE: usize = 2; // + side: knee angle while a lock waits to engage
 const EV_FALL: usize = 4; // torso centre height above the fall threshold
-const N_EVENTS: usize = 5;
+const EV_LIFT: usize = 5; // + side: rigid/hybrid normal force of a foot in contact
+const EV_SLIP: usize = 7; // + side: rigid stick: cone margin; rigid slide: slip along its start
+const N_EVENTS: usize = 9;
 
 /// How the integrator gets the Jacobian `∂f/∂y` of the biped's right-hand side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -58,6 +61,8 @@ struct BipedOde<'a> {
     mode: &'a Mode,
     fall_height: f64,
     sup: &'a dyn Supervisor,
+    /// Rigid and hybrid floors: the feet's contact modes (`None`: compliant floor).
+    contacts: Option<&'a [ContactMode; 2]>,
     /// The first evaluation that failed inside the integrator's callbacks (which cannot
     /// return errors); the segment's result is that error.
     error: Option<BipedError>,
@@ -69,6 +74,16 @@ impl StiffSystem for BipedOde<'_> {
     }
 
     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        if let Some(contacts) = self.contacts {
+            return self.biped.rhs_constrained(
+                self.ws,
+                self.mode,
+                contacts,
+                y.as_slice(),
+                dy.as_mut_slice(),
+                Some((self.sup, t)),
+            );
+        }
         self.biped.rhs(
             self.ws,
             self.mode,
@@ -159,11 +174,18 @@ impl StiffSystem for BipedOde<'_> {
 
     fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
         let (q, v) = y.as_slice().split_at(NQ);
-        // Events need the kinematics and the floor's reports, not the accelerations.
-        let feet = match self
-            .biped
-            .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t)))
-        {
+        // Events need the kinematics and the floor's reports, not the accelerations (but a
+        // rigid or hybrid floor's forces are the constraint solve's).
+        let ok = match self.contacts {
+            Some(c) => {
+                self.biped
+                    .evaluate_constrained(self.ws, self.mode, c, q, v, Some((self.sup, t)))
+            }
+            None => self
+                .biped
+                .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t))),
+        };
+        let feet = match ok {
             Ok(()) => self.ws.feet,
             Err(e) => {
                 self.error.get_or_insert(e);
@@ -184,10 +206,38 @@ impl StiffSystem for BipedOde<'_> {
         for side in Side::BOTH {
             let s = side.index();
             let sw = self.mode.floors[s];
+            let in_contact = self.contacts.is_some_and(|c| c[s].in_contact());
+            // A constrained floor's foot in flight may start at h = 0 up to rounding (it
+            // just lifted off): the touchdown is located half the touch tolerance below, so
+            // a foot that never rose still makes its crossing.
+            let offset = if self.contacts.is_some() && sw.active {
+                0.5 * crate::constrained::TOUCH_HEIGHT
+            } else {
+                0.0
+            };
             out[EV_FOOT + s] = match feet[s].contact {
-                Some(c) if sw.active || sw.armed => -c.penetration,
+                Some(c) if (sw.active || sw.armed) && !in_contact => offset - c.penetration,
                 _ => 1.0,
             };
+            out[EV_LIFT + s] = 1.0;
+            out[EV_SLIP + s] = 1.0;
+            if let Some(contacts) = self.contacts {
+                let rep = &self.ws.constraints;
+                let p = &self.biped.config.floor;
+                if contacts[s].in_contact() {
+                    out[EV_LIFT + s] = rep.lambda[s][0];
+                }
+                match contacts[s] {
+                    ContactMode::Stick => {
+                        out[EV_SLIP + s] = rigid_floor::cone_margin(p, rep.lambda[s].as_slice())
+                    }
+                    ContactMode::Slide { direction } => {
+                        out[EV_SLIP + s] =
+                            crate::constrained::slide_event(rep.u[s].as_slice(), &direction);
+                    }
+                    _ => {}
+                }
+            }
             let lock = self.mode.knee_locks[s];
             out[EV_KNEE + s] = if lock.locked && !lock.engaged {
                 q[Biped::q_index(Joint::Knee.of(side))]
@@ -310,6 +360,13 @@ pub struct SimStats {
     pub jacobians: usize,
     /// Integration segments (restarts after events).
     pub segments: usize,
+    /// Rigid and hybrid floors: contact-space constraint solves (right-hand sides,
+    /// events and samples with a foot in contact).
+    pub constraint_solves: u64,
+    /// Rigid and hybrid floors: impacts applied at touchdowns.
+    pub impacts: usize,
+    /// Rigid and hybrid floors: largest |h| (m) removed by the projection at an event.
+    pub max_projection: f64,
 }
 
 /// One output sample: the state and what the floor and joints do at that instant.
@@ -483,6 +540,9 @@ pub struct Simulation {
     obs_ws: Workspace,
     next_sample: f64,
     touching: [bool; 2],
+    /// Rigid and hybrid floors: each foot's contact mode, left then right (always
+    /// [`ContactMode::Flight`] on the compliant floor).
+    pub contacts: [ContactMode; 2],
 }
 
 /// How a call to [`Simulation::advance`] ended.
@@ -595,6 +655,7 @@ impl Simulation {
             obs_ws,
             next_sample: 0.0,
             touching: [false; 2],
+            contacts: [ContactMode::Flight; 2],
         };
         sim.settle_switches();
         // Feet already in the floor at the start are not touchdowns.
@@ -646,7 +707,123 @@ impl Simulation {
     /// Floor reports now.
     pub fn feet(&mut self) -> [FootReport; 2] {
         let (q, v) = self.y.as_slice().split_at(NQ);
+        if self.biped.config.floor.model.is_constrained() {
+            let r = self.biped.evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                None,
+            );
+            return match r {
+                Ok(()) => self.ws.feet,
+                Err(_) => [FootReport::default(); 2],
+            };
+        }
         self.biped.feet_now(&mut self.ws, &self.mode, q, v)
+    }
+
+    /// Rigid and hybrid floors: the constraint report now (forces, row velocities,
+    /// heights), after [`Simulation::feet`].
+    pub fn constraints(&mut self) -> crate::supervisor::ConstraintReport {
+        let _ = self.feet();
+        self.ws.constraints
+    }
+
+    /// Hands the supervisor its event `index` at time `t` (the floor's forces evaluated by
+    /// the floor model in use), then settles the switches its mode change asks for.
+    fn fire_supervisor_event(
+        &mut self,
+        sup: &mut dyn Supervisor,
+        index: usize,
+        t: f64,
+    ) -> Result<ControlFlow<()>, BipedError> {
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        if self.biped.config.floor.model.is_constrained() {
+            self.biped.evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                Some((&*sup, t)),
+            )?;
+        } else {
+            self.biped
+                .evaluate_controlled(&mut self.ws, &self.mode, q, v, Some((&*sup, t)))?;
+        }
+        let probe = Probe {
+            biped: &self.biped,
+            t,
+            q: self.ws.q_normalised(),
+            v,
+            data: &self.ws.data,
+            feet: &self.ws.feet,
+        };
+        let flow = sup.on_event(index, &probe, &mut self.mode);
+        self.settle_switches();
+        Ok(flow)
+    }
+
+    /// A supervisor's event functions now, on a rigid or hybrid floor with a supervisor
+    /// that has events (`None` otherwise).
+    fn supervisor_events(&mut self, sup: &dyn Supervisor, t: f64) -> Option<Vec<f64>> {
+        if !self.biped.config.floor.model.is_constrained() || sup.n_events() == 0 {
+            return None;
+        }
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        self.biped
+            .evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                Some((sup, t)),
+            )
+            .ok()?;
+        let probe = Probe {
+            biped: &self.biped,
+            t,
+            q: self.ws.q_normalised(),
+            v,
+            data: &self.ws.data,
+            feet: &self.ws.feet,
+        };
+        let mut out = vec![0.0; sup.n_events()];
+        sup.events(&probe, &mut out);
+        Some(out)
+    }
+
+    /// Floor-model dispatch at an event on a rigid or hybrid floor: projection, impacts
+    /// and the choice of contact modes ([`crate::constrained::settle_contacts`]). A
+    /// failure (a singular contact set) leaves the modes as they were; the next segment
+    /// then reports the trouble as a numerical failure.
+    fn settle_constrained(&mut self) {
+        // A foot resting on a constrained floor sits at h = 0 up to rounding: an armed
+        // switch-on completes within the touch tolerance (instead of waiting for a
+        // penetration of 1e-17 m to change sign).
+        let feet = self.feet();
+        for side in Side::BOTH {
+            if let Some(c) = feet[side.index()].contact {
+                let t = self.t;
+                let sw = &mut self.mode.floors[side.index()];
+                if sw.update(c.penetration - crate::constrained::TOUCH_HEIGHT) {
+                    self.events.push(SimEvent::FloorOn { side, t });
+                }
+            }
+        }
+        if let Ok(s) = crate::constrained::settle_contacts(
+            &self.biped,
+            &mut self.ws,
+            &self.mode,
+            &mut self.contacts,
+            &mut self.y,
+        ) {
+            self.stats.impacts += s.impacts;
+            self.stats.max_projection = self.stats.max_projection.max(s.projected);
+        }
     }
 
     /// Mechanical energy now.
@@ -662,10 +839,18 @@ impl Simulation {
     /// this compares every foot rather than trusting the event's index), completes armed
     /// floor switches and engages knee locks that are due.
     fn settle_switches(&mut self) {
+        let constrained = self.biped.config.floor.model.is_constrained();
+        if constrained {
+            self.settle_constrained();
+        }
         let feet = self.feet();
         for side in Side::BOTH {
             let s = side.index();
-            let touching = feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0);
+            let touching = if constrained {
+                self.contacts[s].in_contact()
+            } else {
+                feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0)
+            };
             if touching != self.touching[s] {
                 self.touching[s] = touching;
                 let t = self.t;
@@ -722,6 +907,10 @@ impl Simulation {
             }
             // The supervisor or the mode may have changed since the last segment.
             self.jac_ws.reset_supervisor_pattern();
+            if self.biped.config.floor.model.is_constrained() {
+                // A floor switched on or off between calls changes the constraints.
+                self.settle_switches();
+            }
             let integration = {
                 let biped = &self.biped;
                 let mode = self.mode;
@@ -730,16 +919,21 @@ impl Simulation {
                 let dt = self.settings.sample_dt;
                 let mut sample_error = None;
                 let sup_ref: &dyn Supervisor = &*sup;
+                let constrained = biped.config.floor.model.is_constrained();
+                let contacts = self.contacts;
                 let mut ode = BipedOde {
                     biped,
                     ws: &mut self.ws,
+                    // The analytic Jacobian is the compliant floor's; a constrained floor's
+                    // is differenced.
                     jw: match self.settings.jacobian {
-                        JacobianKind::Analytic => Some(&mut self.jac_ws),
-                        JacobianKind::FiniteDifference => None,
+                        JacobianKind::Analytic if !constrained => Some(&mut self.jac_ws),
+                        _ => None,
                     },
                     mode: &mode,
                     fall_height: self.fall_height,
                     sup: sup_ref,
+                    contacts: constrained.then_some(&contacts),
                     error: None,
                 };
                 let mut buf = DVector::zeros(NY);
@@ -754,10 +948,21 @@ impl Simulation {
                         }
                         step.eval(ts.min(step.t1()), &mut buf);
                         let (q, v) = buf.as_slice().split_at(NQ);
-                        // A sample reports forces and torques, not accelerations: no ABA.
-                        if let Err(e) =
+                        // A sample reports forces and torques, not accelerations: no ABA (but
+                        // a constrained floor's forces need the solve).
+                        let evaluated = if constrained {
+                            biped.evaluate_constrained(
+                                obs_ws,
+                                &mode,
+                                &contacts,
+                                q,
+                                v,
+                                Some((sup_ref, ts)),
+                            )
+                        } else {
                             biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)))
-                        {
+                        };
+                        if let Err(e) = evaluated {
                             sample_error = Some(e);
                             return ControlFlow::Break(());
                         }
@@ -790,6 +995,8 @@ impl Simulation {
             self.stats.rhs_evaluations += st.rhs_evals;
             self.stats.jacobians += st.jac_evals;
             self.stats.segments += 1;
+            self.stats.constraint_solves =
+                self.ws.constraint_solves + self.obs_ws.constraint_solves;
             match integration.stop {
                 Stop::End { t, y } => {
                     self.t = t;
@@ -830,25 +1037,7 @@ impl Simulation {
                         }
                         i if i >= N_EVENTS => {
                             self.settle_switches();
-                            let (q, v) = self.y.as_slice().split_at(NQ);
-                            self.biped.evaluate_controlled(
-                                &mut self.ws,
-                                &self.mode,
-                                q,
-                                v,
-                                Some((&*sup, t)),
-                            )?;
-                            let probe = Probe {
-                                biped: &self.biped,
-                                t,
-                                q: self.ws.q_normalised(),
-                                v,
-                                data: &self.ws.data,
-                                feet: &self.ws.feet,
-                            };
-                            let flow = sup.on_event(i - N_EVENTS, &probe, &mut self.mode);
-                            self.settle_switches();
-                            if flow.is_break() {
+                            if self.fire_supervisor_event(sup, i - N_EVENTS, t)?.is_break() {
                                 return Ok(SimEnd::Stopped {
                                     event: i - N_EVENTS,
                                 });
@@ -858,7 +1047,23 @@ impl Simulation {
                         _ => {}
                     }
                     let _ = direction;
+                    // Floor-model dispatch: an impact makes the contact forces jump, which
+                    // a supervisor's events (say, a touchdown by normal force) cannot see
+                    // by sign changes within a segment; fire those that jumped.
+                    let before = self.supervisor_events(&*sup, t);
                     self.settle_switches();
+                    if let Some(before) = before {
+                        let after = self.supervisor_events(&*sup, t).unwrap_or_default();
+                        let jumped = (0..before.len().min(after.len())).find(|&i| {
+                            (before[i] < 0.0) != (after[i] < 0.0)
+                                && sup.event_direction(i).accepts(before[i], after[i])
+                        });
+                        if let Some(i) = jumped {
+                            if self.fire_supervisor_event(sup, i, t)?.is_break() {
+                                return Ok(SimEnd::Stopped { event: i });
+                            }
+                        }
+                    }
                 }
             }
         }
