@@ -27,6 +27,6 @@ from ._strider import __version__  # noqa: F401
 from .errors import InvalidInput, NoCycle, StriderError  # noqa: F401
 
 try:  # the biped's helpers with optional pandas
-    from ._biped import biped_walk  # noqa: F401
+    from ._biped import BipedWalk, biped_walk  # noqa: F401
 except ImportError:  # pragma: no cover - only while the biped bindings are being built
     pass
