@@ -383,6 +383,9 @@ impl Recorder {
 #[pyclass(module = "strider._strider")]
 pub struct Simulation {
     sim: strider_biped::sim::Simulation,
+    /// The torques the Python controller returned last and its rate: held until the next
+    /// point of the control grid, also across calls to `advance`.
+    held: Option<([f64; 8], f64)>,
 }
 
 fn forces_world(feet: &[strider_biped::FootReport; 2]) -> [[f64; 3]; 2] {
@@ -410,7 +413,7 @@ impl Simulation {
         };
         let sim = strider_biped::sim::Simulation::new(biped.b.clone(), &q, &v, mode)
             .map_err(errors::biped)?;
-        Ok(Simulation { sim })
+        Ok(Simulation { sim, held: None })
     }
 
     /// A simulation at the start of a ready-made scenario (``"drop"``, ``"stand"``,
@@ -420,7 +423,7 @@ impl Simulation {
         let (q, v, mode) = biped.b.scenario(scenario(name)?);
         let sim = strider_biped::sim::Simulation::new(biped.b.clone(), &q, &v, mode)
             .map_err(errors::biped)?;
-        Ok(Simulation { sim })
+        Ok(Simulation { sim, held: None })
     }
 
     /// Time (s).
@@ -590,6 +593,8 @@ impl Simulation {
         let mut rec = record.then(Recorder::default);
         let outcome = match controller {
             None => {
+                // No controller: no torques are held any more.
+                self.held = None;
                 let sim = &mut self.sim;
                 let rec = &mut rec;
                 py.detach(|| {
@@ -660,22 +665,32 @@ impl Simulation {
             if t >= t_end {
                 return Ok(Advance::Reached);
             }
-            // The next grid point strictly after t (a tiny slack absorbs rounding of k dt).
-            let k = (t * rate + 1e-9).floor() + 1.0;
-            let t_next = (k * dt).min(t_end);
-            let feet = self.sim.feet();
-            let forces = forces_world(&feet);
-            let q = vec1(py, self.sim.q());
-            let v = vec1(py, self.sim.v());
-            let fw = rows(py, &[forces[0].to_vec(), forces[1].to_vec()])?;
-            let out = f.call1((t, q, v, fw))?;
-            let tau = crate::arrays::fixed::<8>("the controller's torques", &out)?;
-            if let Some(i) = tau.iter().position(|x| !x.is_finite()) {
-                return Err(invalid(format!(
-                    "the controller returned tau[{i}] = {}; accepted: finite (N m)",
-                    tau[i]
-                )));
-            }
+            // The grid point at or before t and the next one (a tiny slack absorbs the
+            // rounding of k dt).
+            let k = (t * rate + 1e-6).floor();
+            let on_grid = (t - k * dt).abs() <= 1e-6 * dt;
+            let t_next = ((k + 1.0) * dt).min(t_end);
+            let tau = match self.held {
+                // Between grid points (a previous call ended there): keep holding.
+                Some((tau, r)) if r == rate && !on_grid => tau,
+                _ => {
+                    let feet = self.sim.feet();
+                    let forces = forces_world(&feet);
+                    let q = vec1(py, self.sim.q());
+                    let v = vec1(py, self.sim.v());
+                    let fw = rows(py, &[forces[0].to_vec(), forces[1].to_vec()])?;
+                    let out = f.call1((t, q, v, fw))?;
+                    let tau = crate::arrays::fixed::<8>("the controller's torques", &out)?;
+                    if let Some(i) = tau.iter().position(|x| !x.is_finite()) {
+                        return Err(invalid(format!(
+                            "the controller returned tau[{i}] = {}; accepted: finite (N m)",
+                            tau[i]
+                        )));
+                    }
+                    self.held = Some((tau, rate));
+                    tau
+                }
+            };
             held.tau = tau;
             let o = self
                 .sim
