@@ -50,7 +50,9 @@ pub fn mat<'py, const R: usize, const C: usize>(
     py: Python<'py>,
     m: &SMatrix<f64, R, C>,
 ) -> Bound<'py, PyArray2<f64>> {
-    let rows: Vec<Vec<f64>> = (0..R).map(|i| (0..C).map(|j| m[(i, j)]).collect()).collect();
+    let rows: Vec<Vec<f64>> = (0..R)
+        .map(|i| (0..C).map(|j| m[(i, j)]).collect())
+        .collect();
     PyArray2::from_vec2(py, &rows).expect("rows of equal length")
 }
 

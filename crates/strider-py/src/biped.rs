@@ -16,7 +16,9 @@ use pyo3::types::PyDict;
 use strider_biped::export::Format;
 use strider_biped::scenarios::Scenario;
 use strider_biped::sim::{Advance, Probe, Supervisor};
-use strider_biped::{Biped as RsBiped, BipedConfig, Mode, Workspace, BODY_NAMES, JOINT_NAMES, NQ, NV};
+use strider_biped::{
+    Biped as RsBiped, BipedConfig, Mode, Workspace, BODY_NAMES, JOINT_NAMES, NQ, NV,
+};
 use strider_multibody::{aba, crba, nonlinear_effects, rnea, Data};
 
 use crate::arrays::{from_py, rows, to_py, vec1, vector};
@@ -177,7 +179,10 @@ impl Biped {
         RsBiped::check_state(q.as_slice(), v.as_slice()).map_err(errors::biped)?;
         let t = vector("tau", tau)?;
         if let Some(i) = t.iter().position(|x| !x.is_finite()) {
-            return Err(invalid(format!("tau[{i}] = {}; accepted: finite (N m)", t[i])));
+            return Err(invalid(format!(
+                "tau[{i}] = {}; accepted: finite (N m)",
+                t[i]
+            )));
         }
         match t.len() {
             8 => {
@@ -254,11 +259,7 @@ impl Biped {
 
     /// The start of a ready-made scenario (``"drop"``, ``"stand"``, ``"passive-fall"``):
     /// ``(q, v, mode)`` with ``mode`` a dict (drives, knee locks, floor switches, aligner).
-    fn scenario<'py>(
-        &self,
-        py: Python<'py>,
-        name: &str,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyAny>)> {
+    fn scenario<'py>(&self, py: Python<'py>, name: &str) -> PyResult<StateAndMode<'py>> {
         let (q, v, mode) = self.b.scenario(scenario(name)?);
         Ok((vec1(py, &q), vec1(py, &v), to_py(py, &mode)?))
     }
@@ -301,6 +302,13 @@ impl Biped {
     }
 }
 
+/// `(q, v, mode)` of a scenario's start.
+type StateAndMode<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyAny>,
+);
+
 /// Joint torques held constant between control instants (zero-order hold).
 struct Held {
     tau: [f64; 8],
@@ -336,8 +344,9 @@ impl SimOutcome {
     }
 }
 
+/// The samples of a run, kept for Python (bounded by the caller's check).
 #[derive(Default)]
-struct Recorder {
+pub struct Recorder {
     t: Vec<f64>,
     q: Vec<f64>,
     v: Vec<f64>,
@@ -346,7 +355,7 @@ struct Recorder {
 }
 
 impl Recorder {
-    fn add(&mut self, s: &strider_biped::sim::Sample) {
+    pub fn add(&mut self, s: &strider_biped::sim::Sample) {
         self.t.push(s.t);
         self.q.extend_from_slice(s.q.as_slice());
         self.v.extend_from_slice(s.v.as_slice());
@@ -354,7 +363,7 @@ impl Recorder {
         self.normal.push(s.feet[1].force.normal);
         self.torques.extend_from_slice(&s.joint_torques);
     }
-    fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    pub fn into_dict<'py>(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let n = self.t.len();
         let d = PyDict::new(py);
         d.set_item("t", PyArray1::from_vec(py, self.t))?;
@@ -482,7 +491,9 @@ impl Simulation {
     #[setter]
     fn set_sample_dt(&mut self, dt: f64) -> PyResult<()> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(invalid(format!("sample_dt = {dt}; accepted: finite and > 0 s")));
+            return Err(invalid(format!(
+                "sample_dt = {dt}; accepted: finite and > 0 s"
+            )));
         }
         self.sim.sample_dt = dt;
         Ok(())
@@ -515,14 +526,23 @@ impl Simulation {
         d.set_item("torsion", vec1(py, &feet.map(|f| f.force.torsion)))?;
         let pts: Vec<Vec<f64>> = feet
             .iter()
-            .map(|f| f.contact.map_or(vec![f64::NAN; 3], |c| c.point.as_slice().to_vec()))
+            .map(|f| {
+                f.contact
+                    .map_or(vec![f64::NAN; 3], |c| c.point.as_slice().to_vec())
+            })
             .collect();
         d.set_item("point", rows(py, &pts)?)?;
         d.set_item(
             "penetration",
-            vec1(py, &feet.map(|f| f.contact.map_or(f64::NAN, |c| c.penetration))),
+            vec1(
+                py,
+                &feet.map(|f| f.contact.map_or(f64::NAN, |c| c.penetration)),
+            ),
         )?;
-        d.set_item("floor_on", PyArray1::from_vec(py, feet.map(|f| f.floor_on).to_vec()))?;
+        d.set_item(
+            "floor_on",
+            PyArray1::from_vec(py, feet.map(|f| f.floor_on).to_vec()),
+        )?;
         Ok(d)
     }
 
@@ -614,7 +634,9 @@ impl Simulation {
                     )));
                 }
                 if !f.is_callable() {
-                    return Err(invalid("controller is not callable: f(t, q, v, forces) -> tau (8)"));
+                    return Err(invalid(
+                        "controller is not callable: f(t, q, v, forces) -> tau (8)",
+                    ));
                 }
                 self.advance_controlled(py, t_end, f, rate, &mut rec)?
             }

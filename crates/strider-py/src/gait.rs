@@ -22,7 +22,7 @@ use strider_gait::{
 };
 
 use crate::arrays::to_py;
-use crate::biped::Biped;
+use crate::biped::{Biped, Recorder};
 use crate::errors::{self, invalid};
 use crate::outcome::Fall;
 
@@ -45,17 +45,20 @@ fn params_for(mode: &str, toml_text: Option<&str>) -> PyResult<WalkParams> {
     let base = match mode {
         "2d" => WalkParams::two_d(),
         "3d" => WalkParams::three_d(),
-        _ => return Err(invalid(format!("mode = {mode:?}; accepted: \"2d\", \"3d\""))),
+        _ => {
+            return Err(invalid(format!(
+                "mode = {mode:?}; accepted: \"2d\", \"3d\""
+            )))
+        }
     };
     let Some(text) = toml_text else {
         return Ok(base);
     };
     // Missing fields take the mode's defaults: merge the text over the defaults' TOML.
     let ser = |e: toml::ser::Error| errors::failure(e.to_string());
-    let mut table: toml::Table =
-        toml::from_str(&toml::to_string(&base).map_err(ser)?).map_err(|e| invalid(e.to_string()))?;
-    let user: toml::Table =
-        toml::from_str(text).map_err(|e| invalid(format!("params: {e}")))?;
+    let mut table: toml::Table = toml::from_str(&toml::to_string(&base).map_err(ser)?)
+        .map_err(|e| invalid(e.to_string()))?;
+    let user: toml::Table = toml::from_str(text).map_err(|e| invalid(format!("params: {e}")))?;
     if user.contains_key("step_lqr") {
         return Err(invalid(
             "params: a [step_lqr] table is for the CLI's walk.toml; use controller=\"lqr\" with family= instead",
@@ -100,7 +103,9 @@ fn finite_pair(name: &str, p: (f64, f64)) -> PyResult<(f64, f64)> {
     if p.0.is_finite() && p.1.is_finite() {
         Ok(p)
     } else {
-        Err(invalid(format!("{name} = {p:?}; accepted: two finite numbers")))
+        Err(invalid(format!(
+            "{name} = {p:?}; accepted: two finite numbers"
+        )))
     }
 }
 
@@ -120,7 +125,9 @@ fn lqr_walk(
     start: Option<&str>,
 ) -> PyResult<LqrWalk> {
     if params.mode != WalkMode::ThreeD {
-        return Err(invalid("controller=\"lqr\" walks in 3D: it needs mode=\"3d\""));
+        return Err(invalid(
+            "controller=\"lqr\" walks in 3D: it needs mode=\"3d\"",
+        ));
     }
     let (fam, source) = match family {
         None => (
@@ -158,7 +165,11 @@ fn lqr_walk(
     };
     Ok(LqrWalk {
         policy: fam
-            .policy(if start_state.is_none() { ENGAGE_AFTER } else { 0 })
+            .policy(if start_state.is_none() {
+                ENGAGE_AFTER
+            } else {
+                0
+            })
             .map_err(errors::gait)?,
         start: start_state,
         family: source,
@@ -206,7 +217,10 @@ fn steps_table<'py>(py: Python<'py>, r: &WalkResult) -> PyResult<Bound<'py, PyDi
     let s = &r.steps;
     macro_rules! col {
         ($name:literal, $e:expr) => {
-            d.set_item($name, PyArray1::from_vec(py, s.iter().map($e).collect::<Vec<_>>()))?;
+            d.set_item(
+                $name,
+                PyArray1::from_vec(py, s.iter().map($e).collect::<Vec<_>>()),
+            )?;
         };
     }
     col!("step", |m| m.step as u64);
@@ -266,8 +280,16 @@ fn biped_walk_raw<'py>(
             "steps = {steps}; accepted: at most {MAX_BIPED_STEPS} (the per-step table is kept in memory)"
         )));
     }
-    if !(sample_dt.is_finite() && sample_dt > 0.0) && !(record && sample_dt == f64::INFINITY) {
-        return Err(invalid(format!("sample_dt = {sample_dt}; accepted: finite and > 0 s")));
+    // Infinity is accepted: no samples (what a walk without output needs).
+    if sample_dt.is_nan() || sample_dt <= 0.0 {
+        return Err(invalid(format!("sample_dt = {sample_dt}; accepted: > 0 s")));
+    }
+    if record && (steps as f64) * 3.0 / sample_dt > crate::biped::MAX_RECORD as f64 {
+        return Err(invalid(format!(
+            "record: about {:.0} samples ({steps} steps of up to 3 s at {sample_dt} s); accepted: at most {}",
+            steps as f64 * 3.0 / sample_dt,
+            crate::biped::MAX_RECORD
+        )));
     }
     let mut p = params_for(mode, params)?;
     let lqr_on = controller == "lqr";
@@ -319,7 +341,9 @@ fn biped_walk_raw<'py>(
         ));
     }
     if !(noise.is_finite() && noise >= 0.0) {
-        return Err(invalid(format!("noise = {noise}; accepted: finite and >= 0 m/s")));
+        return Err(invalid(format!(
+            "noise = {noise}; accepted: finite and >= 0 m/s"
+        )));
     }
     options.disturbances = Disturbances {
         noise,
@@ -352,12 +376,14 @@ fn biped_walk_raw<'py>(
             after: dz,
         };
     }
-    let mut samples: Vec<(f64, Vec<f64>, Vec<f64>, [f64; 2])> = Vec::new();
+    let mut samples = record.then(Recorder::default);
     let result = {
         let lqr = &mut lqr;
         let samples = &mut samples;
         py.detach(|| {
-            let start = lqr.as_ref().and_then(|l| l.start.as_ref().map(|(s, at)| (s, *at)));
+            let start = lqr
+                .as_ref()
+                .and_then(|l| l.start.as_ref().map(|(s, at)| (s, *at)));
             let mut policy = lqr.as_ref().map(|l| l.policy.clone());
             let r = walk_with(
                 &b,
@@ -366,13 +392,8 @@ fn biped_walk_raw<'py>(
                 start,
                 policy.as_mut().map(|p| p as &mut dyn StepPolicy),
                 |s| {
-                    if record {
-                        samples.push((
-                            s.t,
-                            s.q.as_slice().to_vec(),
-                            s.v.as_slice().to_vec(),
-                            [s.feet[0].force.normal, s.feet[1].force.normal],
-                        ));
+                    if let Some(r) = samples.as_mut() {
+                        r.add(s);
                     }
                     ControlFlow::Continue(())
                 },
@@ -385,7 +406,10 @@ fn biped_walk_raw<'py>(
         .map_err(errors::gait)?
     };
     let d = PyDict::new(py);
-    d.set_item("summary", to_py(py, &summary_json(&p, &result, lqr.as_ref()))?)?;
+    d.set_item(
+        "summary",
+        to_py(py, &summary_json(&p, &result, lqr.as_ref()))?,
+    )?;
     d.set_item("steps", steps_table(py, &result)?)?;
     d.set_item(
         "fall",
@@ -396,27 +420,8 @@ fn biped_walk_raw<'py>(
     )?;
     d.set_item("final_state", PyArray1::from_slice(py, &result.final_state))?;
     d.set_item("touchdowns", to_py(py, &result.touchdowns)?)?;
-    if record {
-        let n = samples.len();
-        let s = PyDict::new(py);
-        s.set_item("t", PyArray1::from_vec(py, samples.iter().map(|x| x.0).collect()))?;
-        let flat = |f: &dyn Fn(&(f64, Vec<f64>, Vec<f64>, [f64; 2])) -> Vec<f64>| -> Vec<f64> {
-            samples.iter().flat_map(f).collect()
-        };
-        use numpy::PyArrayMethods;
-        s.set_item(
-            "q",
-            PyArray1::from_vec(py, flat(&|x| x.1.clone())).reshape([n, strider_biped::NQ])?,
-        )?;
-        s.set_item(
-            "v",
-            PyArray1::from_vec(py, flat(&|x| x.2.clone())).reshape([n, strider_biped::NV])?,
-        )?;
-        s.set_item(
-            "normal_force",
-            PyArray1::from_vec(py, flat(&|x| x.3.to_vec())).reshape([n, 2])?,
-        )?;
-        d.set_item("samples", s)?;
+    if let Some(r) = samples {
+        d.set_item("samples", r.into_dict(py)?)?;
     }
     Ok(d)
 }
@@ -529,7 +534,9 @@ fn gait_family<'py>(py: Python<'py>, family: Option<&str>) -> PyResult<Bound<'py
         )?,
     )?;
     let cplx = |v: &[[f64; 2]]| -> Vec<numpy::Complex64> {
-        v.iter().map(|z| numpy::Complex64::new(z[0], z[1])).collect()
+        v.iter()
+            .map(|z| numpy::Complex64::new(z[0], z[1]))
+            .collect()
     };
     let gaits = pyo3::types::PyList::empty(py);
     for g in &f.gaits {

@@ -57,7 +57,9 @@ fn stride_options(rtol: Option<f64>, atol: Option<f64>) -> PyResult<StrideOption
     let mut o = StrideOptions::default();
     if let Some(r) = rtol {
         if !(r.is_finite() && r > 0.0 && r < 1.0) {
-            return Err(invalid(format!("invalid rtol = {r}: expected 0 < rtol < 1")));
+            return Err(invalid(format!(
+                "invalid rtol = {r}: expected 0 < rtol < 1"
+            )));
         }
         o.tol.rtol = r;
     }
@@ -129,11 +131,9 @@ impl SimpleWalker {
         floor_offset: f64,
     ) -> PyResult<Self> {
         let push_off = match (push_off_rate, push_off_impulse) {
-            (Some(_), Some(_)) => {
-                return Err(invalid(
-                    "give push_off_rate or push_off_impulse, not both (default: the balanced push-off)",
-                ))
-            }
+            (Some(_), Some(_)) => return Err(invalid(
+                "give push_off_rate or push_off_impulse, not both (default: the balanced push-off)",
+            )),
             (Some(r), None) => PushOff::Rate(r),
             (None, Some(p)) => PushOff::Impulse(p),
             (None, None) => PushOff::Balanced,
@@ -398,7 +398,11 @@ impl SimpleWalker {
         let spec = match (hip_rate, speed) {
             (Some(h), None) => SpeedSpec::HipRate(h),
             (None, Some(v)) => SpeedSpec::Speed(v),
-            _ => return Err(invalid("give exactly one of hip_rate (rad/s) or speed (m/s)")),
+            _ => {
+                return Err(invalid(
+                    "give exactly one of hip_rate (rad/s) or speed (m/s)",
+                ))
+            }
         };
         let w = self.w;
         let c = py
@@ -1051,7 +1055,9 @@ fn walk(
     }
     for (name, v) in [("noise", noise), ("floor_noise", floor_noise)] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(invalid(format!("invalid {name} {v}: expected a sigma >= 0")));
+            return Err(invalid(format!(
+                "invalid {name} {v}: expected a sigma >= 0"
+            )));
         }
     }
     let builtin = controller.extract::<PyRef<'_, Controller>>().ok();
@@ -1245,8 +1251,11 @@ fn region<'py>(
     )?;
     d.set_item(
         "steps_taken",
-        PyArray1::from_vec(py, cells.iter().map(|c| c.outcome.steps_taken as u64).collect())
-            .reshape([n, n])?,
+        PyArray1::from_vec(
+            py,
+            cells.iter().map(|c| c.outcome.steps_taken as u64).collect(),
+        )
+        .reshape([n, n])?,
     )?;
     d.set_item(
         "strides",
