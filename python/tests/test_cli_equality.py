@@ -176,3 +176,13 @@ def test_biped_walk_3d_push_noise_json(cli):
     out, _, _ = cli("biped", "walk", *flags, "--json")
     r = strider.biped_walk(mode="3d", controller="symmetry", steps=5, noise=0.005, seed=3, push=(2, 0.3, 0.1))
     same(r.summary, out)
+
+
+def test_periodic_gait_json(cli):
+    # rtol 1e-5 keeps the pair of Newton solves to ~15 s each; the code path is the CLI's.
+    out, _, _ = cli("biped", "gait", "--mode", "2d", "--rtol", "1e-5", "--json")
+    g = strider.periodic_gait(rtol=1e-5)
+    same(g["json"], out)
+    m = g["multipliers"]
+    assert abs(m[0] + 1.0) < 1e-5  # the mirrored sideways translation
+    assert np.all(np.abs(m[1:]) < 1.0)  # the gait is stable

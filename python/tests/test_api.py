@@ -1,0 +1,56 @@
+"""The package's surface: the stubs name what the module has, the embedded 3D family."""
+
+import ast
+import pathlib
+
+import numpy as np
+
+import strider
+from strider import _strider
+
+STUB = pathlib.Path(strider.__file__).with_name("_strider.pyi")
+
+
+def stub_names():
+    tree = ast.parse(STUB.read_text())
+    names = set()
+    for node in tree.body:
+        if isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+            names.add(node.name)
+        elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            names.add(node.target.id)
+    return names, tree
+
+
+def test_stubs_cover_the_module():
+    names, tree = stub_names()
+    module = {n for n in dir(_strider) if not n.startswith("__")}
+    assert module - names == set(), f"missing from the stubs: {module - names}"
+    assert {n for n in names if n[0].isupper() or not n.startswith("_")} - module - {"ArrayLike", "F64", "C128"} == set()
+    # Every stubbed class's public methods exist on the real class.
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            cls = getattr(_strider, node.name)
+            for item in node.body:
+                if isinstance(item, ast.FunctionDef) and not item.name.startswith("__"):
+                    assert hasattr(cls, item.name), f"{node.name}.{item.name}"
+
+
+def test_docstrings_state_units_and_conventions():
+    assert "phi_hip > 0" in strider.SimpleWalker.__doc__
+    assert "quaternion" in strider.Biped.__doc__
+    for f in (strider.walk, strider.region, strider.SimpleWalker.stride, strider.Simulation.advance):
+        assert f.__doc__ and len(f.__doc__) > 200
+
+
+def test_embedded_gait_family():
+    fam = strider.gait_family()
+    levels = fam["summary"]["levels"]
+    assert levels[0]["kp"] > levels[-1]["kp"] == 0.0
+    for row, g in zip(levels, fam["gaits"]):
+        assert row["closed_loop_radius"] < 1.0
+        assert abs(np.max(np.abs(g["closed_loop"])) - row["closed_loop_radius"]) < 1e-12
+        A, B, K = g["A"], g["B"], g["K"]
+        assert A.shape[0] == A.shape[1] == B.shape[0] and K.shape == (B.shape[1], A.shape[0])
+    # Without the aligner the open-loop gait is unstable (thesis: 3D needs foot placement).
+    assert levels[-1]["open_loop_radius"] > 1.0
