@@ -186,3 +186,11 @@ def test_periodic_gait_json(cli):
     m = g["multipliers"]
     assert abs(m[0] + 1.0) < 1e-5  # the mirrored sideways translation
     assert np.all(np.abs(m[1:]) < 1.0)  # the gait is stable
+
+
+def test_biped_walk_table_as_dataframe():
+    pd = pytest.importorskip("pandas")
+    r = strider.biped_walk(mode="2d", steps=3, as_frame=True)
+    assert isinstance(r.steps, pd.DataFrame) and len(r.steps) == 3
+    assert r.steps["step"].tolist() == [1, 2, 3]
+    assert (r.steps["step_time"] > 0).all() and r.fall is None
