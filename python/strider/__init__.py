@@ -24,9 +24,5 @@ outward; ``u1 < 0`` puts the swing foot in front. Bad input raises
 from . import errors
 from ._strider import *  # noqa: F401,F403
 from ._strider import __version__  # noqa: F401
+from ._biped import BipedWalk, biped_walk  # noqa: F401  (pandas is optional: as_frame=True)
 from .errors import InvalidInput, NoCycle, StriderError  # noqa: F401
-
-try:  # the biped's helpers with optional pandas
-    from ._biped import BipedWalk, biped_walk  # noqa: F401
-except ImportError:  # pragma: no cover - only while the biped bindings are being built
-    pass
