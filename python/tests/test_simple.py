@@ -137,3 +137,13 @@ def test_region_shape_and_symmetry_beats_open_loop(setup):
     assert np.array_equal(one["outcome"], sym["outcome"])
     with pytest.raises(strider.InvalidInput, match="callable"):
         strider.region(w, c, lambda x: c.u_star, **kw)
+
+
+def test_default_start_is_the_controllers_cycle(setup):
+    w, c = setup
+    kw = dict(perturb=(0.0, 0.01), push=(2, 0.4, 0.02))
+    a = strider.walk(w, strider.Controller.lqr(w, c), 10, **kw)
+    b = strider.walk(w, strider.Controller.lqr(w, c), 10, start=c, **kw)
+    assert np.array_equal(a.final_state, b.final_state) and a.time == b.time
+    with pytest.raises(strider.InvalidInput, match="start="):
+        strider.walk(w, strider.Controller.symmetry(w, c.u_star[0]), 10)

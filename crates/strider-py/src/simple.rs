@@ -739,6 +739,8 @@ fn py_design_poles(
 pub struct Controller {
     pub c: AnyController,
     pub design: Option<RsDesign>,
+    /// The cycle it was made about (open, pole, LQR): a walk's default start.
+    pub cycle: Option<RsCycle>,
 }
 
 #[pymethods]
@@ -749,6 +751,7 @@ impl Controller {
         Controller {
             c: AnyController::Open(OpenLoop { u: cycle.c.u_star }),
             design: None,
+            cycle: Some(cycle.c),
         }
     }
 
@@ -758,6 +761,7 @@ impl Controller {
         Controller {
             c: AnyController::Feedback(StateFeedback::from_design(&design.d)),
             design: Some(design.d.clone()),
+            cycle: None,
         }
     }
 
@@ -765,7 +769,10 @@ impl Controller {
     #[staticmethod]
     #[pyo3(signature = (walker, cycle, q=1.0, r=1.0))]
     fn lqr(walker: &SimpleWalker, cycle: &LimitCycle, q: f64, r: f64) -> PyResult<Self> {
-        Ok(Self::feedback(&py_design_lqr(walker, cycle, q, r)?))
+        Ok(Controller {
+            cycle: Some(cycle.c),
+            ..Self::feedback(&py_design_lqr(walker, cycle, q, r)?)
+        })
     }
 
     /// Pole-placement feedback about ``cycle`` on ``walker`` (see :func:`design_poles`).
@@ -776,7 +783,10 @@ impl Controller {
         cycle: &LimitCycle,
         poles: Option<Vec<numpy::Complex64>>,
     ) -> PyResult<Self> {
-        Ok(Self::feedback(&py_design_poles(walker, cycle, poles)?))
+        Ok(Controller {
+            cycle: Some(cycle.c),
+            ..Self::feedback(&py_design_poles(walker, cycle, poles)?)
+        })
     }
 
     /// The model-predictive symmetry controller: keeps ``u1`` (rad) and solves for ``u2``
@@ -791,6 +801,7 @@ impl Controller {
                 sweep::sweep_stride_options(),
             )),
             design: None,
+            cycle: None,
         }
     }
 
@@ -807,6 +818,7 @@ impl Controller {
         Ok(Controller {
             c: AnyController::Symmetry(Symmetry::linear(model.w, u1, gain)),
             design: None,
+            cycle: None,
         })
     }
 
@@ -1025,7 +1037,7 @@ fn parse_push(p: (f64, f64, f64)) -> PyResult<strider_control::Push> {
 /// that ends the step (with a true ``needs_midstance`` attribute it is called as ``f(x,
 /// midstance)``, ``midstance`` the state at ``phi_hip = 0`` or None). ``start``: a
 /// :class:`LimitCycle` (its ``x_star``; push phases refer to its step time) or a state
-/// (4,). ``perturb``: ``(d phi_hip_dot, d phi_splay_dot)`` added to the start (rad/s).
+/// (4,); default: the cycle an open, pole or LQR controller was made about. ``perturb``: ``(d phi_hip_dot, d phi_splay_dot)`` added to the start (rad/s).
 /// ``noise``: sigma of the noise on both rates after every impact (rad/s) and on both
 /// placement angles (rad); ``floor_noise``: sigma of the floor height under each new foot
 /// (m); ``seed``: their seed (ChaCha8); ``push``: ``(step, phase, dv)``, a sideways hip
@@ -1067,11 +1079,11 @@ fn walk(
             Ok(c) => (c.c.x_star, Some(c.c.step_time)),
             Err(_) => (fixed::<4>("start", s)?, None),
         },
-        None => match builtin.as_ref().and_then(|c| c.design.as_ref()) {
-            Some(d) => (d.x_star, None),
+        None => match builtin.as_ref().and_then(|c| c.cycle.as_ref()) {
+            Some(c) => (c.x_star, Some(c.step_time)),
             None => {
                 return Err(invalid(
-                    "give start= (a LimitCycle or a state (4,)): this controller has no design cycle to start from",
+                    "give start= (a LimitCycle or a state (4,)): this controller was not made about a cycle",
                 ))
             }
         },
