@@ -14,24 +14,33 @@ from . import _strider
 class BipedWalk:
     """A walk of the 8-DOF biped under the thesis' state-machine controller.
 
-    ``summary``: the dict ``strider biped walk --json`` prints (gait averages over the steps
-    after the first four, integrator counters, ``fell``); ``steps``: the per-step table,
-    one row per completed step (``step``, ``stance`` 0 left / 1 right, ``t_start`` s,
-    ``step_time`` s, ``step_length`` m, ``speed`` m/s, ``clearance`` m, ``mean_power`` W,
+    ``summary``: the dict ``strider biped walk --json`` prints (the library's
+    ``WalkOverview``: gait averages over the steps after the first four, integrator
+    counters, ``fell``; under the LQR also ``controller``, ``family``, ``start``,
+    ``final_heading``, ``decisions``); ``steps``: the per-step table, one row per completed
+    step (``step``, ``stance`` 0 left / 1 right, ``t_start`` s, ``step_time`` s,
+    ``step_length`` m, ``speed`` m/s, ``clearance`` m, ``mean_power`` W,
     ``positive_power`` W, ``peak_power`` W, ``specific_resistance``, ``floor_dissipation``
     J, ``penetration`` m, ``hip_drop`` m, ``torso_y`` m, ``torso_vy`` m/s, ``v_ref`` m/s
     (NaN without speed control), ``aligner_kp`` N m/rad) as a dict of NumPy arrays, or a
     pandas DataFrame with ``as_frame=True``; ``fall``: a :class:`strider.Fall` or None;
-    ``final_state``: ``[q; v]`` (29); ``touchdowns``: every touchdown (time, side, ankle,
-    torso position and velocity); ``samples``: with ``record=True`` the trajectory
-    (``t``, ``q`` (n, 15), ``v`` (n, 14), ``normal_force`` (n, 2)) every ``sample_dt``.
+    ``final_state``: ``[q; v]`` (29); ``footfalls``: every touchdown of the walking
+    controller (time, side, ankle, torso position and velocity); ``decisions``: under the
+    LQR every decision ``(t, section, [swing splay, stance splay])``, else None;
+    ``params``: the controller parameters the walk started with; ``spec``: the whole walk
+    as a dict (pass it back as ``biped_walk(spec=...)`` to replay it); ``samples``: with
+    ``record=True`` the trajectory (``t``, ``q`` (n, 15), ``v`` (n, 14), ``normal_force``
+    (n, 2), ``joint_torques`` (n, 8)) every ``sample_dt``.
     """
 
     summary: dict
     steps: Any
     fall: Optional[Any]
     final_state: np.ndarray
-    touchdowns: list
+    footfalls: list
+    decisions: Optional[list]
+    params: dict
+    spec: dict
     samples: Optional[dict] = None
 
     @property
@@ -39,26 +48,41 @@ class BipedWalk:
         return int(self.summary["steps_taken"])
 
 
-def biped_walk(*, as_frame: bool = False, **kwargs) -> BipedWalk:
+def walk_spec(**kwargs) -> dict:
+    """The walk spec (a dict: ``model``, ``params``, ``placement``, ``start``, ``run``) that
+    :func:`biped_walk`'s keyword arguments describe, built as ``strider biped walk`` builds
+    it from its flags. Edit it (any field of the library's ``WalkSpec``, e.g.
+    ``spec["run"]["simulation"]["rtol"]``) and walk it with ``biped_walk(spec=spec)``."""
+    return _strider._walk_spec(**kwargs)
+
+
+def biped_walk(spec: Optional[dict] = None, *, as_frame: bool = False, record: bool = False, **kwargs) -> BipedWalk:
     """Walks the 8-DOF biped: the keyword arguments are ``strider biped walk``'s flags.
 
     ``biped`` (a :class:`strider.Biped`, default the model note's), ``mode`` ("2d": the
     aligner holds the torso, splays held; "3d"), ``controller`` (sideways foot placement in
     3D: "none", "predictor", "symmetry", "capture", "xcom", or "lqr": the step-to-step LQR
     over the embedded gait family, which walks without the aligner), ``steps``, ``params``
-    (TOML text of the controller's ``WalkParams``; missing fields take the mode's defaults),
-    ``aligner`` (``(kp, kd)``, N m/rad and N m s/rad), ``aligner_ramp`` (steps) with
-    ``aligner_start``, ``family`` (JSON text of a gait family) and ``start`` ("push" |
-    "gait") for the LQR, ``v_ref`` (m/s) or ``v_ramp`` (``(v0, v1)``), ``noise`` (sigma of
-    a torso velocity kick at every touchdown, m/s) with ``seed``, ``push`` (``(step, phase,
-    dvy)``: at ``phase`` of step ``step`` add ``dvy`` m/s sideways), ``step_down`` (``(x,
-    dz)``: beyond ``x`` the floor is ``dz`` higher), ``sample_dt`` (s) and ``record``.
+    (TOML text of the controller's ``WalkParams``, as ``--walk-config``; missing fields
+    take the mode's defaults), ``aligner`` (``(kp, kd)``, N m/rad and N m s/rad),
+    ``aligner_ramp`` (steps) with ``aligner_start``, ``family`` (path of a gait family's
+    ``family.json``) and ``start`` ("push" | "gait") for the LQR, ``v_ref`` (m/s) or
+    ``v_ramp`` (``(v0, v1)``), ``noise`` (sigma of a torso velocity kick at every
+    touchdown, m/s) with ``seed``, ``push`` (``(step, phase, dvy)``: at ``phase`` of step
+    ``step`` add ``dvy`` m/s sideways), ``step_down`` (``(x, dz)``: beyond ``x`` the floor
+    is ``dz`` higher), ``sample_dt`` (s). Or ``spec``: a whole walk spec as
+    :func:`walk_spec` returns (missing fields take the defaults), instead of the keywords.
+    ``record``: keep the trajectory in ``samples``.
 
-    With the same inputs ``summary`` equals the CLI's JSON bit for bit. A fall is an
-    outcome (``fall``), never an exception; bad input raises
-    :class:`strider.errors.InvalidInput`.
+    With the same inputs ``summary`` equals the CLI's JSON bit for bit (both are the
+    library's ``run_walk``). A fall is an outcome (``fall``), never an exception; bad input
+    raises :class:`strider.errors.InvalidInput`.
     """
-    raw = _strider._biped_walk(**kwargs)
+    if spec is None:
+        spec = _strider._walk_spec(**kwargs)
+    elif kwargs:
+        raise TypeError(f"give spec= or keyword arguments, not both (got {sorted(kwargs)})")
+    raw = _strider._biped_walk(spec, record=record)
     steps = raw["steps"]
     if as_frame:
         import pandas as pd  # optional dependency
@@ -69,9 +93,12 @@ def biped_walk(*, as_frame: bool = False, **kwargs) -> BipedWalk:
         steps=steps,
         fall=raw["fall"],
         final_state=raw["final_state"],
-        touchdowns=raw["touchdowns"],
+        footfalls=raw["footfalls"],
+        decisions=raw["decisions"],
+        params=raw["params"],
+        spec=raw["spec"],
         samples=raw.get("samples"),
     )
 
 
-__all__ = ["BipedWalk", "biped_walk"]
+__all__ = ["BipedWalk", "biped_walk", "walk_spec"]

@@ -8,6 +8,7 @@ behind the hip, ``phi_splay > 0`` leg outward, ``u1 < 0`` swing foot in front. B
 linear and angular velocity (torso frame), 8 joint rates.
 """
 
+import os
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -289,14 +290,23 @@ class SimOutcome:
 class Simulation:
     """The biped on its compliant floor."""
 
-    def __init__(self, biped: Biped, q: ArrayLike, v: ArrayLike, *, mode: Optional[Dict[str, Any]] = None) -> None: ...
+    def __init__(
+        self,
+        biped: Biped,
+        q: ArrayLike,
+        v: ArrayLike,
+        *,
+        mode: Optional[Dict[str, Any]] = None,
+        options: Optional[Dict[str, Any]] = None,
+    ) -> None: ...
     @staticmethod
-    def from_scenario(biped: Biped, name: str) -> "Simulation": ...
+    def from_scenario(biped: Biped, name: str, *, options: Optional[Dict[str, Any]] = None) -> "Simulation": ...
     @property
     def t(self) -> float: ...
     q: F64
     v: F64
     mode: Dict[str, Any]
+    options: Dict[str, Any]
     sample_dt: float
     fall_height: float
     def set_state(self, q: ArrayLike, v: ArrayLike) -> None: ...
@@ -316,6 +326,7 @@ class Simulation:
         record: bool = False,
     ) -> SimOutcome: ...
 
-def _biped_walk(**kwargs: Any) -> Dict[str, Any]: ...
+def _walk_spec(**kwargs: Any) -> Dict[str, Any]: ...
+def _biped_walk(spec: Dict[str, Any], *, record: bool = False) -> Dict[str, Any]: ...
 def periodic_gait(*, biped: Optional[Biped] = None, params: Optional[str] = None, rtol: Optional[float] = None) -> Dict[str, Any]: ...
-def gait_family(family: Optional[str] = None) -> Dict[str, Any]: ...
+def gait_family(family: Optional[Union[str, "os.PathLike[str]"]] = None) -> Dict[str, Any]: ...

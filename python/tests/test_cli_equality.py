@@ -194,3 +194,18 @@ def test_biped_walk_table_as_dataframe():
     assert isinstance(r.steps, pd.DataFrame) and len(r.steps) == 3
     assert r.steps["step"].tolist() == [1, 2, 3]
     assert (r.steps["step_time"] > 0).all() and r.fall is None
+
+
+def test_biped_walk_spec_replays_the_walk():
+    kw = dict(mode="3d", controller="capture", steps=3, noise=0.002, seed=5)
+    spec = strider.walk_spec(**kw)
+    assert spec["placement"]["kind"] == "rule" and spec["run"]["steps"] == 3
+    a = strider.biped_walk(**kw)
+    b = strider.biped_walk(spec=a.spec)
+    same(a.summary, b.summary)
+    assert a.spec == spec
+    # An edited spec is walked as edited: a tighter tolerance changes the integrator's work.
+    spec["run"]["simulation"]["rtol"] = 1e-7
+    c = strider.biped_walk(spec=spec)
+    assert c.summary["integrator"]["steps"] > a.summary["integrator"]["steps"]
+    assert abs(c.summary["step_time"] - a.summary["step_time"]) < 1e-3

@@ -136,3 +136,31 @@ def test_controller_errors_propagate():
 
     with pytest.raises(KeyError):
         sim.advance(0.01, controller=bad_torque)
+
+
+@pytest.mark.parametrize(
+    "flags,kwargs",
+    [
+        (["--mode", "3d", "--noise=-1"], dict(mode="3d", noise=-1.0)),
+        (["--mode", "3d", "--push", "1,2.5,0.1"], dict(mode="3d", push=(1, 2.5, 0.1))),
+        (["--mode", "2d", "--controller", "xcom"], dict(mode="2d", controller="xcom")),
+        (["--mode", "3d", "--controller", "lqr", "--aligner", "7,7", "--start", "gait"], dict(mode="3d", controller="lqr", aligner=(7.0, 7.0), start="gait")),
+    ],
+)
+def test_biped_walk_bad_input_messages(cli, flags, kwargs):
+    # Both build a WalkSpec and call run_walk: the library's message is the CLI's.
+    msg = cli_message(cli, "biped", "walk", *flags, "--steps", "2", "--json")
+    with pytest.raises(InvalidInput) as e:
+        strider.biped_walk(steps=2, **kwargs)
+    assert str(e.value) == msg
+
+
+def test_biped_walk_spec_errors():
+    with pytest.raises(InvalidInput, match="unknown field"):
+        strider.biped_walk(spec={"run": {"stepz": 3}})
+    with pytest.raises(InvalidInput, match="steps"):
+        strider.biped_walk(mode="2d", steps=10**6)
+    with pytest.raises(TypeError, match="not both"):
+        strider.biped_walk(spec={}, steps=3)
+    with pytest.raises(InvalidInput, match="simulation.rtol"):
+        strider.Simulation.from_scenario(strider.Biped(), "stand", options={"rtol": 2.0})

@@ -15,9 +15,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use strider_biped::export::Format;
 use strider_biped::scenarios::Scenario;
-use strider_biped::sim::{Advance, Probe, Supervisor};
+use strider_biped::sim::{Probe, SimEnd, Supervisor};
 use strider_biped::{
-    Biped as RsBiped, BipedConfig, Mode, Workspace, BODY_NAMES, JOINT_NAMES, NQ, NV,
+    Biped as RsBiped, BipedConfig, Mode, SimulationOptions, Workspace, BODY_NAMES, JOINT_NAMES, NQ,
+    NV,
 };
 use strider_multibody::{aba, crba, nonlinear_effects, rnea, Data};
 
@@ -64,6 +65,16 @@ fn dvec(name: &str, obj: &Bound<'_, PyAny>, len: usize) -> PyResult<DVector<f64>
         return Err(invalid(format!("{name}[{i}] = {}; accepted: finite", v[i])));
     }
     Ok(DVector::from_vec(v))
+}
+
+/// Simulation options from an optional dict (missing keys: the defaults), validated.
+fn sim_options(options: Option<&Bound<'_, PyAny>>) -> PyResult<SimulationOptions> {
+    let o: SimulationOptions = match options {
+        Some(d) => from_py("options", d)?,
+        None => SimulationOptions::default(),
+    };
+    o.validate().map_err(errors::biped)?;
+    Ok(o)
 }
 
 fn model_err(e: strider_multibody::ModelError) -> PyErr {
@@ -282,9 +293,10 @@ impl Biped {
         }
         let b = self.b.clone();
         let d = duration.unwrap_or(s.default_duration());
+        let settings = SimulationOptions::default().with_sample_dt(sample_dt);
         let summary = py
             .detach(|| {
-                strider_biped::scenarios::run_scenario(b, s, d, sample_dt, |_| {
+                strider_biped::scenarios::run_scenario(b, s, d, &settings, |_| {
                     ControlFlow::Continue(())
                 })
             })
@@ -384,11 +396,12 @@ impl Recorder {
 /// A running simulation of the biped on its compliant floor (stiff Rosenbrock integrator
 /// with located contact, knee-lock and fall events).
 ///
-/// ``Simulation(biped, q, v, mode=None)`` starts from a state (``mode`` a dict as
-/// :attr:`mode`; default: every joint passive, knees unlocked, floors on, aligner off);
+/// ``Simulation(biped, q, v, mode=None, options=None)`` starts from a state (``mode`` a
+/// dict as :attr:`mode`; default: every joint passive, knees unlocked, floors on, aligner
+/// off; ``options`` a dict as :attr:`options`, missing keys take the defaults);
 /// ``Simulation.from_scenario(biped, "stand")`` from a ready-made scenario. Between calls to
-/// :meth:`advance` the state (:attr:`q`, :attr:`v`, :meth:`set_state`) and the submodels'
-/// :attr:`mode` may be changed.
+/// :meth:`advance` the state (:attr:`q`, :attr:`v`, :meth:`set_state`), the submodels'
+/// :attr:`mode` and the integrator :attr:`options` may be changed.
 #[pyclass(module = "strider._strider")]
 pub struct Simulation {
     sim: strider_biped::sim::Simulation,
@@ -407,12 +420,13 @@ fn forces_world(feet: &[strider_biped::FootReport; 2]) -> [[f64; 3]; 2] {
 #[pymethods]
 impl Simulation {
     #[new]
-    #[pyo3(signature = (biped, q, v, *, mode=None))]
+    #[pyo3(signature = (biped, q, v, *, mode=None, options=None))]
     fn new(
         biped: &Biped,
         q: &Bound<'_, PyAny>,
         v: &Bound<'_, PyAny>,
         mode: Option<&Bound<'_, PyAny>>,
+        options: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let q = vector("q", q)?;
         let v = vector("v", v)?;
@@ -420,17 +434,25 @@ impl Simulation {
             Some(m) => from_py("mode", m)?,
             None => Mode::default(),
         };
-        let sim = strider_biped::sim::Simulation::new(biped.b.clone(), &q, &v, mode)
+        let settings = sim_options(options)?;
+        let sim = strider_biped::sim::Simulation::new(biped.b.clone(), &q, &v, mode, &settings)
             .map_err(errors::biped)?;
         Ok(Simulation { sim, held: None })
     }
 
     /// A simulation at the start of a ready-made scenario (``"drop"``, ``"stand"``,
-    /// ``"passive-fall"``), as ``strider biped simulate --scenario``.
+    /// ``"passive-fall"``), as ``strider biped simulate --scenario``; ``options`` as in the
+    /// constructor.
     #[staticmethod]
-    fn from_scenario(biped: &Biped, name: &str) -> PyResult<Self> {
+    #[pyo3(signature = (biped, name, *, options=None))]
+    fn from_scenario(
+        biped: &Biped,
+        name: &str,
+        options: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let (q, v, mode) = biped.b.scenario(scenario(name)?);
-        let sim = strider_biped::sim::Simulation::new(biped.b.clone(), &q, &v, mode)
+        let settings = sim_options(options)?;
+        let sim = strider_biped::sim::Simulation::new(biped.b.clone(), &q, &v, mode, &settings)
             .map_err(errors::biped)?;
         Ok(Simulation { sim, held: None })
     }
@@ -483,10 +505,24 @@ impl Simulation {
         Ok(())
     }
 
-    /// Spacing of recorded samples (s).
+    /// How the simulation is integrated and sampled, a dict: ``method`` ("rodas4" |
+    /// "ros34pw2"), ``jacobian``, ``rtol``, ``atol``, ``max_step`` (s), ``sample_dt`` (s,
+    /// spacing of recorded samples), ``restart_with_h_next``. Assign a dict (missing keys
+    /// take the defaults) to change it for the following integration.
+    #[getter]
+    fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        to_py(py, self.sim.options())
+    }
+    #[setter]
+    fn set_options(&mut self, options: &Bound<'_, PyAny>) -> PyResult<()> {
+        let settings = sim_options(Some(options))?;
+        self.sim.set_options(&settings).map_err(errors::biped)
+    }
+
+    /// Spacing of recorded samples (s); the ``sample_dt`` of :attr:`options`.
     #[getter]
     fn sample_dt(&self) -> f64 {
-        self.sim.sample_dt
+        self.sim.options().sample_dt
     }
     #[setter]
     fn set_sample_dt(&mut self, dt: f64) -> PyResult<()> {
@@ -495,8 +531,8 @@ impl Simulation {
                 "sample_dt = {dt}; accepted: finite and > 0 s"
             )));
         }
-        self.sim.sample_dt = dt;
-        Ok(())
+        let settings = self.sim.options().with_sample_dt(dt);
+        self.sim.set_options(&settings).map_err(errors::biped)
     }
 
     /// Torso-centre height (m) below which the biped counts as fallen.
@@ -603,11 +639,11 @@ impl Simulation {
                 self.sim.t
             )));
         }
-        if record && (t_end - self.sim.t) / self.sim.sample_dt > MAX_RECORD as f64 {
+        let dt = self.sim.options().sample_dt;
+        if record && (t_end - self.sim.t) / dt > MAX_RECORD as f64 {
             return Err(invalid(format!(
-                "record: {:.0} samples of {} s; accepted: at most {MAX_RECORD} per call (raise sample_dt or advance in pieces)",
-                (t_end - self.sim.t) / self.sim.sample_dt,
-                self.sim.sample_dt
+                "record: {:.0} samples of {dt} s; accepted: at most {MAX_RECORD} per call (raise sample_dt or advance in pieces)",
+                (t_end - self.sim.t) / dt,
             )));
         }
         let mut rec = record.then(Recorder::default);
@@ -647,9 +683,9 @@ impl Simulation {
         };
         Ok(SimOutcome {
             t: self.sim.t,
-            reached: matches!(outcome, Advance::Reached),
+            reached: matches!(outcome, SimEnd::Reached),
             fall: match &outcome {
-                Advance::Fell(f) => Some(Fall::biped(f, None)),
+                SimEnd::Fell(f) => Some(Fall::biped(f, None)),
                 _ => None,
             },
             samples,
@@ -679,13 +715,13 @@ impl Simulation {
         f: &Bound<'_, PyAny>,
         rate: f64,
         rec: &mut Option<Recorder>,
-    ) -> PyResult<Advance> {
+    ) -> PyResult<SimEnd> {
         let dt = 1.0 / rate;
         let mut held = Held { tau: [0.0; 8] };
         loop {
             let t = self.sim.t;
             if t >= t_end {
-                return Ok(Advance::Reached);
+                return Ok(SimEnd::Reached);
             }
             // The grid point at or before t and the next one (a tiny slack absorbs the
             // rounding of k dt).
@@ -724,7 +760,7 @@ impl Simulation {
                 })
                 .map_err(errors::biped)?;
             match o {
-                Advance::Reached => continue,
+                SimEnd::Reached => continue,
                 other => return Ok(other),
             }
         }

@@ -52,7 +52,21 @@ pub fn biped(e: strider_biped::BipedError) -> PyErr {
     invalid(e.to_string())
 }
 
-/// The gait layer's errors: bad parameters or family, or the biped's.
+/// The walk layer's errors: bad parameters, family or model (exit code 2 in the CLI), or a
+/// family file that cannot be read.
+pub fn walk(e: strider_walk::WalkError) -> PyErr {
+    if e.is_bad_input() {
+        invalid(e.to_string())
+    } else {
+        failure(e.to_string())
+    }
+}
+
+/// The gait-analysis layer's errors, sorted as the CLI's exit codes sort them.
 pub fn gait(e: strider_gait::GaitError) -> PyErr {
-    invalid(e.to_string())
+    if e.is_bad_input() {
+        invalid(e.to_string())
+    } else {
+        failure(e.to_string())
+    }
 }

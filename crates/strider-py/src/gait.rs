@@ -1,27 +1,24 @@
 //! Walking the biped and its gait tools: the walk's per-step table, the periodic 2D gait
 //! with its Floquet multipliers, the embedded 3D gait family.
 //!
-//! Thin wrappers over the library calls the CLI makes (`strider_gait::walk_with`,
-//! `gait::find_gait`, `step_lqr::GaitFamily`). The translation of the walk's options into
-//! `WalkParams`/`WalkOptions` mirrors `crates/strider/src/biped_walk.rs::walk_cmd` until
-//! that becomes one library call (issue 10); the tests compare both against the CLI's
-//! JSON, so a drift shows.
+//! Thin wrappers over the library calls the CLI makes: the walk's keyword arguments become
+//! a [`WalkSpec`] (as `strider biped walk`'s flags do), [`run_walk`] walks it and the
+//! library's [`strider_walk::WalkReport`] is what Python gets (its `summary` serialized is
+//! the CLI's `--json`); [`find_periodic_gait`] and [`GaitFamily::summary`] likewise.
 
-use std::ops::ControlFlow;
+use std::path::PathBuf;
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use strider_biped::{AlignerParams, Biped as RsBiped};
-use strider_gait::gait::{find_gait, guess_from_walk, GaitOptions, GaitState, SectionEvent};
-use strider_gait::step_lqr::{GaitFamily, LqrPolicy};
-use strider_gait::walk::Push;
-use strider_gait::{
-    walk_with, AlignerRamp, Disturbances, Placement, SpeedControl, StepPolicy, WalkMode,
-    WalkOptions, WalkParams, WalkResult,
+use strider_biped::AlignerParams;
+use strider_gait::{find_periodic_gait, PeriodicGaitSpec};
+use strider_walk::{
+    read_walk_config, run_walk, ControllerName, FamilySource, FootPlacement, GaitFamily, Start,
+    StartKind, TorsoPush, WalkMode, WalkReport, WalkResult, WalkSpec,
 };
 
-use crate::arrays::to_py;
+use crate::arrays::{from_py, to_py};
 use crate::biped::{Biped, Recorder};
 use crate::errors::{self, invalid};
 use crate::outcome::Fall;
@@ -31,66 +28,30 @@ pub const MAX_BIPED_STEPS: usize = 100_000;
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(biped_walk_raw, m)?)?;
+    m.add_function(wrap_pyfunction!(walk_spec, m)?)?;
     m.add_function(wrap_pyfunction!(periodic_gait, m)?)?;
     m.add_function(wrap_pyfunction!(gait_family, m)?)?;
     Ok(())
 }
 
-// The CLI's constants for the foot-placement controllers (biped_walk.rs), mirrored.
-const SYMMETRY_GAIN: f64 = 1.0;
-const SYMMETRY_POSITION_GAIN: f64 = 0.0;
-const ENGAGE_AFTER: usize = 3;
-
-fn params_for(mode: &str, toml_text: Option<&str>) -> PyResult<WalkParams> {
-    let base = match mode {
-        "2d" => WalkParams::two_d(),
-        "3d" => WalkParams::three_d(),
-        _ => {
-            return Err(invalid(format!(
-                "mode = {mode:?}; accepted: \"2d\", \"3d\""
-            )))
-        }
-    };
-    let Some(text) = toml_text else {
-        return Ok(base);
-    };
-    // Missing fields take the mode's defaults: merge the text over the defaults' TOML.
-    let ser = |e: toml::ser::Error| errors::failure(e.to_string());
-    let mut table: toml::Table = toml::from_str(&toml::to_string(&base).map_err(ser)?)
-        .map_err(|e| invalid(e.to_string()))?;
-    let user: toml::Table = toml::from_str(text).map_err(|e| invalid(format!("params: {e}")))?;
-    if user.contains_key("step_lqr") {
-        return Err(invalid(
-            "params: a [step_lqr] table is for the CLI's walk.toml; use controller=\"lqr\" with family= instead",
-        ));
+fn walk_mode(mode: &str) -> PyResult<WalkMode> {
+    match mode {
+        "2d" => Ok(WalkMode::TwoD),
+        "3d" => Ok(WalkMode::ThreeD),
+        _ => Err(invalid(format!(
+            "mode = {mode:?}; accepted: \"2d\", \"3d\""
+        ))),
     }
-    for (k, v) in user {
-        table.insert(k, v);
-    }
-    let p: WalkParams = toml::Value::Table(table)
-        .try_into()
-        .map_err(|e| invalid(format!("params: {e}")))?;
-    p.validate().map_err(errors::gait)?;
-    Ok(p)
 }
 
-fn placement(controller: &str) -> PyResult<Placement> {
+fn controller_name(controller: &str) -> PyResult<ControllerName> {
     Ok(match controller {
-        "none" => Placement::Fixed,
-        "predictor" => Placement::Predictor { y_desired: 0.0 },
-        "symmetry" => Placement::SymmetryContinuous {
-            gain: SYMMETRY_GAIN,
-            position_gain: SYMMETRY_POSITION_GAIN,
-            y_line: 0.0,
-        },
-        "capture" => Placement::CapturePoint { offset: 0.05 },
-        "xcom" => Placement::Xcom {
-            offset: 0.01,
-            gain: 1.0,
-            step_time: 0.8,
-            max_horizon: 0.4,
-        },
-        "lqr" => Placement::Fixed,
+        "none" => ControllerName::None,
+        "predictor" => ControllerName::Predictor,
+        "symmetry" => ControllerName::Symmetry,
+        "capture" => ControllerName::Capture,
+        "xcom" => ControllerName::Xcom,
+        "lqr" => ControllerName::Lqr,
         _ => {
             return Err(invalid(format!(
                 "controller = {controller:?}; accepted: \"none\", \"predictor\", \"symmetry\", \"capture\", \"xcom\", \"lqr\""
@@ -109,109 +70,144 @@ fn finite_pair(name: &str, p: (f64, f64)) -> PyResult<(f64, f64)> {
     }
 }
 
-/// The family and start of a walk under the step-to-step LQR (as the CLI's `lqr_walk`).
-struct LqrWalk {
-    policy: LqrPolicy,
-    start: Option<(GaitState, SectionEvent)>,
-    family: String,
-    start_name: &'static str,
+fn gains(name: &str, p: (f64, f64)) -> PyResult<AlignerParams> {
+    let (kp, kd) = finite_pair(name, p)?;
+    Ok(AlignerParams { kp, kd })
 }
 
-fn lqr_walk(
-    biped: &RsBiped,
-    params: &WalkParams,
-    options: &WalkOptions,
-    family: Option<&str>,
-    start: Option<&str>,
-) -> PyResult<LqrWalk> {
-    if params.mode != WalkMode::ThreeD {
-        return Err(invalid(
-            "controller=\"lqr\" walks in 3D: it needs mode=\"3d\"",
-        ));
-    }
-    let (fam, source) = match family {
-        None => (
-            GaitFamily::default_3d().map_err(errors::gait)?,
-            "default".to_string(),
-        ),
-        Some(text) => (
-            GaitFamily::from_json(text).map_err(errors::gait)?,
-            "given".to_string(),
-        ),
-    };
-    fam.check(&biped.config, params)
-        .map_err(|e| invalid(format!("{e} (family {source})")))?;
-    let matching = fam.gait_at(params.aligner);
-    let gait_start = match start {
-        Some("push") => false,
-        Some("gait") => true,
-        None => options.aligner_ramp.is_none() && matching.is_some(),
-        Some(s) => {
-            return Err(invalid(format!(
-                "start = {s:?}; accepted: \"push\", \"gait\""
-            )))
+/// The keyword arguments of `strider.biped_walk` (those of `strider biped walk`'s flags).
+pub struct WalkKwargs<'a> {
+    pub biped: Option<&'a Biped>,
+    pub mode: &'a str,
+    pub controller: &'a str,
+    pub steps: usize,
+    pub params: Option<&'a str>,
+    pub aligner: Option<(f64, f64)>,
+    pub aligner_ramp: Option<usize>,
+    pub aligner_start: Option<(f64, f64)>,
+    pub family: Option<PathBuf>,
+    pub start: Option<&'a str>,
+    pub v_ref: Option<f64>,
+    pub v_ramp: Option<(f64, f64)>,
+    pub noise: f64,
+    pub seed: u64,
+    pub push: Option<(f64, f64, f64)>,
+    pub step_down: Option<(f64, f64)>,
+    pub sample_dt: f64,
+}
+
+impl WalkKwargs<'_> {
+    /// The walk these arguments describe, built as the CLI builds it from its flags
+    /// (`crates/strider/src/walk.rs`, `WalkArgs::spec`): the library's spec and its
+    /// schedule methods, so the two cannot drift apart in meaning.
+    pub fn spec(&self) -> PyResult<WalkSpec> {
+        let mode = walk_mode(self.mode)?;
+        let (params, table) = match self.params {
+            Some(text) => read_walk_config(mode, text, "params").map_err(errors::walk)?,
+            None => (strider_walk::WalkParams::for_mode(mode), None),
+        };
+        let name = controller_name(self.controller)?;
+        let lqr = name == ControllerName::Lqr;
+        if !lqr && (self.family.is_some() || self.start.is_some()) {
+            return Err(invalid("family= and start= are for controller=\"lqr\""));
         }
-    };
-    let start_state = if gait_start {
-        let g = matching.ok_or_else(|| {
-            invalid(format!(
-                "start=\"gait\": family {source} has no gait at aligner {},{}",
-                params.aligner.kp, params.aligner.kd
-            ))
-        })?;
-        Some((g.state.clone(), g.at))
-    } else {
-        None
-    };
-    Ok(LqrWalk {
-        policy: fam
-            .policy(if start_state.is_none() {
-                ENGAGE_AFTER
-            } else {
-                0
-            })
-            .map_err(errors::gait)?,
-        start: start_state,
-        family: source,
-        start_name: if gait_start { "gait" } else { "push" },
-    })
-}
-
-/// The summary JSON of `strider biped walk --json` (crates/strider/src/biped_walk.rs).
-fn summary_json(params: &WalkParams, r: &WalkResult, lqr: Option<&LqrWalk>) -> serde_json::Value {
-    let g = r.summary(r.steps.len().min(4));
-    let mut s = serde_json::json!({
-        "mode": if params.mode == WalkMode::TwoD { "2d" } else { "3d" },
-        "steps_taken": r.steps_taken,
-        "fell": r.fell,
-        "duration": r.duration,
-        "step_time": g.step_time,
-        "step_length": g.step_length,
-        "speed": g.speed,
-        "clearance": g.clearance,
-        "mean_power": g.mean_power,
-        "positive_power": g.positive_power,
-        "peak_power": g.peak_power,
-        "specific_resistance": g.specific_resistance,
-        "floor_dissipation": g.floor_dissipation,
-        "penetration": g.penetration,
-        "hip_drop": g.hip_drop,
-        "averaged_steps": g.steps,
-        "integrator": r.stats,
-    });
-    if let Some(l) = lqr {
-        let (_, _, yaw) = strider_biped::torso_orientation(&r.final_state).euler_angles();
-        s["controller"] = "lqr".into();
-        s["family"] = l.family.clone().into();
-        s["start"] = l.start_name.into();
-        s["final_heading"] = yaw.into();
-        s["decisions"] = l.policy.decisions().len().into();
+        if !lqr && table.is_some() {
+            return Err(invalid(
+                "params has a [step_lqr] table (a walk under the step LQR): add controller=\"lqr\"",
+            ));
+        }
+        let mut spec = WalkSpec::new(mode);
+        if let Some(b) = self.biped {
+            spec.model = b.b.config.clone();
+        }
+        spec.params = params;
+        spec.placement = name.placement();
+        if let FootPlacement::Lqr { family, .. } = &mut spec.placement {
+            *family = match (&self.family, &table) {
+                (Some(p), _) => FamilySource::File(std::fs::canonicalize(p).map_err(|e| {
+                    invalid(format!("family = {:?}: {e}", p.display().to_string()))
+                })?),
+                (None, Some(t)) => t.family.clone(),
+                (None, None) => FamilySource::Default,
+            };
+        }
+        let start = match self.start {
+            None => table.map(|t| t.start),
+            Some("push") => Some(StartKind::Push),
+            Some("gait") => Some(StartKind::Gait),
+            Some(s) => {
+                return Err(invalid(format!(
+                    "start = {s:?}; accepted: \"push\", \"gait\""
+                )))
+            }
+        };
+        spec.start = match start {
+            Some(StartKind::Push) => Start::Push,
+            Some(StartKind::Gait) => Start::FamilyGait,
+            None => Start::Auto,
+        };
+        let to = match self.aligner {
+            Some(a) => gains("aligner", a)?,
+            None => spec.params.aligner,
+        };
+        match self.aligner_ramp {
+            Some(n) => {
+                let from = self
+                    .aligner_start
+                    .map(|a| gains("aligner_start", a))
+                    .transpose()?;
+                spec.ramp_aligner(n, to, from);
+            }
+            None if self.aligner_start.is_some() => {
+                return Err(invalid("aligner_start= is the start of aligner_ramp="))
+            }
+            None => spec.params.aligner = to,
+        }
+        match (self.v_ref, self.v_ramp) {
+            (Some(_), Some(_)) => return Err(invalid("give v_ref= or v_ramp=, not both")),
+            (Some(v), None) => spec.params.set_speed_reference(v),
+            (None, Some(r)) => {
+                let (v0, v1) = finite_pair("v_ramp", r)?;
+                spec.ramp_speed(v0, v1);
+            }
+            (None, None) => {}
+        }
+        if self.steps > MAX_BIPED_STEPS {
+            return Err(invalid(format!(
+                "steps = {}; accepted: at most {MAX_BIPED_STEPS} (the per-step table is kept in memory)",
+                self.steps
+            )));
+        }
+        spec.run.steps = self.steps;
+        spec.run.simulation.sample_dt = self.sample_dt;
+        spec.run.disturbances.noise = self.noise;
+        spec.run.disturbances.seed = self.seed;
+        spec.run.disturbances.push = match self.push {
+            None => None,
+            Some((step, phase, dvy)) => {
+                if !(step >= 0.0 && step.fract() == 0.0) {
+                    return Err(invalid(format!(
+                        "push = {:?}; accepted: a whole STEP >= 0",
+                        (step, phase, dvy)
+                    )));
+                }
+                Some(TorsoPush::sideways(step as usize, phase, dvy))
+            }
+        };
+        if let Some(sd) = self.step_down {
+            let (x, dz) = finite_pair("step_down", sd)?;
+            spec.model.floor_shape = strider_contact::FloorShape::Step {
+                x,
+                before: 0.0,
+                after: dz,
+            };
+        }
+        Ok(spec)
     }
-    s
 }
 
-/// The per-step table as a dict of float arrays (stance: 0 left, 1 right; v_ref NaN when
-/// speed control is off).
+/// The per-step table as a dict of arrays (stance: 0 left, 1 right; v_ref NaN when speed
+/// control is off).
 fn steps_table<'py>(py: Python<'py>, r: &WalkResult) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let s = &r.steps;
@@ -244,13 +240,42 @@ fn steps_table<'py>(py: Python<'py>, r: &WalkResult) -> PyResult<Bound<'py, PyDi
     Ok(d)
 }
 
-/// Walks the biped under the thesis' state-machine controller; the keyword arguments are
-/// ``strider biped walk``'s flags. Returns ``(summary, steps, fall, final_state,
-/// samples)``; :func:`strider.biped_walk` wraps it.
-#[pyfunction(name = "_biped_walk")]
-#[pyo3(signature = (*, biped=None, mode="2d", controller="none", steps=20, params=None, aligner=None, aligner_ramp=None, aligner_start=None, family=None, start=None, v_ref=None, v_ramp=None, noise=0.0, seed=1, push=None, step_down=None, sample_dt=2e-3, record=false))]
+/// A walk report for Python: the summary (the CLI's `--json`), the table, the outcome.
+fn report_dict<'py>(
+    py: Python<'py>,
+    spec: &WalkSpec,
+    report: &WalkReport,
+    samples: Option<Recorder>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let r = &report.result;
+    let d = PyDict::new(py);
+    d.set_item("summary", to_py(py, &report.summary)?)?;
+    d.set_item("steps", steps_table(py, r)?)?;
+    d.set_item(
+        "fall",
+        r.fell.as_ref().map(|f| Fall::biped(f, Some(r.steps_taken))),
+    )?;
+    d.set_item("final_state", PyArray1::from_slice(py, &r.final_state))?;
+    d.set_item("footfalls", to_py(py, &r.footfalls)?)?;
+    d.set_item(
+        "decisions",
+        to_py(py, &report.lqr.as_ref().map(|l| &l.decisions))?,
+    )?;
+    d.set_item("params", to_py(py, &report.params)?)?;
+    d.set_item("spec", to_py(py, spec)?)?;
+    if let Some(s) = samples {
+        d.set_item("samples", s.into_dict(py)?)?;
+    }
+    Ok(d)
+}
+
+/// The walk spec of :func:`strider.biped_walk`'s keyword arguments as a dict (the
+/// library's ``WalkSpec``: model, params, placement, start, run); pass it back as
+/// ``biped_walk(spec=...)`` to replay the walk.
+#[pyfunction(name = "_walk_spec")]
+#[pyo3(signature = (*, biped=None, mode="2d", controller="none", steps=20, params=None, aligner=None, aligner_ramp=None, aligner_start=None, family=None, start=None, v_ref=None, v_ramp=None, noise=None, seed=1, push=None, step_down=None, sample_dt=None))]
 #[allow(clippy::too_many_arguments)]
-fn biped_walk_raw<'py>(
+fn walk_spec<'py>(
     py: Python<'py>,
     biped: Option<&Biped>,
     mode: &str,
@@ -260,170 +285,78 @@ fn biped_walk_raw<'py>(
     aligner: Option<(f64, f64)>,
     aligner_ramp: Option<usize>,
     aligner_start: Option<(f64, f64)>,
-    family: Option<&str>,
+    family: Option<PathBuf>,
     start: Option<&str>,
     v_ref: Option<f64>,
     v_ramp: Option<(f64, f64)>,
-    noise: f64,
+    noise: Option<f64>,
     seed: u64,
     push: Option<(f64, f64, f64)>,
     step_down: Option<(f64, f64)>,
-    sample_dt: f64,
+    sample_dt: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let run = strider_walk::RunOptions::default();
+    let k = WalkKwargs {
+        biped,
+        mode,
+        controller,
+        steps,
+        params,
+        aligner,
+        aligner_ramp,
+        aligner_start,
+        family,
+        start,
+        v_ref,
+        v_ramp,
+        noise: noise.unwrap_or(run.disturbances.noise),
+        seed,
+        push,
+        step_down,
+        sample_dt: sample_dt.unwrap_or(run.simulation.sample_dt),
+    };
+    to_py(py, &k.spec()?)
+}
+
+/// Walks the biped from a spec (a dict as :func:`_walk_spec` returns; missing fields take
+/// the defaults) and returns the report as a dict; :func:`strider.biped_walk` wraps it.
+#[pyfunction(name = "_biped_walk")]
+#[pyo3(signature = (spec, *, record=false))]
+fn biped_walk_raw<'py>(
+    py: Python<'py>,
+    spec: &Bound<'py, PyAny>,
     record: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut b = match biped {
-        Some(b) => b.b.clone(),
-        None => RsBiped::new(strider_biped::BipedConfig::default()).map_err(errors::biped)?,
-    };
+    let spec: WalkSpec = from_py("spec", spec)?;
+    let (steps, dt) = (spec.run.steps, spec.run.simulation.sample_dt);
     if steps > MAX_BIPED_STEPS {
         return Err(invalid(format!(
-            "steps = {steps}; accepted: at most {MAX_BIPED_STEPS} (the per-step table is kept in memory)"
+            "run.steps = {steps}; accepted: at most {MAX_BIPED_STEPS} (the per-step table is kept in memory)"
         )));
     }
-    // Infinity is accepted: no samples (what a walk without output needs).
-    if sample_dt.is_nan() || sample_dt <= 0.0 {
-        return Err(invalid(format!("sample_dt = {sample_dt}; accepted: > 0 s")));
-    }
-    if record && (steps as f64) * 3.0 / sample_dt > crate::biped::MAX_RECORD as f64 {
+    // A step lasts at most run.max_step_time; bound the samples kept before walking.
+    let most = steps as f64 * spec.run.max_step_time / dt;
+    if record && most > crate::biped::MAX_RECORD as f64 {
         return Err(invalid(format!(
-            "record: about {:.0} samples ({steps} steps of up to 3 s at {sample_dt} s); accepted: at most {}",
-            steps as f64 * 3.0 / sample_dt,
+            "record: up to {most:.0} samples ({steps} steps of up to {} s every {dt} s); accepted: at most {}",
+            spec.run.max_step_time,
             crate::biped::MAX_RECORD
         )));
     }
-    let mut p = params_for(mode, params)?;
-    let lqr_on = controller == "lqr";
-    if !lqr_on && (family.is_some() || start.is_some()) {
-        return Err(invalid("family= and start= are for controller=\"lqr\""));
-    }
-    let own_aligner = p.aligner;
-    if let Some(a) = aligner {
-        let (kp, kd) = finite_pair("aligner", a)?;
-        p.aligner = AlignerParams { kp, kd };
-    }
-    let mut options = WalkOptions {
-        steps,
-        sample_dt,
-        ..Default::default()
-    };
-    if let Some(n) = aligner_ramp {
-        let s = match aligner_start {
-            Some(a) => {
-                let (kp, kd) = finite_pair("aligner_start", a)?;
-                AlignerParams { kp, kd }
-            }
-            None if lqr_on => own_aligner,
-            None => AlignerParams {
-                kp: 500.0,
-                kd: 50.0,
-            },
-        };
-        options.aligner_ramp = Some(AlignerRamp {
-            steps: n,
-            kp: p.aligner.kp,
-            kd: p.aligner.kd,
-        });
-        p.aligner = s;
-    }
-    if let Some(v) = v_ref {
-        let s = p.speed.get_or_insert(SpeedControl::tuned(v));
-        s.v_ref = v;
-    }
-    if let Some(r) = v_ramp {
-        let (v0, v1) = finite_pair("v_ramp", r)?;
-        p.speed.get_or_insert(SpeedControl::tuned(v0));
-        options.v_ramp = Some((v0, v1));
-    }
-    options.placement = placement(controller)?;
-    if controller != "none" && p.mode == WalkMode::TwoD {
-        return Err(invalid(
-            "controller= places the feet sideways: it needs mode=\"3d\"",
-        ));
-    }
-    if !(noise.is_finite() && noise >= 0.0) {
-        return Err(invalid(format!(
-            "noise = {noise}; accepted: finite and >= 0 m/s"
-        )));
-    }
-    options.disturbances = Disturbances {
-        noise,
-        seed,
-        push: None,
-    };
-    if let Some((step, phase, dvy)) = push {
-        if !(step >= 0.0 && (0.0..=1.5).contains(&phase) && dvy.is_finite()) {
-            return Err(invalid(format!(
-                "push = {:?}; accepted: STEP >= 0, 0 <= PHASE <= 1.5, finite DVY",
-                (step, phase, dvy)
-            )));
-        }
-        options.disturbances.push = Some(Push {
-            step: step as usize,
-            phase,
-            delta_v: [0.0, dvy, 0.0],
-        });
-    }
-    let mut lqr = if lqr_on {
-        Some(lqr_walk(&b, &p, &options, family, start)?)
-    } else {
-        None
-    };
-    if let Some(sd) = step_down {
-        let (x, dz) = finite_pair("step_down", sd)?;
-        b.config.floor_shape = strider_contact::FloorShape::Step {
-            x,
-            before: 0.0,
-            after: dz,
-        };
-    }
     let mut samples = record.then(Recorder::default);
-    let result = {
-        let lqr = &mut lqr;
+    let report = {
         let samples = &mut samples;
         py.detach(|| {
-            let start = lqr
-                .as_ref()
-                .and_then(|l| l.start.as_ref().map(|(s, at)| (s, *at)));
-            let mut policy = lqr.as_ref().map(|l| l.policy.clone());
-            let r = walk_with(
-                &b,
-                &p,
-                &options,
-                start,
-                policy.as_mut().map(|p| p as &mut dyn StepPolicy),
-                |s| {
-                    if let Some(r) = samples.as_mut() {
-                        r.add(s);
-                    }
-                    ControlFlow::Continue(())
-                },
-            );
-            if let (Some(l), Some(pol)) = (lqr.as_mut(), policy) {
-                l.policy = pol;
-            }
-            r
+            run_walk(&spec, |s| {
+                if let Some(r) = samples.as_mut() {
+                    r.add(s);
+                }
+                std::ops::ControlFlow::Continue(())
+            })
         })
-        .map_err(errors::gait)?
+        .map_err(errors::walk)?
     };
-    let d = PyDict::new(py);
-    d.set_item(
-        "summary",
-        to_py(py, &summary_json(&p, &result, lqr.as_ref()))?,
-    )?;
-    d.set_item("steps", steps_table(py, &result)?)?;
-    d.set_item(
-        "fall",
-        result
-            .fell
-            .as_ref()
-            .map(|f| Fall::biped(f, Some(result.steps_taken))),
-    )?;
-    d.set_item("final_state", PyArray1::from_slice(py, &result.final_state))?;
-    d.set_item("touchdowns", to_py(py, &result.touchdowns)?)?;
-    if let Some(r) = samples {
-        d.set_item("samples", r.into_dict(py)?)?;
-    }
-    Ok(d)
+    report_dict(py, &spec, &report, samples)
 }
 
 /// The periodic 2D gait of the thesis' controller and its step-to-step Floquet multipliers,
@@ -431,7 +364,7 @@ fn biped_walk_raw<'py>(
 /// step-map integrations at ``rtol``, default 1e-9). Returns a dict: ``residual``,
 /// ``iterations``, ``step_time`` (s), ``multipliers`` (complex array, largest modulus
 /// first; -1 is the mirrored sideways translation), ``state`` (29: q then v at the state-1
-/// touchdown).
+/// touchdown) and ``json`` (the CLI's JSON).
 #[pyfunction]
 #[pyo3(signature = (*, biped=None, params=None, rtol=None))]
 fn periodic_gait<'py>(
@@ -440,99 +373,53 @@ fn periodic_gait<'py>(
     params: Option<&str>,
     rtol: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let rtol = rtol.unwrap_or(1e-9);
-    if !(rtol > 0.0 && rtol < 1e-3) {
-        return Err(invalid(format!("rtol = {rtol}; accepted: 0 < rtol < 1e-3")));
-    }
-    let mut b = match biped {
-        Some(b) => b.b.clone(),
-        None => RsBiped::new(strider_biped::BipedConfig::default()).map_err(errors::biped)?,
+    let d = PeriodicGaitSpec::default();
+    let spec = PeriodicGaitSpec {
+        model: biped.map_or(d.model.clone(), |b| b.b.config.clone()),
+        params: match params {
+            Some(text) => {
+                read_walk_config(WalkMode::TwoD, text, "params")
+                    .map_err(errors::walk)?
+                    .0
+            }
+            None => d.params,
+        },
+        rtol: rtol.unwrap_or(d.rtol),
+        ..d
     };
-    b.config.integrator.rtol = rtol;
-    b.config.integrator.atol = rtol * 1e-2;
-    let p = params_for("2d", params)?;
     let g = py
-        .detach(|| {
-            let guess = guess_from_walk(&b, &p, 20)?;
-            find_gait(&b, &p, &guess, &GaitOptions::default())
-        })
+        .detach(|| find_periodic_gait(&spec))
         .map_err(errors::gait)?;
-    let d = PyDict::new(py);
-    d.set_item("residual", g.residual)?;
-    d.set_item("iterations", g.iterations)?;
-    d.set_item("step_time", g.step_time)?;
+    let out = PyDict::new(py);
+    out.set_item("residual", g.residual)?;
+    out.set_item("iterations", g.iterations)?;
+    out.set_item("step_time", g.step_time)?;
     let m: Vec<numpy::Complex64> = g
         .multipliers
         .iter()
         .map(|z| numpy::Complex64::new(z[0], z[1]))
         .collect();
-    d.set_item("multipliers", PyArray1::from_vec(py, m))?;
-    d.set_item("state", PyArray1::from_slice(py, &g.state.y))?;
-    d.set_item(
-        "json",
-        to_py(
-            py,
-            &serde_json::json!({
-                "residual": g.residual,
-                "iterations": g.iterations,
-                "step_time": g.step_time,
-                "multipliers": g.multipliers,
-                "state": g.state.y,
-            }),
-        )?,
-    )?;
-    Ok(d)
+    out.set_item("multipliers", PyArray1::from_vec(py, m))?;
+    out.set_item("state", PyArray1::from_slice(py, &g.state.y))?;
+    out.set_item("json", to_py(py, &g.summary())?)?;
+    Ok(out)
 }
 
-/// The 3D gait family embedded in Strider (``data/family3d.json``; or ``family``, the JSON
-/// text ``strider biped gait --mode 3d --out`` writes): one periodic gait per aligner
-/// level, continued down to the aligner off, each with its step-to-step LQR. Returns a
-/// dict: ``levels`` (rows as in ``strider biped gait --mode 3d --json``: ``kp``, ``kd``,
-/// ``step_time``, ``residual``, ``open_loop_radius``, ``closed_loop_radius``,
-/// ``orbit_closed_loop_radius``, ``splay``), ``at``, ``rtol``, ``eps``, ``tol``,
-/// ``pieces``, and per gait ``open_loop`` / ``closed_loop`` multipliers (complex arrays),
-/// ``A``, ``B``, ``K`` and ``state``.
+/// The 3D gait family embedded in Strider (``data/family3d.json``; or ``family``, the path
+/// of a ``family.json`` that ``strider biped gait --mode 3d --out`` writes): one periodic
+/// gait per aligner level, continued down to the aligner off, each with its step-to-step
+/// LQR. Returns a dict: ``summary`` (``strider biped gait --mode 3d --json``: ``levels``
+/// with ``kp``, ``kd``, ``step_time``, ``residual``, ``open_loop_radius``,
+/// ``closed_loop_radius``, ``orbit_closed_loop_radius``, ``splay``; ``at``, ``rtol``,
+/// ``eps``, ``tol``, ``pieces``) and ``gaits``, per gait ``open_loop`` / ``closed_loop``
+/// multipliers (complex arrays), ``A``, ``B``, ``K``, ``x_star`` and ``state``.
 #[pyfunction]
 #[pyo3(signature = (family=None))]
-fn gait_family<'py>(py: Python<'py>, family: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
-    let f = match family {
-        None => GaitFamily::default_3d(),
-        Some(t) => GaitFamily::from_json(t),
-    }
-    .map_err(errors::gait)?;
-    let rows: Vec<serde_json::Value> = f
-        .gaits
-        .iter()
-        .enumerate()
-        .map(|(i, g)| {
-            serde_json::json!({
-                "kp": g.aligner.kp,
-                "kd": g.aligner.kd,
-                "step_time": g.step_time,
-                "residual": g.residual,
-                "open_loop_radius": g.open_loop_radius(),
-                "closed_loop_radius": g.closed_loop_radius(),
-                "orbit_closed_loop_radius": f.orbits.get(i).map(|o| o.closed_loop_radius()),
-                "splay": g.state.splay,
-            })
-        })
-        .collect();
+fn gait_family<'py>(py: Python<'py>, family: Option<PathBuf>) -> PyResult<Bound<'py, PyDict>> {
+    let source = family.map_or(FamilySource::Default, FamilySource::File);
+    let f: GaitFamily = source.load().map_err(errors::walk)?;
     let d = PyDict::new(py);
-    d.set_item(
-        "summary",
-        to_py(
-            py,
-            &serde_json::json!({
-                "mode": "3d",
-                "at": f.at,
-                "rtol": f.rtol,
-                "eps": f.eps,
-                "tol": f.tol,
-                "pieces": f.pieces,
-                "levels": rows,
-            }),
-        )?,
-    )?;
+    d.set_item("summary", to_py(py, &f.summary())?)?;
     let cplx = |v: &[[f64; 2]]| -> Vec<numpy::Complex64> {
         v.iter()
             .map(|z| numpy::Complex64::new(z[0], z[1]))

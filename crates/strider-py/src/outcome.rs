@@ -4,16 +4,17 @@ use pyo3::prelude::*;
 
 /// A fall: an outcome of a walk or a stride, not an error.
 ///
-/// `reason` is a stable snake_case tag for the simple walker (`hip_at_ground`,
+/// `reason` is a stable snake_case tag: for the simple walker `hip_at_ground`,
 /// `splay_limit`, `leg_pull`, `walking_backward`, `slip`, `impact_pull`, `no_impact`,
-/// `numerical`) and the library's sentence for the biped; `description` says it in words;
+/// `numerical`; for the biped `torso_low`, `integration_stopped`, `stalled`,
+/// `no_touchdown`, `torso_tilted`. `description` says it in words;
 /// `t` is the time of the fall (s; since the start of the step for a stride, of the walk or
 /// simulation otherwise); `step` the step it fell in (walks only); `x` the state then
 /// (simple walker only).
 #[pyclass(module = "strider._strider", frozen, get_all)]
 #[derive(Clone, Debug)]
 pub struct Fall {
-    /// Stable tag (simple walker) or sentence (biped).
+    /// Stable snake_case tag.
     pub reason: String,
     /// In words.
     pub description: String,
@@ -58,11 +59,23 @@ impl Fall {
         }
     }
 
-    /// A fall of the biped.
-    pub fn biped(f: &strider_biped::sim::Fall, step: Option<usize>) -> Self {
+    /// A fall of the biped: `reason` a stable tag of the library's [`FallReason`]
+    /// (`torso_low`, `integration_stopped`, `stalled`, `no_touchdown`, `torso_tilted`),
+    /// `description` its sentence (what the CLI's JSON says in `fell.reason`).
+    ///
+    /// [`FallReason`]: strider_biped::FallReason
+    pub fn biped(f: &strider_biped::FallReport, step: Option<usize>) -> Self {
+        use strider_biped::FallReason as R;
+        let tag = match f.reason {
+            R::TorsoLow { .. } => "torso_low",
+            R::IntegrationStopped(_) => "integration_stopped",
+            R::Stalled { .. } => "stalled",
+            R::NoTouchdown => "no_touchdown",
+            R::TorsoTilted { .. } => "torso_tilted",
+        };
         Fall {
-            reason: f.reason.clone(),
-            description: f.reason.clone(),
+            reason: tag.to_string(),
+            description: f.reason.to_string(),
             t: f.t,
             step,
             x: None,

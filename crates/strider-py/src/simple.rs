@@ -596,7 +596,7 @@ impl LimitCycle {
 
     /// The cycle as the CLI's JSON object (``strider simple cycle --json``), as a dict.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &cycle_json(&self.c))
+        to_py(py, &self.c)
     }
 
     fn __repr__(&self) -> String {
@@ -606,29 +606,6 @@ impl LimitCycle {
             c.u_star, c.x_star, c.step_time, c.speed, c.lambda
         )
     }
-}
-
-/// The cycle's JSON, field for field as `strider simple cycle --json` (crates/strider/src/simple.rs).
-fn cycle_json(c: &RsCycle) -> serde_json::Value {
-    serde_json::json!({
-        "x_star": c.x_star,
-        "u_star": c.u_star,
-        "step_time": c.step_time,
-        "step_length": c.step_length,
-        "step_width": c.step_width,
-        "speed": c.speed,
-        "pushoff_rate": c.pushoff_rate,
-        "energy_loss": c.energy_loss,
-        "energy": c.energy,
-        "min_leg_force": c.min_leg_force,
-        "max_leg_force": c.max_leg_force,
-        "midstance_splay_rate": c.midstance_splay_rate,
-        "A": RsCycle::rows(&c.a),
-        "B": RsCycle::rows(&c.b),
-        "eigenvalues": c.eig.iter().map(|&(r, i)| [r, i]).collect::<Vec<_>>(),
-        "lambda": [c.lambda.0, c.lambda.1],
-        "residual": c.residual,
-    })
 }
 
 // ------------------------------------------------------------------------------- designs
@@ -676,27 +653,11 @@ impl Design {
     }
     /// The design as the CLI's JSON object (``strider simple design --json``).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &design_json(&self.d))
+        to_py(py, &self.d)
     }
     fn __repr__(&self) -> String {
         format!("Design(method={:?}, K={:?})", self.d.method, self.d.k)
     }
-}
-
-/// Field for field as the CLI's `design_json` (crates/strider/src/control.rs).
-fn design_json(d: &RsDesign) -> serde_json::Value {
-    serde_json::json!({
-        "method": d.method,
-        "K": RsCycle::rows(&d.k),
-        "x_star": d.x_star,
-        "u_star": d.u_star,
-        "controllable_dim": d.controllable_dim,
-        "ctrb_singular_values": d.ctrb_singular_values,
-        "placed": d.placed,
-        "closed_loop_eigenvalues": d.closed_loop_eigenvalues,
-        "uncontrollable": d.uncontrollable,
-        "input_direction": d.input_direction,
-    })
 }
 
 /// Discrete LQR about ``cycle`` with weights ``q`` (state) and ``r`` (input), scalar times
@@ -938,7 +899,7 @@ pub struct WalkResult {
     design: Option<RsDesign>,
     rows: Vec<strider_control::StepInfo>,
     energy: Vec<f64>,
-    fell_json: Option<strider_control::FellInfo>,
+    outcome: strider_control::RunOutcome,
 }
 
 #[pymethods]
@@ -991,18 +952,13 @@ impl WalkResult {
             .map(|r| r.midstance.map_or(f64::NAN, |m| m[3]))
             .collect();
         // serde_json writes NaN as null, as the CLI does.
-        to_py(
-            py,
-            &serde_json::json!({
-                "steps_taken": self.steps_taken,
-                "fell": self.fell_json,
-                "final_state": self.final_state,
-                "time": self.time,
-                "midstance_splay_rate": mids,
-                "controller": self.controller,
-                "design": self.design.as_ref().map(design_json),
-            }),
-        )
+        let summary = strider_control::study::WalkSummary::of(
+            &self.outcome,
+            &mids,
+            &self.controller,
+            self.design.as_ref(),
+        );
+        to_py(py, &summary)
     }
 
     fn __repr__(&self) -> String {
@@ -1174,13 +1130,13 @@ fn walk(
             step: Some(f.step),
             x: Some(outcome.final_state.to_vec()),
         }),
-        fell_json: outcome.fell.clone(),
         final_state: outcome.final_state,
         time: outcome.time,
         controller: name,
         design,
         rows,
         energy,
+        outcome,
     })
 }
 

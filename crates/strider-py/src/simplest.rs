@@ -63,19 +63,7 @@ impl SimplestGait {
     }
     /// As ``strider simplest cycle --slope S --json``.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let g = &self.g;
-        to_py(
-            py,
-            &serde_json::json!({
-                "slope": self.slope,
-                "x_star": g.x_star,
-                "step_time": g.step_time,
-                "eigenvalues": g.eigenvalues.iter().map(|&(r, i)| [r, i]).collect::<Vec<_>>(),
-                "A": g.a,
-                "residual": g.residual,
-                "state_order": ["theta", "theta_dot", "phi", "phi_dot"],
-            }),
-        )
+        to_py(py, &self.g.report(self.slope))
     }
     fn __repr__(&self) -> String {
         format!(

@@ -60,6 +60,9 @@ impl Default for CycleOptions {
 }
 
 /// A limit cycle with the quantities a user asks of it. Angles in rad, SI units.
+///
+/// Serialised as the JSON of `strider simple cycle --json` (and the Python binding's
+/// `LimitCycle.to_dict`): `A`, `B` as lists of rows, `eigenvalues` as `[re, im]` pairs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct LimitCycle {
     /// `x*`: the state just after impact, `(u1, phi_hip_dot, u2, phi_splay_dot)`.
@@ -87,13 +90,13 @@ pub struct LimitCycle {
     /// `phi_splay_dot` at mid-stance (rad/s): zero on a symmetric cycle.
     pub midstance_splay_rate: f64,
     /// `A = dS/dx` at the cycle (exact).
-    #[serde(serialize_with = "ser_mat")]
+    #[serde(rename = "A", serialize_with = "ser_mat")]
     pub a: SMatrix<f64, 4, 4>,
     /// `B = dS/du` at the cycle (exact).
-    #[serde(serialize_with = "ser_mat")]
+    #[serde(rename = "B", serialize_with = "ser_mat")]
     pub b: SMatrix<f64, 4, 2>,
     /// Eigenvalues of `A`, `(re, im)`, by decreasing modulus.
-    #[serde(skip)]
+    #[serde(rename = "eigenvalues", serialize_with = "ser_pairs")]
     pub eig: [(f64, f64); 4],
     /// The eigenvalue that is neither the two structural zeros nor the energy's 1: it
     /// decides the open-loop stability of the cycle.
@@ -115,6 +118,16 @@ pub fn ser_mat<S: serde::Serializer, const R: usize, const C: usize>(
     for i in 0..R {
         let row: Vec<f64> = (0..C).map(|j| m[(i, j)]).collect();
         seq.serialize_element(&row)?;
+    }
+    seq.end()
+}
+
+/// Serializes complex numbers `(re, im)` as `[re, im]` pairs.
+pub fn ser_pairs<S: serde::Serializer>(v: &[(f64, f64)], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(v.len()))?;
+    for &(re, im) in v {
+        seq.serialize_element(&[re, im])?;
     }
     seq.end()
 }

@@ -274,6 +274,49 @@ pub struct SimplestGait {
     pub iterations: usize,
 }
 
+impl SimplestGait {
+    /// The gait on `slope` as `strider simplest cycle --json` prints it (and the Python
+    /// binding's `SimplestGait.to_dict` returns).
+    pub fn report(&self, slope: f64) -> SimplestGaitReport<'_> {
+        SimplestGaitReport {
+            slope,
+            x_star: self.x_star,
+            step_time: self.step_time,
+            eigenvalues: &self.eigenvalues,
+            a: &self.a,
+            residual: self.residual,
+            state_order: ["theta", "theta_dot", "phi", "phi_dot"],
+        }
+    }
+}
+
+/// See [`SimplestGait::report`]: the gait with its slope and the names of the state's
+/// entries; `A` row-major, eigenvalues as `[re, im]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SimplestGaitReport<'a> {
+    /// The slope gamma (rad).
+    pub slope: f64,
+    /// The fixed point.
+    pub x_star: [f64; 4],
+    /// Step period (dimensionless).
+    pub step_time: f64,
+    /// Eigenvalues of `A`.
+    pub eigenvalues: &'a [(f64, f64)],
+    /// The stride map's Jacobian.
+    #[serde(rename = "A")]
+    pub a: &'a [[f64; 4]; 4],
+    /// `max_i |S(x*)_i - x*_i|`.
+    pub residual: f64,
+    /// What the state's entries are.
+    pub state_order: [&'static str; 4],
+}
+
+/// The integration options of the published check: the stride to `rtol = 1e-12`,
+/// `atol = 1e-14` (the gait agrees with Garcia et al.'s to 1e-10 at these).
+pub fn gait_options() -> StrideOptions {
+    StrideOptions::with_tolerances(1e-12, 1e-14)
+}
+
 /// Finds a period-one gait of `walker` by Newton on `S(x) - x` over all four components,
 /// from `guess` or, if `None`, from [`SimplestWalker::default_guess`] (the stable
 /// long-period gait).

@@ -2,7 +2,7 @@
 
 use clap::Subcommand;
 
-use crate::output::{complex_pairs, print_json};
+use crate::output::{print_json, sorted};
 
 /// Subcommands for the simplest walking model.
 #[derive(Subcommand, Debug)]
@@ -23,18 +23,9 @@ pub fn run(cmd: SimplestCommand) -> anyhow::Result<()> {
     match cmd {
         SimplestCommand::Cycle { slope, json } => {
             let w = strider_simplest::SimplestWalker::new(slope)?;
-            let opts = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
-            let g = strider_simplest::find_gait(&w, None, &opts)?;
+            let g = strider_simplest::find_gait(&w, None, &strider_simplest::gait_options())?;
             if json {
-                print_json(&serde_json::json!({
-                    "slope": slope,
-                    "x_star": g.x_star,
-                    "step_time": g.step_time,
-                    "eigenvalues": complex_pairs(&g.eigenvalues),
-                    "A": g.a,
-                    "residual": g.residual,
-                    "state_order": ["theta", "theta_dot", "phi", "phi_dot"],
-                }))?;
+                print_json(&sorted(&g.report(slope))?)?;
             } else {
                 println!("simplest walker, slope gamma = {slope}");
                 println!(
