@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -56,7 +56,14 @@ def walk_spec(**kwargs) -> dict:
     return _strider._walk_spec(**kwargs)
 
 
-def biped_walk(spec: Optional[dict] = None, *, as_frame: bool = False, record: bool = False, **kwargs) -> BipedWalk:
+def biped_walk(
+    spec: Optional[dict] = None,
+    *,
+    as_frame: bool = False,
+    record: bool = False,
+    policy: Optional[Callable[[Any], None]] = None,
+    **kwargs,
+) -> BipedWalk:
     """Walks the 8-DOF biped: the keyword arguments are ``strider biped walk``'s flags.
 
     ``biped`` (a :class:`strider.Biped`, default the model note's), ``mode`` ("2d": the
@@ -74,6 +81,17 @@ def biped_walk(spec: Optional[dict] = None, *, as_frame: bool = False, record: b
     :func:`walk_spec` returns (missing fields take the defaults), instead of the keywords.
     ``record``: keep the trajectory in ``samples``.
 
+    ``policy``: closed-loop control from Python on top of the thesis' four-state
+    controller: a callable ``f(ctx)`` called at the start of every step (the push start
+    and every touchdown), and also at the mid-stance pass if ``f.decides_at_pass`` is true
+    and at ``f.decision_times`` (s after each touchdown, increasing), with a
+    :class:`strider.WalkContext` ``ctx``: the time, ``q``, ``v``, the controller's state
+    (``phase`` 1..4, ``stance``, ``footfall``), the floor forces; setting
+    ``ctx.splay_setpoints`` places the feet sideways, setting ``ctx.params`` (a changed
+    ``WalkParams`` dict) changes gains, angles, the aligner or ``v_ref`` from then on. The
+    walk needs the rule-free placement (``controller="none"``); it holds the GIL. An
+    exception in ``f`` ends the walk at the next sample and is re-raised.
+
     With the same inputs ``summary`` equals the CLI's JSON bit for bit (both are the
     library's ``run_walk``). A fall is an outcome (``fall``), never an exception; bad input
     raises :class:`strider.errors.InvalidInput`.
@@ -82,7 +100,7 @@ def biped_walk(spec: Optional[dict] = None, *, as_frame: bool = False, record: b
         spec = _strider._walk_spec(**kwargs)
     elif kwargs:
         raise TypeError(f"give spec= or keyword arguments, not both (got {sorted(kwargs)})")
-    raw = _strider._biped_walk(spec, record=record)
+    raw = _strider._biped_walk(spec, record=record, policy=policy)
     steps = raw["steps"]
     if as_frame:
         import pandas as pd  # optional dependency

@@ -410,7 +410,7 @@ pub struct Simulation {
     held: Option<([f64; 8], f64)>,
 }
 
-fn forces_world(feet: &[strider_biped::FootReport; 2]) -> [[f64; 3]; 2] {
+pub fn forces_world(feet: &[strider_biped::FootReport; 2]) -> [[f64; 3]; 2] {
     feet.map(|f| {
         let v: Vector3<f64> = f.force.force();
         [v.x, v.y, v.z]

@@ -14,14 +14,15 @@ use pyo3::types::PyDict;
 use strider_biped::AlignerParams;
 use strider_gait::{find_periodic_gait, PeriodicGaitSpec};
 use strider_walk::{
-    read_walk_config, run_walk, ControllerName, FamilySource, FootPlacement, GaitFamily, Start,
-    StartKind, TorsoPush, WalkMode, WalkReport, WalkResult, WalkSpec,
+    read_walk_config, run_walk, run_walk_with_policy, ControllerName, FamilySource, FootPlacement,
+    GaitFamily, Start, StartKind, TorsoPush, WalkMode, WalkReport, WalkResult, WalkSpec,
 };
 
 use crate::arrays::{from_py, to_py};
 use crate::biped::{Biped, Recorder};
 use crate::errors::{self, invalid};
 use crate::outcome::Fall;
+use crate::policy::PyPolicy;
 
 /// Largest number of steps of one biped walk (its table is kept in memory).
 pub const MAX_BIPED_STEPS: usize = 100_000;
@@ -320,12 +321,15 @@ fn walk_spec<'py>(
 
 /// Walks the biped from a spec (a dict as :func:`_walk_spec` returns; missing fields take
 /// the defaults) and returns the report as a dict; :func:`strider.biped_walk` wraps it.
+/// ``policy``: a Python callable ``f(ctx)`` deciding at every step (see
+/// :class:`WalkContext`); the walk then runs with the GIL held.
 #[pyfunction(name = "_biped_walk")]
-#[pyo3(signature = (spec, *, record=false))]
+#[pyo3(signature = (spec, *, record=false, policy=None))]
 fn biped_walk_raw<'py>(
     py: Python<'py>,
     spec: &Bound<'py, PyAny>,
     record: bool,
+    policy: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let spec: WalkSpec = from_py("spec", spec)?;
     let (steps, dt) = (spec.run.steps, spec.run.simulation.sample_dt);
@@ -344,17 +348,38 @@ fn biped_walk_raw<'py>(
         )));
     }
     let mut samples = record.then(Recorder::default);
-    let report = {
-        let samples = &mut samples;
-        py.detach(|| {
-            run_walk(&spec, |s| {
+    let report = match policy {
+        None => {
+            let samples = &mut samples;
+            py.detach(|| {
+                run_walk(&spec, |s| {
+                    if let Some(r) = samples.as_mut() {
+                        r.add(s);
+                    }
+                    std::ops::ControlFlow::Continue(())
+                })
+            })
+            .map_err(errors::walk)?
+        }
+        Some(f) => {
+            // An exception in the policy ends the walk at the next sample.
+            let stop = std::cell::Cell::new(false);
+            let mut pol = PyPolicy::new(f, &stop)?;
+            let r = run_walk_with_policy(&spec, &mut pol, |s| {
                 if let Some(r) = samples.as_mut() {
                     r.add(s);
                 }
-                std::ops::ControlFlow::Continue(())
-            })
-        })
-        .map_err(errors::walk)?
+                if stop.get() {
+                    std::ops::ControlFlow::Break(())
+                } else {
+                    std::ops::ControlFlow::Continue(())
+                }
+            });
+            if let Some(e) = pol.error.take() {
+                return Err(e);
+            }
+            r.map_err(errors::walk)?
+        }
     };
     report_dict(py, &spec, &report, samples)
 }

@@ -13,6 +13,7 @@ mod biped;
 mod errors;
 mod gait;
 mod outcome;
+mod policy;
 mod simple;
 mod simplest;
 
@@ -23,5 +24,6 @@ fn _strider(m: &Bound<'_, PyModule>) -> PyResult<()> {
     simplest::register(m)?;
     biped::register(m)?;
     gait::register(m)?;
+    m.add_class::<policy::WalkContext>()?;
     Ok(())
 }

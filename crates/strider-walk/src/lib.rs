@@ -47,6 +47,7 @@ pub use runner::{
 };
 pub use section::{GaitState, Section, SectionEvent};
 pub use spec::{
-    demo_walks, read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource,
-    FootPlacement, LqrRun, Start, StartKind, StepLqrTable, WalkOverview, WalkReport, WalkSpec,
+    demo_walks, read_walk_config, run_walk, run_walk_with_policy, walk_config_toml, ControllerName,
+    FamilySource, FootPlacement, LqrRun, Start, StartKind, StepLqrTable, WalkOverview, WalkReport,
+    WalkSpec,
 };

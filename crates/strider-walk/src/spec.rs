@@ -19,7 +19,7 @@ use strider_biped::{AlignerParams, Biped, BipedConfig, FallReport};
 use crate::lqr::{GaitFamily, LqrPolicy};
 use crate::params::{SpeedControl, WalkMode, WalkParams};
 use crate::placement::Placement;
-use crate::policy::PlacementHook;
+use crate::policy::{PlacementHook, StepPolicy};
 use crate::runner::{walk_with, AlignerRamp, GaitSummary, RunOptions, WalkResult};
 use crate::section::{GaitState, SectionEvent};
 use crate::WalkError;
@@ -434,6 +434,45 @@ where
         summary: WalkOverview::of(&result, spec.params.mode, lqr.as_ref()),
         result,
         lqr,
+        params: spec.params,
+    })
+}
+
+/// [`run_walk`] with the feet placed (and the controller's setpoints and parameters
+/// revised) by a step-to-step controller of the caller's own, e.g. one written in Python:
+/// `policy` is called at the start of every step and at the times it asks for. The spec's
+/// placement must be the rule `fixed` (no rule of its own) and its start the push start or
+/// a given state.
+pub fn run_walk_with_policy<O>(
+    spec: &WalkSpec,
+    policy: &mut dyn StepPolicy,
+    observer: O,
+) -> Result<WalkReport, WalkError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    spec.validate()?;
+    if spec.placement != FootPlacement::default() {
+        return Err(WalkError::Params(
+            "a walk under a step policy of its own: placement must be the rule fixed (the policy places the feet)".into(),
+        ));
+    }
+    let start = match &spec.start {
+        Start::State { state, at } => Some((&**state, *at)),
+        Start::Auto | Start::Push => None,
+        Start::FamilyGait => {
+            return Err(WalkError::Params(
+                "start = family_gait: needs the LQR foot placement (its family)".into(),
+            ))
+        }
+    };
+    let biped = Biped::new(spec.model.clone())?;
+    let hook = PlacementHook::Policy(policy);
+    let result = walk_with(&biped, &spec.params, &spec.run, start, hook, observer)?;
+    Ok(WalkReport {
+        summary: WalkOverview::of(&result, spec.params.mode, None),
+        result,
+        lqr: None,
         params: spec.params,
     })
 }
