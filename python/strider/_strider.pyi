@@ -360,3 +360,9 @@ class WalkContext:
     params: Dict[str, Any]
 def periodic_gait(*, biped: Optional[Biped] = None, params: Optional[str] = None, rtol: Optional[float] = None) -> Dict[str, Any]: ...
 def gait_family(family: Optional[Union[str, "os.PathLike[str]"]] = None) -> Dict[str, Any]: ...
+def compute_gait_family(
+    spec: Optional[Dict[str, Any]] = None,
+    *,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    progress: Optional[Callable[[str, float], None]] = None,
+) -> Dict[str, Any]: ...

@@ -4,6 +4,7 @@ import ast
 import pathlib
 
 import numpy as np
+import pytest
 
 import strider
 from strider import _strider
@@ -54,3 +55,20 @@ def test_embedded_gait_family():
         assert A.shape[0] == A.shape[1] == B.shape[0] and K.shape == (B.shape[1], A.shape[0])
     # Without the aligner the open-loop gait is unstable (thesis: 3D needs foot placement).
     assert levels[-1]["open_loop_radius"] > 1.0
+
+
+def test_compute_a_one_level_gait_family_and_walk_with_it(tmp_path):
+    # One level (the thesis' 3D aligner, stable with fixed splays), one decision a step:
+    # the periodic gait, its step-to-step LQR, written where the walk reads it.
+    seen = []
+    out = tmp_path / "family.json"
+    spec = {"levels": [{"kp": 100.0, "kd": 13.0}], "pieces": 1, "rtol": 1e-6}
+    summary = strider.compute_gait_family(spec, out=out, progress=lambda kind, kp: seen.append((kind, kp)))
+    assert seen == [("gait", 100.0)]
+    (level,) = summary["levels"]
+    assert level["residual"] < 1e-6 and level["closed_loop_radius"] < 1.0
+    assert strider.gait_family(out)["summary"] == summary
+    walk = strider.biped_walk(mode="3d", controller="lqr", family=out, steps=3)
+    assert walk.fall is None and walk.summary["start"] == "gait" and walk.summary["decisions"] == 3
+    with pytest.raises(strider.InvalidInput, match="pieces"):
+        strider.compute_gait_family({"pieces": 0})

@@ -32,6 +32,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(walk_spec, m)?)?;
     m.add_function(wrap_pyfunction!(periodic_gait, m)?)?;
     m.add_function(wrap_pyfunction!(gait_family, m)?)?;
+    m.add_function(wrap_pyfunction!(compute_gait_family, m)?)?;
     Ok(())
 }
 
@@ -467,4 +468,56 @@ fn gait_family<'py>(py: Python<'py>, family: Option<PathBuf>) -> PyResult<Bound<
     }
     d.set_item("gaits", gaits)?;
     Ok(d)
+}
+
+/// Computes a 3D gait family, as ``strider biped gait --mode 3d --out DIR``: the periodic
+/// gait at each aligner level by continuation, its step-to-step LQR and, with ``pieces >
+/// 1``, its orbit's periodic LQR (minutes per level). ``spec``: the library's
+/// ``FamilySpec`` as a dict (``model``, ``params``, ``levels`` [{``kp``, ``kd``}, ...],
+/// ``at``, ``rtol``, ``eps``, ``tol``, ``weights``, ``guess_steps``, ``pieces``,
+/// ``orbit_weights``, ``orbit_splay_range``; missing keys take the defaults, which are
+/// those of the embedded family); ``out``: a path to write ``family.json`` to (what
+/// ``biped_walk(controller="lqr", family=out)`` and :func:`gait_family` read);
+/// ``progress``: a callable ``f(kind, kp)`` called after each gait (``"gait"``) and orbit
+/// (``"orbit"``); an exception there is re-raised when the computation ends. Returns the
+/// summary (as :func:`gait_family`'s ``summary``). The GIL is held (for ``progress``).
+#[pyfunction]
+#[pyo3(signature = (spec=None, *, out=None, progress=None))]
+fn compute_gait_family<'py>(
+    py: Python<'py>,
+    spec: Option<&Bound<'py, PyAny>>,
+    out: Option<PathBuf>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let spec: strider_gait::FamilySpec = match spec {
+        Some(d) => from_py("spec", d)?,
+        None => strider_gait::FamilySpec::default(),
+    };
+    spec.validate().map_err(errors::gait)?;
+    let mut error: Option<PyErr> = None;
+    let family = strider_gait::compute_family(&spec, |p| {
+        let Some(f) = progress else { return };
+        if error.is_some() {
+            return;
+        }
+        let (kind, kp) = match p {
+            strider_gait::FamilyProgress::Gait(g) => ("gait", g.aligner.kp),
+            strider_gait::FamilyProgress::Orbit(o) => ("orbit", o.aligner.kp),
+        };
+        if let Err(e) = f.call1((kind, kp)) {
+            error = Some(e);
+        }
+    })
+    .map_err(errors::gait)?;
+    if let Some(e) = error {
+        return Err(e);
+    }
+    if let Some(path) = out {
+        let mut text =
+            serde_json::to_string(&family).map_err(|e| errors::failure(e.to_string()))?;
+        text.push('\n');
+        std::fs::write(&path, text)
+            .map_err(|e| errors::failure(format!("writing {}: {e}", path.display())))?;
+    }
+    to_py(py, &family.summary())
 }
