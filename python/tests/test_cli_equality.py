@@ -205,7 +205,7 @@ def test_biped_walk_spec_replays_the_walk():
     same(a.summary, b.summary)
     assert a.spec == spec
     # An edited spec is walked as edited: a tighter tolerance changes the integrator's work.
-    spec["run"]["simulation"]["rtol"] = 1e-7
+    spec["run"]["simulation"]["rtol"] = 3e-7  # (at or below 1e-7 "auto" picks Radau5)
     c = strider.biped_walk(spec=spec)
     assert c.summary["integrator"]["steps"] > a.summary["integrator"]["steps"]
     assert abs(c.summary["step_time"] - a.summary["step_time"]) < 1e-3

@@ -961,8 +961,9 @@ pub struct DemoSpec {
     pub survival_seed: u64,
     /// Steps of the animated walk (the linear symmetry rule, pushed).
     pub animation_steps: usize,
-    /// Time between animation frames (s).
-    pub frame_dt: f64,
+    /// Trajectory sample interval of the animated walk (s); the viewer decimates it to
+    /// its display rate.
+    pub animation_sample_dt: f64,
 }
 
 impl Default for DemoSpec {
@@ -990,25 +991,20 @@ impl Default for DemoSpec {
             survival_steps: 60,
             survival_seed: 1,
             animation_steps: 12,
-            // 12.5 frames per second keeps the GIF quick to encode.
-            frame_dt: 0.08,
+            animation_sample_dt: 0.01,
         }
     }
 }
 
-/// One frame of the demo's animated walk: the walker's points in the world (m).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct AnimationFrame {
-    /// Time (s).
-    pub t: f64,
-    /// The hip.
-    pub hip: [f64; 3],
-    /// The stance foot.
-    pub stance_foot: [f64; 3],
-    /// The swing foot (the massless leg at its placement angles through the step).
-    pub swing_foot: [f64; 3],
-    /// The footprints so far.
-    pub footprints: Vec<[f64; 3]>,
+/// A controlled walk as it was observed: every step and the trajectory samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordedWalk {
+    /// Its completed steps.
+    pub steps: Vec<StepInfo>,
+    /// Its trajectory `(t, hip in the world, stance state)`.
+    pub samples: Vec<(f64, [f64; 3], [f64; 4])>,
+    /// How it ended.
+    pub outcome: RunOutcome,
 }
 
 /// The open-loop walk of the demo.
@@ -1039,8 +1035,8 @@ pub struct DemoStudy {
     pub traces: Vec<Trace>,
     /// The animated walk's controller.
     pub animated: String,
-    /// Its frames.
-    pub frames: Vec<AnimationFrame>,
+    /// The animated walk: the linear symmetry rule, pushed.
+    pub animation: RecordedWalk,
     /// The pole and LQR designs.
     pub designs: Vec<Design>,
     /// The spectral radius along the family.
@@ -1110,13 +1106,13 @@ pub fn demo_study(
         .map(|(ct, _)| ct)
         .find(|ct| ct.name() == "symmetry-linear")
         .ok_or_else(|| ControlError::Design("no symmetry-linear controller".into()))?;
-    let frames = animation(
+    let animation = recorded_walk(
         &w,
         &c,
         linear,
         &push,
         spec.animation_steps.min(steps),
-        spec.frame_dt,
+        spec.animation_sample_dt,
     );
     let designs: Vec<Design> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
     let eigen = eigen_vs_speed(&w, u, &spec.eigen_hip_rates, &designs);
@@ -1150,7 +1146,7 @@ pub fn demo_study(
         push,
         traces,
         animated: linear.name(),
-        frames,
+        animation,
         designs,
         eigen,
         region,
@@ -1158,63 +1154,38 @@ pub fn demo_study(
     })
 }
 
-/// The frames of a controlled walk every `frame_dt` seconds: hip, stance foot, the swing
-/// foot at its placement angles (massless legs), the footprints so far.
-fn animation(
+/// A controlled walk from the cycle's fixed point, sampled every `sample_dt` seconds.
+fn recorded_walk(
     w: &SimpleWalker,
     c: &LimitCycle,
     ctrl: &AnyController,
     dist: &Disturbances,
     steps: usize,
-    frame_dt: f64,
-) -> Vec<AnimationFrame> {
-    let mut samples: Vec<(f64, [f64; 3])> = Vec::new();
-    let mut step_info: Vec<(f64, f64, [f64; 2], strider_simple::World)> = Vec::new();
-    let mut obs = |t: f64, hip: [f64; 3], _x: &[f64; 4]| samples.push((t, hip));
+    sample_dt: f64,
+) -> RecordedWalk {
+    let mut samples = Vec::new();
+    let mut step_infos = Vec::new();
+    let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| samples.push((t, hip, *x));
     let opts = SimOptions {
         nominal_step_time: c.step_time,
         ..Default::default()
     };
     let mut ctrl = ctrl.clone();
-    simulate(
+    let outcome = simulate(
         w,
         &c.x_star,
         steps,
         &mut ctrl,
         dist,
         &opts,
-        &mut |s| step_info.push((s.t_start, s.step_time, s.u, s.world)),
-        Some((frame_dt, &mut obs)),
+        &mut |s| step_infos.push(*s),
+        Some((sample_dt, &mut obs)),
     );
-    let l = w.leg_length;
-    let mut frames = Vec::new();
-    for &(t, hip) in &samples {
-        let Some(&(_, _, u, world)) = step_info
-            .iter()
-            .find(|(t0, dt, _, _)| t >= *t0 && t <= t0 + dt)
-        else {
-            continue;
-        };
-        // The swing leg sits at its placement angles u for the whole step (massless legs).
-        let side = if world.stance_left { 1.0 } else { -1.0 };
-        let e = [
-            u[1].cos() * u[0].sin(),
-            side * u[1].sin(),
-            u[1].cos() * u[0].cos(),
-        ];
-        frames.push(AnimationFrame {
-            t,
-            hip,
-            stance_foot: world.stance_foot,
-            swing_foot: std::array::from_fn(|i| hip[i] - l * e[i]),
-            footprints: step_info
-                .iter()
-                .filter(|s| s.0 <= t)
-                .map(|s| s.3.stance_foot)
-                .collect(),
-        });
+    RecordedWalk {
+        steps: step_infos,
+        samples,
+        outcome,
     }
-    frames
 }
 
 #[cfg(test)]

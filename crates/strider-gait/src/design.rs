@@ -4,7 +4,7 @@
 //! data types of [`strider_walk::lqr`], whose policies walk with them.
 
 use serde::{Deserialize, Serialize};
-use strider_biped::{AlignerParams, Biped, BipedConfig, SimulationOptions};
+use strider_biped::{AlignerParams, Biped, BipedConfig, MethodChoice, SimulationOptions};
 use strider_numerics::sorted_eigenvalues;
 use strider_walk::lqr::law::to_rows;
 use strider_walk::lqr::weights::default_orbit_splay;
@@ -166,6 +166,8 @@ pub struct FamilySpec {
     pub at: SectionEvent,
     /// Relative tolerance of the step-map integrations (`atol = rtol / 100`).
     pub rtol: f64,
+    /// The step-map integrations' method (default: chosen by `rtol`).
+    pub method: MethodChoice,
     /// Central-difference step of the Jacobians (map coordinates, rad for the splays).
     pub eps: f64,
     /// Newton's tolerance on the residual.
@@ -192,6 +194,7 @@ impl Default for FamilySpec {
             levels: default_levels(),
             at: o.gait.at,
             rtol: GaitFamily::DEFAULT_RTOL,
+            method: MethodChoice::Auto,
             eps: o.gait.eps,
             tol: o.gait.tol,
             weights: o.weights,
@@ -274,7 +277,10 @@ pub fn compute_family(
     mut progress: impl FnMut(FamilyProgress<'_>),
 ) -> Result<GaitFamily, GaitError> {
     spec.validate()?;
-    let simulation = SimulationOptions::default().with_rtol(spec.rtol);
+    let simulation = SimulationOptions {
+        method: spec.method,
+        ..SimulationOptions::default().with_rtol(spec.rtol)
+    };
     let biped = Biped::new(spec.model.clone())?;
     let mut opts = spec.options();
     opts.gait.simulation = simulation;
@@ -289,6 +295,7 @@ pub fn compute_family(
         levels: spec.levels.clone(),
         rtol: spec.rtol,
         atol: simulation.atol,
+        method: spec.method,
         eps: opts.gait.eps,
         tol: opts.gait.tol,
         at: opts.gait.at,

@@ -505,8 +505,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// How the simulation is integrated and sampled, a dict: ``method`` ("rodas4" |
-    /// "ros34pw2"), ``jacobian``, ``rtol``, ``atol``, ``max_step`` (s), ``sample_dt`` (s,
+    /// How the simulation is integrated and sampled, a dict: ``method`` ("auto": RODAS4,
+    /// or Radau5 at rtol <= 1e-7 | "rodas4" | "ros34pw2" | "radau5"), ``jacobian``,
+    /// ``rtol``, ``atol``, ``max_step`` (s), ``sample_dt`` (s,
     /// spacing of recorded samples), ``restart_with_h_next``. Assign a dict (missing keys
     /// take the defaults) to change it for the following integration.
     #[getter]
