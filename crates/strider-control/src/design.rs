@@ -28,13 +28,14 @@ pub struct Uncontrollable {
     pub why: String,
 }
 
-/// A state-feedback design `u = u* - K (x - x*)` about one cycle.
+/// A state-feedback design `u = u* - K (x - x*)` about one cycle. Serialised as the JSON
+/// of `strider simple design --json` (`K` as a list of rows).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Design {
     /// `"pole"` or `"lqr"`.
     pub method: String,
     /// The gain (2 x 4), rows = inputs.
-    #[serde(serialize_with = "strider_simple::cycle::ser_mat")]
+    #[serde(rename = "K", serialize_with = "strider_simple::cycle::ser_mat")]
     pub k: SMatrix<f64, 2, 4>,
     /// The cycle state it was designed about.
     pub x_star: [f64; 4],

@@ -15,8 +15,8 @@ use strider_simple::{
 use crate::controller::{AnyController, Controller, OpenLoop, StateFeedback, Symmetry};
 use crate::design::{design_lqr, design_poles, Design};
 use crate::sim::{
-    closed_loop_jacobian, simulate, spectral_radius_off_family, Disturbances, HipObserver,
-    RunOutcome, SimOptions, StepInfo,
+    closed_loop_jacobian, simulate, spectral_radius_off_family, Disturbances, FellInfo,
+    HipObserver, RunOutcome, SimOptions, StepInfo,
 };
 use crate::sweep::{self, NoiseCell, RangeCell, RegionCell, RegionSpec};
 use crate::{invalid, ControlError, SymmetryMode, DEFAULT_LINEAR_GAIN};
@@ -231,6 +231,60 @@ pub struct ControlledWalk {
     pub outcome: RunOutcome,
     /// The mid-stance splay rate of every step (rad/s; NaN where not measured).
     pub midstance_splay_rate: Vec<f64>,
+}
+
+impl ControlledWalk {
+    /// The walk's summary, as `strider simple walk --json` prints it.
+    pub fn summary(&self) -> WalkSummary<'_> {
+        WalkSummary::of(
+            &self.outcome,
+            &self.midstance_splay_rate,
+            &self.controller,
+            self.design.as_ref(),
+        )
+    }
+}
+
+/// A controlled walk in a few numbers: how it ended, the mid-stance splay rates, the
+/// controller and its design. What `strider simple walk --json` prints and the Python
+/// binding's `WalkResult.to_dict` returns (NaN rates serialise as null).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct WalkSummary<'a> {
+    /// Completed steps.
+    pub steps_taken: usize,
+    /// The fall, if it fell.
+    pub fell: Option<&'a FellInfo>,
+    /// State at the start of the next step (or at the fall).
+    pub final_state: [f64; 4],
+    /// Walk duration (s).
+    pub time: f64,
+    /// Mid-stance splay rate of every step (rad/s; NaN where not measured).
+    pub midstance_splay_rate: &'a [f64],
+    /// The controller's name.
+    pub controller: &'a str,
+    /// Its design, for a pole or LQR controller.
+    pub design: Option<&'a Design>,
+}
+
+impl<'a> WalkSummary<'a> {
+    /// The summary of a walk that ended as `outcome` (for walks run by [`simulate`] with
+    /// a controller of the caller's own, e.g. one written in Python).
+    pub fn of(
+        outcome: &'a RunOutcome,
+        midstance_splay_rate: &'a [f64],
+        controller: &'a str,
+        design: Option<&'a Design>,
+    ) -> Self {
+        WalkSummary {
+            steps_taken: outcome.steps_taken,
+            fell: outcome.fell.as_ref(),
+            final_state: outcome.final_state,
+            time: outcome.time,
+            midstance_splay_rate,
+            controller,
+            design,
+        }
+    }
 }
 
 /// The limit cycle `u`, `speed` of `walker` (validated), with the default options.

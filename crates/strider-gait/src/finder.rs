@@ -31,6 +31,36 @@ pub struct PeriodicGait {
     pub jacobian: DMatrix<f64>,
 }
 
+impl PeriodicGait {
+    /// The gait in a few numbers, as `strider biped gait --mode 2d --json` prints it (and
+    /// the Python binding returns): residual, iterations, step time, multipliers and the
+    /// state `[q; v]`.
+    pub fn summary(&self) -> PeriodicGaitSummary<'_> {
+        PeriodicGaitSummary {
+            residual: self.residual,
+            iterations: self.iterations,
+            step_time: self.step_time,
+            multipliers: &self.multipliers,
+            state: self.state.y.as_slice(),
+        }
+    }
+}
+
+/// See [`PeriodicGait::summary`].
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PeriodicGaitSummary<'a> {
+    /// `|mirror(P(x)) - x|_inf`.
+    pub residual: f64,
+    /// Newton iterations taken.
+    pub iterations: usize,
+    /// Step time (s).
+    pub step_time: f64,
+    /// Step-to-step Floquet multipliers `[re, im]`, largest modulus first.
+    pub multipliers: &'a [[f64; 2]],
+    /// `[q; v]` (29) at the state-1 touchdown.
+    pub state: &'a [f64],
+}
+
 /// Options of the gait finder.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GaitOptions {

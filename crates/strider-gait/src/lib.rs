@@ -19,7 +19,9 @@ pub mod orbit;
 pub mod step_map;
 
 pub use design::{compute_family, FamilyOptions, FamilyProgress, FamilySpec};
-pub use finder::{find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec};
+pub use finder::{
+    find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec, PeriodicGaitSummary,
+};
 pub use step_map::{StepMap, SubMapEnd, SubMapResult};
 
 /// Errors of gait analysis, typed where a caller may branch on them.

@@ -78,11 +78,6 @@ pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
 }
 
-/// `[re, im]` pairs for JSON.
-pub fn complex_pairs(ev: &[(f64, f64)]) -> Vec<[f64; 2]> {
-    ev.iter().map(|&(r, i)| [r, i]).collect()
-}
-
 /// A progress bar over `total` items (hidden when stderr is not a terminal, as
 /// indicatif does).
 pub fn bar(total: usize, msg: &str) -> ProgressBar {

@@ -11,7 +11,7 @@ use strider_control::study::{
     RegionReport, REGION_HALF_WIDTHS,
 };
 use strider_control::sweep::{sweep_stride_options, RegionSpec};
-use strider_control::{Design, Disturbances, Push};
+use strider_control::{Disturbances, Push};
 use strider_simple::{LimitCycle, SimpleWalker, SpeedSpec};
 use strider_view::{simple_fall, SimpleRecorder};
 
@@ -19,9 +19,7 @@ use crate::args::{
     parse_pair, parse_poles, parse_values, ControlArgs, CycleArgs, Pair, Poles, Values,
 };
 use crate::files::WalkFiles;
-use crate::output::{
-    bar, complex_pairs, follow, print_json, usage, write_json, write_text, Stages,
-};
+use crate::output::{bar, follow, print_json, sorted, usage, write_json, write_text, Stages};
 
 /// Subcommands for the very simple walker.
 #[derive(Subcommand, Debug)]
@@ -196,45 +194,6 @@ pub fn run(cmd: SimpleCommand) -> anyhow::Result<()> {
     }
 }
 
-/// The cycle as the JSON object other tools read.
-pub fn cycle_json(c: &LimitCycle) -> serde_json::Value {
-    serde_json::json!({
-        "x_star": c.x_star,
-        "u_star": c.u_star,
-        "step_time": c.step_time,
-        "step_length": c.step_length,
-        "step_width": c.step_width,
-        "speed": c.speed,
-        "pushoff_rate": c.pushoff_rate,
-        "energy_loss": c.energy_loss,
-        "energy": c.energy,
-        "min_leg_force": c.min_leg_force,
-        "max_leg_force": c.max_leg_force,
-        "midstance_splay_rate": c.midstance_splay_rate,
-        "A": LimitCycle::rows(&c.a),
-        "B": LimitCycle::rows(&c.b),
-        "eigenvalues": complex_pairs(&c.eig),
-        "lambda": [c.lambda.0, c.lambda.1],
-        "residual": c.residual,
-    })
-}
-
-/// The JSON of a design.
-pub fn design_json(d: &Design) -> serde_json::Value {
-    serde_json::json!({
-        "method": d.method,
-        "K": LimitCycle::rows(&d.k),
-        "x_star": d.x_star,
-        "u_star": d.u_star,
-        "controllable_dim": d.controllable_dim,
-        "ctrb_singular_values": d.ctrb_singular_values,
-        "placed": d.placed,
-        "closed_loop_eigenvalues": d.closed_loop_eigenvalues,
-        "uncontrollable": d.uncontrollable,
-        "input_direction": d.input_direction,
-    })
-}
-
 /// Prints a cycle as a short human-readable summary.
 pub fn print_cycle(c: &LimitCycle) {
     println!(
@@ -271,7 +230,7 @@ pub fn print_cycle(c: &LimitCycle) {
 fn run_cycle(cycle: &CycleArgs, json: bool) -> anyhow::Result<()> {
     let c = cycle_of(&cycle.walker(), cycle.u(), cycle.spec())?;
     if json {
-        print_json(&cycle_json(&c))?;
+        print_json(&sorted(&c)?)?;
     } else {
         print_cycle(&c);
     }
@@ -335,8 +294,8 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     if let (Some(d), Some(f)) = (&a.out, files) {
         write_json(
             &d.join("config.json"),
-            &serde_json::json!({"command": "simple walk", "args": a, "cycle": cycle_json(&w.cycle),
-                "design": w.design.as_ref().map(design_json)}),
+            &serde_json::json!({"command": "simple walk", "args": a, "cycle": w.cycle,
+                "design": w.design}),
         )?;
         f.finish().context("writing walk output")?;
     }
@@ -349,15 +308,7 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
 fn print_walk(a: &WalkArgs, w: &ControlledWalk) -> anyhow::Result<()> {
     let o = &w.outcome;
     if a.json {
-        return print_json(&serde_json::json!({
-            "steps_taken": o.steps_taken,
-            "fell": o.fell,
-            "final_state": o.final_state,
-            "time": o.time,
-            "midstance_splay_rate": w.midstance_splay_rate,
-            "controller": w.controller,
-            "design": w.design.as_ref().map(design_json),
-        }));
+        return print_json(&sorted(&w.summary())?);
     }
     println!(
         "walked {} of {} steps in {:.3} s ({} controller)",
@@ -440,7 +391,7 @@ fn family_row(
                 c.lambda.1,
                 c.residual
             ),
-            cycle_json(c),
+            serde_json::json!(c),
         ),
         Err(e) => {
             let (hd, v) = match spec {
@@ -474,7 +425,7 @@ fn run_design(a: &DesignArgs) -> anyhow::Result<()> {
     };
     let d = spec.design(&w, &c)?;
     if a.json {
-        return print_json(&design_json(&d));
+        return print_json(&sorted(&d)?);
     }
     println!(
         "{} design about x* = {:?}, u* = {:?}",
@@ -618,8 +569,7 @@ fn compare_json(r: &CompareReport) -> serde_json::Value {
             })
         })
         .collect();
-    serde_json::json!({"cycle": cycle_json(&r.cycle), "rows": rows,
-        "designs": r.designs.iter().map(design_json).collect::<Vec<_>>()})
+    serde_json::json!({"cycle": r.cycle, "rows": rows, "designs": r.designs})
 }
 
 /// The noise levels of the report's table, by value.

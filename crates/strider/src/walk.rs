@@ -486,13 +486,7 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     let g = strider_gait::find_periodic_gait(&spec)?;
     bar.finish_and_clear();
     if a.json {
-        return print_json(&serde_json::json!({
-            "residual": g.residual,
-            "iterations": g.iterations,
-            "step_time": g.step_time,
-            "multipliers": g.multipliers,
-            "state": g.state.y,
-        }));
+        return print_json(&sorted(&g.summary())?);
     }
     println!(
         "periodic 2D gait: step time {:.6} s, residual {:.2e} after {} Newton iterations",
