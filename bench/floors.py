@@ -64,6 +64,8 @@ def main():
     ap.add_argument("--limit", type=float, default=240.0)
     ap.add_argument("--only-slide-trend", action="store_true")
     ap.add_argument("--only-walks", action="store_true", help="only the walks' table")
+    ap.add_argument("--case", action="append", help="with --accuracy: only this scenario (repeatable)")
+    ap.add_argument("--no-walks", action="store_true", help="the scenarios and the slide trend")
     ap.add_argument("--accuracy", action="store_true",
                     help="only the tolerance sweep: CPU time per simulated second at equal error")
     a = ap.parse_args()
@@ -74,7 +76,8 @@ def main():
         return accuracy(a, d)
     if not a.only_walks:
         scenarios(a, d)
-    walks(a, d)
+    if not a.no_walks:
+        walks(a, d)
     if not a.only_walks:
         slide_trend(a, d)
 
@@ -170,19 +173,20 @@ def cpu_run(cmd, limit):
 
 
 SWEEP = [1e-4, 1e-5, 1e-6, 1e-7]
-REFERENCE = 1e-10
+REFERENCE = 1e-9
 TARGET = 1e-6  # the common error (max |dq| over the samples, m or rad) the floors are compared at
 
 
 def accuracy(a, d):
-    """Each scenario on each floor at rtol 1e-4 ... 1e-7 against the same floor's rtol 1e-10
+    """Each scenario on each floor at rtol 1e-4 ... 1e-7 against the same floor's rtol 1e-9
     run: the error (largest |dq| over the 1 ms samples) and the CPU seconds per simulated second, and
     the CPU time each floor needs for the error TARGET (log-log interpolation between the
     two sweep points around it)."""
-    print("| case | floor | rtol | max |Δq| vs own rtol 1e-10 run | CPU s / sim s | steps | RHS |")
+    print(f"| case | floor | rtol | max |Δq| vs own rtol {REFERENCE:g} run | CPU s / sim s | steps | RHS |")
     print("|---|---|---|---|---|---|---|")
     at_target = {}
-    for name, dur in SCENARIOS:
+    chosen = [c for c in SCENARIOS if not a.case or c[0] in a.case]
+    for name, dur in chosen:
         for floor in FLOORS:
             pts = []
             ref = None
@@ -212,7 +216,7 @@ def accuracy(a, d):
     print()
     print("| case | compliant | rigid | hybrid |")
     print("|---|---|---|---|")
-    for name, _ in SCENARIOS:
+    for name, _ in chosen:
         c = at_target[(name, "compliant")]
         cells = []
         for floor in FLOORS:
