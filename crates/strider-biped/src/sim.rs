@@ -4,8 +4,10 @@
 //! The discrete state ([`Mode`]) only changes at located events or between calls, so every
 //! integration segment is smooth apart from the floor's kinks, which are events too.
 //!
-//! Integration: RODAS4 with the analytic Jacobian ([`crate::jacobian`]) and the stage
-//! systems solved on the 14 velocities ([`crate::jacobian::ShiftedSolver`]). In walking the
+//! Integration: the options' method ([`MethodChoice`]: RODAS4, or Radau5 at
+//! tight tolerances, where RODAS4 loses its order on the stiff holds and contacts) with
+//! the analytic Jacobian ([`crate::jacobian`]) and the stage systems solved on the 14
+//! velocities ([`crate::jacobian::ShiftedSolver`], real and complex shifts). In walking the
 //! step size is set by accuracy, not stability: the stiff joint holds and knee locks
 //! (kp 1e4), the aligner and the stance foot's friction ring down after every controller
 //! event and are resolved to `atol` in the velocities. The W-method ROS34PW2 reuses its
@@ -16,7 +18,7 @@
 
 use std::ops::ControlFlow;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 pub use strider_stiff::Crossing;
 use strider_stiff::{integrate, IntegrationFailure, Method, Options, StiffSystem, Stop};
 
@@ -147,6 +149,21 @@ impl StiffSystem for BipedOde<'_> {
     fn solve_shifted(&mut self, b: &mut DVector<f64>) -> bool {
         match self.jw.as_deref() {
             Some(jw) => jw.solver.solve(b.as_mut_slice()),
+            None => false,
+        }
+    }
+
+    fn factor_shifted_complex(&mut self, c: Complex<f64>, jac: &DMatrix<f64>) -> Option<bool> {
+        // Radau5's complex block, the same structured elimination.
+        self.jw
+            .as_deref_mut()
+            .filter(|jw| jw.valid)
+            .map(|jw| jw.solver_complex.factor(c, jac))
+    }
+
+    fn solve_shifted_complex(&mut self, b: &mut [Complex<f64>]) -> bool {
+        match self.jw.as_deref() {
+            Some(jw) => jw.solver_complex.solve(b),
             None => false,
         }
     }
@@ -371,13 +388,55 @@ pub struct Sample {
     pub aligner_torque: nalgebra::Vector3<f64>,
 }
 
+/// The stiff integrator's method (`SimulationOptions::method`, CLI `--method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodChoice {
+    /// Chosen by the tolerance, as measured on the biped's scenarios and walks
+    /// (`docs/decisions.md`, "Stiff integration at tight tolerances"): RODAS4 for
+    /// `rtol` above [`MethodChoice::RADAU5_BELOW`], Radau5 at and below it.
+    #[default]
+    Auto,
+    /// RODAS4 (order 4, Jacobian at every step).
+    Rodas4,
+    /// The W-method ROS34PW2 (order 3, Jacobian reused across steps).
+    Ros34pw2,
+    /// Radau IIA (order 5, simplified Newton, Jacobian reused while Newton converges fast).
+    Radau5,
+}
+
+impl MethodChoice {
+    /// `Auto` picks Radau5 for `rtol` at or below this.
+    pub const RADAU5_BELOW: f64 = 1e-7;
+
+    /// The method used at relative tolerance `rtol`.
+    pub fn resolve(self, rtol: f64) -> Method {
+        match self {
+            MethodChoice::Auto if rtol <= Self::RADAU5_BELOW => Method::Radau5,
+            MethodChoice::Auto | MethodChoice::Rodas4 => Method::Rodas4,
+            MethodChoice::Ros34pw2 => Method::Ros34pw2,
+            MethodChoice::Radau5 => Method::Radau5,
+        }
+    }
+}
+
+impl From<Method> for MethodChoice {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::Rodas4 => MethodChoice::Rodas4,
+            Method::Ros34pw2 => MethodChoice::Ros34pw2,
+            Method::Radau5 => MethodChoice::Radau5,
+        }
+    }
+}
+
 /// How a biped is simulated: the integrator, its tolerances and the output sampling. One
 /// validated struct, apart from the model, so changing a tolerance rebuilds nothing.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationOptions {
-    /// The integration method (see the module docs for why RODAS4).
-    pub method: Method,
+    /// The integration method (default: chosen by `rtol`, see [`MethodChoice::Auto`]).
+    pub method: MethodChoice,
     /// How the integrator gets the Jacobian.
     pub jacobian: JacobianKind,
     /// Relative tolerance, `0 < rtol < 1`.
@@ -391,20 +450,23 @@ pub struct SimulationOptions {
     /// A segment after an event starts with the step size the integrator would have tried
     /// next (`true`) or with a fresh initial-step estimate.
     pub restart_with_h_next: bool,
+    /// Fixed-step integration with this step (s), for measuring a method's observed
+    /// order; `None` (the default): adaptive. The tolerances then only scale Radau5's
+    /// Newton test.
+    pub fixed_step: Option<f64>,
 }
 
 impl Default for SimulationOptions {
     fn default() -> Self {
         SimulationOptions {
-            // With the exact analytic Jacobian the classical method takes far fewer steps
-            // than the W-method (whose reused Jacobian goes stale at contact changes).
-            method: Method::Rodas4,
+            method: MethodChoice::Auto,
             jacobian: JacobianKind::Analytic,
             rtol: 1e-6,
             atol: 1e-8,
             max_step: 0.01,
             sample_dt: 1e-3,
             restart_with_h_next: true,
+            fixed_step: None,
         }
     }
 }
@@ -442,6 +504,11 @@ impl SimulationOptions {
         }
         if self.sample_dt.is_nan() || self.sample_dt <= 0.0 {
             return bad("sample_dt", self.sample_dt, "> 0 s (inf: no samples)");
+        }
+        if let Some(h) = self.fixed_step {
+            if !(h.is_finite() && h > 0.0 && h <= self.max_step) {
+                return bad("fixed_step", h, "finite, > 0 and <= max_step");
+            }
         }
         Ok(())
     }
@@ -497,10 +564,11 @@ pub enum SimEnd {
 /// The stiff integrator's options for `settings`.
 fn integrator_options(settings: &SimulationOptions) -> Options {
     Options {
-        method: settings.method,
+        method: settings.method.resolve(settings.rtol),
         rtol: settings.rtol,
         atol: settings.atol,
         max_step: settings.max_step,
+        fixed_step: settings.fixed_step,
         ..Options::default()
     }
 }
@@ -607,6 +675,12 @@ impl Simulation {
     /// The integration and sampling settings in use.
     pub fn options(&self) -> &SimulationOptions {
         &self.settings
+    }
+
+    /// The integration method in use (the options' [`MethodChoice`] resolved at their
+    /// `rtol`).
+    pub fn method(&self) -> Method {
+        self.options.method
     }
 
     /// Uses `settings` for the following segments (validated first).

@@ -7,8 +7,9 @@ use clap::{Args, Subcommand, ValueEnum};
 use strider_biped::export::Format;
 use strider_biped::scenarios::{run_scenario, Scenario, Summary};
 use strider_biped::{Biped, SimulationOptions, BODY_NAMES, JOINT_NAMES};
+use strider_view::BipedRecorder;
 
-use crate::args::ConfigArg;
+use crate::args::{ConfigArg, IntegrationArgs};
 use crate::files::maybe_trajectory;
 use crate::output::{print_json, usage, write_json, write_text};
 
@@ -76,6 +77,8 @@ pub enum ScenarioArg {
 pub struct SimulateArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// Which scenario.
     #[arg(long, value_enum)]
     scenario: ScenarioArg,
@@ -88,9 +91,6 @@ pub struct SimulateArgs {
     /// Spacing of the trajectory's rows (s).
     #[arg(long, default_value_t = SimulationOptions::default().sample_dt)]
     sample_dt: f64,
-    /// Integration tolerance: rtol, with atol = rtol / 100 (default: the library's).
-    #[arg(long)]
-    rtol: Option<f64>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -236,16 +236,16 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
     }
     let duration = a.duration.unwrap_or(scenario.default_duration());
     let mut settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
-    if let Some(rtol) = a.rtol {
-        settings = settings.with_rtol(rtol);
-    }
+    a.integration.apply(&mut settings);
     let config_text = biped.config.to_toml();
+    let mut view = a.out.as_ref().map(|_| BipedRecorder::new(&biped));
     let summary: Summary = maybe_trajectory(
         a.out.as_deref(),
-        |_| {},
+        |s| view.iter_mut().for_each(|v| v.sample(s)),
         |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
     )?;
-    if let Some(dir) = &a.out {
+    if let (Some(dir), Some(view)) = (&a.out, view) {
+        strider_view::write_biped_scenario(dir, view, &summary)?;
         write_json(&dir.join("summary.json"), &summary)?;
         write_text(&dir.join("config.toml"), &config_text)?;
     }
@@ -298,7 +298,7 @@ fn print_simulation(summary: &Summary, out: Option<&Path>) {
     }
     if let Some(dir) = out {
         println!(
-            "  wrote {}/{{trajectory.csv, summary.json, config.toml}}",
+            "  wrote {}/{{viewer.html, trajectory.csv, summary.json, config.toml}}",
             dir.display()
         );
     }
