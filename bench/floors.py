@@ -33,8 +33,10 @@ def run(cmd, limit):
 
 
 def tolerance(tight):
-    """The default tolerances, or 100x tighter ones (rtol 1e-8, atol 1e-10)."""
-    return ["--rtol", "1e-8"] if tight else []
+    """The default tolerances, or 100x tighter ones (rtol 1e-8, atol 1e-10); RODAS4 at both
+    (the method the tables in docs/biped.md were measured with; `auto` would switch to
+    Radau5 at rtol <= 1e-7)."""
+    return ["--method", "rodas4"] + (["--rtol", "1e-8"] if tight else [])
 
 
 def final_q(out_dir):
@@ -193,7 +195,8 @@ def accuracy(a, d):
             for rtol in [REFERENCE] + SWEEP:
                 od = os.path.join(d, f"acc_{name}_{floor}_{rtol:g}")
                 cmd = [a.strider, "biped", "simulate", "--scenario", name, "--duration", str(dur),
-                       "--floor", floor, "--rtol", str(rtol), "--out", od, "--json"]
+                       "--floor", floor, "--method", "rodas4", "--rtol", str(rtol),
+                       "--out", od, "--json"]
                 out, _, cpu = cpu_run(cmd, a.limit)
                 if out is None:
                     print(f"| {name} | {floor} | {rtol:g} | over the {a.limit:.0f} s limit | | | |")
