@@ -397,6 +397,13 @@ pub struct SimulationOptions {
     /// order; `None` (the default): adaptive. The tolerances then only scale Radau5's
     /// Newton test.
     pub fixed_step: Option<f64>,
+    /// The velocities' absolute tolerance as a multiple of `atol` (the positions' and
+    /// angles'), in `[1, 1e4]`; 1 (the default) weighs every component alike. A ratio
+    /// `s` is the time scale `atol / atol_v = 1/s` (s) over which a velocity error may act
+    /// before it is a position error of `atol`: `s = 1 / max_step` (100 at the default
+    /// 10 ms) asks no more of a velocity than its effect on the positions over one of the
+    /// longest steps.
+    pub velocity_atol_scale: f64,
 }
 
 impl Default for SimulationOptions {
@@ -410,6 +417,7 @@ impl Default for SimulationOptions {
             sample_dt: 1e-3,
             restart_with_h_next: true,
             fixed_step: None,
+            velocity_atol_scale: 1.0,
         }
     }
 }
@@ -447,6 +455,13 @@ impl SimulationOptions {
         }
         if self.sample_dt.is_nan() || self.sample_dt <= 0.0 {
             return bad("sample_dt", self.sample_dt, "> 0 s (inf: no samples)");
+        }
+        if !(1.0..=1e4).contains(&self.velocity_atol_scale) {
+            return bad(
+                "velocity_atol_scale",
+                self.velocity_atol_scale,
+                "in [1, 1e4] (a multiple of atol)",
+            );
         }
         if let Some(h) = self.fixed_step {
             if !(h.is_finite() && h > 0.0 && h <= self.max_step) {
@@ -509,6 +524,15 @@ fn integrator_options(settings: &SimulationOptions) -> Options {
         atol: settings.atol,
         max_step: settings.max_step,
         fixed_step: settings.fixed_step,
+        // Positions and angles first, then the velocities (`layout`'s y = [q; v]).
+        atol_vec: (settings.velocity_atol_scale != 1.0).then(|| {
+            (0..NY)
+                .map(|i| match i < NQ {
+                    true => settings.atol,
+                    false => settings.atol * settings.velocity_atol_scale,
+                })
+                .collect()
+        }),
         ..Options::default()
     }
 }

@@ -410,3 +410,46 @@ fn bad_states_are_errors_not_nan() {
     .unwrap();
     assert!(e.to_string().contains("exactly 15"), "{e}");
 }
+
+#[test]
+fn the_method_follows_the_tolerance_and_a_looser_velocity_atol_keeps_the_result() {
+    use strider_stiff::Method;
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let (q, v, mode) = biped.scenario(Scenario::Drop);
+    let run = |settings: SimulationOptions| {
+        let mut sim = Simulation::new(biped.clone(), &q, &v, mode, &settings).unwrap();
+        assert_eq!(sim.advance(0.6, go()).unwrap(), SimEnd::Reached);
+        (sim.method(), sim.y.clone())
+    };
+    let tight = SimulationOptions::default().with_rtol(1e-8);
+    let (loose_method, _) = run(SimulationOptions::default());
+    let (tight_method, y) = run(tight);
+    let (_, y_scaled) = run(SimulationOptions {
+        velocity_atol_scale: 100.0,
+        ..tight
+    });
+    // `auto`: RODAS4 at the default rtol 1e-6, Radau5 at 1e-8.
+    assert_eq!(
+        (loose_method, tight_method),
+        (Method::Rodas4, Method::Radau5)
+    );
+    // Velocities weighed by one longest step (10 ms): the state through the drop's
+    // impacts agrees with the evenly weighted run to the tolerance's order.
+    let dq = (0..NQ)
+        .map(|i| (y[i] - y_scaled[i]).abs())
+        .fold(0.0, f64::max);
+    let dv = (NQ..NQ + NV)
+        .map(|i| (y[i] - y_scaled[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(dq < 1e-7 && dv < 1e-5, "dq {dq:e}, dv {dv:e}");
+    for bad in [0.5, f64::NAN, 1e5] {
+        let e = SimulationOptions {
+            velocity_atol_scale: bad,
+            ..tight
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("velocity_atol_scale"), "{e}");
+    }
+}

@@ -343,6 +343,11 @@ pub struct IntegrationArgs {
     /// simulation options' (1e-6).
     #[arg(long)]
     pub rtol: Option<f64>,
+    /// The velocities' absolute tolerance as a multiple of the positions' (1 ..= 1e4);
+    /// default 1. 100 weighs a velocity by its effect over one longest step (10 ms) and
+    /// halves a walk's cost at rtol 1e-8 (docs/decisions.md).
+    #[arg(long)]
+    pub velocity_atol_scale: Option<f64>,
 }
 
 impl IntegrationArgs {
@@ -353,6 +358,9 @@ impl IntegrationArgs {
         }
         if let Some(rtol) = self.rtol {
             *settings = settings.with_rtol(rtol);
+        }
+        if let Some(scale) = self.velocity_atol_scale {
+            settings.velocity_atol_scale = scale;
         }
     }
 }

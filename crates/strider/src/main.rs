@@ -43,7 +43,7 @@ enum Command {
     Simplest(simplest::SimplestCommand),
     /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
     #[command(subcommand)]
-    Biped(biped::BipedCommand),
+    Biped(Box<biped::BipedCommand>),
     /// Run again the command saved with --save-config.
     Replay {
         /// The configuration file.
@@ -68,7 +68,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Demo(a) => demo::run(&a),
         Command::Simple(c) => simple::run(c),
         Command::Simplest(c) => simplest::run(c),
-        Command::Biped(c) => biped::run(c),
+        Command::Biped(c) => biped::run(*c),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)

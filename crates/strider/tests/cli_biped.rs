@@ -458,6 +458,28 @@ fn simulate_drop_json_rests_at_the_static_penetration() {
     }
     assert!(v["energy_end"].as_f64().unwrap() < v["energy_start"].as_f64().unwrap());
     assert!(v["steps_taken"].as_u64().unwrap() > 0);
+    // The integration flags reach the simulation: Radau5 at rtol 1e-8, velocities weighed
+    // by one longest step, rests at the same penetration (3 mm) to 1e-7 m.
+    let tight = json(&[
+        "biped",
+        "simulate",
+        "--scenario",
+        "drop",
+        "--method",
+        "radau5",
+        "--rtol",
+        "1e-8",
+        "--velocity-atol-scale",
+        "100",
+        "--json",
+    ]);
+    for (a, b) in f64s(&v["penetration"])
+        .iter()
+        .zip(f64s(&tight["penetration"]))
+    {
+        assert!((a - b).abs() < 1e-7, "penetration {a} vs {b}");
+    }
+    assert_ne!(v["steps_taken"], tight["steps_taken"]);
 }
 
 /// The trajectory's columns, as `strider_biped::output` documents them.
@@ -621,7 +643,11 @@ fn simulate_bad_config_and_flags_exit_2_naming_the_value() {
     ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("gravty"), "{err}");
-    for (flag, value) in [("--duration", "-1"), ("--sample-dt", "0")] {
+    for (flag, value) in [
+        ("--duration", "-1"),
+        ("--sample-dt", "0"),
+        ("--velocity-atol-scale", "0.5"),
+    ] {
         let (code, _, err) = strider(&[
             "biped",
             "simulate",
