@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::{Sample, SimStats};
 use strider_biped::{
-    torso_orientation, Biped, FallReason, FallReport, Joint, Mode, Side, Simulation,
+    torso_orientation, AlignerParams, Biped, FallReason, FallReport, Joint, Mode, Side, Simulation,
     SimulationOptions, NQ, NY,
 };
 
@@ -118,9 +118,23 @@ pub struct AlignerRamp {
 }
 
 impl AlignerRamp {
+    /// The gains during step `step_index` (0-based) of a walk whose controller starts at
+    /// `start`: linear from `start` to `(kp, kd)` over `steps` steps, then constant.
+    pub fn gains_at(&self, start: AlignerParams, step_index: usize) -> AlignerParams {
+        let f = if self.steps == 0 {
+            1.0
+        } else {
+            (step_index as f64 / self.steps as f64).min(1.0)
+        };
+        AlignerParams {
+            kp: start.kp + (self.kp - start.kp) * f,
+            kd: start.kd + (self.kd - start.kd) * f,
+        }
+    }
+
     /// The aligner's gains a ramp starts from unless told (N m/rad, N m s/rad): stiffer
     /// than the thesis' 2D setting, so the push start settles before the ramp weakens it.
-    pub const DEFAULT_START: strider_biped::AlignerParams = strider_biped::AlignerParams {
+    pub const DEFAULT_START: AlignerParams = AlignerParams {
         kp: 500.0,
         kd: 50.0,
     };
@@ -466,16 +480,7 @@ where
             }
         }
         if let Some(r) = options.aligner_ramp {
-            let f = if r.steps == 0 {
-                1.0
-            } else {
-                (step_index as f64 / r.steps as f64).min(1.0)
-            };
-            let gains = strider_biped::AlignerParams {
-                kp: params.aligner.kp + (r.kp - params.aligner.kp) * f,
-                kd: params.aligner.kd + (r.kd - params.aligner.kd) * f,
-            };
-            ctrl.set_aligner(gains, &mut sim.mode);
+            ctrl.set_aligner(r.gains_at(params.aligner, step_index), &mut sim.mode);
         }
         if let Some(p) = policy.as_deref_mut() {
             p.at_touchdown(&sim, &mut ctrl);

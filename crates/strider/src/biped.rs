@@ -7,6 +7,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use strider_biped::export::Format;
 use strider_biped::scenarios::{run_scenario, Scenario, Summary};
 use strider_biped::{Biped, SimulationOptions, BODY_NAMES, JOINT_NAMES};
+use strider_view::BipedRecorder;
 
 use crate::args::{ConfigArg, IntegrationArgs};
 use crate::files::maybe_trajectory;
@@ -235,12 +236,14 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
     let mut settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
     a.integration.apply(&mut settings);
     let config_text = biped.config.to_toml();
+    let mut view = a.out.as_ref().map(|_| BipedRecorder::new(&biped));
     let summary: Summary = maybe_trajectory(
         a.out.as_deref(),
-        |_| {},
+        |s| view.iter_mut().for_each(|v| v.sample(s)),
         |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
     )?;
-    if let Some(dir) = &a.out {
+    if let (Some(dir), Some(view)) = (&a.out, view) {
+        strider_view::write_biped_scenario(dir, view, &summary)?;
         write_json(&dir.join("summary.json"), &summary)?;
         write_text(&dir.join("config.toml"), &config_text)?;
     }
@@ -283,7 +286,7 @@ fn print_simulation(summary: &Summary, out: Option<&Path>) {
     );
     if let Some(dir) = out {
         println!(
-            "  wrote {}/{{trajectory.csv, summary.json, config.toml}}",
+            "  wrote {}/{{viewer.html, trajectory.csv, summary.json, config.toml}}",
             dir.display()
         );
     }

@@ -70,6 +70,7 @@ fn open_loop(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
         files.sample(*t, *hip, x)?;
     }
     files.finish()?;
+    strider_view::write_open_loop_walk(&a.out, w, &d.open_loop)?;
     let s = &d.open_loop.summary;
     println!(
         "open-loop walk from x*: {} of {} steps, {:.3} s",
@@ -82,13 +83,14 @@ fn open_loop(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
         );
     }
     println!(
-        "wrote {}/{{cycle.json, config.json, steps.csv, trajectory.csv}}",
+        "wrote {}/{{viewer.html, cycle.json, config.json, steps.csv, trajectory.csv}}",
         a.out.display()
     );
     Ok(())
 }
 
-/// The controlled part: the pushed walks, the animation, the analyses and their figures.
+/// The controlled part: the pushed walks, the animated one's viewer page and GIF, the
+/// analyses and their figures.
 fn controlled(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
     let p = d.spec.push;
     let push = format!("push {} m/s in step {}", p.dv, p.step);
@@ -109,9 +111,10 @@ fn controlled(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
         }
     }
     crate::figures::trace_figures(&a.out, &d.traces, &push)?;
-    let gif = a.out.join("walk.gif");
-    let frames = crate::figures::walk_animation(&gif, d, &push)?;
-    println!("wrote {} ({frames} frames)", gif.display());
+    let label = format!("{} controller, {push}", d.animated);
+    let pushed = a.out.join("pushed");
+    strider_view::write_recorded_walk(&pushed, &d.spec.walker, &d.animation, &label, true)?;
+    println!("wrote {0}/{{viewer.html, walk.gif}}", pushed.display());
     crate::figures::eigen_figure(&a.out.join("eigen_vs_speed"), &d.eigen)?;
     crate::simple::write_region(&a.out, &d.region)?;
     let s = &d.spec;

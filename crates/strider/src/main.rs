@@ -15,6 +15,7 @@ mod files;
 mod output;
 mod simple;
 mod simplest;
+mod view;
 mod walk;
 
 use clap::{Parser, Subcommand};
@@ -44,6 +45,8 @@ enum Command {
     /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
     #[command(subcommand)]
     Biped(Box<biped::BipedCommand>),
+    /// Print where a run's viewer.html is, or serve its folder on 127.0.0.1 (--serve).
+    View(view::ViewArgs),
     /// Run again the command saved with --save-config.
     Replay {
         /// The configuration file.
@@ -69,6 +72,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Simple(c) => simple::run(c),
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(*c),
+        Command::View(a) => view::run(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)

@@ -9,6 +9,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::AlignerParams;
 use strider_gait::{FamilyProgress, FamilySpec, PeriodicGaitSpec};
+use strider_view::BipedRecorder;
 use strider_walk::tune::{tune_2d, TuneReport, TuneSpec};
 use strider_walk::{
     read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
@@ -358,15 +359,23 @@ impl WalkArgs {
 pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     let spec = a.spec()?;
     let mut rec = Recorder::new();
+    let mut view = a
+        .out
+        .as_ref()
+        .map(|_| BipedRecorder::for_config(&spec.model))
+        .transpose()?;
     let bar = spinner("walking");
     let report = maybe_trajectory(
         a.out.as_deref(),
-        |s| rec.add(s),
+        |s| {
+            rec.add(s);
+            view.iter_mut().for_each(|v| v.sample(s));
+        },
         |obs| Ok(run_walk(&spec, obs)?),
     )?;
     bar.finish_and_clear();
-    if let Some(dir) = &a.out {
-        write_walk_folder(dir, &spec, &report, &rec)?;
+    if let (Some(dir), Some(view)) = (&a.out, view) {
+        write_walk_folder(dir, &spec, &report, &rec, view)?;
     }
     if a.json {
         return print_json(&sorted(&report.summary)?);
@@ -376,12 +385,13 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
 }
 
 /// A walk's folder: steps.csv, summary.json, config.toml, walk.toml (with `[step_lqr]`
-/// and decisions.csv under the LQR), the figures.
+/// and decisions.csv under the LQR), the figures, viewer.html and walk.gif.
 fn write_walk_folder(
     dir: &Path,
     spec: &WalkSpec,
     r: &WalkReport,
     rec: &Recorder,
+    view: BipedRecorder,
 ) -> anyhow::Result<()> {
     write_steps(&dir.join("steps.csv"), &r.result)?;
     write_json(&dir.join("summary.json"), &sorted(&r.summary)?)?;
@@ -397,6 +407,7 @@ fn write_walk_folder(
     if !r.result.steps.is_empty() {
         walk_figures(dir, rec, &r.result)?;
     }
+    strider_view::write_biped_walk(dir, view, spec, r)?;
     Ok(())
 }
 
@@ -449,7 +460,7 @@ fn print_walk(r: &WalkReport, out: Option<&Path>) {
     );
     if let Some(dir) = out {
         println!(
-            "  wrote {}/{{trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
+            "  wrote {}/{{viewer.html, walk.gif, trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
             dir.display(),
             if r.lqr.is_some() { ", decisions.csv" } else { "" }
         );
@@ -688,8 +699,13 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
     for (name, spec) in strider_walk::demo_walks() {
         let dir = out.join(name);
         let mut rec = Recorder::new();
-        let report = maybe_trajectory(Some(&dir), |s| rec.add(s), |obs| Ok(run_walk(&spec, obs)?))?;
-        write_walk_folder(&dir, &spec, &report, &rec)?;
+        let mut view = BipedRecorder::for_config(&spec.model)?;
+        let also = |s: &_| {
+            rec.add(s);
+            view.sample(s);
+        };
+        let report = maybe_trajectory(Some(&dir), also, |obs| Ok(run_walk(&spec, obs)?))?;
+        write_walk_folder(&dir, &spec, &report, &rec, view)?;
         reports.push(report);
     }
     let [r2, r3, r0] = &reports[..] else {
@@ -726,7 +742,7 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         r0.result.final_heading()
     );
     println!(
-        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (trajectory, steps, figures)",
+        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (viewer.html, walk.gif, trajectory, steps, figures)",
         out.display()
     );
     Ok(())
