@@ -263,20 +263,33 @@ pub struct ConfigArg {
     /// Model configuration (TOML; missing fields take the defaults of the model note).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Floor model: compliant (Hunt-Crossley springs, the default), rigid (constraint,
+    /// inelastic impact, Coulomb stick/slip) or hybrid (constraint normal force, compliant
+    /// friction); overrides the config's `[floor] model`.
+    #[arg(long, value_name = "MODEL", value_parser = parse_floor)]
+    pub floor: Option<strider_contact::FloorModel>,
+}
+
+fn parse_floor(s: &str) -> Result<strider_contact::FloorModel, String> {
+    s.parse()
 }
 
 impl ConfigArg {
-    /// The model configuration of `--config` (the defaults without it).
+    /// The model configuration of `--config` (the defaults without it), with `--floor`.
     pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
-        match &self.config {
+        let mut config = match &self.config {
             Some(p) => {
                 let text = std::fs::read_to_string(p)
                     .with_context(|| format!("reading {}", p.display()))?;
-                Ok(strider_biped::BipedConfig::from_toml(&text)
-                    .with_context(|| p.display().to_string())?)
+                strider_biped::BipedConfig::from_toml(&text)
+                    .with_context(|| p.display().to_string())?
             }
-            None => Ok(strider_biped::BipedConfig::default()),
+            None => strider_biped::BipedConfig::default(),
+        };
+        if let Some(m) = self.floor {
+            config.floor.model = m;
         }
+        Ok(config)
     }
 
     /// The biped of `--config`.

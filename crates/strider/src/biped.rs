@@ -19,7 +19,7 @@ pub enum BipedCommand {
     Model(ModelArgs),
     /// Forward dynamics at one state with the floor and every submodel off.
     Aba(AbaArgs),
-    /// Simulate a ready-made scenario on the compliant floor.
+    /// Simulate a ready-made scenario (on the compliant, rigid or hybrid floor).
     Simulate(SimulateArgs),
     /// Walk under the thesis' state-machine controller (2D with the aligner, or 3D).
     Walk(crate::walk::WalkArgs),
@@ -70,6 +70,7 @@ pub enum ScenarioArg {
     Drop,
     Stand,
     PassiveFall,
+    Slide,
 }
 
 #[derive(Args, Debug)]
@@ -81,7 +82,7 @@ pub struct SimulateArgs {
     /// Which scenario.
     #[arg(long, value_enum)]
     scenario: ScenarioArg,
-    /// Simulated time (s); default: 1.5 (drop), 10 (stand), 3 (passive-fall).
+    /// Simulated time (s); default: 1.5 (drop), 10 (stand), 3 (passive-fall), 2 (slide).
     #[arg(long)]
     duration: Option<f64>,
     /// Folder for trajectory.csv, summary.json and config.toml.
@@ -225,6 +226,7 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         ScenarioArg::Drop => Scenario::Drop,
         ScenarioArg::Stand => Scenario::Stand,
         ScenarioArg::PassiveFall => Scenario::PassiveFall,
+        ScenarioArg::Slide => Scenario::Slide,
     };
     if !(a.sample_dt.is_finite() && a.sample_dt > 0.0) {
         return Err(usage(format!(
@@ -284,6 +286,16 @@ fn print_simulation(summary: &Summary, out: Option<&Path>) {
         summary.jacobians,
         summary.segments
     );
+    if summary.floor.is_constrained() {
+        println!(
+            "  {} floor: {} constraint solves, {} impacts, drift up to {:.1e} m, slip {:.4} mm",
+            summary.floor.name(),
+            summary.constraint_solves,
+            summary.impacts,
+            summary.max_drift,
+            1e3 * summary.slip_distance
+        );
+    }
     if let Some(dir) = out {
         println!(
             "  wrote {}/{{viewer.html, trajectory.csv, summary.json, config.toml}}",
