@@ -2,26 +2,42 @@
 //! that ends step `k`.
 
 use nalgebra::SMatrix;
-use strider_hybrid::{stride, StrideOptions};
-use strider_simple::{midstance, SimpleWalker};
+use strider_hybrid::StrideOptions;
+use strider_simple::{midstance_of, SimpleWalker, Walker};
 
 use crate::design::Design;
 
-/// What the walker has measured when it must commit to the next foot placement.
+/// What the walker has measured when it must commit to the next foot placement. `N` is the
+/// model's state dimension (4 for the point walker).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement {
+pub struct Measurement<const N: usize = 4> {
     /// Step index.
     pub k: usize,
     /// The state just after the impact that started step `k` (its angles are the previous
     /// foot placement).
-    pub x_start: [f64; 4],
+    pub x_start: [f64; N],
     /// The state when the hip passed over the stance foot (`phi_hip = 0`) in step `k`, if the
     /// controller asked for it ([`Controller::needs_midstance`]) and it was reached.
-    pub midstance: Option<[f64; 4]>,
+    pub midstance: Option<[f64; N]>,
+    /// The yaw commanded for this step's impact (rad, stance-left frame; 0 unless turning).
+    pub yaw: f64,
 }
 
-/// A foot-placement controller for the very simple walker.
-pub trait Controller: Send {
+impl<const N: usize> Measurement<N> {
+    /// A measurement at the start of step `k`, no mid-stance, no yaw.
+    pub fn at_start(k: usize, x_start: [f64; N]) -> Self {
+        Measurement {
+            k,
+            x_start,
+            midstance: None,
+            yaw: 0.0,
+        }
+    }
+}
+
+/// A foot-placement controller for any variant of the very simple walker (state dimension
+/// `N`); the placement `(u1, u2)` is the first two inputs of every variant.
+pub trait Controller<const N: usize = 4>: Send {
     /// A short name for tables and files.
     fn name(&self) -> String;
     /// Whether the controller decides at mid-stance (and needs [`Measurement::midstance`]).
@@ -29,7 +45,7 @@ pub trait Controller: Send {
         false
     }
     /// The foot placement `u_k = (u1, u2)` ending step `k`.
-    fn foot_placement(&mut self, m: &Measurement) -> [f64; 2];
+    fn foot_placement(&mut self, m: &Measurement<N>) -> [f64; 2];
     /// Forgets any internal state (warm starts) before a new walk.
     fn reset(&mut self) {}
 }
@@ -41,31 +57,31 @@ pub struct OpenLoop {
     pub u: [f64; 2],
 }
 
-impl Controller for OpenLoop {
+impl<const N: usize> Controller<N> for OpenLoop {
     fn name(&self) -> String {
         "open".into()
     }
-    fn foot_placement(&mut self, _m: &Measurement) -> [f64; 2] {
+    fn foot_placement(&mut self, _m: &Measurement<N>) -> [f64; 2] {
         self.u
     }
 }
 
 /// Discrete state feedback `u_k = u* - K (x_k - x*)`, `x_k` measured at the start of step k.
 #[derive(Clone, Debug, PartialEq)]
-pub struct StateFeedback {
+pub struct StateFeedback<const N: usize = 4> {
     /// Name (`pole` or `lqr`).
     pub label: String,
-    /// Gain.
-    pub k: SMatrix<f64, 2, 4>,
+    /// Gain (2 x N): rows are the placement angles.
+    pub k: SMatrix<f64, 2, N>,
     /// Design cycle state.
-    pub x_star: [f64; 4],
-    /// Design cycle input.
+    pub x_star: [f64; N],
+    /// Design cycle foot placement.
     pub u_star: [f64; 2],
 }
 
-impl StateFeedback {
+impl<const N: usize> StateFeedback<N> {
     /// The feedback of a design.
-    pub fn from_design(d: &Design) -> Self {
+    pub fn from_design(d: &Design<N>) -> Self {
         StateFeedback {
             label: d.method.clone(),
             k: d.k,
@@ -82,12 +98,12 @@ fn clamp_u(u: [f64; 2]) -> [f64; 2] {
     [u[0].clamp(-lim, lim), u[1].clamp(-lim, lim)]
 }
 
-impl Controller for StateFeedback {
+impl<const N: usize> Controller<N> for StateFeedback<N> {
     fn name(&self) -> String {
         self.label.clone()
     }
-    fn foot_placement(&mut self, m: &Measurement) -> [f64; 2] {
-        let dx = nalgebra::Vector4::from_fn(|i, _| m.x_start[i] - self.x_star[i]);
+    fn foot_placement(&mut self, m: &Measurement<N>) -> [f64; 2] {
+        let dx = nalgebra::SVector::<f64, N>::from_fn(|i, _| m.x_start[i] - self.x_star[i]);
         let du = self.k * dx;
         clamp_u([self.u_star[0] - du[0], self.u_star[1] - du[1]])
     }
@@ -127,9 +143,12 @@ pub enum SymmetryMode {
 /// 0.6-1.3 m/s) every `c` in about [2.5, 4.5] settles to `|m| < 1e-9`; [`DEFAULT_LINEAR_GAIN`]
 /// is the middle.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Symmetry {
+pub struct Symmetry<W = SimpleWalker, const N: usize = 4, const M: usize = 2>
+where
+    W: Walker<N, M>,
+{
     /// The controller's model of the walker (may differ from the plant: mismatch).
-    pub model: SimpleWalker,
+    pub model: W,
     /// The fixed hip placement `u1` (rad; sets the step length).
     pub u1: f64,
     /// Which form.
@@ -139,9 +158,9 @@ pub struct Symmetry {
     warm: Option<(f64, f64)>,
 }
 
-impl Symmetry {
+impl<W: Walker<N, M>, const N: usize, const M: usize> Symmetry<W, N, M> {
     /// The predictive form with its default settings (3 secant iterations, 1e-9 rad/s).
-    pub fn predictive(model: SimpleWalker, u1: f64, stride: StrideOptions) -> Self {
+    pub fn predictive(model: W, u1: f64, stride: StrideOptions) -> Self {
         Symmetry {
             model,
             u1,
@@ -154,7 +173,7 @@ impl Symmetry {
         }
     }
     /// The linear rule with gain `c` (dimensionless).
-    pub fn linear(model: SimpleWalker, u1: f64, gain: f64) -> Self {
+    pub fn linear(model: W, u1: f64, gain: f64) -> Self {
         Symmetry {
             model,
             u1,
@@ -165,22 +184,23 @@ impl Symmetry {
     }
 
     /// Predicted next mid-stance splay rate for `u2` (None: the model predicts a fall).
-    fn predict(&self, x: &[f64; 4], u2: f64) -> Option<f64> {
-        let imp = stride(&self.model, x, &[self.u1, u2], &self.stride).ok()?;
-        let (_, m) = midstance(&self.model, &imp.x_plus, &self.stride).ok()?;
+    fn predict(&self, x: &[f64; N], u2: f64, yaw: f64) -> Option<f64> {
+        let u = self.model.input([self.u1, u2], yaw);
+        let imp = self.model.step(x, &u, &self.stride).ok()?;
+        let (_, m) = midstance_of(&self.model, &imp.x_plus, &u, &self.stride).ok()?;
         Some(m[3])
     }
 
-    fn solve(&mut self, x: &[f64; 4], max_iter: usize, tol: f64) -> f64 {
+    fn solve(&mut self, x: &[f64; N], yaw: f64, max_iter: usize, tol: f64) -> f64 {
         // Warm start: last step's answer and slope (the map changes little step to step).
         let (mut u_a, slope0) = self.warm.unwrap_or((x[2], f64::NAN));
-        let Some(mut f_a) = self.predict(x, u_a) else {
+        let Some(mut f_a) = self.predict(x, u_a, yaw) else {
             return u_a;
         };
         let mut slope = slope0;
         if !slope.is_finite() || slope == 0.0 {
             let h = 1e-4;
-            match self.predict(x, u_a + h) {
+            match self.predict(x, u_a + h, yaw) {
                 Some(f) if f != f_a => slope = (f - f_a) / h,
                 _ => return u_a,
             }
@@ -194,7 +214,7 @@ impl Symmetry {
             let mut next = None;
             for _ in 0..6 {
                 let u_b = (u_a + step).clamp(-1.5, 1.5);
-                if let Some(f_b) = self.predict(x, u_b) {
+                if let Some(f_b) = self.predict(x, u_b, yaw) {
                     next = Some((u_b, f_b));
                     break;
                 }
@@ -212,7 +232,7 @@ impl Symmetry {
     }
 }
 
-impl Controller for Symmetry {
+impl<W: Walker<N, M>, const N: usize, const M: usize> Controller<N> for Symmetry<W, N, M> {
     fn name(&self) -> String {
         match self.mode {
             SymmetryMode::Predictive { .. } => "symmetry".into(),
@@ -222,14 +242,14 @@ impl Controller for Symmetry {
     fn needs_midstance(&self) -> bool {
         matches!(self.mode, SymmetryMode::Linear { .. })
     }
-    fn foot_placement(&mut self, m: &Measurement) -> [f64; 2] {
+    fn foot_placement(&mut self, m: &Measurement<N>) -> [f64; 2] {
         match self.mode {
             SymmetryMode::Predictive { max_iter, tol } => {
-                let u2 = self.solve(&m.x_start, max_iter, tol);
+                let u2 = self.solve(&m.x_start, m.yaw, max_iter, tol);
                 clamp_u([self.u1, u2])
             }
             SymmetryMode::Linear { gain } => {
-                let g = gain * (self.model.leg_length / self.model.gravity).sqrt();
+                let g = gain * (self.model.leg_length() / self.model.gravity()).sqrt();
                 // No mid-stance (the walker fell back or is past it): keep the last width.
                 let sd = m.midstance.map_or(0.0, |s| s[3]);
                 clamp_u([self.u1, m.x_start[2] + g * sd])
@@ -246,31 +266,34 @@ pub const DEFAULT_LINEAR_GAIN: f64 = 3.5;
 
 /// Any of the controllers, as one cloneable type (sweeps clone one per run).
 #[derive(Clone, Debug, PartialEq)]
-pub enum AnyController {
+pub enum AnyController<W = SimpleWalker, const N: usize = 4, const M: usize = 2>
+where
+    W: Walker<N, M>,
+{
     /// Open loop.
     Open(OpenLoop),
     /// Pole placement or LQR.
-    Feedback(StateFeedback),
+    Feedback(StateFeedback<N>),
     /// Symmetry controller.
-    Symmetry(Symmetry),
+    Symmetry(Symmetry<W, N, M>),
 }
 
-impl Controller for AnyController {
+impl<W: Walker<N, M>, const N: usize, const M: usize> Controller<N> for AnyController<W, N, M> {
     fn name(&self) -> String {
         match self {
-            AnyController::Open(c) => c.name(),
+            AnyController::Open(c) => Controller::<N>::name(c),
             AnyController::Feedback(c) => c.name(),
             AnyController::Symmetry(c) => c.name(),
         }
     }
     fn needs_midstance(&self) -> bool {
         match self {
-            AnyController::Open(c) => c.needs_midstance(),
+            AnyController::Open(c) => Controller::<N>::needs_midstance(c),
             AnyController::Feedback(c) => c.needs_midstance(),
             AnyController::Symmetry(c) => c.needs_midstance(),
         }
     }
-    fn foot_placement(&mut self, m: &Measurement) -> [f64; 2] {
+    fn foot_placement(&mut self, m: &Measurement<N>) -> [f64; 2] {
         match self {
             AnyController::Open(c) => c.foot_placement(m),
             AnyController::Feedback(c) => c.foot_placement(m),
@@ -279,7 +302,7 @@ impl Controller for AnyController {
     }
     fn reset(&mut self) {
         match self {
-            AnyController::Open(c) => c.reset(),
+            AnyController::Open(c) => Controller::<N>::reset(c),
             AnyController::Feedback(c) => c.reset(),
             AnyController::Symmetry(c) => c.reset(),
         }

@@ -1,15 +1,18 @@
 //! Linear designs about one limit cycle `x* = S(x*, u*)` with `A = dS/dx`, `B = dS/du`:
-//! `x_{k+1} - x* ~ A (x_k - x*) + B (u_k - u*)` and the feedback `u_k = u* - K (x_k - x*)`.
+//! `x_{k+1} - x* ~ A (x_k - x*) + B (u_k - u*)` and the feedback `u_k = u* - K (x_k - x*)`,
+//! for any variant (state dimension `N`); the feedback acts on the foot placement, the first
+//! two inputs (`B` below is those two columns).
 //!
 //! The balanced push-off keeps the energy invariant, so `E(S(x, u)) = E(x)` for every `u`:
 //! the energy gradient is a left eigenvector of `A` (eigenvalue 1) orthogonal to `B`, and
 //! that mode is uncontrollable. Rather than failing, the design splits the state space with
-//! a Kalman controllability decomposition (SVD of `[B AB A^2B A^3B]`), designs on the
-//! controllable part and reports what is left (PBH test and the energy-gradient alignment).
+//! a Kalman controllability decomposition (SVD of `[B AB ... A^(N-1)B]`), designs on the
+//! controllable part and reports what is left (PBH test and the alignment with the family
+//! invariant's gradient).
 
 use nalgebra::{DMatrix, DVector, SMatrix};
 use strider_hybrid::eigenvalues;
-use strider_simple::{LimitCycle, SimpleWalker};
+use strider_simple::LimitCycle;
 
 use crate::{invalid, ControlError};
 
@@ -30,15 +33,16 @@ pub struct Uncontrollable {
 
 /// A state-feedback design `u = u* - K (x - x*)` about one cycle.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Design {
+pub struct Design<const N: usize = 4> {
     /// `"pole"` or `"lqr"`.
     pub method: String,
-    /// The gain (2 x 4), rows = inputs.
+    /// The gain (2 x N), rows = the placement angles.
     #[serde(serialize_with = "strider_simple::cycle::ser_mat")]
-    pub k: SMatrix<f64, 2, 4>,
+    pub k: SMatrix<f64, 2, N>,
     /// The cycle state it was designed about.
-    pub x_star: [f64; 4],
-    /// The cycle input.
+    #[serde(serialize_with = "ser_arr")]
+    pub x_star: [f64; N],
+    /// The cycle's foot placement.
     pub u_star: [f64; 2],
     /// Dimension of the controllable subspace.
     pub controllable_dim: usize,
@@ -54,6 +58,15 @@ pub struct Design {
     pub input_direction: Option<[f64; 2]>,
 }
 
+fn ser_arr<S: serde::Serializer, const K: usize>(a: &[f64; K], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(K))?;
+    for v in a {
+        seq.serialize_element(v)?;
+    }
+    seq.end()
+}
+
 /// Relative singular-value threshold separating controllable from uncontrollable directions:
 /// the energy mode is zero to integration tolerance (~1e-12), real modes are O(1).
 const RANK_TOL: f64 = 1e-7;
@@ -65,41 +78,46 @@ struct Kalman {
     sv: Vec<f64>,
 }
 
-fn kalman(a: &SMatrix<f64, 4, 4>, b: &SMatrix<f64, 4, 2>) -> Kalman {
-    let mut c = DMatrix::<f64>::zeros(4, 8);
+fn kalman<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, 2>) -> Kalman {
+    let mut c = DMatrix::<f64>::zeros(N, 2 * N);
     let mut blk = *b;
-    for j in 0..4 {
-        c.view_mut((0, 2 * j), (4, 2)).copy_from(&blk);
+    for j in 0..N {
+        c.view_mut((0, 2 * j), (N, 2)).copy_from(&blk);
         blk = a * blk;
     }
-    // Left singular vectors of the (4 x 8) matrix: eigenvectors of C C^T (symmetric, exact).
+    // Left singular vectors of the (N x 2N) matrix: eigenvectors of C C^T (symmetric, exact).
     let cct = &c * c.transpose();
     let se = nalgebra::SymmetricEigen::new(cct);
-    let mut idx: Vec<usize> = (0..4).collect();
+    let mut idx: Vec<usize> = (0..N).collect();
     idx.sort_by(|&i, &j| se.eigenvalues[j].total_cmp(&se.eigenvalues[i]));
     let sv: Vec<f64> = idx
         .iter()
         .map(|&i| se.eigenvalues[i].max(0.0).sqrt())
         .collect();
     let r = sv.iter().filter(|&&s| s > RANK_TOL * sv[0]).count();
-    let t = DMatrix::from_fn(4, 4, |i, j| se.eigenvectors[(i, idx[j])]);
+    let t = DMatrix::from_fn(N, N, |i, j| se.eigenvectors[(i, idx[j])]);
     Kalman { t, r, sv }
+}
+
+/// The placement columns (the first two) of `B`.
+fn placement_b<const N: usize, const M: usize>(b: &SMatrix<f64, N, M>) -> SMatrix<f64, N, 2> {
+    SMatrix::<f64, N, 2>::from_fn(|i, j| b[(i, j)])
 }
 
 fn to_d<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> DMatrix<f64> {
     DMatrix::from_fn(R, C, |i, j| m[(i, j)])
 }
 
-fn uncontrollable_report(
-    a: &SMatrix<f64, 4, 4>,
-    b: &SMatrix<f64, 4, 2>,
+fn uncontrollable_report<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SMatrix<f64, N, 2>,
     kal: &Kalman,
-    energy_grad: Option<[f64; 4]>,
+    invariant_grad: Option<[f64; N]>,
 ) -> Vec<Uncontrollable> {
     let t = &kal.t;
     let at = t.transpose() * to_d(a) * t;
     let r = kal.r;
-    let nu = 4 - r;
+    let nu = N - r;
     if nu == 0 {
         return Vec::new();
     }
@@ -110,10 +128,10 @@ fn uncontrollable_report(
         .map(|lam| {
             // PBH on the real matrix [A - lambda I, B] (complex lambda: use |.| via the
             // real 8x12 embedding would be exact; real eigenvalues are the case here).
-            let mut m = DMatrix::<f64>::zeros(4, 6);
-            let am = to_d(a) - DMatrix::identity(4, 4) * lam.re;
-            m.view_mut((0, 0), (4, 4)).copy_from(&am);
-            m.view_mut((0, 4), (4, 2)).copy_from(&to_d(b));
+            let mut m = DMatrix::<f64>::zeros(N, N + 2);
+            let am = to_d(a) - DMatrix::identity(N, N) * lam.re;
+            m.view_mut((0, 0), (N, N)).copy_from(&am);
+            m.view_mut((0, N), (N, 2)).copy_from(&to_d(b));
             let svd = m.clone().svd(true, false);
             let smin = svd.singular_values.min();
             // Left null vector of [A - lambda I, B]: the left eigenvector orthogonal to B.
@@ -122,7 +140,7 @@ fn uncontrollable_report(
                 .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
                 .expect("non-empty");
             let w = u.column(imin).clone_owned();
-            let align = energy_grad.map_or(f64::NAN, |g| {
+            let align = invariant_grad.map_or(f64::NAN, |g| {
                 let gv = DVector::from_row_slice(&g);
                 (w.dot(&gv) / (w.norm() * gv.norm())).abs()
             });
@@ -146,39 +164,75 @@ fn uncontrollable_report(
         .collect()
 }
 
-/// The map `delta x -> z_c` the gain acts on. With one uncontrollable mode (the energy), the
-/// complement of the controllable subspace is taken along its right eigenvector `t` (the
-/// tangent of the family, `A t = t`) instead of orthogonally: then `K t = 0`, so a walker
-/// knocked to a neighbouring energy settles on that neighbour's own cycle with `u -> u*`
-/// instead of being held off the family by a constant correction. In the basis `[U_c, t]`
-/// the system is block diagonal, so the placed poles are the same.
-fn feedback_coordinates(a: &SMatrix<f64, 4, 4>, kal: &Kalman) -> DMatrix<f64> {
+/// The map `delta x -> z_c` the gain acts on. The complement of the controllable subspace
+/// `U_c` is taken A-invariant instead of orthogonal: in the Kalman basis
+/// `A = [[A_c, A_12], [0, A_u]]`, and `X` solving `A_c X - X A_u = -A_12` (least squares when
+/// the spectra touch) makes `[U_c, U_c X + U_u]` block diagonal. The gain then vanishes on
+/// every uncontrollable mode's direction, in particular on the family tangent (`A t = t`):
+/// a walker knocked to a neighbouring energy settles on that neighbour's own cycle with
+/// `u -> u*` instead of being held off the family by a constant correction. The placed poles
+/// are the same as with the orthogonal complement.
+fn feedback_coordinates<const N: usize>(a: &SMatrix<f64, N, N>, kal: &Kalman) -> DMatrix<f64> {
     let r = kal.r;
     let uc = kal.t.columns(0, r).clone_owned();
-    if r != 3 {
+    if r == N || r == 0 {
         return uc.transpose();
     }
-    let uu = kal.t.column(3).clone_owned();
-    let a = to_d(a);
-    let lam = (uu.transpose() * &a * &uu)[(0, 0)];
-    let m = &a - DMatrix::identity(4, 4) * lam;
-    let svd = m.svd(false, true);
-    let vt = svd.v_t.expect("requested");
-    let imin = (0..4)
-        .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
-        .expect("non-empty");
-    let t = vt.row(imin).transpose();
-    let mut basis = DMatrix::<f64>::zeros(4, 4);
-    basis.view_mut((0, 0), (4, 3)).copy_from(&uc);
-    basis.set_column(3, &t);
-    match basis.try_inverse() {
-        // A tangent inside the controllable subspace would make the basis singular: fall
+    let nu = N - r;
+    let uu = kal.t.columns(r, nu).clone_owned();
+    let ad = to_d(a);
+    let invert = |basis: DMatrix<f64>| match basis.try_inverse() {
+        // A complement inside the controllable subspace would make the basis singular: fall
         // back to the orthogonal complement.
         Some(inv) if inv.iter().all(|v| v.is_finite()) && inv.norm() < 1e8 => {
-            inv.rows(0, 3).clone_owned()
+            inv.rows(0, r).clone_owned()
         }
         _ => uc.transpose(),
+    };
+    if nu == 1 {
+        // One uncontrollable mode (the point walker's energy): its right eigenvector, the
+        // null vector of A - lambda I, spans the A-invariant complement.
+        let lam = (uu.transpose() * &ad * &uu)[(0, 0)];
+        let m = &ad - DMatrix::identity(N, N) * lam;
+        let svd = m.svd(false, true);
+        let vt = svd.v_t.expect("requested");
+        let imin = (0..N)
+            .min_by(|&i, &j| svd.singular_values[i].total_cmp(&svd.singular_values[j]))
+            .expect("non-empty");
+        let mut basis = DMatrix::<f64>::zeros(N, N);
+        basis.view_mut((0, 0), (N, r)).copy_from(&uc);
+        basis.set_column(r, &vt.row(imin).transpose());
+        return invert(basis);
     }
+    let ac = uc.transpose() * &ad * &uc;
+    let a12 = uc.transpose() * &ad * &uu;
+    let au = uu.transpose() * &ad * &uu;
+    // vec(A_c X - X A_u) = (I (x) A_c - A_u^T (x) I) vec(X), column-major vec.
+    let mut kron = DMatrix::<f64>::zeros(r * nu, r * nu);
+    for j in 0..nu {
+        for i in 0..r {
+            let row = j * r + i;
+            for k in 0..r {
+                kron[(row, j * r + k)] += ac[(i, k)];
+            }
+            for l in 0..nu {
+                kron[(row, l * r + i)] -= au[(l, j)];
+            }
+        }
+    }
+    let rhs = DVector::from_fn(r * nu, |row, _| -a12[(row % r, row / r)]);
+    let svd = kron.svd(true, true);
+    let tol = 1e-10 * svd.singular_values.max().max(1e-300);
+    let Ok(xv) = svd.solve(&rhs, tol) else {
+        return uc.transpose();
+    };
+    let x = DMatrix::from_fn(r, nu, |i, j| xv[j * r + i]);
+    let mut basis = DMatrix::<f64>::zeros(N, N);
+    basis.view_mut((0, 0), (N, r)).copy_from(&uc);
+    basis
+        .view_mut((0, r), (N, nu))
+        .copy_from(&(&uc * &x + &uu));
+    invert(basis)
 }
 
 /// Real coefficients `c_0..c_{n-1}` of `prod (z - p_i) = z^n + c_{n-1} z^{n-1} + ... + c_0`.
@@ -205,28 +259,30 @@ fn char_poly(poles: &[(f64, f64)]) -> Result<Vec<f64>, ControlError> {
     Ok(c[..n].iter().map(|z| z.0).collect())
 }
 
-fn finish(
+#[allow(clippy::too_many_arguments)]
+fn finish<const N: usize, const M: usize>(
     method: &str,
-    c: &LimitCycle,
+    c: &LimitCycle<N, M>,
+    b: &SMatrix<f64, N, 2>,
     kal: &Kalman,
     kc: &DMatrix<f64>,
     placed: Vec<[f64; 2]>,
     g: Option<[f64; 2]>,
-    energy_grad: Option<[f64; 4]>,
-) -> Design {
+    invariant_grad: Option<[f64; N]>,
+) -> Design<N> {
     let kd = kc * feedback_coordinates(&c.a, kal);
-    let k = SMatrix::<f64, 2, 4>::from_fn(|i, j| kd[(i, j)]);
-    let acl = c.a - c.b * k;
+    let k = SMatrix::<f64, 2, N>::from_fn(|i, j| kd[(i, j)]);
+    let acl = c.a - b * k;
     Design {
         method: method.to_string(),
         k,
         x_star: c.x_star,
-        u_star: c.u_star,
+        u_star: [c.u_star[0], c.u_star[1]],
         controllable_dim: kal.r,
         ctrb_singular_values: kal.sv.clone(),
         closed_loop_eigenvalues: eigenvalues(&acl).iter().map(|&(r, i)| [r, i]).collect(),
         placed,
-        uncontrollable: uncontrollable_report(&c.a, &c.b, kal, energy_grad),
+        uncontrollable: uncontrollable_report(&c.a, b, kal, invariant_grad),
         input_direction: g,
     }
 }
@@ -236,18 +292,20 @@ fn finish(
 /// for the very simple walker). Multi-input: `K_c = F + g k^T` on the controllable part, with
 /// `k` from Ackermann's formula on `(A_c - B_c F, B_c g)`, over a small set of pre-feedbacks
 /// `F` and 180 unit input directions `g`, keeping the smallest `|K_c|_F` among
-/// well-conditioned ones (small gains tolerate the nonlinearity best). `walker` (optional) names the energy mode.
-pub fn design_poles(
-    c: &LimitCycle,
+/// well-conditioned ones (small gains tolerate the nonlinearity best). `invariant_grad`
+/// (optional, [`strider_simple::invariant_gradient`]) names the family's mode.
+pub fn design_poles<const N: usize, const M: usize>(
+    c: &LimitCycle<N, M>,
     poles: &[(f64, f64)],
-    walker: Option<&SimpleWalker>,
-) -> Result<Design, ControlError> {
+    invariant_grad: Option<[f64; N]>,
+) -> Result<Design<N>, ControlError> {
     for &(r, i) in poles {
         if !(r.is_finite() && i.is_finite()) {
             return Err(invalid("pole", format!("{r}{i:+}i"), "a finite number"));
         }
     }
-    let kal = kalman(&c.a, &c.b);
+    let b = placement_b(&c.b);
+    let kal = kalman(&c.a, &b);
     if poles.len() != kal.r {
         return Err(invalid(
             "number of poles",
@@ -255,7 +313,7 @@ pub fn design_poles(
             &format!(
                 "{} (the controllable dimension; the other {} eigenvalue(s) cannot be moved)",
                 kal.r,
-                4 - kal.r
+                N - kal.r
             ),
         ));
     }
@@ -264,7 +322,7 @@ pub fn design_poles(
     let t = &kal.t;
     let uc = t.columns(0, r).clone_owned();
     let ac = uc.transpose() * to_d(&c.a) * &uc;
-    let bc = uc.transpose() * to_d(&c.b);
+    let bc = uc.transpose() * to_d(&b);
     // Heymann: A has a double structural eigenvalue 0 (rows 0 and 2 are zero: the angles
     // after impact are the placement), so no single input direction reaches it. A
     // pre-feedback F makes (A_c - B_c F, B_c g) cyclic; Ackermann then places all poles and
@@ -322,31 +380,40 @@ pub fn design_poles(
             "no (pre-feedback F, input direction g) makes the controllable part cyclic".into(),
         ));
     };
-    let grad = walker.map(|w| w.energy_gradient(&c.x_star));
     let placed = poles.iter().map(|&(r, i)| [r, i]).collect();
-    Ok(finish("pole", c, &kal, &kc, placed, Some(g), grad))
+    Ok(finish(
+        "pole",
+        c,
+        &b,
+        &kal,
+        &kc,
+        placed,
+        Some(g),
+        invariant_grad,
+    ))
 }
 
 /// Discrete LQR about cycle `c` on the controllable part: minimizes
 /// `sum q |x_k - x*|^2 + r |u_k - u*|^2` by Riccati iteration on `(A_c, B_c)` with
 /// `Q_c = U_c^T (q I) U_c`, `R = r I`.
-pub fn design_lqr(
-    c: &LimitCycle,
+pub fn design_lqr<const N: usize, const M: usize>(
+    c: &LimitCycle<N, M>,
     q: f64,
     r: f64,
-    walker: Option<&SimpleWalker>,
-) -> Result<Design, ControlError> {
+    invariant_grad: Option<[f64; N]>,
+) -> Result<Design<N>, ControlError> {
     if !(q.is_finite() && q > 0.0) {
         return Err(invalid("LQR state weight Q", q, "a finite weight > 0"));
     }
     if !(r.is_finite() && r > 0.0) {
         return Err(invalid("LQR input weight R", r, "a finite weight > 0"));
     }
-    let kal = kalman(&c.a, &c.b);
+    let b = placement_b(&c.b);
+    let kal = kalman(&c.a, &b);
     let n = kal.r;
     let uc = kal.t.columns(0, n).clone_owned();
     let ac = uc.transpose() * to_d(&c.a) * &uc;
-    let bc = uc.transpose() * to_d(&c.b);
+    let bc = uc.transpose() * to_d(&b);
     let qc = DMatrix::<f64>::identity(n, n) * q;
     let rm = DMatrix::<f64>::identity(2, 2) * r;
     let mut p = qc.clone();
@@ -381,6 +448,14 @@ pub fn design_lqr(
         .iter()
         .map(|z| [z.re, z.im])
         .collect();
-    let grad = walker.map(|w| w.energy_gradient(&c.x_star));
-    Ok(finish("lqr", c, &kal, &kc, placed, None, grad))
+    Ok(finish(
+        "lqr",
+        c,
+        &b,
+        &kal,
+        &kc,
+        placed,
+        None,
+        invariant_grad,
+    ))
 }

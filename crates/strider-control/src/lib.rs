@@ -1,6 +1,8 @@
 //! # strider-control
 //!
-//! Controllers and their analyses for the very simple 3D walker ([`strider_simple`]).
+//! Controllers and their analyses for the very simple 3D walker ([`strider_simple`]), generic
+//! over its variants ([`strider_simple::Walker`]: the state and input dimensions, the cycle,
+//! `A`/`B`, the mid-stance section); the point walker is one implementation.
 //!
 //! Conventions are those of [`strider_simple::walker`] (stated once there): state
 //! `x = (phi_hip, phi_hip_dot, phi_splay, phi_splay_dot)` of the stance leg just after impact,
@@ -33,8 +35,9 @@ pub use controller::{
 };
 pub use design::{design_lqr, design_poles, Design, Uncontrollable};
 pub use sim::{
-    closed_loop_jacobian, closed_loop_step, simulate, spectral_radius_off_family, Disturbances,
-    FellInfo, Push, RunOutcome, SimOptions, StepInfo,
+    closed_loop_jacobian, closed_loop_step, simulate, simulate_commanded,
+    spectral_radius_off_family, Disturbances, FellInfo, Push, RunOutcome, SimOptions, StepInfo,
+    YawCommand,
 };
 
 /// Errors of the control layer: bad input (named, with the accepted range) or a design that

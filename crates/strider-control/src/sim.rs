@@ -1,21 +1,29 @@
-//! A controlled walk of the very simple walker with disturbances and sensing.
+//! A controlled walk of any variant of the very simple walker with disturbances and sensing.
 //!
-//! Per step `k`: (1) if a push falls in this step, integrate the stance phase up to it with
-//! [`strider_hybrid::advance`] (the impact guard disarmed: the stance flow does not depend
-//! on `u`) and add the velocity impulse; (2) measure mid-stance if the controller decides
-//! there; (3) ask the controller for `u_k`, add placement noise; (4) finish the step on a
-//! copy of the plant with this step's floor height; (5) add state noise to the rates.
+//! Per step `k`: (1) a controller that decides at the start of the step commits to `u_k`;
+//! (2) mid-stance is measured if needed (the flow before mid-stance never depends on `u`);
+//! (3) if a push falls in this step, the stance phase is integrated up to it with the impact
+//! guard disarmed (a controller deciding at mid-stance decides first when the push comes
+//! later) and the velocity impulse is added; (4) a mid-stance controller decides, placement
+//! noise is added; (5) the step is finished on a copy of the plant with this step's floor
+//! height; (6) state noise is added to the rates.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use strider_hybrid::{advance, stride, stride_observed, Advance, FallCause, HybridModel};
-use strider_simple::{describe_fall, fall_tag, midstance, SimpleFall, SimpleWalker, World};
+use strider_hybrid::{Advance, FallCause};
+use strider_simple::{
+    advance_disarmed, describe_fall, fall_tag, midstance_of, SimpleFall, Walker, World,
+};
 
 use crate::controller::{Controller, Measurement};
 
 /// Receives `(t, world-frame hip position, state)` samples of a walk.
-pub type HipObserver<'a> = &'a mut dyn FnMut(f64, [f64; 3], &[f64; 4]);
+pub type HipObserver<'a, const N: usize = 4> = &'a mut dyn FnMut(f64, [f64; 3], &[f64; N]);
+
+/// The yaw command of each step: `(k, where the walker stands) -> yaw` (rad, > 0 turns left
+/// in the world). Without turning it is 0.
+pub type YawCommand<'a> = &'a dyn Fn(usize, &World) -> f64;
 
 /// A sideways push: a horizontal velocity impulse of the hip at a phase of one step.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -25,8 +33,9 @@ pub struct Push {
     /// When, as a fraction of `nominal_step_time` (0 = just after impact).
     pub phase: f64,
     /// Velocity change (m/s) along `y` of the stance frame: > 0 toward the stance foot's
-    /// side (outward for the stance leg). The rigid leg takes the radial part, so only
-    /// `phi_splay_dot` changes: `d phi_splay_dot = -dv cos(phi_splay) / l`.
+    /// side (outward for the stance leg). The leg takes the radial part
+    /// ([`Walker::push`]); for the point walker only `phi_splay_dot` changes:
+    /// `d phi_splay_dot = -dv cos(phi_splay) / l`.
     pub dv: f64,
 }
 
@@ -79,23 +88,23 @@ impl Default for SimOptions {
 
 /// One completed step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StepInfo {
+pub struct StepInfo<const N: usize = 4, const M: usize = 2> {
     /// Step index.
     pub k: usize,
     /// Time at its start (s).
     pub t_start: f64,
     /// State at its start (after noise).
-    pub x_start: [f64; 4],
-    /// The placement applied (after noise).
-    pub u: [f64; 2],
+    pub x_start: [f64; N],
+    /// The input applied (the placement after noise first).
+    pub u: [f64; M],
     /// Mid-stance state, if measured.
-    pub midstance: Option<[f64; 4]>,
+    pub midstance: Option<[f64; N]>,
     /// Duration (s).
     pub step_time: f64,
     /// State just before impact.
-    pub x_minus: [f64; 4],
+    pub x_minus: [f64; N],
     /// State just after impact (before noise).
-    pub x_plus: [f64; 4],
+    pub x_plus: [f64; N],
     /// Where the walker stood during the step.
     pub world: World,
 }
@@ -117,29 +126,43 @@ pub struct FellInfo {
 
 /// How a walk ended.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct RunOutcome {
+pub struct RunOutcome<const N: usize = 4> {
     /// Completed steps (all requested ones if it settled early).
     pub steps_taken: usize,
     /// The fall, if it fell.
     pub fell: Option<FellInfo>,
     /// State at the start of the next step (or at the fall).
-    pub final_state: [f64; 4],
+    #[serde(serialize_with = "ser_arr")]
+    pub final_state: [f64; N],
     /// `max |x_{k+1} - x_k|` of the last step (inf if none).
     pub last_change: f64,
     /// The step after which it settled early, if it did.
     pub settled_at: Option<usize>,
     /// Walk duration (s).
     pub time: f64,
+    /// Where the walker stood at the end (heading included).
+    pub world: World,
 }
 
-fn fall_outcome(
+fn ser_arr<S: serde::Serializer, const K: usize>(a: &[f64; K], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(K))?;
+    for v in a {
+        seq.serialize_element(v)?;
+    }
+    seq.end()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fall_outcome<const N: usize>(
     k: usize,
     cause: &FallCause<SimpleFall>,
-    x: [f64; 4],
+    x: [f64; N],
     change: f64,
     t_step: f64,
     time: f64,
-) -> RunOutcome {
+    world: World,
+) -> RunOutcome<N> {
     RunOutcome {
         steps_taken: k,
         fell: Some(FellInfo {
@@ -153,6 +176,7 @@ fn fall_outcome(
         last_change: change,
         settled_at: None,
         time: time + t_step,
+        world,
     }
 }
 
@@ -161,59 +185,122 @@ fn fall_outcome(
 /// `f(t, hip, x)`.
 /// A fall is an outcome, never a panic.
 #[allow(clippy::too_many_arguments)]
-pub fn simulate(
-    plant: &SimpleWalker,
-    x0: &[f64; 4],
+pub fn simulate<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    x0: &[f64; N],
     steps: usize,
-    ctrl: &mut dyn Controller,
+    ctrl: &mut dyn Controller<N>,
     dist: &Disturbances,
     opts: &SimOptions,
-    on_step: &mut dyn FnMut(&StepInfo),
-    mut traj: Option<(f64, HipObserver<'_>)>,
-) -> RunOutcome {
+    on_step: &mut dyn FnMut(&StepInfo<N, M>),
+    traj: Option<(f64, HipObserver<'_, N>)>,
+) -> RunOutcome<N> {
+    simulate_commanded(
+        plant,
+        x0,
+        steps,
+        ctrl,
+        &|_, _| 0.0,
+        dist,
+        opts,
+        on_step,
+        traj,
+    )
+}
+
+/// [`simulate`] with a yaw command per step (a turn, [`YawCommand`]); the placement comes from
+/// `ctrl`, the yaw from `yaw`. Models without a yaw input ignore it.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_commanded<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    x0: &[f64; N],
+    steps: usize,
+    ctrl: &mut dyn Controller<N>,
+    yaw_cmd: YawCommand<'_>,
+    dist: &Disturbances,
+    opts: &SimOptions,
+    on_step: &mut dyn FnMut(&StepInfo<N, M>),
+    mut traj: Option<(f64, HipObserver<'_, N>)>,
+) -> RunOutcome<N> {
     let mut rng = ChaCha8Rng::seed_from_u64(dist.seed);
     let unit = Normal::new(0.0, 1.0).expect("valid");
     let noisy = dist.noisy();
-    let flat = SimpleWalker {
-        floor_offset: 0.0,
-        ..*plant
-    };
+    let flat = plant.with_floor_offset(0.0);
     let mut x = *x0;
     let mut world = World::default();
     let mut time = 0.0;
     let mut change = f64::INFINITY;
+    // Before any decision the flow needs some input; before mid-stance it does not use it.
+    let mut u_prev = plant.input([x0[0], x0[2]], 0.0);
     ctrl.reset();
     for k in 0..steps {
         // Draw every step's numbers in a fixed order so runs are reproducible per seed.
         let n: [f64; 5] = std::array::from_fn(|_| unit.sample(&mut rng));
-        let mut w = *plant;
-        w.floor_offset = (dist.floor_noise * n[4]).clamp(-0.5 * w.leg_length, 0.5 * w.leg_length);
+        let l = plant.leg_length();
+        let w = plant.with_floor_offset((dist.floor_noise * n[4]).clamp(-0.5 * l, 0.5 * l));
         let wd = world;
-        // (1) push: split the step.
+        // The yaw in the stance-left equations: a left turn is -yaw in a mirrored frame.
+        let yaw_world = yaw_cmd(k, &world);
+        let yaw = if world.stance_left {
+            yaw_world
+        } else {
+            -yaw_world
+        };
+        let measurement = |mid: Option<[f64; N]>| Measurement {
+            k,
+            x_start: x,
+            midstance: mid,
+            yaw,
+        };
+        let with_noise = |p: [f64; 2]| {
+            let p = if noisy {
+                [
+                    p[0] + dist.placement_noise * n[0],
+                    p[1] + dist.placement_noise * n[1],
+                ]
+            } else {
+                p
+            };
+            plant.input(p, yaw)
+        };
+        let needs_mid = ctrl.needs_midstance();
+        // (1) a start-of-step decision.
+        let mut u: Option<[f64; M]> = if needs_mid {
+            None
+        } else {
+            Some(with_noise(ctrl.foot_placement(&measurement(None))))
+        };
+        // (2) mid-stance of the undisturbed motion.
+        let mid_of = |from: &[f64; N]| {
+            if from[0] < 0.0 {
+                midstance_of(&flat, from, &u_prev, &opts.stride).ok()
+            } else {
+                None
+            }
+        };
+        let mut mid = if needs_mid || opts.measure_midstance {
+            mid_of(&x)
+        } else {
+            None
+        };
+        // (3) push: split the step.
         let mut seg_start = x;
         let mut t_seg = 0.0;
         let mut pushed = false;
         if let Some(p) = dist.push.filter(|p| p.step == k) {
             let tp = p.phase * opts.nominal_step_time;
             if tp > 0.0 {
-                // Disarmed guard: u = 0 puts the virtual swing foot at the stance foot's
-                // height, never strictly above the floor, so no impact can fire.
+                let late = mid.is_some_and(|(tm, _)| tp >= tm);
+                if u.is_none() && late {
+                    u = Some(with_noise(ctrl.foot_placement(&measurement(mid.map(|m| m.1)))));
+                }
+                let u_seg = u.unwrap_or(u_prev);
                 let res = match traj.as_mut() {
                     Some((dt, f)) => {
-                        let o = strider_hybrid::StrideOptions {
-                            t_max: tp,
-                            ..opts.stride
-                        };
-                        let mut obs = |t: f64, s: &[f64; 4]| f(time + t, wd.hip(&flat, s), s);
-                        match stride_observed(&flat, &x, &[0.0, 0.0], &o, Some((*dt, &mut obs))) {
-                            Err(f) if matches!(f.cause, FallCause::NoImpact) => {
-                                Ok(Advance::Reached(f.x))
-                            }
-                            Err(f) => Err(f),
-                            Ok(i) => Ok(Advance::Impact(i)),
-                        }
+                        let mut obs = |t: f64, s: &[f64; N]| f(time + t, wd.hip(&flat, s), s);
+                        advance_disarmed(&flat, &x, &u_seg, tp, &opts.stride, Some((*dt, &mut obs)))
                     }
-                    None => advance(&flat, &x, &[0.0, 0.0], tp, &opts.stride),
+                    None => advance_disarmed(&flat, &x, &u_seg, tp, &opts.stride, None),
                 };
                 match res {
                     Ok(Advance::Reached(xp)) => {
@@ -221,54 +308,39 @@ pub fn simulate(
                         t_seg = tp;
                     }
                     Ok(Advance::Impact(_)) => {}
-                    Err(f) => return fall_outcome(k, &f.cause, f.x, change, f.t, time),
+                    Err(f) => return fall_outcome(k, &f.cause, f.x, change, f.t, time, world),
                 }
             }
-            seg_start[3] -= p.dv * seg_start[2].cos() / w.leg_length;
+            seg_start = w.push(&seg_start, p.dv);
             pushed = true;
-        }
-        // (2) mid-stance, measured on the plant's actual motion.
-        let mid = if ctrl.needs_midstance() || opts.measure_midstance {
-            let from = if pushed && seg_start[0] < 0.0 {
-                seg_start
-            } else {
-                x
-            };
-            if from[0] < 0.0 {
-                midstance(&flat, &from, &opts.stride).ok().map(|m| m.1)
-            } else {
-                None
+            // An early push changes the motion to mid-stance: measure it again.
+            if (needs_mid || opts.measure_midstance) && seg_start[0] < 0.0 {
+                mid = mid_of(&seg_start);
             }
-        } else {
-            None
-        };
-        // (3) decide.
-        let mut u = ctrl.foot_placement(&Measurement {
-            k,
-            x_start: x,
-            midstance: mid,
-        });
-        if noisy {
-            u[0] += dist.placement_noise * n[0];
-            u[1] += dist.placement_noise * n[1];
         }
+        // (4) a mid-stance decision.
+        let u = match u {
+            Some(u) => u,
+            None => with_noise(ctrl.foot_placement(&measurement(mid.map(|m| m.1)))),
+        };
+        let mid = mid.map(|m| m.1);
         if pushed && t_seg > 0.0 && w.guard(&seg_start, &u) <= 0.0 {
             // The impact came before the push time: no push in this step.
             seg_start = x;
             t_seg = 0.0;
         }
-        // (4) finish the step.
+        // (5) finish the step.
         let res = match traj.as_mut() {
             Some((dt, f)) => {
                 let t0 = time + t_seg;
-                let mut obs = |t: f64, s: &[f64; 4]| f(t0 + t, wd.hip(&w, s), s);
-                stride_observed(&w, &seg_start, &u, &opts.stride, Some((*dt, &mut obs)))
+                let mut obs = |t: f64, s: &[f64; N]| f(t0 + t, wd.hip(&w, s), s);
+                w.step_observed(&seg_start, &u, &opts.stride, *dt, &mut obs)
             }
-            None => stride(&w, &seg_start, &u, &opts.stride),
+            None => w.step(&seg_start, &u, &opts.stride),
         };
         let imp = match res {
             Ok(i) => i,
-            Err(f) => return fall_outcome(k, &f.cause, f.x, change, t_seg + f.t, time),
+            Err(f) => return fall_outcome(k, &f.cause, f.x, change, t_seg + f.t, time, world),
         };
         let step_time = t_seg + imp.t;
         on_step(&StepInfo {
@@ -284,12 +356,14 @@ pub fn simulate(
         });
         world.advance(&w, &imp.x_minus, &u);
         time += step_time;
+        u_prev = u;
+        // (6) state noise on the rates.
         let mut xn = imp.x_plus;
         if noisy {
             xn[1] += dist.state_noise * n[2];
             xn[3] += dist.state_noise * n[3];
         }
-        change = (0..4).map(|i| (xn[i] - x[i]).abs()).fold(0.0, f64::max);
+        change = (0..N).map(|i| (xn[i] - x[i]).abs()).fold(0.0, f64::max);
         x = xn;
         let push_pending = dist.push.is_some_and(|p| p.step > k);
         if let Some(tol) = opts.settle_tol {
@@ -301,6 +375,7 @@ pub fn simulate(
                     last_change: change,
                     settled_at: Some(k + 1),
                     time,
+                    world,
                 };
             }
         }
@@ -312,50 +387,56 @@ pub fn simulate(
         last_change: change,
         settled_at: None,
         time,
+        world,
     }
 }
 
 /// The closed-loop stride map `x_{k+1} = S(x_k, C(measurement of step k))` on a flat floor,
 /// without noise: what the controller's linearization is about. `None` if the step falls.
 /// The controller is reset first, so a warm start cannot make the map depend on history.
-pub fn closed_loop_step(
-    plant: &SimpleWalker,
-    x: &[f64; 4],
-    ctrl: &mut dyn Controller,
+pub fn closed_loop_step<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    x: &[f64; N],
+    ctrl: &mut dyn Controller<N>,
     opts: &strider_hybrid::StrideOptions,
-) -> Option<[f64; 4]> {
+) -> Option<[f64; N]> {
     ctrl.reset();
+    let u_prev = plant.input([x[0], x[2]], 0.0);
     let mid = if ctrl.needs_midstance() && x[0] < 0.0 {
-        midstance(plant, x, opts).ok().map(|m| m.1)
+        midstance_of(plant, x, &u_prev, opts).ok().map(|m| m.1)
     } else {
         None
     };
-    let u = ctrl.foot_placement(&Measurement {
+    let p = ctrl.foot_placement(&Measurement {
         k: 0,
         x_start: *x,
         midstance: mid,
+        yaw: 0.0,
     });
-    stride(plant, x, &u, opts).ok().map(|i| i.x_plus)
+    plant
+        .step(x, &plant.input(p, 0.0), opts)
+        .ok()
+        .map(|i| i.x_plus)
 }
 
 /// Jacobian of [`closed_loop_step`] at `x` by central differences with step `h` (the
 /// controllers need not be differentiable in closed form: the predictive one solves for its
 /// placement). `None` if a perturbed step falls.
-pub fn closed_loop_jacobian(
-    plant: &SimpleWalker,
-    x: &[f64; 4],
-    ctrl: &mut dyn Controller,
+pub fn closed_loop_jacobian<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    x: &[f64; N],
+    ctrl: &mut dyn Controller<N>,
     opts: &strider_hybrid::StrideOptions,
     h: f64,
-) -> Option<nalgebra::SMatrix<f64, 4, 4>> {
-    let mut j = nalgebra::SMatrix::<f64, 4, 4>::zeros();
-    for c in 0..4 {
+) -> Option<nalgebra::SMatrix<f64, N, N>> {
+    let mut j = nalgebra::SMatrix::<f64, N, N>::zeros();
+    for c in 0..N {
         let (mut xp, mut xm) = (*x, *x);
         xp[c] += h;
         xm[c] -= h;
         let fp = closed_loop_step(plant, &xp, ctrl, opts)?;
         let fm = closed_loop_step(plant, &xm, ctrl, opts)?;
-        for r in 0..4 {
+        for r in 0..N {
             j[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
         }
     }
@@ -366,7 +447,9 @@ pub fn closed_loop_jacobian(
 /// (`|lambda - 1| < 1e-4`) are left out, and how many were. Neutral directions move the walker
 /// to a neighbouring cycle: the energy (no foot placement changes it) and, for the symmetry
 /// controllers, the step width too (every cycle's placement reproduces itself).
-pub fn spectral_radius_off_family(j: &nalgebra::SMatrix<f64, 4, 4>) -> (f64, usize) {
+pub fn spectral_radius_off_family<const N: usize>(
+    j: &nalgebra::SMatrix<f64, N, N>,
+) -> (f64, usize) {
     let ev = strider_hybrid::eigenvalues(j);
     let neutral = |e: &(f64, f64)| (e.0 - 1.0).hypot(e.1) < 1e-4;
     let rho = ev

@@ -15,7 +15,7 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 use strider_hybrid::{StrideOptions, Tolerances};
-use strider_simple::{find_cycle_from, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec};
+use strider_simple::{find_cycle_from, CycleOptions, LimitCycle, SpeedSpec, Walker};
 
 use crate::controller::{AnyController, Controller};
 use crate::sim::{simulate, Disturbances, Push, SimOptions};
@@ -218,11 +218,11 @@ impl Outcome {
 pub const SETTLE_TOL: f64 = 1e-6;
 
 /// One walk of a sweep: `steps` steps from `x0` under a clone of `ctrl`.
-pub fn run_one(
-    plant: &SimpleWalker,
-    x0: &[f64; 4],
+pub fn run_one<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    x0: &[f64; N],
     steps: usize,
-    ctrl: &AnyController,
+    ctrl: &AnyController<W, N, M>,
     dist: &Disturbances,
     nominal_step_time: f64,
 ) -> Outcome {
@@ -306,10 +306,10 @@ fn lin(r: (f64, f64), n: usize, i: usize) -> f64 {
 }
 
 /// The stability-region map of `ctrl` about cycle `c`.
-pub fn stability_region(
-    plant: &SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &AnyController,
+pub fn stability_region<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    c: &LimitCycle<N, M>,
+    ctrl: &AnyController<W, N, M>,
     spec: &RegionSpec,
     csv: Option<&Path>,
     progress: Progress<'_>,
@@ -404,10 +404,10 @@ impl Cell for PushCell {
 /// Largest push survived vs phase (both signs): push in step 1 of a walk from `x*`, then
 /// `steps` steps must follow without a fall.
 #[allow(clippy::too_many_arguments)]
-pub fn push_survival(
-    plant: &SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &AnyController,
+pub fn push_survival<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    c: &LimitCycle<N, M>,
+    ctrl: &AnyController<W, N, M>,
     phases: &[f64],
     steps: usize,
     v_max: f64,
@@ -535,12 +535,12 @@ impl Cell for RangeCell {
 /// hip rates and widths (u1 fixed), perturbed by `d phi_splay_dot = perturb`, and records
 /// whether it keeps walking and settles.
 #[allow(clippy::too_many_arguments)]
-pub fn family_range(
-    plant: &SimpleWalker,
+pub fn family_range<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
     u1: f64,
     hip_rates: &[f64],
     u2s: &[f64],
-    ctrl: &AnyController,
+    ctrl: &AnyController<W, N, M>,
     steps: usize,
     perturb: f64,
     csv: Option<&Path>,
@@ -557,7 +557,7 @@ pub fn family_range(
             let (hd, u2) = (hip_rates[i % nh], u2s[i / nh]);
             let cyc = find_cycle_from(
                 plant,
-                [u1, u2],
+                plant.input([u1, u2], 0.0),
                 SpeedSpec::HipRate(hd),
                 None,
                 &CycleOptions::default(),
@@ -641,10 +641,10 @@ impl Cell for NoiseCell {
 /// sigma on both rates and placement noise sigma on both angles, per step; with
 /// `floor = true` also a floor height of sigma * l per step.
 #[allow(clippy::too_many_arguments)]
-pub fn noise_robustness(
-    plant: &SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &AnyController,
+pub fn noise_robustness<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    c: &LimitCycle<N, M>,
+    ctrl: &AnyController<W, N, M>,
     sigmas: &[f64],
     runs: usize,
     steps: usize,
@@ -671,7 +671,11 @@ pub fn noise_robustness(
             let d = Disturbances {
                 state_noise: sigma,
                 placement_noise: sigma,
-                floor_noise: if floor { sigma * plant.leg_length } else { 0.0 },
+                floor_noise: if floor {
+                    sigma * plant.leg_length()
+                } else {
+                    0.0
+                },
                 seed: cell_seed(seed, i),
                 ..Default::default()
             };
@@ -702,6 +706,8 @@ pub fn mean_steps(cells: &[Option<NoiseCell>], sigmas: &[f64], runs: usize) -> V
 }
 
 /// Controller name for files.
-pub fn file_name(ctrl: &AnyController) -> String {
+pub fn file_name<W: Walker<N, M>, const N: usize, const M: usize>(
+    ctrl: &AnyController<W, N, M>,
+) -> String {
     ctrl.name()
 }

@@ -92,18 +92,35 @@ pub fn fixed_point<Mo, const N: usize, const M: usize>(
 where
     Mo: HybridModel<N, M>,
 {
+    fixed_point_by(
+        |x| stride(model, x, u, opts).map(|i| i.x_plus),
+        |x| linearize(model, x, u, opts),
+        guess,
+        free,
+        newton,
+    )
+}
+
+/// [`fixed_point`] for any stride map given as two functions: `step(x)` (the next state or
+/// the fall) and `lin(x)` (the stride with its exact Jacobians), e.g. a step made of several
+/// hybrid phases.
+pub fn fixed_point_by<F, const N: usize, const M: usize>(
+    mut step: impl FnMut(&[f64; N]) -> Result<[f64; N], Fall<N, F>>,
+    mut lin: impl FnMut(&[f64; N]) -> Result<Linearization<N, M>, LinearizeError<N, F>>,
+    guess: &[f64; N],
+    free: &[bool; N],
+    newton: &NewtonOptions,
+) -> Result<FixedPoint<N, M>, FixedPointError<N, F>> {
     let idx: Vec<usize> = (0..N).filter(|&i| free[i]).collect();
     let mut x = *guess;
     let mut best = f64::INFINITY;
     for it in 0..=newton.max_iter {
-        let sx = stride(model, &x, u, opts)
-            .map_err(FixedPointError::Fell)?
-            .x_plus;
+        let sx = step(&x).map_err(FixedPointError::Fell)?;
         let r = residual(&x, &sx);
         let stalled = r < newton.floor && r > 0.5 * best;
         best = best.min(r);
         if r < newton.tol || stalled {
-            let linearization = linearize(model, &x, u, opts)?;
+            let linearization = lin(&x)?;
             return Ok(FixedPoint {
                 x,
                 residual: r,
@@ -114,9 +131,9 @@ where
         if it == newton.max_iter {
             break;
         }
-        let lin = linearize(model, &x, u, opts)?;
+        let l = lin(&x)?;
         let jm = DMatrix::from_fn(N, idx.len(), |i, k| {
-            lin.a[(i, idx[k])] - if i == idx[k] { 1.0 } else { 0.0 }
+            l.a[(i, idx[k])] - if i == idx[k] { 1.0 } else { 0.0 }
         });
         let rv = DVector::from_fn(N, |i, _| sx[i] - x[i]);
         let svd = jm.svd(true, true);
@@ -134,8 +151,8 @@ where
             for (k, &i) in idx.iter().enumerate() {
                 xn[i] += lambda * dz[k];
             }
-            if let Ok(imp) = stride(model, &xn, u, opts) {
-                if residual(&xn, &imp.x_plus) < r || lambda < 1e-3 {
+            if let Ok(sn) = step(&xn) {
+                if residual(&xn, &sn) < r || lambda < 1e-3 {
                     x = xn;
                     accepted = true;
                     break;

@@ -27,10 +27,10 @@ mod tableau;
 mod variational;
 
 pub use dop853::{Counters, Dop853, StepFailure, Tolerances};
-pub use fixed_point::{fixed_point, FixedPoint, FixedPointError, NewtonOptions};
+pub use fixed_point::{fixed_point, fixed_point_by, FixedPoint, FixedPointError, NewtonOptions};
 pub use model::{Direction, EventValues, HybridModel, MAX_FALL_EVENTS};
 pub use real::{lift, seed, Dual, Real};
-pub use state::{OdeState, Tangent};
+pub use state::{InputTangent, OdeState, Tangent};
 pub use stride::{
     advance, brent, jacobian, stride, stride_observed, Advance, Fall, FallCause, Impact, Observer,
     StrideOptions,

@@ -38,8 +38,10 @@ pub struct EventValues {
 /// A hybrid walker: one continuous mode (the stance phase) closed by an impact.
 ///
 /// The state `x` has `N` components; the input `u` (e.g. the foot placement) has `M` and is
-/// held constant during a step. Inputs act only at the guard and at the reset, never in the
-/// flow, which is what foot-placement walkers need and what keeps `dS/du` cheap.
+/// held constant during a step. For massless swing legs inputs act only at the guard and at
+/// the reset; a model whose stance flow depends on the input too (a swing leg with mass driven
+/// toward the commanded placement) says so with [`Self::flow_uses_input`], and the
+/// linearization then carries the input sensitivity `dx(t)/du` along the flow.
 ///
 /// `flow`, `guard` and `reset` are written once, generic over [`Real`]: the hybrid layer
 /// evaluates them with dual numbers to get exact Jacobians (`df/dx`, `dg/dx`, `dg/du`,
@@ -54,8 +56,14 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
     /// Model-specific reasons for a fall.
     type Fall: Copy + std::fmt::Debug + PartialEq + Send + Sync;
 
-    /// The autonomous vector field `dx/dt = f(x)` of the stance phase.
-    fn flow<T: Real>(&self, x: &[T; N]) -> [T; N];
+    /// The autonomous vector field `dx/dt = f(x, u)` of the stance phase (`u` held constant).
+    fn flow<T: Real>(&self, x: &[T; N], u: &[T; M]) -> [T; N];
+
+    /// Whether [`Self::flow`] depends on `u`. `false` (the default) lets the linearization
+    /// skip the input sensitivities: `dS/du` then comes from the guard and the reset alone.
+    fn flow_uses_input(&self) -> bool {
+        false
+    }
 
     /// The impact guard `g(x, u)`; impact is its crossing in [`Self::guard_direction`].
     fn guard<T: Real>(&self, x: &[T; N], u: &[T; M]) -> T;

@@ -123,3 +123,63 @@ impl<const N: usize> OdeState for Tangent<N> {
         self.x.is_finite() && self.phi.iter().all(|r| r.is_finite())
     }
 }
+
+/// A state with its sensitivities to the initial state (`phi[i][j] = d x_i / d x0_j`) and to a
+/// constant input (`psi[i][k] = d x_i / d u_k`), for flows that depend on the input.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InputTangent<const N: usize, const M: usize> {
+    /// The state.
+    pub x: [f64; N],
+    /// `dx/dx0`, row-major.
+    pub phi: [[f64; N]; N],
+    /// `dx/du`, row-major.
+    pub psi: [[f64; M]; N],
+}
+
+impl<const N: usize, const M: usize> InputTangent<N, M> {
+    /// The state `x` with `phi = I`, `psi = 0`.
+    pub fn identity_at(x: [f64; N]) -> Self {
+        let t = Tangent::identity_at(x);
+        InputTangent {
+            x,
+            phi: t.phi,
+            psi: [[0.0; M]; N],
+        }
+    }
+}
+
+impl<const N: usize, const M: usize> OdeState for InputTangent<N, M> {
+    #[inline(always)]
+    fn zero() -> Self {
+        InputTangent {
+            x: [0.0; N],
+            phi: [[0.0; N]; N],
+            psi: [[0.0; M]; N],
+        }
+    }
+    #[inline(always)]
+    fn add_scaled(&mut self, a: f64, other: &Self) {
+        self.x.add_scaled(a, &other.x);
+        for i in 0..N {
+            self.phi[i].add_scaled(a, &other.phi[i]);
+            self.psi[i].add_scaled(a, &other.psi[i]);
+        }
+    }
+    /// Only the state is error-controlled (as for [`Tangent`]).
+    #[inline(always)]
+    fn err_sq_sum(err: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> f64 {
+        <[f64; N]>::err_sq_sum(&err.x, &y0.x, &y1.x, atol, rtol)
+    }
+    #[inline(always)]
+    fn err_sq_sums(e1: &Self, e2: &Self, y0: &Self, y1: &Self, atol: f64, rtol: f64) -> (f64, f64) {
+        <[f64; N]>::err_sq_sums(&e1.x, &e2.x, &y0.x, &y1.x, atol, rtol)
+    }
+    fn dim() -> usize {
+        N
+    }
+    fn is_finite(&self) -> bool {
+        self.x.is_finite()
+            && self.phi.iter().all(|r| r.is_finite())
+            && self.psi.iter().all(|r| r.is_finite())
+    }
+}

@@ -87,6 +87,11 @@ impl<const N: usize> HasState<N> for Tangent<N> {
         &self.x
     }
 }
+impl<const N: usize, const M: usize> HasState<N> for crate::state::InputTangent<N, M> {
+    fn state(&self) -> &[f64; N] {
+        &self.x
+    }
+}
 
 /// An optional trajectory observer: the sample interval (s) and the callback `f(t, state)`.
 pub type Observer<'a, S> = Option<(f64, &'a mut dyn FnMut(f64, &S))>;
@@ -475,7 +480,7 @@ where
     Mo: HybridModel<N, M>,
 {
     let mut counters = Counters::default();
-    let mut f = |x: &[f64; N]| model.flow(x);
+    let mut f = |x: &[f64; N]| model.flow(x, u);
     let hit = integrate_until_event(model, &mut f, *x0, u, opts, observer, &mut counters);
     if let Some(fall) = fall_from_hit(model, &hit) {
         return Err(fall);

@@ -12,7 +12,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::dop853::Counters;
 use crate::model::HybridModel;
 use crate::real::{lift, seed, Dual};
-use crate::state::Tangent;
+use crate::state::{InputTangent, OdeState, Tangent};
 use crate::stride::{
     fall_from_hit, integrate_until_event, stride, Fall, FallCause, Hit, Impact, StrideOptions,
 };
@@ -47,7 +47,10 @@ pub enum LinearizeError<const N: usize, F> {
 }
 
 /// `A`, `B` and the impact-time gradients of the stride map at `(x0, u)`, exactly, by
-/// variational equations with the saltation correction.
+/// variational equations with the saltation correction. When the flow depends on the input
+/// ([`HybridModel::flow_uses_input`]) the input sensitivity `Psi = dx(t)/du`, with
+/// `Psi' = f_x Psi + f_u`, rides along too: `dt*/du = -(g_x Psi + g_u) / (g_x f-)` and
+/// `B = R_x (Psi + f- dt*/du) + R_u`.
 pub fn linearize<Mo, const N: usize, const M: usize>(
     model: &Mo,
     x0: &[f64; N],
@@ -58,37 +61,79 @@ where
     Mo: HybridModel<N, M>,
 {
     let mut counters = Counters::default();
-    let mut f = |s: &Tangent<N>| {
-        let fx = model.flow(&seed(&s.x));
-        let mut out = Tangent::<N>::zero_like();
-        for i in 0..N {
-            out.x[i] = fx[i].re;
-            for j in 0..N {
-                let mut acc = 0.0;
-                for k in 0..N {
-                    acc += fx[i].du[k] * s.phi[k][j];
+    let (t, x_minus, phi_rows, psi_rows) = if model.flow_uses_input() {
+        let mut f = |s: &InputTangent<N, M>| {
+            let fx = model.flow(&seed(&s.x), &lift::<Dual<N>, M>(u));
+            let fu = model.flow(&lift::<Dual<M>, N>(&s.x), &seed(u));
+            let mut out = InputTangent::<N, M>::zero();
+            for i in 0..N {
+                out.x[i] = fx[i].re;
+                for j in 0..N {
+                    let mut acc = 0.0;
+                    for k in 0..N {
+                        acc += fx[i].du[k] * s.phi[k][j];
+                    }
+                    out.phi[i][j] = acc;
                 }
-                out.phi[i][j] = acc;
+                for j in 0..M {
+                    let mut acc = fu[i].du[j];
+                    for k in 0..N {
+                        acc += fx[i].du[k] * s.psi[k][j];
+                    }
+                    out.psi[i][j] = acc;
+                }
             }
+            out
+        };
+        let hit = integrate_until_event(
+            model,
+            &mut f,
+            InputTangent::identity_at(*x0),
+            u,
+            opts,
+            None,
+            &mut counters,
+        );
+        if let Some(fall) = fall_from_hit(model, &hit) {
+            return Err(LinearizeError::Fell(fall));
         }
-        out
+        let Hit::Event { t, s, .. } = hit else {
+            unreachable!()
+        };
+        (t, s.x, s.phi, s.psi)
+    } else {
+        let mut f = |s: &Tangent<N>| {
+            let fx = model.flow(&seed(&s.x), &lift::<Dual<N>, M>(u));
+            let mut out = Tangent::<N>::zero_like();
+            for i in 0..N {
+                out.x[i] = fx[i].re;
+                for j in 0..N {
+                    let mut acc = 0.0;
+                    for k in 0..N {
+                        acc += fx[i].du[k] * s.phi[k][j];
+                    }
+                    out.phi[i][j] = acc;
+                }
+            }
+            out
+        };
+        let hit = integrate_until_event(
+            model,
+            &mut f,
+            Tangent::identity_at(*x0),
+            u,
+            opts,
+            None,
+            &mut counters,
+        );
+        if let Some(fall) = fall_from_hit(model, &hit) {
+            return Err(LinearizeError::Fell(fall));
+        }
+        let Hit::Event { t, s, .. } = hit else {
+            unreachable!()
+        };
+        (t, s.x, s.phi, [[0.0; M]; N])
     };
-    let hit = integrate_until_event(
-        model,
-        &mut f,
-        Tangent::identity_at(*x0),
-        u,
-        opts,
-        None,
-        &mut counters,
-    );
-    if let Some(fall) = fall_from_hit(model, &hit) {
-        return Err(LinearizeError::Fell(fall));
-    }
-    let Hit::Event { t, s, .. } = hit else {
-        unreachable!()
-    };
-    let x_minus = s.x;
     model.check_impact(&x_minus, u).map_err(|reason| {
         LinearizeError::Fell(Fall {
             cause: FallCause::Model(reason),
@@ -97,7 +142,7 @@ where
         })
     })?;
 
-    let f_minus = SVector::<f64, N>::from(model.flow(&x_minus));
+    let f_minus = SVector::<f64, N>::from(model.flow(&x_minus, u));
     let gx_d = model.guard(&seed(&x_minus), &lift::<Dual<N>, M>(u));
     let gu_d = model.guard(&lift::<Dual<M>, N>(&x_minus), &seed(u));
     let gx = SVector::<f64, N>::from(gx_d.du);
@@ -106,11 +151,12 @@ where
     if rate.abs() < 1e-12 {
         return Err(LinearizeError::Grazing { rate });
     }
-    let phi = SMatrix::<f64, N, N>::from_fn(|i, j| s.phi[i][j]);
+    let phi = SMatrix::<f64, N, N>::from_fn(|i, j| phi_rows[i][j]);
+    let psi = SMatrix::<f64, N, M>::from_fn(|i, j| psi_rows[i][j]);
     let dt_dx0: SVector<f64, N> = -(phi.transpose() * gx) / rate;
-    let dt_du: SVector<f64, M> = -gu / rate;
+    let dt_du: SVector<f64, M> = -(psi.transpose() * gx + gu) / rate;
     let dxm_dx0 = phi + f_minus * dt_dx0.transpose();
-    let dxm_du = f_minus * dt_du.transpose();
+    let dxm_du = psi + f_minus * dt_du.transpose();
 
     let rx_d = model.reset(&seed(&x_minus), &lift::<Dual<N>, M>(u));
     let ru_d = model.reset(&lift::<Dual<M>, N>(&x_minus), &seed(u));

@@ -12,7 +12,7 @@ const G: f64 = 9.81;
 
 impl HybridModel<2, 1> for Ball {
     type Fall = ();
-    fn flow<T: Real>(&self, x: &[T; 2]) -> [T; 2] {
+    fn flow<T: Real>(&self, x: &[T; 2], _u: &[T; 1]) -> [T; 2] {
         [x[1], T::cst(-G)]
     }
     fn guard<T: Real>(&self, x: &[T; 2], _u: &[T; 1]) -> T {
@@ -80,7 +80,7 @@ struct Dip;
 
 impl HybridModel<2, 0> for Dip {
     type Fall = ();
-    fn flow<T: Real>(&self, x: &[T; 2]) -> [T; 2] {
+    fn flow<T: Real>(&self, x: &[T; 2], _u: &[T; 0]) -> [T; 2] {
         [x[1], -x[0]]
     }
     fn guard<T: Real>(&self, x: &[T; 2], _u: &[T; 0]) -> T {
@@ -133,4 +133,45 @@ fn non_finite_state_is_a_numerical_stop() {
         );
         assert!(linearize(&Ball, &x0, &[0.5], &opts(1e-10)).is_err());
     }
+}
+
+/// A ball thrown up from the floor under a constant thrust `u[0]` (m/s^2, in the flow) that
+/// bounces with restitution `u[1]`: the flow depends on the input, so `B` needs the input
+/// sensitivity carried along the flow.
+struct Thrust;
+
+impl HybridModel<2, 2> for Thrust {
+    type Fall = ();
+    fn flow<T: Real>(&self, x: &[T; 2], u: &[T; 2]) -> [T; 2] {
+        [x[1], u[0] - G]
+    }
+    fn flow_uses_input(&self) -> bool {
+        true
+    }
+    fn guard<T: Real>(&self, x: &[T; 2], _u: &[T; 2]) -> T {
+        x[0]
+    }
+    fn reset<T: Real>(&self, x: &[T; 2], u: &[T; 2]) -> [T; 2] {
+        [x[0] * 0.0, -(x[1] * u[1])]
+    }
+}
+
+/// `v+ = e sqrt(v0^2 + 2 (g - a) z0)` in closed form: its input derivatives come out of the
+/// variational integration exactly, and agree with central differences.
+#[test]
+fn input_dependent_flow_gives_the_exact_input_jacobian() {
+    let (z0, v0, a, e) = (1.1, 0.4, 2.5, 0.7);
+    let ge = G - a;
+    let root = (v0 * v0 + 2.0 * ge * z0).sqrt();
+    let lin = linearize(&Thrust, &[z0, v0], &[a, e], &opts(1e-12)).unwrap();
+    assert!((lin.impact.t - (v0 + root) / ge).abs() < 1e-13);
+    // d v+/d a = e d root/d a = -e z0 / root; d v+/d e = root.
+    assert!((lin.b[(1, 0)] + e * z0 / root).abs() < 1e-12, "{}", lin.b);
+    assert!((lin.b[(1, 1)] - root).abs() < 1e-12, "{}", lin.b);
+    // dt*/da from t* = (v0 + root) / ge.
+    let dt_da = (v0 + root) / (ge * ge) - z0 / (root * ge);
+    assert!((lin.dt_du[0] - dt_da).abs() < 1e-12, "{}", lin.dt_du);
+    let (am, bm) = finite_difference_jacobians(&Thrust, &[z0, v0], &[a, e], &opts(1e-12), 1e-6, 1e-6)
+        .unwrap();
+    assert!((am - lin.a).abs().max() < 1e-8 && (bm - lin.b).abs().max() < 1e-8);
 }

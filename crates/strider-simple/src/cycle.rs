@@ -7,15 +7,20 @@
 //! and polished by Newton on the stride map with the exact Jacobian (least squares over the
 //! full residual, which also checks `S(x)_2 = hd*`). A speed target adds an outer Newton on
 //! `hd*` along the family, with the exact tangent `d speed / d hd*`.
+//!
+//! Every other variant ([`crate::model::Walker`]) starts from the point walker's cycle with
+//! the same placement and hip rate, lifted into its own state ([`Walker::lift`]), and follows
+//! it by continuation in the homotopy parameter `t` from the point limit (`t = 0`) to itself
+//! (`t = 1`), Newton with the exact Jacobian at every `t` (the step in `t` halves on failure).
 
 use nalgebra::{SMatrix, SVector};
 use strider_hybrid::{
-    eigenvalues, fixed_point, stride, stride_observed, FixedPointError, Linearization,
-    NewtonOptions, StrideOptions,
+    eigenvalues, fixed_point, stride, FixedPointError, Linearization, NewtonOptions,
+    StrideOptions,
 };
 
 use crate::error::{check, SimpleError};
-use crate::walk::midstance;
+use crate::model::{midstance_of, Walker};
 use crate::walker::{PushOff, SimpleWalker};
 use crate::{check_input, describe_fall};
 
@@ -59,18 +64,27 @@ impl Default for CycleOptions {
     }
 }
 
-/// A limit cycle with the quantities a user asks of it. Angles in rad, SI units.
+/// A limit cycle with the quantities a user asks of it. Angles in rad, SI units. `N` and `M`
+/// are the model's state and input dimensions (4 and 2 for the point walker).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct LimitCycle {
-    /// `x*`: the state just after impact, `(u1, phi_hip_dot, u2, phi_splay_dot)`.
-    pub x_star: [f64; 4],
-    /// `u*`: the foot placement.
-    pub u_star: [f64; 2],
+pub struct LimitCycle<const N: usize = 4, const M: usize = 2> {
+    /// `x*`: the state just after impact; for the point walker
+    /// `(u1, phi_hip_dot, u2, phi_splay_dot)`.
+    #[serde(serialize_with = "ser_arr")]
+    pub x_star: [f64; N],
+    /// `u*`: the input (the foot placement first).
+    #[serde(serialize_with = "ser_arr")]
+    pub u_star: [f64; M],
+    /// The state just before the impact that closes the cycle.
+    #[serde(serialize_with = "ser_arr")]
+    pub x_minus: [f64; N],
     /// Step duration (s).
     pub step_time: f64,
-    /// Step length `2 l cos u2 |sin u1|` (m).
+    /// Step length (m): `2 l cos u2 |sin u1|` for the point walker, the forward distance
+    /// between successive contacts otherwise.
     pub step_length: f64,
-    /// Step width `2 l sin u2` (m).
+    /// Step width (m): `2 l sin u2` for the point walker, the sideways distance between
+    /// successive contacts otherwise.
     pub step_width: f64,
     /// Mean forward speed, step length / step time (m/s).
     pub speed: f64,
@@ -88,21 +102,31 @@ pub struct LimitCycle {
     pub midstance_splay_rate: f64,
     /// `A = dS/dx` at the cycle (exact).
     #[serde(serialize_with = "ser_mat")]
-    pub a: SMatrix<f64, 4, 4>,
+    pub a: SMatrix<f64, N, N>,
     /// `B = dS/du` at the cycle (exact).
     #[serde(serialize_with = "ser_mat")]
-    pub b: SMatrix<f64, 4, 2>,
+    pub b: SMatrix<f64, N, M>,
     /// Eigenvalues of `A`, `(re, im)`, by decreasing modulus.
     #[serde(skip)]
-    pub eig: [(f64, f64); 4],
-    /// The eigenvalue that is neither the two structural zeros nor the energy's 1: it
-    /// decides the open-loop stability of the cycle.
+    pub eig: [(f64, f64); N],
+    /// The eigenvalue that decides the open-loop stability: the largest in modulus once the
+    /// one nearest 1 (the family's neutral direction, or the energy mode that replaces it)
+    /// is left out; for the point walker the one that is neither a structural zero nor 1.
     pub lambda: (f64, f64),
     /// `max |S(x*) - x*|`.
     pub residual: f64,
     /// Gradient of the step time with respect to `x0`.
     #[serde(skip)]
-    pub dt_dx0: SVector<f64, 4>,
+    pub dt_dx0: SVector<f64, N>,
+}
+
+fn ser_arr<S: serde::Serializer, const K: usize>(a: &[f64; K], s: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeSeq;
+    let mut seq = s.serialize_seq(Some(K))?;
+    for v in a {
+        seq.serialize_element(v)?;
+    }
+    seq.end()
 }
 
 /// Serializes a matrix as a list of rows.
@@ -119,12 +143,17 @@ pub fn ser_mat<S: serde::Serializer, const R: usize, const C: usize>(
     seq.end()
 }
 
+/// Rows of a matrix, for output.
+pub fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
+    (0..R)
+        .map(|i| (0..C).map(|j| m[(i, j)]).collect())
+        .collect()
+}
+
 impl LimitCycle {
-    /// Rows of a matrix, for output.
+    /// Rows of a matrix, for output ([`rows`]).
     pub fn rows<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
-        (0..R)
-            .map(|i| (0..C).map(|j| m[(i, j)]).collect())
-            .collect()
+        rows(m)
     }
 }
 
@@ -132,7 +161,7 @@ fn no_cycle(msg: String) -> SimpleError {
     SimpleError::NoCycle(msg)
 }
 
-fn fp_error(e: FixedPointError<4, crate::SimpleFall>) -> SimpleError {
+fn fp_error<const N: usize>(e: FixedPointError<N, crate::SimpleFall>) -> SimpleError {
     match e {
         FixedPointError::Fell(f) => no_cycle(format!(
             "a Newton iterate falls: {} (t = {:.6} s)",
@@ -149,26 +178,41 @@ fn fp_error(e: FixedPointError<4, crate::SimpleFall>) -> SimpleError {
     }
 }
 
-/// Finds the limit cycle for foot placement `u` and the family member `spec`.
-pub fn find_cycle(
-    w: &SimpleWalker,
-    u: [f64; 2],
+/// Finds the limit cycle for input `u` (the foot placement first) and the family member
+/// `spec`, for any variant of the walker.
+pub fn find_cycle<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u: [f64; M],
     spec: SpeedSpec,
     opts: &CycleOptions,
-) -> Result<LimitCycle, SimpleError> {
+) -> Result<LimitCycle<N, M>, SimpleError> {
     find_cycle_from(w, u, spec, None, opts)
 }
 
+/// The foot placement part of an input.
+pub(crate) fn placement<const M: usize>(u: &[f64; M]) -> [f64; 2] {
+    [u[0], u[1]]
+}
+
+/// Checks an input: the placement as [`check_input`], every further component finite.
+pub(crate) fn check_full_input<const M: usize>(u: &[f64; M]) -> Result<(), SimpleError> {
+    check_input(&placement(u))?;
+    for &v in &u[2..] {
+        check("input command", v, |_| true, "a finite value")?;
+    }
+    Ok(())
+}
+
 /// [`find_cycle`] starting Newton from a known nearby cycle state (continuation).
-pub fn find_cycle_from(
-    w: &SimpleWalker,
-    u: [f64; 2],
+pub fn find_cycle_from<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u: [f64; M],
     spec: SpeedSpec,
-    guess: Option<[f64; 4]>,
+    guess: Option<[f64; N]>,
     opts: &CycleOptions,
-) -> Result<LimitCycle, SimpleError> {
-    let w = w.validated()?;
-    check_input(&u)?;
+) -> Result<LimitCycle<N, M>, SimpleError> {
+    let w = w.clone().validated()?;
+    check_full_input(&u)?;
     check(
         "u1 (swing phi_hip)",
         u[0],
@@ -183,13 +227,172 @@ pub fn find_cycle_from(
                 |v| v > 0.0,
                 "a finite phi_hip_dot > 0 rad/s",
             )?;
-            cycle_at_hip_rate(&w, u, hd, guess.map(|g| g[3]), opts)
         }
         SpeedSpec::Speed(v) => {
             check("speed", v, |v| v > 0.0, "a finite speed > 0 m/s")?;
-            cycle_at_speed(&w, u, v, guess, opts)
         }
     }
+    if let Some(g) = guess {
+        let hd = match spec {
+            SpeedSpec::HipRate(hd) => hd,
+            SpeedSpec::Speed(_) => g[1],
+        };
+        let mut x = g;
+        x[0] = u[0];
+        x[1] = hd;
+        x[2] = u[1];
+        if let Ok(c) = newton_cycle(&w, &x, &u, opts) {
+            if matches!(spec, SpeedSpec::HipRate(_)) {
+                return Ok(c);
+            }
+            return speed_along_family(&w, u, spec, c, opts);
+        }
+    }
+    let pw = w.point_limit();
+    let pu = placement(&u);
+    let pc = match spec {
+        SpeedSpec::HipRate(hd) => cycle_at_hip_rate(&pw, pu, hd, None, opts)?,
+        SpeedSpec::Speed(v) => cycle_at_speed(&pw, pu, v, None, opts)?,
+    };
+    let c = continuation(&w, &pc, &u, opts)?;
+    speed_along_family(&w, u, spec, c, opts)
+}
+
+/// Newton on the model's own stride map from `x` (the unknowns of [`Walker::cycle_unknowns`]).
+fn newton_cycle<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    x: &[f64; N],
+    u: &[f64; M],
+    opts: &CycleOptions,
+) -> Result<LimitCycle<N, M>, SimpleError> {
+    let fp = strider_hybrid::fixed_point_by(
+        |x| w.step(x, u, &opts.stride).map(|i| i.x_plus),
+        |x| w.step_linearized(x, u, &opts.stride),
+        x,
+        &w.cycle_unknowns(),
+        &opts.newton,
+    )
+    .map_err(fp_error)?;
+    if fp.x[1] <= 0.0 {
+        return Err(no_cycle(format!(
+            "the fixed point found walks backward (phi_hip_dot* = {:.6})",
+            fp.x[1]
+        )));
+    }
+    summarize(w, *u, fp.x, fp.residual, &fp.linearization, opts)
+}
+
+/// From the point walker's cycle `pc` to the model's own: continuation in the homotopy
+/// parameter, the step in `t` halving (down to 1/64) when Newton fails.
+fn continuation<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    pc: &LimitCycle<4, 2>,
+    u: &[f64; M],
+    opts: &CycleOptions,
+) -> Result<LimitCycle<N, M>, SimpleError> {
+    let mut x = w.lift(&pc.x_minus, &pc.x_star, u);
+    // The point walker is its own limit: its cycle needs no further Newton.
+    if let Ok(imp) = w.step(&x, u, &opts.stride) {
+        let r = x
+            .iter()
+            .zip(&imp.x_plus)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        if r <= pc.residual.max(opts.newton.tol) {
+            let lin = w
+                .step_linearized(&x, u, &opts.stride)
+                .map_err(|e| fp_error(e.into()))?;
+            return summarize(w, *u, x, r, &lin, opts);
+        }
+    }
+    // The direct attempt next: a mild variant often converges at once.
+    if let Ok(c) = newton_cycle(w, &x, u, opts) {
+        return Ok(c);
+    }
+    let (mut t, mut dt) = (0.0_f64, 0.25_f64);
+    let mut last_err = None;
+    // At t = 0 the lifted point cycle is a fixed point of the limit model.
+    if let Ok(c) = newton_cycle(&w.homotopy(0.0), &x, u, opts) {
+        x = c.x_star;
+    }
+    while t < 1.0 {
+        let tn = (t + dt).min(1.0);
+        match newton_cycle(&w.homotopy(tn), &x, u, opts) {
+            Ok(c) => {
+                x = c.x_star;
+                t = tn;
+                if t >= 1.0 {
+                    return Ok(c);
+                }
+                dt = (2.0 * dt).min(0.5);
+            }
+            Err(e) => {
+                last_err = Some(e);
+                dt *= 0.5;
+                if dt < 1.0 / 64.0 {
+                    break;
+                }
+            }
+        }
+    }
+    Err(no_cycle(format!(
+        "continuation from the point walker's cycle stopped at t = {t:.4} of the way to the {} model: {}",
+        w.model_name(),
+        last_err.map_or_else(String::new, |e| e.to_string())
+    )))
+}
+
+/// Moves along the family to the requested speed (secant on `phi_hip_dot*`), or returns `c`
+/// for a hip-rate spec.
+fn speed_along_family<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u: [f64; M],
+    spec: SpeedSpec,
+    c: LimitCycle<N, M>,
+    opts: &CycleOptions,
+) -> Result<LimitCycle<N, M>, SimpleError> {
+    let SpeedSpec::Speed(v) = spec else {
+        return Ok(c);
+    };
+    if !w.has_family() {
+        return Err(SimpleError::InvalidParameter {
+            name: "speed",
+            value: v,
+            range: "a hip rate instead: with a given push-off the cycle's speed is not free",
+        });
+    }
+    let tol = 1e-12 * v.max(1.0);
+    let mut cur = c;
+    if (cur.speed - v).abs() <= tol {
+        return Ok(cur);
+    }
+    let mut prev: Option<LimitCycle<N, M>> = None;
+    for _ in 0..40 {
+        let slope = match &prev {
+            Some(p) if p.x_star[1] != cur.x_star[1] => {
+                (cur.speed - p.speed) / (cur.x_star[1] - p.x_star[1])
+            }
+            // First step: the point walker's speed scales like l phi_hip_dot.
+            _ => cur.speed / cur.x_star[1],
+        };
+        let hd = cur.x_star[1] - (cur.speed - v) / slope;
+        let next = newton_cycle(w, &with_hip_rate(&cur.x_star, hd), &u, opts)?;
+        prev = Some(cur);
+        cur = next;
+        if (cur.speed - v).abs() <= tol {
+            return Ok(cur);
+        }
+    }
+    Err(no_cycle(format!(
+        "speed iteration did not converge ({:.6} m/s vs {v:.6} m/s)",
+        cur.speed
+    )))
+}
+
+fn with_hip_rate<const N: usize>(x: &[f64; N], hd: f64) -> [f64; N] {
+    let mut y = *x;
+    y[1] = hd;
+    y
 }
 
 fn cycle_at_hip_rate(
@@ -400,41 +603,42 @@ fn initial_member(
     })
 }
 
-fn summarize(
-    w: &SimpleWalker,
-    u: [f64; 2],
-    x: [f64; 4],
+fn summarize<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u: [f64; M],
+    x: [f64; N],
     residual: f64,
-    lin: &Linearization<4, 2>,
+    lin: &Linearization<N, M>,
     opts: &CycleOptions,
-) -> Result<LimitCycle, SimpleError> {
-    let l = w.leg_length;
+) -> Result<LimitCycle<N, M>, SimpleError> {
     let t = lin.impact.t;
-    let det = w.impact(&lin.impact.x_minus, &u);
+    let x_minus = lin.impact.x_minus;
+    let ie = w.impact_energy(&x_minus, &u);
     let (mut nmin, mut nmax) = (f64::INFINITY, f64::NEG_INFINITY);
     let dt = t / opts.force_samples.max(2) as f64;
-    let mut obs = |_t: f64, s: &[f64; 4]| {
+    let mut obs = |_t: f64, s: &[f64; N]| {
         let n = w.leg_force(s);
         nmin = nmin.min(n);
         nmax = nmax.max(n);
     };
-    stride_observed(w, &x, &u, &opts.stride, Some((dt, &mut obs)))
+    w.step_observed(&x, &u, &opts.stride, dt, &mut obs)
         .map_err(|f| no_cycle(describe_fall(&f.cause)))?;
-    let mid = midstance(w, &x, &opts.stride)
+    let mid = midstance_of(w, &x, &u, &opts.stride)
         .map(|m| m.1[3])
         .unwrap_or(f64::NAN);
     let ev = eigenvalues(&lin.a);
-    let eig: [(f64, f64); 4] = std::array::from_fn(|i| ev[i]);
-    let step_length = 2.0 * l * u[1].cos() * u[0].sin().abs();
+    let eig: [(f64, f64); N] = std::array::from_fn(|i| ev[i]);
+    let (step_length, step_width) = w.step_geometry(&x_minus, &u);
     Ok(LimitCycle {
         x_star: x,
         u_star: u,
+        x_minus,
         step_time: t,
         step_length,
-        step_width: 2.0 * l * u[1].sin(),
+        step_width,
         speed: step_length / t,
-        pushoff_rate: det.l_dot_minus,
-        energy_loss: 0.5 * w.mass * det.l_dot_plus * det.l_dot_plus,
+        pushoff_rate: ie.pushoff_rate,
+        energy_loss: ie.energy_lost,
         energy: w.energy(&x),
         min_leg_force: nmin,
         max_leg_force: nmax,
@@ -448,30 +652,30 @@ fn summarize(
     })
 }
 
-/// The eigenvalue left after removing the two closest to 0 and the one closest to 1.
-pub fn nontrivial_eigenvalue(eig: &[(f64, f64); 4]) -> (f64, f64) {
+/// The eigenvalue that decides open-loop stability: the largest in modulus after the one
+/// nearest 1 is left out (for the point walker's `{0, 0, 1, lambda}`: `lambda`).
+pub fn nontrivial_eigenvalue<const N: usize>(eig: &[(f64, f64); N]) -> (f64, f64) {
     let mut v: Vec<(f64, f64)> = eig.to_vec();
-    for target in [1.0, 0.0, 0.0] {
-        let i = (0..v.len())
-            .min_by(|&i, &j| {
-                let di = (v[i].0 - target).hypot(v[i].1);
-                let dj = (v[j].0 - target).hypot(v[j].1);
-                di.total_cmp(&dj)
-            })
-            .expect("non-empty");
+    if let Some(i) = (0..v.len()).min_by(|&i, &j| {
+        let di = (v[i].0 - 1.0).hypot(v[i].1);
+        let dj = (v[j].0 - 1.0).hypot(v[j].1);
+        di.total_cmp(&dj)
+    }) {
         v.remove(i);
     }
-    v[0]
+    v.into_iter()
+        .max_by(|p, q| p.0.hypot(p.1).total_cmp(&q.0.hypot(q.1)))
+        .unwrap_or((f64::NAN, 0.0))
 }
 
 /// Continuation along a family: one cycle per `spec`, each Newton started from the last one
-/// found. Entries that fail carry their error; the next one restarts from a scan.
-pub fn family(
-    w: &SimpleWalker,
-    u: [f64; 2],
+/// found. Entries that fail carry their error; the next one restarts from the point walker.
+pub fn family<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u: [f64; M],
     specs: &[SpeedSpec],
     opts: &CycleOptions,
-) -> Vec<Result<LimitCycle, SimpleError>> {
+) -> Vec<Result<LimitCycle<N, M>, SimpleError>> {
     let mut guess = None;
     specs
         .iter()

@@ -13,11 +13,15 @@
 
 pub mod cycle;
 pub mod error;
+pub mod model;
 pub mod walk;
 pub mod walker;
 
 pub use cycle::{family, find_cycle, find_cycle_from, CycleOptions, LimitCycle, SpeedSpec};
 pub use error::SimpleError;
+pub use model::{
+    advance_disarmed, energy_gradient_of, invariant_gradient, midstance_of, ImpactEnergy, Walker,
+};
 pub use walk::{
     midstance, walk, HipObserver, StepRecord, WalkEnd, WalkOptions, WalkSummary, World,
 };
@@ -25,8 +29,8 @@ pub use walker::{ImpactDetail, PushOff, SimpleFall, SimpleWalker};
 
 use strider_hybrid::{Fall, FallCause};
 
-/// A stride failure of the simple walker.
-pub type SimpleFallInfo = Fall<4, SimpleFall>;
+/// A stride failure of the simple walker (state dimension `N`, 4 for the point walker).
+pub type SimpleFallInfo<const N: usize = 4> = Fall<N, SimpleFall>;
 
 /// A short description of a fall cause.
 pub fn describe_fall(cause: &FallCause<SimpleFall>) -> String {

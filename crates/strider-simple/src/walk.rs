@@ -2,14 +2,13 @@
 //! the mid-stance state. Records are streamed to a callback so memory stays flat however
 //! long the walk.
 
-use strider_hybrid::{
-    stride, stride_observed, Direction, Fall, FallCause, HybridModel, Real, StrideOptions,
-};
+use strider_hybrid::{Fall, FallCause, StrideOptions};
 
+use crate::model::{midstance_of, Walker};
 use crate::walker::{SimpleFall, SimpleWalker};
 
 /// Where the walker is in the world: the stance foot's position (m, world frame: x forward,
-/// y left, z up) and which leg is the stance leg.
+/// y left, z up), which leg is the stance leg, and the heading of the stance frame.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct World {
     /// Stance foot position in the world frame (m).
@@ -17,6 +16,10 @@ pub struct World {
     /// Whether the stance leg is the left leg (the equations' frame is then the world's,
     /// otherwise it is mirrored in y).
     pub stance_left: bool,
+    /// Heading (rad, about the world's +z, 0 along +x): the stance frame's x axis. Changes
+    /// only with a yaw input ([`crate::turning`]).
+    #[serde(default)]
+    pub heading: f64,
 }
 
 impl Default for World {
@@ -24,95 +27,85 @@ impl Default for World {
         World {
             stance_foot: [0.0; 3],
             stance_left: true,
+            heading: 0.0,
         }
     }
 }
 
 impl World {
-    fn mirror(&self, v: [f64; 3]) -> [f64; 3] {
-        if self.stance_left {
+    /// A stance-frame vector in world axes: mirrored for a right stance, then turned by the
+    /// heading.
+    pub fn to_world(&self, v: [f64; 3]) -> [f64; 3] {
+        let v = if self.stance_left {
             v
         } else {
             [v[0], -v[1], v[2]]
+        };
+        if self.heading == 0.0 {
+            return v;
         }
+        let (s, c) = self.heading.sin_cos();
+        [c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]]
     }
 
     /// Hip position in the world frame for stance state `x`.
-    pub fn hip(&self, w: &SimpleWalker, x: &[f64; 4]) -> [f64; 3] {
-        let p = self.mirror(w.hip_position(x));
+    pub fn hip<W: Walker<N, M>, const N: usize, const M: usize>(
+        &self,
+        w: &W,
+        x: &[f64; N],
+    ) -> [f64; 3] {
+        let p = self.to_world(w.hip_position(x));
         std::array::from_fn(|i| self.stance_foot[i] + p[i])
     }
 
-    /// Moves the stance to the swing foot at impact (`x_minus` just before, swing angles `u`).
-    pub fn advance(&mut self, w: &SimpleWalker, x_minus: &[f64; 4], u: &[f64; 2]) {
-        let p = w.hip_position(x_minus);
-        let l = w.leg_length;
-        let e_new = [u[1].cos() * u[0].sin(), u[1].sin(), u[1].cos() * u[0].cos()];
-        let d = self.mirror(std::array::from_fn(|i| p[i] - l * e_new[i]));
+    /// Moves the stance to the swing foot at impact (`x_minus` just before, input `u`).
+    pub fn advance<W: Walker<N, M>, const N: usize, const M: usize>(
+        &mut self,
+        w: &W,
+        x_minus: &[f64; N],
+        u: &[f64; M],
+    ) {
+        let d = self.to_world(w.next_foot(x_minus, u));
         for (f, di) in self.stance_foot.iter_mut().zip(d) {
             *f += di;
+        }
+        // A yaw about +z in a mirrored (right-stance) frame is the opposite turn in the world.
+        let yaw = w.yaw(u);
+        if yaw != 0.0 {
+            self.heading += if self.stance_left { yaw } else { -yaw };
         }
         self.stance_left = !self.stance_left;
     }
 }
 
-/// The stance phase until mid-stance (`phi_hip` rising through 0), as a hybrid model whose
-/// guard is `phi_hip`: the symmetry point of every limit cycle.
-struct MidStance<'a>(&'a SimpleWalker);
-
-impl HybridModel<4, 2> for MidStance<'_> {
-    type Fall = SimpleFall;
-    fn flow<T: Real>(&self, x: &[T; 4]) -> [T; 4] {
-        self.0.flow(x)
-    }
-    fn guard<T: Real>(&self, x: &[T; 4], _u: &[T; 2]) -> T {
-        x[0]
-    }
-    fn guard_direction(&self) -> Direction {
-        Direction::Rising
-    }
-    fn reset<T: Real>(&self, x: &[T; 4], _u: &[T; 2]) -> [T; 4] {
-        *x
-    }
-    fn fall_event_count(&self) -> usize {
-        self.0.fall_event_count()
-    }
-    fn fall_events(&self, x: &[f64; 4], out: &mut [f64]) {
-        self.0.fall_events(x, out)
-    }
-    fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
-        self.0.fall_event(i)
-    }
-}
-
-/// The state at mid-stance (`phi_hip = 0`) of the step starting at `x0`, and its time.
-/// The swing foot is ignored: call it for a step that reaches mid-stance before impact.
+/// The state at mid-stance (`phi_hip = 0`) of the point walker's step starting at `x0`, and
+/// its time ([`midstance_of`] for any variant). The swing foot is ignored: call it for a step
+/// that reaches mid-stance before impact.
 pub fn midstance(
     w: &SimpleWalker,
     x0: &[f64; 4],
     opts: &StrideOptions,
 ) -> Result<(f64, [f64; 4]), Fall<4, SimpleFall>> {
-    let imp = stride(&MidStance(w), x0, &[0.0, 0.0], opts)?;
-    Ok((imp.t, imp.x_minus))
+    midstance_of(w, x0, &[0.0, 0.0], opts)
 }
 
 /// One step of a walk, as streamed to the caller.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct StepRecord {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepRecord<const N: usize = 4, const M: usize = 2> {
     /// Step index (0-based).
     pub k: usize,
     /// Time at the start of the step (s since the start of the walk).
     pub t_start: f64,
     /// State at the start of the step.
-    pub x_start: [f64; 4],
-    /// Foot placement ending this step.
-    pub u: [f64; 2],
+    pub x_start: [f64; N],
+    /// Input (the foot placement first) ending this step.
+    pub u: [f64; M],
     /// Step duration (s).
     pub step_time: f64,
     /// State just before impact.
-    pub x_minus: [f64; 4],
+    pub x_minus: [f64; N],
     /// State just after impact (the next step's start, before any disturbance).
-    pub x_plus: [f64; 4],
+    pub x_plus: [f64; N],
     /// Stance foot in the world frame during this step (m).
     pub stance_foot: [f64; 3],
     /// Whether the stance leg was the left one.
@@ -120,12 +113,12 @@ pub struct StepRecord {
     /// Mechanical energy at the start of the step (J).
     pub energy: f64,
     /// State at mid-stance, if requested and reached before impact.
-    pub midstance: Option<[f64; 4]>,
+    pub midstance: Option<[f64; N]>,
 }
 
 /// How a walk ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum WalkEnd {
+pub enum WalkEnd<const N: usize = 4> {
     /// All requested steps were taken.
     Completed,
     /// The walker fell during step `step`.
@@ -135,19 +128,19 @@ pub enum WalkEnd {
         /// Time since the start of the walk (s).
         time: f64,
         /// The fall.
-        fall: Fall<4, SimpleFall>,
+        fall: Fall<N, SimpleFall>,
     },
 }
 
 /// Result of a walk.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WalkSummary {
+pub struct WalkSummary<const N: usize = 4> {
     /// Completed steps.
     pub steps_taken: usize,
     /// Why it stopped.
-    pub end: WalkEnd,
+    pub end: WalkEnd<N>,
     /// State at the start of the next step (or at the fall).
-    pub final_state: [f64; 4],
+    pub final_state: [f64; N],
     /// Walk duration (s).
     pub time: f64,
     /// Where the walker stands at the end.
@@ -164,37 +157,38 @@ pub struct WalkOptions {
 }
 
 /// An optional world-frame trajectory observer: sample interval (s) and `f(t, hip_world, x)`.
-pub type HipObserver<'a> = Option<(f64, &'a mut dyn FnMut(f64, [f64; 3], &[f64; 4]))>;
+pub type HipObserver<'a, const N: usize = 4> =
+    Option<(f64, &'a mut dyn FnMut(f64, [f64; 3], &[f64; N]))>;
 
-/// Walks up to `steps` steps from `x0`. `policy(k, x_k)` gives the foot placement `u_k` that
-/// ends step `k`; every completed step is passed to `on_step`; with `trajectory = Some((dt,
-/// f))`, `f(t, hip_world, x)` receives dense samples every `dt` seconds.
-pub fn walk(
-    w: &SimpleWalker,
-    x0: &[f64; 4],
+/// Walks up to `steps` steps from `x0`. `policy(k, x_k)` gives the input `u_k` that ends
+/// step `k`; every completed step is passed to `on_step`; with `trajectory = Some((dt, f))`,
+/// `f(t, hip_world, x)` receives dense samples every `dt` seconds.
+pub fn walk<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    x0: &[f64; N],
     steps: usize,
     opts: &WalkOptions,
-    mut policy: impl FnMut(usize, &[f64; 4]) -> [f64; 2],
-    mut on_step: impl FnMut(&StepRecord),
-    mut trajectory: HipObserver<'_>,
-) -> WalkSummary {
+    mut policy: impl FnMut(usize, &[f64; N]) -> [f64; M],
+    mut on_step: impl FnMut(&StepRecord<N, M>),
+    mut trajectory: HipObserver<'_, N>,
+) -> WalkSummary<N> {
     let mut x = *x0;
     let mut world = World::default();
     let mut time = 0.0;
     for k in 0..steps {
         let u = policy(k, &x);
         let mid = if opts.midstance {
-            midstance(w, &x, &opts.stride).ok().map(|m| m.1)
+            midstance_of(w, &x, &u, &opts.stride).ok().map(|m| m.1)
         } else {
             None
         };
         let res = match trajectory.as_mut() {
             Some((dt, f)) => {
                 let wd = world;
-                let mut obs = |t: f64, s: &[f64; 4]| f(time + t, wd.hip(w, s), s);
-                stride_observed(w, &x, &u, &opts.stride, Some((*dt, &mut obs)))
+                let mut obs = |t: f64, s: &[f64; N]| f(time + t, wd.hip(w, s), s);
+                w.step_observed(&x, &u, &opts.stride, *dt, &mut obs)
             }
-            None => stride(w, &x, &u, &opts.stride),
+            None => w.step(&x, &u, &opts.stride),
         };
         match res {
             Ok(imp) => {

@@ -290,7 +290,7 @@ pub struct ImpactDetail<T> {
 impl HybridModel<4, 2> for SimpleWalker {
     type Fall = SimpleFall;
 
-    fn flow<T: Real>(&self, x: &[T; 4]) -> [T; 4] {
+    fn flow<T: Real>(&self, x: &[T; 4], _u: &[T; 2]) -> [T; 4] {
         let (l, g) = (self.leg_length, self.gravity);
         let (sh, ch) = x[0].sin_cos();
         let (ss, cs) = x[2].sin_cos();
@@ -356,5 +356,95 @@ impl HybridModel<4, 2> for SimpleWalker {
             _ => SimpleFall::Slip,
         };
         (Direction::Falling, reason)
+    }
+}
+
+impl crate::model::Walker<4, 2> for SimpleWalker {
+    fn model_name(&self) -> &'static str {
+        "point"
+    }
+    fn state_names(&self) -> [&'static str; 4] {
+        [
+            "phi_hip (rad)",
+            "phi_hip_dot (rad/s)",
+            "phi_splay (rad)",
+            "phi_splay_dot (rad/s)",
+        ]
+    }
+    fn input_names(&self) -> [&'static str; 2] {
+        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+    }
+    fn leg_length(&self) -> f64 {
+        self.leg_length
+    }
+    fn gravity(&self) -> f64 {
+        self.gravity
+    }
+    fn validated(self) -> Result<Self, SimpleError> {
+        SimpleWalker::validated(self)
+    }
+    fn energy<T: Real>(&self, x: &[T; 4]) -> T {
+        let (l, m, g) = (self.leg_length, self.mass, self.gravity);
+        let cs = x[2].cos();
+        (x[3] * x[3] + x[1] * x[1] * cs * cs) * (0.5 * m * l * l) + x[0].cos() * (m * g * l) * cs
+    }
+    fn has_family(&self) -> bool {
+        matches!(self.push_off, PushOff::Balanced)
+    }
+    fn impact_energy(&self, x_minus: &[f64; 4], u: &[f64; 2]) -> crate::model::ImpactEnergy {
+        let d = self.impact(x_minus, u);
+        crate::model::ImpactEnergy {
+            pushoff_rate: d.l_dot_minus,
+            energy_added: 0.5 * self.mass * d.l_dot_minus * d.l_dot_minus,
+            energy_lost: 0.5 * self.mass * d.l_dot_plus * d.l_dot_plus,
+        }
+    }
+    fn leg_force(&self, x: &[f64; 4]) -> f64 {
+        SimpleWalker::leg_force(self, x)
+    }
+    fn hip_position(&self, x: &[f64; 4]) -> [f64; 3] {
+        SimpleWalker::hip_position(self, x)
+    }
+    fn next_foot(&self, x_minus: &[f64; 4], u: &[f64; 2]) -> [f64; 3] {
+        let p = SimpleWalker::hip_position(self, x_minus);
+        let l = self.leg_length;
+        let e_new = [u[1].cos() * u[0].sin(), u[1].sin(), u[1].cos() * u[0].cos()];
+        std::array::from_fn(|i| p[i] - l * e_new[i])
+    }
+    fn step_geometry(&self, _x_minus: &[f64; 4], u: &[f64; 2]) -> (f64, f64) {
+        // The symmetric cycle's closed forms: `2 l cos u2 |sin u1|` and `2 l sin u2`.
+        let l = self.leg_length;
+        (2.0 * l * u[1].cos() * u[0].sin().abs(), 2.0 * l * u[1].sin())
+    }
+    fn push(&self, x: &[f64; 4], dv: f64) -> [f64; 4] {
+        // The rigid leg takes the radial part: only phi_splay_dot changes.
+        let mut y = *x;
+        y[3] -= dv * x[2].cos() / self.leg_length;
+        y
+    }
+    fn with_floor_offset(&self, dz: f64) -> Self {
+        SimpleWalker {
+            floor_offset: dz,
+            ..*self
+        }
+    }
+    fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
+        placement
+    }
+    fn point_limit(&self) -> SimpleWalker {
+        *self
+    }
+    fn homotopy(&self, _t: f64) -> Self {
+        *self
+    }
+    fn lift(&self, _x_minus: &[f64; 4], x_plus: &[f64; 4], _u: &[f64; 2]) -> [f64; 4] {
+        *x_plus
+    }
+    fn cycle_unknowns(&self) -> [bool; 4] {
+        // With a given push-off the energy is a real state: both rates are unknowns.
+        match self.push_off {
+            PushOff::Balanced => [false, false, false, true],
+            _ => [false, true, false, true],
+        }
     }
 }

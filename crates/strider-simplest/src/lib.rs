@@ -193,7 +193,7 @@ impl SimplestWalker {
 impl HybridModel<4, 0> for SimplestWalker {
     type Fall = SimplestFall;
 
-    fn flow<T: Real>(&self, x: &[T; 4]) -> [T; 4] {
+    fn flow<T: Real>(&self, x: &[T; 4], _u: &[T; 0]) -> [T; 4] {
         let (theta, theta_dot, phi, phi_dot) = (x[0], x[1], x[2], x[3]);
         let s = (theta - self.slope).sin();
         let c = (theta - self.slope).cos();

@@ -1,0 +1,281 @@
+//! What every variant of the very simple walker gives the generic analyses (limit cycles,
+//! families, walks, controllers, sweeps): the [`Walker`] trait.
+//!
+//! # Layout shared by every variant
+//! - The first four state components are always the stance leg's
+//!   `(phi_hip, phi_hip_dot, phi_splay, phi_splay_dot)` with the conventions of
+//!   [`crate::walker`] (`phi_hip > 0`: foot behind the hip; `phi_splay > 0`: leg outward;
+//!   stance-left frame, `y` mirrored at every impact). A variant's own components follow
+//!   ([`Walker::state_names`]).
+//! - The first two inputs are the foot placement `(u1, u2)`: the swing leg's
+//!   `(phi_hip, phi_splay)` at the impact that ends the step. A further input is a command
+//!   (the yaw of a turn, [`crate::turning`]).
+//! - Mid-stance is `phi_hip` rising through 0: the section the symmetry controllers measure.
+//! - The flow before mid-stance never depends on the input (a model contract the sims rely
+//!   on: a controller that decides at mid-stance cannot have acted earlier).
+//!
+//! The point walker ([`crate::SimpleWalker`]) is one implementation; each variant also
+//! names the point walker it reduces to ([`Walker::point_limit`]) and a homotopy towards it
+//! ([`Walker::homotopy`]), which is how its cycles are found (continuation from the point
+//! walker's cycle) and how the limit tests compare it with today's walker.
+
+use std::fmt::Debug;
+
+use strider_hybrid::{
+    linearize, stride, stride_observed, Advance, Fall, FallCause, HybridModel, Impact,
+    Linearization, LinearizeError, Real, StrideOptions,
+};
+
+use crate::error::SimpleError;
+use crate::walker::{SimpleFall, SimpleWalker};
+
+/// Push-off numbers of one impact.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct ImpactEnergy {
+    /// Extension rate of the old stance leg at impact (m/s); > 0 pushes.
+    pub pushoff_rate: f64,
+    /// Energy added by the push-off (J).
+    pub energy_added: f64,
+    /// Energy lost at the heel strike (J).
+    pub energy_lost: f64,
+}
+
+/// A variant of the very simple walker on the generic hybrid layer. See the module docs for
+/// the state and input layout every implementation follows.
+pub trait Walker<const N: usize, const M: usize>:
+    HybridModel<N, M, Fall = SimpleFall> + Clone + Debug + PartialEq + Send + Sync
+{
+    /// The CLI name of the model (`point`, `massive-feet`, ...).
+    fn model_name(&self) -> &'static str;
+
+    /// Names of the state components (units in brackets).
+    fn state_names(&self) -> [&'static str; N];
+
+    /// Names of the input components.
+    fn input_names(&self) -> [&'static str; M];
+
+    /// Leg length `l` (m): with [`Self::gravity`] the pendulum time scale `sqrt(l / g)`.
+    fn leg_length(&self) -> f64;
+
+    /// Gravitational acceleration `g` (m/s^2).
+    fn gravity(&self) -> f64;
+
+    /// Checks every parameter; returns the model unchanged when all are valid.
+    fn validated(self) -> Result<Self, SimpleError>;
+
+    /// Mechanical energy (J) of the state, potential measured from the stance contact.
+    fn energy<T: Real>(&self, x: &[T; N]) -> T;
+
+    /// Whether a step-to-step invariant makes the cycles a one-parameter family (the
+    /// balanced push-off): then [`Self::family_invariant`] is kept by every stride.
+    fn has_family(&self) -> bool;
+
+    /// The quantity every stride keeps when [`Self::has_family`]: the energy for a flow that
+    /// conserves it, the remembered start-of-step energy for one that does not.
+    fn family_invariant<T: Real>(&self, x: &[T; N]) -> T {
+        self.energy(x)
+    }
+
+    /// Push-off and heel-strike energies of the impact at `x_minus` with input `u`.
+    fn impact_energy(&self, x_minus: &[f64; N], u: &[f64; M]) -> ImpactEnergy;
+
+    /// Force along the stance leg (N, > 0 pushes).
+    fn leg_force(&self, x: &[f64; N]) -> f64;
+
+    /// Hip position (m) relative to where the stance contact was at the start of the step,
+    /// in the stance-left frame.
+    fn hip_position(&self, x: &[f64; N]) -> [f64; 3];
+
+    /// The new stance contact (m) relative to where the old one was at the start of the step,
+    /// in the old stance-left frame, for the impact at `x_minus` with input `u`.
+    fn next_foot(&self, x_minus: &[f64; N], u: &[f64; M]) -> [f64; 3];
+
+    /// Step length and width (m) of the step ending at `x_minus` with input `u`: the forward
+    /// and sideways distances between the old and the new stance contact.
+    fn step_geometry(&self, x_minus: &[f64; N], u: &[f64; M]) -> (f64, f64) {
+        let d = self.next_foot(x_minus, u);
+        (d[0], d[1].abs())
+    }
+
+    /// Heading change (rad, about +z in the stance-left frame) of the new stance frame.
+    fn yaw(&self, _u: &[f64; M]) -> f64 {
+        0.0
+    }
+
+    /// The state after a horizontal hip velocity impulse `dv` (m/s) along the stance frame's
+    /// `y` (> 0 toward the stance foot's side); the stance contact takes what it can.
+    fn push(&self, x: &[f64; N], dv: f64) -> [f64; N];
+
+    /// The same model with the floor under the next foot `dz` (m) higher than under the
+    /// stance foot.
+    fn with_floor_offset(&self, dz: f64) -> Self;
+
+    /// The full input from a foot placement and a yaw command (ignored by models without a
+    /// yaw input).
+    fn input(&self, placement: [f64; 2], yaw: f64) -> [f64; M];
+
+    /// The point walker this model reduces to in its limit (`m_f -> 0`, `r -> 0`, stiff
+    /// knee, massless torso).
+    fn point_limit(&self) -> SimpleWalker;
+
+    /// The model a fraction `t` of the way from its point limit (`t = 0`) to itself (`t = 1`).
+    fn homotopy(&self, t: f64) -> Self;
+
+    /// The post-impact state of this model that corresponds to a point-walker stride ending
+    /// at `(x_minus, x_plus)` with placement `u`: the guess continuation starts from.
+    fn lift(&self, x_minus: &[f64; 4], x_plus: &[f64; 4], u: &[f64; M]) -> [f64; N];
+
+    /// Which components are unknowns when a family member is sought at a given
+    /// `phi_hip_dot*` (or every non-structural one for an isolated cycle).
+    fn cycle_unknowns(&self) -> [bool; N];
+
+    /// Model-specific numbers of a cycle for reports (name, value).
+    fn cycle_extras(&self, _x_star: &[f64; N], _u: &[f64; M]) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+
+    /// One stride `S(x, u)`.
+    fn step(
+        &self,
+        x: &[f64; N],
+        u: &[f64; M],
+        opts: &StrideOptions,
+    ) -> Result<Impact<N>, Fall<N, SimpleFall>> {
+        stride(self, x, u, opts)
+    }
+
+    /// One stride with trajectory samples every `dt` s to `obs(t, x)`.
+    fn step_observed(
+        &self,
+        x: &[f64; N],
+        u: &[f64; M],
+        opts: &StrideOptions,
+        dt: f64,
+        obs: &mut dyn FnMut(f64, &[f64; N]),
+    ) -> Result<Impact<N>, Fall<N, SimpleFall>> {
+        stride_observed(self, x, u, opts, Some((dt, obs)))
+    }
+
+    /// The stride and its exact Jacobians.
+    fn step_linearized(
+        &self,
+        x: &[f64; N],
+        u: &[f64; M],
+        opts: &StrideOptions,
+    ) -> Result<Linearization<N, M>, LinearizeError<N, SimpleFall>> {
+        linearize(self, x, u, opts)
+    }
+}
+
+/// The stance phase until mid-stance (`phi_hip` rising through 0) of any walker: its guard is
+/// `phi_hip`, its reset the identity.
+struct MidStance<'a, W>(&'a W);
+
+impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for MidStance<'_, W> {
+    type Fall = SimpleFall;
+    fn flow<T: Real>(&self, x: &[T; N], u: &[T; M]) -> [T; N] {
+        self.0.flow(x, u)
+    }
+    fn flow_uses_input(&self) -> bool {
+        self.0.flow_uses_input()
+    }
+    fn guard<T: Real>(&self, x: &[T; N], _u: &[T; M]) -> T {
+        x[0]
+    }
+    fn guard_direction(&self) -> strider_hybrid::Direction {
+        strider_hybrid::Direction::Rising
+    }
+    fn reset<T: Real>(&self, x: &[T; N], _u: &[T; M]) -> [T; N] {
+        *x
+    }
+    fn fall_event_count(&self) -> usize {
+        self.0.fall_event_count()
+    }
+    fn fall_events(&self, x: &[f64; N], out: &mut [f64]) {
+        self.0.fall_events(x, out)
+    }
+    fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
+        self.0.fall_event(i)
+    }
+}
+
+/// The state at mid-stance (`phi_hip = 0`) of the step starting at `x0`, and its time. The
+/// swing foot is ignored (`u` only feeds a flow that, by contract, does not use it before
+/// mid-stance): call it for a step that reaches mid-stance before impact.
+pub fn midstance_of<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    x0: &[f64; N],
+    u: &[f64; M],
+    opts: &StrideOptions,
+) -> Result<(f64, [f64; N]), Fall<N, SimpleFall>> {
+    let imp = stride(&MidStance(w), x0, u, opts)?;
+    Ok((imp.t, imp.x_minus))
+}
+
+/// The stance phase with the impact guard disarmed: integrating it to a time never ends in
+/// an impact (used to split a step at a push).
+struct Disarmed<'a, W>(&'a W);
+
+impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for Disarmed<'_, W> {
+    type Fall = SimpleFall;
+    fn flow<T: Real>(&self, x: &[T; N], u: &[T; M]) -> [T; N] {
+        self.0.flow(x, u)
+    }
+    fn guard<T: Real>(&self, _x: &[T; N], _u: &[T; M]) -> T {
+        // Never strictly positive: the guard is never armed, so it never fires.
+        T::cst(-1.0)
+    }
+    fn reset<T: Real>(&self, x: &[T; N], _u: &[T; M]) -> [T; N] {
+        *x
+    }
+    fn fall_event_count(&self) -> usize {
+        self.0.fall_event_count()
+    }
+    fn fall_events(&self, x: &[f64; N], out: &mut [f64]) {
+        self.0.fall_events(x, out)
+    }
+    fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
+        self.0.fall_event(i)
+    }
+}
+
+/// Integrates the stance phase from `x0` for `duration` s with the impact disarmed (the
+/// state then), optionally sampling the trajectory. Falls are outcomes.
+pub fn advance_disarmed<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    x0: &[f64; N],
+    u: &[f64; M],
+    duration: f64,
+    opts: &StrideOptions,
+    obs: Option<(f64, &mut dyn FnMut(f64, &[f64; N]))>,
+) -> Result<Advance<N>, Fall<N, SimpleFall>> {
+    let o = StrideOptions {
+        t_max: duration,
+        ..*opts
+    };
+    match stride_observed(&Disarmed(w), x0, u, &o, obs) {
+        Ok(imp) => Ok(Advance::Impact(imp)),
+        Err(Fall {
+            cause: FallCause::NoImpact,
+            x,
+            ..
+        }) => Ok(Advance::Reached(x)),
+        Err(f) => Err(f),
+    }
+}
+
+/// Gradient of the family invariant at `x` (exact, dual numbers).
+pub fn invariant_gradient<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    x: &[f64; N],
+) -> [f64; N] {
+    w.family_invariant(&strider_hybrid::seed(x)).du
+}
+
+/// Gradient of the energy at `x` (exact, dual numbers).
+pub fn energy_gradient_of<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    x: &[f64; N],
+) -> [f64; N] {
+    w.energy(&strider_hybrid::seed(x)).du
+}
