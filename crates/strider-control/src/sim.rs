@@ -311,7 +311,7 @@ pub fn simulate_commanded<W: Walker<N, M>, const N: usize, const M: usize>(
                     Err(f) => return fall_outcome(k, &f.cause, f.x, change, f.t, time, world),
                 }
             }
-            seg_start = w.push(&seg_start, p.dv);
+            seg_start = w.push(&seg_start, &u.unwrap_or(u_prev), p.dv);
             pushed = true;
             // An early push changes the motion to mid-stance: measure it again.
             if (needs_mid || opts.measure_midstance) && seg_start[0] < 0.0 {

@@ -87,8 +87,9 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
         0
     }
 
-    /// Writes the values of the fall event functions at `x` into `out[..fall_event_count()]`.
-    fn fall_events(&self, _x: &[f64; N], _out: &mut [f64]) {}
+    /// Writes the values of the fall event functions at `x` (input `u`) into
+    /// `out[..fall_event_count()]`.
+    fn fall_events(&self, _x: &[f64; N], _u: &[f64; M], _out: &mut [f64]) {}
 
     /// The guard, its rate along the flow and the fall events at `x` (with `fx = f(x)`),
     /// evaluated together once per integrator step. Override it to share work (the
@@ -101,7 +102,7 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
         });
         let g = self.guard(&xd, &lift::<Dual<1>, M>(u));
         let mut falls = [0.0; MAX_FALL_EVENTS];
-        self.fall_events(x, &mut falls);
+        self.fall_events(x, u, &mut falls);
         EventValues {
             guard: g.re,
             guard_rate: g.du[0],

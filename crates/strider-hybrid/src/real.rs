@@ -39,6 +39,8 @@ pub trait Real:
     fn atan2(self, x: Self) -> Self;
     /// Arcsine.
     fn asin(self) -> Self;
+    /// Exponential.
+    fn exp(self) -> Self;
     /// `self * self`.
     fn sq(self) -> Self {
         self * self
@@ -77,6 +79,10 @@ impl Real for f64 {
     #[inline(always)]
     fn asin(self) -> Self {
         f64::asin(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        libm::exp(self)
     }
 }
 
@@ -258,6 +264,11 @@ impl<const K: usize> Real for Dual<K> {
     fn asin(self) -> Self {
         self.chain(self.re.asin(), 1.0 / (1.0 - self.re * self.re).sqrt())
     }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        let e = libm::exp(self.re);
+        self.chain(e, e)
+    }
 }
 
 #[cfg(test)]
@@ -265,7 +276,7 @@ mod tests {
     use super::*;
 
     fn f<T: Real>(x: T, y: T) -> T {
-        (x.sin() * y + (x / y).cos()).sqrt() + y.atan2(x) + (x * 0.3).asin() * 2.0 - y
+        (x.sin() * y + (x / y).cos()).sqrt() + y.atan2(x) + (x * 0.3).asin() * 2.0 - y + (x * y).exp()
     }
 
     /// Dual derivatives agree with central differences of the same function.

@@ -260,7 +260,7 @@ where
         model.guard(s.state(), u)
     } else {
         let mut out = [0.0; MAX_FALL_EVENTS];
-        model.fall_events(s.state(), &mut out);
+        model.fall_events(s.state(), u, &mut out);
         out[i - 1]
     }
 }

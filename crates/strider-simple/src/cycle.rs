@@ -617,7 +617,7 @@ fn summarize<W: Walker<N, M>, const N: usize, const M: usize>(
     let (mut nmin, mut nmax) = (f64::INFINITY, f64::NEG_INFINITY);
     let dt = t / opts.force_samples.max(2) as f64;
     let mut obs = |_t: f64, s: &[f64; N]| {
-        let n = w.leg_force(s);
+        let n = w.leg_force(s, &u);
         nmin = nmin.min(n);
         nmax = nmax.max(n);
     };
@@ -639,7 +639,7 @@ fn summarize<W: Walker<N, M>, const N: usize, const M: usize>(
         speed: step_length / t,
         pushoff_rate: ie.pushoff_rate,
         energy_loss: ie.energy_lost,
-        energy: w.energy(&x),
+        energy: w.energy(&x, &u),
         min_leg_force: nmin,
         max_leg_force: nmax,
         midstance_splay_rate: mid,

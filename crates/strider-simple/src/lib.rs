@@ -11,8 +11,11 @@
 //!   footprints and optional mid-stance measurement.
 #![warn(missing_docs)]
 
+pub mod arc_feet;
 pub mod cycle;
 pub mod error;
+mod kin;
+pub mod massive_feet;
 pub mod model;
 pub mod walk;
 pub mod walker;
@@ -25,6 +28,8 @@ pub use model::{
 pub use walk::{
     midstance, walk, HipObserver, StepRecord, WalkEnd, WalkOptions, WalkSummary, World,
 };
+pub use arc_feet::ArcFeet;
+pub use massive_feet::MassiveFeet;
 pub use walker::{ImpactDetail, PushOff, SimpleFall, SimpleWalker};
 
 use strider_hybrid::{Fall, FallCause};

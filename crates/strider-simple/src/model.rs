@@ -63,8 +63,10 @@ pub trait Walker<const N: usize, const M: usize>:
     /// Checks every parameter; returns the model unchanged when all are valid.
     fn validated(self) -> Result<Self, SimpleError>;
 
-    /// Mechanical energy (J) of the state, potential measured from the stance contact.
-    fn energy<T: Real>(&self, x: &[T; N]) -> T;
+    /// Mechanical energy (J) of the state of a step with input `u` (a swing leg with mass
+    /// moves toward the placement after mid-stance), potential measured from the stance
+    /// contact.
+    fn energy<T: Real>(&self, x: &[T; N], u: &[T; M]) -> T;
 
     /// Whether a step-to-step invariant makes the cycles a one-parameter family (the
     /// balanced push-off): then [`Self::family_invariant`] is kept by every stride.
@@ -72,15 +74,15 @@ pub trait Walker<const N: usize, const M: usize>:
 
     /// The quantity every stride keeps when [`Self::has_family`]: the energy for a flow that
     /// conserves it, the remembered start-of-step energy for one that does not.
-    fn family_invariant<T: Real>(&self, x: &[T; N]) -> T {
-        self.energy(x)
+    fn family_invariant<T: Real>(&self, x: &[T; N], u: &[T; M]) -> T {
+        self.energy(x, u)
     }
 
     /// Push-off and heel-strike energies of the impact at `x_minus` with input `u`.
     fn impact_energy(&self, x_minus: &[f64; N], u: &[f64; M]) -> ImpactEnergy;
 
-    /// Force along the stance leg (N, > 0 pushes).
-    fn leg_force(&self, x: &[f64; N]) -> f64;
+    /// Force along the stance leg (N, > 0 pushes) at `x` in a step with input `u`.
+    fn leg_force(&self, x: &[f64; N], u: &[f64; M]) -> f64;
 
     /// Hip position (m) relative to where the stance contact was at the start of the step,
     /// in the stance-left frame.
@@ -103,8 +105,9 @@ pub trait Walker<const N: usize, const M: usize>:
     }
 
     /// The state after a horizontal hip velocity impulse `dv` (m/s) along the stance frame's
-    /// `y` (> 0 toward the stance foot's side); the stance contact takes what it can.
-    fn push(&self, x: &[f64; N], dv: f64) -> [f64; N];
+    /// `y` (> 0 toward the stance foot's side) in a step with input `u`; the stance contact
+    /// takes what it can.
+    fn push(&self, x: &[f64; N], u: &[f64; M], dv: f64) -> [f64; N];
 
     /// The same model with the floor under the next foot `dz` (m) higher than under the
     /// stance foot.
@@ -191,8 +194,8 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for MidS
     fn fall_event_count(&self) -> usize {
         self.0.fall_event_count()
     }
-    fn fall_events(&self, x: &[f64; N], out: &mut [f64]) {
-        self.0.fall_events(x, out)
+    fn fall_events(&self, x: &[f64; N], u: &[f64; M], out: &mut [f64]) {
+        self.0.fall_events(x, u, out)
     }
     fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
         self.0.fall_event(i)
@@ -231,8 +234,8 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for Disa
     fn fall_event_count(&self) -> usize {
         self.0.fall_event_count()
     }
-    fn fall_events(&self, x: &[f64; N], out: &mut [f64]) {
-        self.0.fall_events(x, out)
+    fn fall_events(&self, x: &[f64; N], u: &[f64; M], out: &mut [f64]) {
+        self.0.fall_events(x, u, out)
     }
     fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
         self.0.fall_event(i)
@@ -264,18 +267,21 @@ pub fn advance_disarmed<W: Walker<N, M>, const N: usize, const M: usize>(
     }
 }
 
-/// Gradient of the family invariant at `x` (exact, dual numbers).
+/// Gradient in `x` of the family invariant at `(x, u)` (exact, dual numbers).
 pub fn invariant_gradient<W: Walker<N, M>, const N: usize, const M: usize>(
     w: &W,
     x: &[f64; N],
+    u: &[f64; M],
 ) -> [f64; N] {
-    w.family_invariant(&strider_hybrid::seed(x)).du
+    w.family_invariant(&strider_hybrid::seed(x), &strider_hybrid::lift(u))
+        .du
 }
 
-/// Gradient of the energy at `x` (exact, dual numbers).
+/// Gradient in `x` of the energy at `(x, u)` (exact, dual numbers).
 pub fn energy_gradient_of<W: Walker<N, M>, const N: usize, const M: usize>(
     w: &W,
     x: &[f64; N],
+    u: &[f64; M],
 ) -> [f64; N] {
-    w.energy(&strider_hybrid::seed(x)).du
+    w.energy(&strider_hybrid::seed(x), &strider_hybrid::lift(u)).du
 }

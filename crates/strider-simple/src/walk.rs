@@ -202,7 +202,7 @@ pub fn walk<W: Walker<N, M>, const N: usize, const M: usize>(
                     x_plus: imp.x_plus,
                     stance_foot: world.stance_foot,
                     stance_left: world.stance_left,
-                    energy: w.energy(&x),
+                    energy: w.energy(&x, &u),
                     midstance: mid,
                 });
                 world.advance(w, &imp.x_minus, &u);

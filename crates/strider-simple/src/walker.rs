@@ -275,6 +275,19 @@ impl SimpleWalker {
     }
 }
 
+/// The point walker's fall events in order (hip height, splay limit, leg force, hip rate,
+/// friction cone), all falling through zero; the variants declare theirs in the same order.
+pub(crate) fn point_fall_event(i: usize) -> (Direction, SimpleFall) {
+    let reason = match i {
+        0 => SimpleFall::HipAtGround,
+        1 => SimpleFall::SplayLimit,
+        2 => SimpleFall::LegPull,
+        3 => SimpleFall::WalkingBackward,
+        _ => SimpleFall::Slip,
+    };
+    (Direction::Falling, reason)
+}
+
 /// What happens at one impact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImpactDetail<T> {
@@ -328,7 +341,7 @@ impl HybridModel<4, 2> for SimpleWalker {
         }
     }
 
-    fn fall_events(&self, x: &[f64; 4], out: &mut [f64]) {
+    fn fall_events(&self, x: &[f64; 4], _u: &[f64; 2], out: &mut [f64]) {
         self.fall_values(x, Real::cos(x[0]), Real::cos(x[2]), out);
     }
 
@@ -348,14 +361,7 @@ impl HybridModel<4, 2> for SimpleWalker {
     }
 
     fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
-        let reason = match i {
-            0 => SimpleFall::HipAtGround,
-            1 => SimpleFall::SplayLimit,
-            2 => SimpleFall::LegPull,
-            3 => SimpleFall::WalkingBackward,
-            _ => SimpleFall::Slip,
-        };
-        (Direction::Falling, reason)
+        point_fall_event(i)
     }
 }
 
@@ -383,7 +389,7 @@ impl crate::model::Walker<4, 2> for SimpleWalker {
     fn validated(self) -> Result<Self, SimpleError> {
         SimpleWalker::validated(self)
     }
-    fn energy<T: Real>(&self, x: &[T; 4]) -> T {
+    fn energy<T: Real>(&self, x: &[T; 4], _u: &[T; 2]) -> T {
         let (l, m, g) = (self.leg_length, self.mass, self.gravity);
         let cs = x[2].cos();
         (x[3] * x[3] + x[1] * x[1] * cs * cs) * (0.5 * m * l * l) + x[0].cos() * (m * g * l) * cs
@@ -399,7 +405,7 @@ impl crate::model::Walker<4, 2> for SimpleWalker {
             energy_lost: 0.5 * self.mass * d.l_dot_plus * d.l_dot_plus,
         }
     }
-    fn leg_force(&self, x: &[f64; 4]) -> f64 {
+    fn leg_force(&self, x: &[f64; 4], _u: &[f64; 2]) -> f64 {
         SimpleWalker::leg_force(self, x)
     }
     fn hip_position(&self, x: &[f64; 4]) -> [f64; 3] {
@@ -416,7 +422,7 @@ impl crate::model::Walker<4, 2> for SimpleWalker {
         let l = self.leg_length;
         (2.0 * l * u[1].cos() * u[0].sin().abs(), 2.0 * l * u[1].sin())
     }
-    fn push(&self, x: &[f64; 4], dv: f64) -> [f64; 4] {
+    fn push(&self, x: &[f64; 4], _u: &[f64; 2], dv: f64) -> [f64; 4] {
         // The rigid leg takes the radial part: only phi_splay_dot changes.
         let mut y = *x;
         y[3] -= dv * x[2].cos() / self.leg_length;

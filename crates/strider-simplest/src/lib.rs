@@ -238,7 +238,7 @@ impl HybridModel<4, 0> for SimplestWalker {
         3
     }
 
-    fn fall_events(&self, x: &[f64; 4], out: &mut [f64]) {
+    fn fall_events(&self, x: &[f64; 4], _u: &[f64; 0], out: &mut [f64]) {
         // theta_dot can only rise through 0 while theta_ddot = sin(theta - gamma) > 0, i.e.
         // before mid-stance: that is the backward fall.
         out[0] = x[1];

@@ -1,0 +1,492 @@
+//! Finite-mass feet (thesis §4.2.1): the very simple walker with a point mass `m_f` at each
+//! foot, so the swing leg has dynamics and the heel strike exchanges momentum.
+//!
+//! # Model (conventions of [`crate::walker`]; layout of [`crate::model`])
+//! - Hip point mass `m`, massless rigid legs of length `l`, a point mass `m_f` at each foot.
+//!   The stance foot rests on the floor; the swing foot moves with the swing leg.
+//! - State `x = (phi_hip, phi_hip_dot, phi_splay, phi_splay_dot, a0_hip, a0_splay, h0)`: the
+//!   stance leg as in the point walker, then the swing leg's angles at lift-off (the old
+//!   stance leg's at the last impact) and the stance angle `h0` the step started at. The last
+//!   three are constant during a step (memory the swing law needs). Input `u = (u1, u2)`.
+//! - **Swing actuation**: a hip actuator makes the swing leg follow a virtual constraint
+//!   `a(phi_hip)`: the swing angles are a function of the stance angle, not of time. With
+//!   `psi` the C-infinity smooth step (0 below 0, 1 above 1, every derivative 0 at both ends),
+//!   the swing hip angle blends from `a0_hip` to the mirror of the stance leg, `m(h) = a0 +
+//!   (-h - a0) psi((h - h0) / (-h0 / 2))` (complete halfway to mid-stance), and then to the
+//!   placement, `a1 = m + (u1 - m) psi(h / (-reach u1))`; the splay goes
+//!   `a2 = a0_splay + (u2 - a0_splay) psi(h / (-reach u1))`. So the leg starts at rest
+//!   relative to the hip, moves with the stance leg mirrored through mid-stance, arrives at
+//!   rest at `u` when `h = -reach u1` (`reach` in (0, 1)) and is held there until impact;
+//!   before mid-stance nothing depends on `u`, and the law is smooth, so the integrator keeps
+//!   its order for the state and its sensitivities (a piecewise polynomial law with a jump
+//!   in a higher derivative cost the exact Jacobian 1e-1 of accuracy). Because
+//!   the constraint does not depend on time, the actuator's constraint forces do no net work:
+//!   **the energy `E = 1/2 m |v_hip|^2 + 1/2 m_f |v_swing|^2 + m g z_hip + m_f g z_swing` is
+//!   conserved during a step**, and before mid-stance the motion does not depend on `u` (a
+//!   controller may decide there).
+//! - Stance equations: virtual work of the two point masses on `(h, s)`,
+//!   `sum_i m_i J_i^T (J_i q_ddot + J_i_dot q_dot + g e_z) = 0` with `J_hip = l [e_h, e_s]` and
+//!   `J_swing = J_hip + l (dd/da a'(h)) e_1^T`; for `m_f = 0` these are the point walker's
+//!   inverted-spherical-pendulum equations exactly.
+//! - Foot scuffing: with equal rigid legs the swing foot passes the floor near mid-stance;
+//!   as in Garcia et al. (1998) it is ignored: the impact guard is armed only once the swing
+//!   leg has reached `u` (`g = z_swing + l (1 - R)`, `R` the reach progress, 1 from arrival on).
+//! - **Impact**: (1) push-off: the old stance leg extends at rate `l_dot-`, moving hip and
+//!   swing foot together (the actuator holds the swing leg); (2) heel strike: the landing foot
+//!   stops (its momentum goes to the floor), the old stance foot is lifted with the hip (the
+//!   swing law starts with zero slope), so the generalized momentum along the new stance
+//!   angles gives `V+ = P v_pre / (1 + m_f/m)`, `P` the projection normal to the new leg.
+//!   The balanced push-off makes the kinetic energy after equal to the kinetic energy before
+//!   (`|P v_pre|^2 = (1 + mu)(|v|^2 + mu |v_swing|^2)`, `mu = m_f/m`, the root that pushes),
+//!   so with the conserved flow the energy is invariant step to step and the cycles still form
+//!   one-parameter families.
+//! - Limit: `m_f -> 0` gives today's walker (same stance equations, same guard after the
+//!   reach, the same impact with `-b / (1 + a)`); the memory states then feed back nowhere.
+
+use strider_hybrid::{Direction, HybridModel, Real};
+
+use crate::error::{check, SimpleError};
+use crate::kin::{
+    accelerations, add, dot, ground_force, leg_frame, mirror, scale, smooth_step, sub, swing_dir,
+    PointMass, V3,
+};
+use crate::model::{ImpactEnergy, Walker};
+use crate::walker::{PushOff, SimpleFall, SimpleWalker};
+
+/// The very simple walker with point-mass feet. See the module docs.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MassiveFeet {
+    /// Leg length `l` (m).
+    pub leg_length: f64,
+    /// Gravitational acceleration `g` (m/s^2).
+    pub gravity: f64,
+    /// Hip mass `m` (kg).
+    pub mass: f64,
+    /// Mass of each foot `m_f` (kg).
+    pub foot_mass: f64,
+    /// Fraction of `|u1|` past mid-stance at which the swing leg reaches the placement.
+    pub reach: f64,
+    /// Energy injection at impact.
+    pub push_off: PushOff,
+    /// Coulomb friction coefficient of the stance foot (`None`: no slip check).
+    pub friction: Option<f64>,
+    /// Height (m) of the floor under the swing foot relative to the stance foot.
+    pub floor_offset: f64,
+}
+
+/// The default foot-to-hip mass ratio. Garcia et al.'s simplest walker is the limit
+/// `m_f / m -> 0`; 0.05 lies between the thesis biped's foot (0.2 kg of 6.5 kg, 0.03) and a
+/// human shank and foot (about 0.06 of the body).
+pub const DEFAULT_FOOT_MASS_RATIO: f64 = 0.05;
+
+impl Default for MassiveFeet {
+    fn default() -> Self {
+        MassiveFeet {
+            leg_length: 1.0,
+            gravity: 9.81,
+            mass: 1.0,
+            foot_mass: DEFAULT_FOOT_MASS_RATIO,
+            reach: 0.8,
+            push_off: PushOff::Balanced,
+            friction: None,
+            floor_offset: 0.0,
+        }
+    }
+}
+
+/// The swing leg's angles and their derivatives in `phi_hip`, and the reach progress.
+#[derive(Clone, Copy, Debug)]
+struct Swing<T> {
+    a: [T; 2],
+    a_h: [T; 2],
+    a_hh: [T; 2],
+    /// 0 before mid-stance, rising to 1 at arrival.
+    progress: T,
+}
+
+/// Everything the flow, the events and the energy share at one state.
+struct Kin<T> {
+    masses: [PointMass<T>; 2],
+    v_hip: V3<T>,
+    v_swing: V3<T>,
+    z_hip: T,
+    z_swing: T,
+    swing: Swing<T>,
+}
+
+impl MassiveFeet {
+    /// Foot-to-hip mass ratio `mu = m_f / m`.
+    pub fn mass_ratio(&self) -> f64 {
+        self.foot_mass / self.mass
+    }
+
+    /// The swing law `a(h)` (see the module docs).
+    fn swing<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> Swing<T> {
+        let (h, a01, a02, h0) = (x[0], x[4], x[5], x[6]);
+        // From the lift-off angle to the mirror of the stance leg, complete halfway to
+        // mid-stance.
+        let d1 = if -h0.re() > 2e-3 {
+            -(h0 * 0.5)
+        } else {
+            T::cst(1e-3)
+        };
+        let p1 = smooth_step((h - h0) / d1);
+        let mirror_gap = -h - a01;
+        let m = a01 + mirror_gap * p1[0];
+        let m_h = -p1[0] + mirror_gap * p1[1] / d1;
+        let m_hh = -(p1[1] * 2.0) / d1 + mirror_gap * p1[2] / (d1 * d1);
+        // From there to the placement, complete at h = reach |u1| (exactly 0 before mid-stance).
+        let d2 = if -u[0].re() * self.reach > 1e-3 {
+            -(u[0] * self.reach)
+        } else {
+            T::cst(1e-3)
+        };
+        let p2 = smooth_step(h / d2);
+        let gap1 = u[0] - m;
+        let gap2 = u[1] - a02;
+        let one = T::cst(1.0);
+        Swing {
+            a: [m + gap1 * p2[0], a02 + gap2 * p2[0]],
+            a_h: [
+                m_h * (one - p2[0]) + gap1 * p2[1] / d2,
+                gap2 * p2[1] / d2,
+            ],
+            a_hh: [
+                m_hh * (one - p2[0]) - m_h * p2[1] * 2.0 / d2 + gap1 * p2[2] / (d2 * d2),
+                gap2 * p2[2] / (d2 * d2),
+            ],
+            progress: p2[0],
+        }
+    }
+
+    fn kin<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> Kin<T> {
+        let l = self.leg_length;
+        let (h, hd, s, sd) = (x[0], x[1], x[2], x[3]);
+        let f = leg_frame(h, s);
+        let j_hip = [scale(&f.e_h, T::cst(l)), scale(&f.e_s, T::cst(l))];
+        let c_hip = scale(
+            &add(
+                &add(&scale(&f.e_hh, hd * hd), &scale(&f.e_hs, hd * sd * 2.0)),
+                &scale(&f.e_ss, sd * sd),
+            ),
+            T::cst(l),
+        );
+        let sw = self.swing(x, u);
+        let d = swing_dir(sw.a[0], sw.a[1]);
+        // dd/dh = D a', d2d/dh2 = d_aa[a', a'] + D a''.
+        let da = add(&scale(&d.d_1, sw.a_h[0]), &scale(&d.d_2, sw.a_h[1]));
+        let daa = add(
+            &add(
+                &scale(&d.d_11, sw.a_h[0] * sw.a_h[0]),
+                &scale(&d.d_12, sw.a_h[0] * sw.a_h[1] * 2.0),
+            ),
+            &add(
+                &scale(&d.d_22, sw.a_h[1] * sw.a_h[1]),
+                &add(&scale(&d.d_1, sw.a_hh[0]), &scale(&d.d_2, sw.a_hh[1])),
+            ),
+        );
+        let j_sw0 = add(&j_hip[0], &scale(&da, T::cst(l)));
+        let c_sw = add(&c_hip, &scale(&daa, hd * hd * l));
+        let v_hip = add(&scale(&j_hip[0], hd), &scale(&j_hip[1], sd));
+        let v_swing = add(&scale(&j_sw0, hd), &scale(&j_hip[1], sd));
+        let z_hip = f.e[2] * l;
+        Kin {
+            masses: [
+                PointMass {
+                    m: self.mass,
+                    j: j_hip,
+                    c: c_hip,
+                },
+                PointMass {
+                    m: self.foot_mass,
+                    j: [j_sw0, j_hip[1]],
+                    c: c_sw,
+                },
+            ],
+            v_hip,
+            v_swing,
+            z_hip,
+            z_swing: z_hip + d.d[2] * l,
+            swing: sw,
+        }
+    }
+
+    /// The energy (J) of the state with input `u` (see the module docs).
+    pub fn energy_at<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> T {
+        let k = self.kin(x, u);
+        let g = self.gravity;
+        (dot(&k.v_hip, &k.v_hip) * (0.5 * self.mass)
+            + dot(&k.v_swing, &k.v_swing) * (0.5 * self.foot_mass))
+            + k.z_hip * (self.mass * g)
+            + k.z_swing * (self.foot_mass * g)
+    }
+
+    /// The ground reaction on the stance foot (N) at `x` with input `u`.
+    pub fn ground_reaction(&self, x: &[f64; 7], u: &[f64; 2]) -> [f64; 3] {
+        let k = self.kin(x, u);
+        let qdd = accelerations(&k.masses, self.gravity, [0.0, 0.0]);
+        ground_force(&k.masses, self.gravity, qdd)
+    }
+
+    /// The impact in detail: push-off rate, heel-strike rate and the post-impact state.
+    pub fn impact<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> crate::walker::ImpactDetail<T> {
+        self.impact_full(x, u).0
+    }
+
+    /// The impact with the kinetic energies before the push-off, after it and after the heel
+    /// strike (J).
+    fn impact_full<T: Real>(
+        &self,
+        x: &[T; 7],
+        u: &[T; 2],
+    ) -> (crate::walker::ImpactDetail<T>, [T; 3]) {
+        let l = self.leg_length;
+        let mu = self.mass_ratio();
+        let k = self.kin(x, u);
+        let a_land = k.swing.a;
+        let e_old = leg_frame(x[0], x[2]).e;
+        let d = swing_dir(a_land[0], a_land[1]).d;
+        let e_new = scale(&d, T::cst(-1.0));
+        let v = k.v_hip;
+        let vf = k.v_swing;
+        let a = dot(&e_old, &e_new);
+        let b = dot(&v, &e_new);
+        let vv = dot(&v, &v);
+        let ke_before = vv * (0.5 * self.mass) + dot(&vf, &vf) * (0.5 * self.foot_mass);
+        let l_dot_minus = match self.push_off {
+            PushOff::Balanced => {
+                // |P (v + ldot e_old)|^2 = gamma + 2 beta ldot + alpha ldot^2 = c2, the root that
+                // pushes, in the form without cancellation.
+                let alpha = -(a * a) + 1.0;
+                let beta = dot(&v, &e_old) - a * b;
+                let gamma = vv - b * b;
+                let c2 = (vv + dot(&vf, &vf) * mu) * (1.0 + mu);
+                let disc = beta * beta + alpha * (c2 - gamma);
+                (c2 - gamma) / (beta + disc.sqrt())
+            }
+            PushOff::Rate(r) => T::cst(r),
+            PushOff::Impulse(p) => T::cst(p / (self.mass + self.foot_mass)),
+        };
+        let v_pre = add(&v, &scale(&e_old, l_dot_minus));
+        let vf_pre = add(&vf, &scale(&e_old, l_dot_minus));
+        let ke_pushed = dot(&v_pre, &v_pre) * (0.5 * self.mass)
+            + dot(&vf_pre, &vf_pre) * (0.5 * self.foot_mass);
+        let l_dot_plus = dot(&v_pre, &e_new);
+        let v_post = scale(
+            &sub(&v_pre, &scale(&e_new, l_dot_plus)),
+            T::cst(1.0 / (1.0 + mu)),
+        );
+        // Hip and lifted foot move together after the strike.
+        let ke_after = dot(&v_post, &v_post) * (0.5 * (self.mass + self.foot_mass));
+        let w = mirror(&v_post);
+        let f = leg_frame(a_land[0], a_land[1]);
+        let hd = dot(&w, &f.e_h) / (dot(&f.e_h, &f.e_h) * l);
+        let sd = dot(&w, &f.e_s) / (dot(&f.e_s, &f.e_s) * l);
+        (
+            crate::walker::ImpactDetail {
+                l_dot_minus,
+                l_dot_plus,
+                x_plus: [a_land[0], hd, a_land[1], sd],
+            },
+            [ke_before, ke_pushed, ke_after],
+        )
+    }
+
+    fn fall_values(&self, x: &[f64; 7], u: &[f64; 2], out: &mut [f64]) {
+        let (ch, cs) = (x[0].cos(), x[2].cos());
+        let f = self.ground_reaction(x, u);
+        let wt = (self.mass + self.foot_mass) * self.gravity;
+        out[0] = ch * cs;
+        out[1] = std::f64::consts::FRAC_PI_2 - x[2].abs();
+        // The floor can only push: the vertical ground force over the weight.
+        out[2] = f[2] / wt;
+        out[3] = x[1];
+        if let Some(mu) = self.friction {
+            out[4] = (mu * f[2] - f[0].hypot(f[1])) / wt;
+        }
+    }
+}
+
+impl HybridModel<7, 2> for MassiveFeet {
+    type Fall = SimpleFall;
+
+    fn flow<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> [T; 7] {
+        let k = self.kin(x, u);
+        let qdd = accelerations(&k.masses, self.gravity, [T::cst(0.0), T::cst(0.0)]);
+        let z = T::cst(0.0);
+        [x[1], qdd[0], x[3], qdd[1], z, z, z]
+    }
+
+    fn flow_uses_input(&self) -> bool {
+        true
+    }
+
+    fn guard<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> T {
+        let k = self.kin(x, u);
+        // Armed once the swing leg has arrived (scuffing before that is ignored).
+        k.z_swing - self.floor_offset + (-k.swing.progress + 1.0) * self.leg_length
+    }
+
+    fn guard_direction(&self) -> Direction {
+        Direction::Falling
+    }
+
+    fn reset<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> [T; 7] {
+        let d = self.impact(x, u);
+        let p = d.x_plus;
+        [p[0], p[1], p[2], p[3], x[0], x[2], p[0]]
+    }
+
+    fn check_impact(&self, x: &[f64; 7], u: &[f64; 2]) -> Result<(), SimpleFall> {
+        let d = self.impact(x, u);
+        if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
+            return Err(SimpleFall::ImpactPull);
+        }
+        Ok(())
+    }
+
+    fn fall_event_count(&self) -> usize {
+        if self.friction.is_some() {
+            5
+        } else {
+            4
+        }
+    }
+
+    fn fall_events(&self, x: &[f64; 7], u: &[f64; 2], out: &mut [f64]) {
+        self.fall_values(x, u, out);
+    }
+
+    fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
+        crate::walker::point_fall_event(i)
+    }
+
+}
+
+impl Walker<7, 2> for MassiveFeet {
+    fn model_name(&self) -> &'static str {
+        "massive-feet"
+    }
+    fn state_names(&self) -> [&'static str; 7] {
+        [
+            "phi_hip (rad)",
+            "phi_hip_dot (rad/s)",
+            "phi_splay (rad)",
+            "phi_splay_dot (rad/s)",
+            "swing phi_hip at lift-off (rad)",
+            "swing phi_splay at lift-off (rad)",
+            "phi_hip at the step's start (rad)",
+        ]
+    }
+    fn input_names(&self) -> [&'static str; 2] {
+        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+    }
+    fn leg_length(&self) -> f64 {
+        self.leg_length
+    }
+    fn gravity(&self) -> f64 {
+        self.gravity
+    }
+    fn validated(self) -> Result<Self, SimpleError> {
+        self.point_limit().validated()?;
+        check(
+            "foot mass",
+            self.foot_mass,
+            |v| v >= 0.0,
+            "a finite mass >= 0 kg",
+        )?;
+        check(
+            "swing reach",
+            self.reach,
+            |v| v > 0.0 && v < 1.0,
+            "a fraction in (0, 1) of |u1| past mid-stance",
+        )?;
+        Ok(self)
+    }
+    fn energy<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> T {
+        self.energy_at(x, u)
+    }
+    fn has_family(&self) -> bool {
+        matches!(self.push_off, PushOff::Balanced)
+    }
+    fn impact_energy(&self, x_minus: &[f64; 7], u: &[f64; 2]) -> ImpactEnergy {
+        let (d, [ke0, ke1, ke2]) = self.impact_full(x_minus, u);
+        ImpactEnergy {
+            pushoff_rate: d.l_dot_minus,
+            energy_added: ke1 - ke0,
+            energy_lost: ke1 - ke2,
+        }
+    }
+    fn leg_force(&self, x: &[f64; 7], u: &[f64; 2]) -> f64 {
+        dot(&self.ground_reaction(x, u), &leg_frame(x[0], x[2]).e)
+    }
+    fn hip_position(&self, x: &[f64; 7]) -> [f64; 3] {
+        scale(&leg_frame(x[0], x[2]).e, self.leg_length)
+    }
+    fn next_foot(&self, x_minus: &[f64; 7], u: &[f64; 2]) -> [f64; 3] {
+        let a = self.swing(x_minus, u).a;
+        add(
+            &self.hip_position(x_minus),
+            &scale(&swing_dir(a[0], a[1]).d, self.leg_length),
+        )
+    }
+    fn push(&self, x: &[f64; 7], u: &[f64; 2], dv: f64) -> [f64; 7] {
+        // An impulse m dv e_y on the hip: M dq_dot = J_hip^T (m dv e_y).
+        let k = self.kin(x, u);
+        let [p0, p1] = &k.masses;
+        let m00 = p0.m * dot(&p0.j[0], &p0.j[0]) + p1.m * dot(&p1.j[0], &p1.j[0]);
+        let m01 = p0.m * dot(&p0.j[0], &p0.j[1]) + p1.m * dot(&p1.j[0], &p1.j[1]);
+        let m11 = p0.m * dot(&p0.j[1], &p0.j[1]) + p1.m * dot(&p1.j[1], &p1.j[1]);
+        let q0 = self.mass * dv * p0.j[0][1];
+        let q1 = self.mass * dv * p0.j[1][1];
+        let det = m00 * m11 - m01 * m01;
+        let mut y = *x;
+        y[1] += (q0 * m11 - q1 * m01) / det;
+        y[3] += (q1 * m00 - q0 * m01) / det;
+        y
+    }
+    fn with_floor_offset(&self, dz: f64) -> Self {
+        MassiveFeet {
+            floor_offset: dz,
+            ..*self
+        }
+    }
+    fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
+        placement
+    }
+    fn point_limit(&self) -> SimpleWalker {
+        SimpleWalker {
+            leg_length: self.leg_length,
+            gravity: self.gravity,
+            mass: self.mass,
+            push_off: self.push_off,
+            friction: self.friction,
+            floor_offset: self.floor_offset,
+        }
+    }
+    fn homotopy(&self, t: f64) -> Self {
+        MassiveFeet {
+            foot_mass: self.foot_mass * t,
+            ..*self
+        }
+    }
+    fn lift(&self, x_minus: &[f64; 4], x_plus: &[f64; 4], _u: &[f64; 2]) -> [f64; 7] {
+        [
+            x_plus[0], x_plus[1], x_plus[2], x_plus[3], x_minus[0], x_minus[2], x_plus[0],
+        ]
+    }
+    fn cycle_unknowns(&self) -> [bool; 7] {
+        let hd_free = !self.has_family();
+        [false, hd_free, false, true, true, true, false]
+    }
+    fn cycle_extras(&self, x_star: &[f64; 7], u: &[f64; 2]) -> Vec<(String, f64)> {
+        vec![
+            ("foot mass ratio m_f/m".into(), self.mass_ratio()),
+            ("swing reach fraction".into(), self.reach),
+            (
+                "energy (J)".into(),
+                self.energy_at(x_star, u),
+            ),
+        ]
+    }
+}
