@@ -276,7 +276,8 @@ mod tests {
     use super::*;
 
     fn f<T: Real>(x: T, y: T) -> T {
-        (x.sin() * y + (x / y).cos()).sqrt() + y.atan2(x) + (x * 0.3).asin() * 2.0 - y + (x * y).exp()
+        (x.sin() * y + (x / y).cos()).sqrt() + y.atan2(x) + (x * 0.3).asin() * 2.0 - y
+            + (x * y).exp()
     }
 
     /// Dual derivatives agree with central differences of the same function.

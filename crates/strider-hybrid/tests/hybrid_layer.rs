@@ -171,7 +171,7 @@ fn input_dependent_flow_gives_the_exact_input_jacobian() {
     // dt*/da from t* = (v0 + root) / ge.
     let dt_da = (v0 + root) / (ge * ge) - z0 / (root * ge);
     assert!((lin.dt_du[0] - dt_da).abs() < 1e-12, "{}", lin.dt_du);
-    let (am, bm) = finite_difference_jacobians(&Thrust, &[z0, v0], &[a, e], &opts(1e-12), 1e-6, 1e-6)
-        .unwrap();
+    let (am, bm) =
+        finite_difference_jacobians(&Thrust, &[z0, v0], &[a, e], &opts(1e-12), 1e-6, 1e-6).unwrap();
     assert!((am - lin.a).abs().max() < 1e-8 && (bm - lin.b).abs().max() < 1e-8);
 }

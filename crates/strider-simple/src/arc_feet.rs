@@ -116,7 +116,10 @@ impl ArcFeet {
         let sth_s = -(sh * w_s) / w2;
         let ez = [z, z, T::cst(1.0)];
         let rho = add(
-            &add(&scale(&e, T::cst(l - rx)), &scale(&sub(&scale(&e, cth), &scale(&f, sth)), T::cst(rt))),
+            &add(
+                &scale(&e, T::cst(l - rx)),
+                &scale(&sub(&scale(&e, cth), &scale(&f, sth)), T::cst(rt)),
+            ),
             &scale(&ez, T::cst(ry)),
         );
         let rho_h = add(
@@ -132,7 +135,10 @@ impl ArcFeet {
         let rho_s = add(
             &scale(&e_s, T::cst(l - rx)),
             &scale(
-                &add(&sub(&scale(&e, cth_s), &scale(&f, sth_s)), &scale(&e_s, cth)),
+                &add(
+                    &sub(&scale(&e, cth_s), &scale(&f, sth_s)),
+                    &scale(&e_s, cth),
+                ),
                 T::cst(rt),
             ),
         );

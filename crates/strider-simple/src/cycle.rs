@@ -15,8 +15,7 @@
 
 use nalgebra::{SMatrix, SVector};
 use strider_hybrid::{
-    eigenvalues, fixed_point, stride, FixedPointError, Linearization, NewtonOptions,
-    StrideOptions,
+    eigenvalues, fixed_point, stride, FixedPointError, Linearization, NewtonOptions, StrideOptions,
 };
 
 use crate::error::{check, SimpleError};

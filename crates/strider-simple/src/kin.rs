@@ -1,6 +1,7 @@
 //! Small kinematic helpers over [`Real`] shared by the variants: 3-vectors, the stance leg's
 //! unit vector and its derivatives, the swing leg's direction, and the virtual-work equations
 //! of a few point masses on the two stance-leg angles.
+#![allow(clippy::needless_range_loop)] // small fixed-size matrices read best with indices
 
 use strider_hybrid::Real;
 
@@ -29,10 +30,6 @@ pub(crate) fn cross<T: Real>(a: &V3<T>, b: &V3<T>) -> V3<T> {
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     ]
-}
-
-pub(crate) fn cst3<T: Real>(v: [f64; 3]) -> V3<T> {
-    [T::cst(v[0]), T::cst(v[1]), T::cst(v[2])]
 }
 
 /// The mirror `y -> -y` (the equations' frame swaps legs at every impact).
@@ -68,29 +65,11 @@ pub(crate) fn leg_frame<T: Real>(h: T, s: T) -> LegFrame<T> {
 
 /// The swing foot's direction from the hip for swing-leg angles `a = (phi_hip, phi_splay)`
 /// in the stance-left frame (the swing leg is the right one): `d = (-cos a2 sin a1, -sin a2,
-/// -cos a2 cos a1)`, with its first and second partial derivatives.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct SwingDir<T> {
-    pub d: V3<T>,
-    pub d_1: V3<T>,
-    pub d_2: V3<T>,
-    pub d_11: V3<T>,
-    pub d_12: V3<T>,
-    pub d_22: V3<T>,
-}
-
-pub(crate) fn swing_dir<T: Real>(a1: T, a2: T) -> SwingDir<T> {
+/// -cos a2 cos a1)`.
+pub(crate) fn swing_dir<T: Real>(a1: T, a2: T) -> V3<T> {
     let (s1, c1) = a1.sin_cos();
     let (s2, c2) = a2.sin_cos();
-    let z = T::cst(0.0);
-    SwingDir {
-        d: [-(c2 * s1), -s2, -(c2 * c1)],
-        d_1: [-(c2 * c1), z, c2 * s1],
-        d_2: [s2 * s1, -c2, s2 * c1],
-        d_11: [c2 * s1, z, c2 * c1],
-        d_12: [s2 * c1, z, -(s2 * s1)],
-        d_22: [c2 * s1, s2, c2 * c1],
-    }
+    [-(c2 * s1), -s2, -(c2 * c1)]
 }
 
 /// A point mass moving with the stance-leg angles `q = (h, s)`: velocity `J q_dot` and
@@ -136,6 +115,39 @@ pub(crate) fn ground_force(masses: &[PointMass<f64>], g: f64, qdd: [f64; 2]) -> 
     f
 }
 
+/// Solves `a x = b` for a symmetric positive definite `K x K` matrix (Cholesky, no
+/// pivoting needed), generic over [`Real`].
+pub(crate) fn solve_spd<T: Real, const K: usize>(a: &[[T; K]; K], b: &[T; K]) -> [T; K] {
+    let z = T::cst(0.0);
+    let mut l = [[z; K]; K];
+    for i in 0..K {
+        for j in 0..=i {
+            let mut sum = a[i][j];
+            for k in 0..j {
+                sum = sum - l[i][k] * l[j][k];
+            }
+            l[i][j] = if i == j { sum.sqrt() } else { sum / l[j][j] };
+        }
+    }
+    let mut y = [z; K];
+    for i in 0..K {
+        let mut sum = b[i];
+        for k in 0..i {
+            sum = sum - l[i][k] * y[k];
+        }
+        y[i] = sum / l[i][i];
+    }
+    let mut x = [z; K];
+    for i in (0..K).rev() {
+        let mut sum = y[i];
+        for k in i + 1..K {
+            sum = sum - l[k][i] * x[k];
+        }
+        x[i] = sum / l[i][i];
+    }
+    x
+}
+
 /// A value with its first and second derivatives in one scalar parameter (second-order
 /// forward mode over any [`Real`]).
 #[derive(Clone, Copy, Debug)]
@@ -146,54 +158,101 @@ pub(crate) struct Jet2<T> {
 }
 
 impl<T: Real> Jet2<T> {
-    fn var(v: T) -> Self {
+    pub(crate) fn var(v: T) -> Self {
         Jet2 {
             v,
             d: T::cst(1.0),
             dd: T::cst(0.0),
         }
     }
-    fn cst(v: f64) -> Self {
+    pub(crate) fn cst(v: f64) -> Self {
         Jet2 {
             v: T::cst(v),
             d: T::cst(0.0),
             dd: T::cst(0.0),
         }
     }
-    fn add(self, o: Self) -> Self {
+    /// A parameter-independent value.
+    pub(crate) fn of(v: T) -> Self {
+        Jet2 {
+            v,
+            d: T::cst(0.0),
+            dd: T::cst(0.0),
+        }
+    }
+    pub(crate) fn add(self, o: Self) -> Self {
         Jet2 {
             v: self.v + o.v,
             d: self.d + o.d,
             dd: self.dd + o.dd,
         }
     }
-    fn sub(self, o: Self) -> Self {
+    pub(crate) fn sub(self, o: Self) -> Self {
         Jet2 {
             v: self.v - o.v,
             d: self.d - o.d,
             dd: self.dd - o.dd,
         }
     }
-    fn neg(self) -> Self {
+    pub(crate) fn neg(self) -> Self {
         Jet2 {
             v: -self.v,
             d: -self.d,
             dd: -self.dd,
         }
     }
-    fn div(self, o: Self) -> Self {
+    pub(crate) fn mul(self, o: Self) -> Self {
+        Jet2 {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+            dd: self.dd * o.v + self.d * o.d * 2.0 + self.v * o.dd,
+        }
+    }
+    pub(crate) fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.v.sin_cos();
+        let d2 = self.d * self.d;
+        (
+            Jet2 {
+                v: s,
+                d: c * self.d,
+                dd: c * self.dd - s * d2,
+            },
+            Jet2 {
+                v: c,
+                d: -(s * self.d),
+                dd: -(s * self.dd) - c * d2,
+            },
+        )
+    }
+    pub(crate) fn div(self, o: Self) -> Self {
         let q = self.v / o.v;
         let qd = (self.d - q * o.d) / o.v;
         let qdd = (self.dd - qd * o.d * 2.0 - q * o.dd) / o.v;
-        Jet2 { v: q, d: qd, dd: qdd }
+        Jet2 {
+            v: q,
+            d: qd,
+            dd: qdd,
+        }
     }
-    fn exp(self) -> Self {
+    pub(crate) fn exp(self) -> Self {
         let e = self.v.exp();
         Jet2 {
             v: e,
             d: e * self.d,
             dd: e * (self.dd + self.d * self.d),
         }
+    }
+}
+
+/// [`smooth_step`] of `(h - start) / width` as a jet in `h` (`h` itself a jet).
+pub(crate) fn smooth_step_jet<T: Real>(h: Jet2<T>, start: T, width: T) -> Jet2<T> {
+    let tau = h.sub(Jet2::of(start)).div(Jet2::of(width));
+    let p = smooth_step(tau.v);
+    // Chain rule through tau(h): d psi = psi' tau', d2 psi = psi'' tau'^2 + psi' tau''.
+    Jet2 {
+        v: p[0],
+        d: p[1] * tau.d,
+        dd: p[2] * tau.d * tau.d + p[1] * tau.dd,
     }
 }
 
@@ -215,30 +274,6 @@ pub(crate) fn smooth_step<T: Real>(tau: T) -> [T; 3] {
     [p.v, p.d, p.dd]
 }
 
-/// The quintic Hermite blend on `[0, 1]` with zero second derivatives at both ends: the value
-/// and first two derivatives in `tau` of `p0 h00 + m0 h10 + p1 h01 + m1 h11`.
-pub(crate) fn hermite5<T: Real>(tau: T, p0: T, m0: T, p1: T, m1: T) -> [T; 3] {
-    let t2 = tau * tau;
-    let t3 = t2 * tau;
-    let t4 = t3 * tau;
-    let t5 = t4 * tau;
-    let h01 = t3 * 10.0 - t4 * 15.0 + t5 * 6.0;
-    let h01d = t2 * 30.0 - t3 * 60.0 + t4 * 30.0;
-    let h01dd = tau * 60.0 - t2 * 180.0 + t3 * 120.0;
-    let h10 = tau - t3 * 6.0 + t4 * 8.0 - t5 * 3.0;
-    let h10d = -(t2 * 18.0) + t3 * 32.0 - t4 * 15.0 + 1.0;
-    let h10dd = -(tau * 36.0) + t2 * 96.0 - t3 * 60.0;
-    let h11 = -(t3 * 4.0) + t4 * 7.0 - t5 * 3.0;
-    let h11d = -(t2 * 12.0) + t3 * 28.0 - t4 * 15.0;
-    let h11dd = -(tau * 24.0) + t2 * 84.0 - t3 * 60.0;
-    // h00 = 1 - h01.
-    [
-        p0 + (p1 - p0) * h01 + m0 * h10 + m1 * h11,
-        (p1 - p0) * h01d + m0 * h10d + m1 * h11d,
-        (p1 - p0) * h01dd + m0 * h10dd + m1 * h11dd,
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -250,8 +285,14 @@ mod tests {
         for t in [0.05, 0.3, 0.5, 0.77, 0.97] {
             let d = smooth_step(Dual::<1>::var(t, 0));
             let f = smooth_step(t);
-            assert!((d[0].du[0] - f[1]).abs() < 1e-12 * (1.0 + f[1].abs()), "{t}");
-            assert!((d[1].du[0] - f[2]).abs() < 1e-11 * (1.0 + f[2].abs()), "{t}");
+            assert!(
+                (d[0].du[0] - f[1]).abs() < 1e-12 * (1.0 + f[1].abs()),
+                "{t}"
+            );
+            assert!(
+                (d[1].du[0] - f[2]).abs() < 1e-11 * (1.0 + f[2].abs()),
+                "{t}"
+            );
         }
         assert!((smooth_step(0.5)[0] - 0.5).abs() < 1e-15);
         for t in [1e-3, 1.0 - 1e-3] {
@@ -260,26 +301,15 @@ mod tests {
         }
     }
 
-    /// The blend hits its end values and slopes, with zero curvature there, and its
-    /// derivatives agree with dual numbers.
+    /// The Cholesky solve inverts a random SPD matrix.
     #[test]
-    fn hermite5_ends_and_derivatives() {
-        let (p0, m0, p1, m1) = (0.3, -0.2, -0.7, 0.4);
-        let at = |t: f64| hermite5(t, p0, m0, p1, m1);
-        let a = at(0.0);
-        let b = at(1.0);
-        assert!((a[0] - p0).abs() < 1e-15 && (a[1] - m0).abs() < 1e-15 && a[2].abs() < 1e-14);
-        assert!((b[0] - p1).abs() < 1e-14 && (b[1] - m1).abs() < 1e-14 && b[2].abs() < 1e-12);
-        for t in [0.13, 0.5, 0.91] {
-            let d = hermite5(
-                Dual::<1>::var(t, 0),
-                Dual::<1>::cst(p0),
-                Dual::<1>::cst(m0),
-                Dual::<1>::cst(p1),
-                Dual::<1>::cst(m1),
-            );
-            assert!((d[0].du[0] - at(t)[1]).abs() < 1e-13);
-            assert!((d[1].du[0] - at(t)[2]).abs() < 1e-12);
+    fn spd_solve() {
+        let a = [[4.0, 1.0, 0.5], [1.0, 3.0, -0.2], [0.5, -0.2, 2.0]];
+        let b = [1.0, -2.0, 0.3];
+        let x = solve_spd(&a, &b);
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|j| a[i][j] * x[j]).sum::<f64>() - b[i];
+            assert!(r.abs() < 1e-14);
         }
     }
 
@@ -295,15 +325,6 @@ mod tests {
             assert!((f.e_h[k].du[0] - g.e_hh[k]).abs() < 1e-15);
             assert!((f.e_h[k].du[1] - g.e_hs[k]).abs() < 1e-15);
             assert!((f.e_s[k].du[1] - g.e_ss[k]).abs() < 1e-15);
-        }
-        let d = swing_dir(Dual::<2>::var(h, 0), Dual::<2>::var(s, 1));
-        let e = swing_dir(h, s);
-        for k in 0..3 {
-            assert!((d.d[k].du[0] - e.d_1[k]).abs() < 1e-15);
-            assert!((d.d[k].du[1] - e.d_2[k]).abs() < 1e-15);
-            assert!((d.d_1[k].du[0] - e.d_11[k]).abs() < 1e-15);
-            assert!((d.d_1[k].du[1] - e.d_12[k]).abs() < 1e-15);
-            assert!((d.d_2[k].du[1] - e.d_22[k]).abs() < 1e-15);
         }
     }
 }

@@ -17,19 +17,21 @@ pub mod error;
 mod kin;
 pub mod massive_feet;
 pub mod model;
+pub mod torso;
 pub mod walk;
 pub mod walker;
 
+pub use arc_feet::ArcFeet;
 pub use cycle::{family, find_cycle, find_cycle_from, CycleOptions, LimitCycle, SpeedSpec};
 pub use error::SimpleError;
+pub use massive_feet::MassiveFeet;
 pub use model::{
     advance_disarmed, energy_gradient_of, invariant_gradient, midstance_of, ImpactEnergy, Walker,
 };
+pub use torso::Torso;
 pub use walk::{
     midstance, walk, HipObserver, StepRecord, WalkEnd, WalkOptions, WalkSummary, World,
 };
-pub use arc_feet::ArcFeet;
-pub use massive_feet::MassiveFeet;
 pub use walker::{ImpactDetail, PushOff, SimpleFall, SimpleWalker};
 
 use strider_hybrid::{Fall, FallCause};
@@ -55,6 +57,8 @@ pub fn fall_tag(cause: &FallCause<SimpleFall>) -> &'static str {
         FallCause::Model(SimpleFall::WalkingBackward) => "walking_backward",
         FallCause::Model(SimpleFall::Slip) => "slip",
         FallCause::Model(SimpleFall::ImpactPull) => "impact_pull",
+        FallCause::Model(SimpleFall::TorsoDown) => "torso_down",
+        FallCause::Model(SimpleFall::EarlyLanding) => "early_landing",
         FallCause::NoImpact => "no_impact",
         FallCause::Numerical(_) => "numerical",
     }

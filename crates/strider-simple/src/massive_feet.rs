@@ -42,13 +42,30 @@
 //!   one-parameter families.
 //! - Limit: `m_f -> 0` gives today's walker (same stance equations, same guard after the
 //!   reach, the same impact with `-b / (1 + a)`); the memory states then feed back nowhere.
+//!
+//! # The kneed walker (thesis §4.2.4, [`MassiveFeet::kneed`])
+//! The same walker with a knee at `thigh_fraction l` from the hip. The stance knee is locked
+//! straight (its lock carries no torque: the stance force runs along the straight leg). The
+//! swing knee flexes on the same kind of virtual constraint,
+//! `kappa(h) = kappa_max psi((h - h0) / (-h0 / 2)) (1 - psi(h / (-reach u1)))`: it bends with
+//! the lift-off, stays bent through mid-stance and is back at full extension, where it
+//! locks, exactly when the swing leg arrives at `u`; the foot then lands on a straight leg
+//! (landing earlier is a fall, [`SimpleFall::EarlyLanding`]). The shank's direction is the
+//! thigh's turned by `kappa` about the knee's hinge (the leg's lateral axis), so the foot
+//! sits at `r_hip + l_t d(a) + l_s mirror(-R_y(a1) R_x(a2) (sin kappa, 0, cos kappa))`; its
+//! first two derivatives in `phi_hip` come from second-order forward differentiation (jets).
+//! The knee moves the foot mass up and in during the swing and lifts the foot clear of the
+//! floor ([`MassiveFeet::midstance_foot_height`]). The knee is actuated along the profile (as the
+//! hip is), not the 8-DOF biped's passive knee with a lock: a passive swing knee needs a
+//! knee-strike event inside the step (a second hybrid phase). Limits: a stiff knee
+//! (`kappa_max -> 0`) is the massive-feet walker, and `m_f -> 0` today's walker.
 
 use strider_hybrid::{Direction, HybridModel, Real};
 
 use crate::error::{check, SimpleError};
 use crate::kin::{
-    accelerations, add, dot, ground_force, leg_frame, mirror, scale, smooth_step, sub, swing_dir,
-    PointMass, V3,
+    accelerations, add, dot, ground_force, leg_frame, mirror, scale, smooth_step_jet, sub,
+    swing_dir, Jet2, PointMass, V3,
 };
 use crate::model::{ImpactEnergy, Walker};
 use crate::walker::{PushOff, SimpleFall, SimpleWalker};
@@ -66,6 +83,11 @@ pub struct MassiveFeet {
     pub foot_mass: f64,
     /// Fraction of `|u1|` past mid-stance at which the swing leg reaches the placement.
     pub reach: f64,
+    /// Thigh length over leg length (the knee's position on the leg).
+    pub thigh_fraction: f64,
+    /// Peak swing-knee flexion (rad): 0 is a stiff (straight) swing leg, the massive-feet
+    /// model; > 0 the kneed walker ([`MassiveFeet::kneed`]).
+    pub knee_flexion: f64,
     /// Energy injection at impact.
     pub push_off: PushOff,
     /// Coulomb friction coefficient of the stance foot (`None`: no slip check).
@@ -87,6 +109,8 @@ impl Default for MassiveFeet {
             mass: 1.0,
             foot_mass: DEFAULT_FOOT_MASS_RATIO,
             reach: 0.8,
+            thigh_fraction: 0.5,
+            knee_flexion: 0.0,
             push_off: PushOff::Balanced,
             friction: None,
             floor_offset: 0.0,
@@ -94,14 +118,14 @@ impl Default for MassiveFeet {
     }
 }
 
-/// The swing leg's angles and their derivatives in `phi_hip`, and the reach progress.
+/// The swing leg at one state: its hip-joint angles, the reach progress, and the foot's
+/// position relative to the hip with its first two derivatives in `phi_hip`.
 #[derive(Clone, Copy, Debug)]
 struct Swing<T> {
     a: [T; 2],
-    a_h: [T; 2],
-    a_hh: [T; 2],
     /// 0 before mid-stance, rising to 1 at arrival.
     progress: T,
+    rel: [Jet2<T>; 3],
 }
 
 /// Everything the flow, the events and the energy share at one state.
@@ -114,15 +138,43 @@ struct Kin<T> {
     swing: Swing<T>,
 }
 
+/// The kneed walker's default peak swing-knee flexion (rad), about 46 degrees (a human's
+/// swing knee peaks near 60).
+pub const DEFAULT_KNEE_FLEXION: f64 = 0.8;
+
 impl MassiveFeet {
+    /// The kneed walker (thesis §4.2.4): the massive-feet walker whose swing knee flexes on a
+    /// prescribed profile and locks at full extension when the swing leg arrives; the stance
+    /// knee is locked straight throughout.
+    pub fn kneed() -> Self {
+        MassiveFeet {
+            knee_flexion: DEFAULT_KNEE_FLEXION,
+            ..Default::default()
+        }
+    }
+
+    /// Height (m) of the swing foot above the floor at mid-stance (`phi_hip = 0`) of the step
+    /// from `x0` with input `u`: negative for a straight swing leg (the scuffing the guard
+    /// ignores), positive once the knee lifts the foot clear.
+    pub fn midstance_foot_height(
+        &self,
+        x0: &[f64; 7],
+        u: &[f64; 2],
+        opts: &strider_hybrid::StrideOptions,
+    ) -> Option<f64> {
+        let (_, xm) = crate::model::midstance_of(self, x0, u, opts).ok()?;
+        Some(self.kin(&xm, u).z_swing - self.floor_offset)
+    }
+
     /// Foot-to-hip mass ratio `mu = m_f / m`.
     pub fn mass_ratio(&self) -> f64 {
         self.foot_mass / self.mass
     }
 
-    /// The swing law `a(h)` (see the module docs).
+    /// The swing law `a(h)` (and the knee's `kappa(h)`), see the module docs.
     fn swing<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> Swing<T> {
-        let (h, a01, a02, h0) = (x[0], x[4], x[5], x[6]);
+        let (a01, a02, h0) = (x[4], x[5], x[6]);
+        let h = Jet2::var(x[0]);
         // From the lift-off angle to the mirror of the stance leg, complete halfway to
         // mid-stance.
         let d1 = if -h0.re() > 2e-3 {
@@ -130,32 +182,38 @@ impl MassiveFeet {
         } else {
             T::cst(1e-3)
         };
-        let p1 = smooth_step((h - h0) / d1);
-        let mirror_gap = -h - a01;
-        let m = a01 + mirror_gap * p1[0];
-        let m_h = -p1[0] + mirror_gap * p1[1] / d1;
-        let m_hh = -(p1[1] * 2.0) / d1 + mirror_gap * p1[2] / (d1 * d1);
+        let p1 = smooth_step_jet(h, h0, d1);
+        let m = Jet2::of(a01).add(h.neg().sub(Jet2::of(a01)).mul(p1));
         // From there to the placement, complete at h = reach |u1| (exactly 0 before mid-stance).
         let d2 = if -u[0].re() * self.reach > 1e-3 {
             -(u[0] * self.reach)
         } else {
             T::cst(1e-3)
         };
-        let p2 = smooth_step(h / d2);
-        let gap1 = u[0] - m;
-        let gap2 = u[1] - a02;
-        let one = T::cst(1.0);
+        let p2 = smooth_step_jet(h, T::cst(0.0), d2);
+        let a1 = m.add(Jet2::of(u[0]).sub(m).mul(p2));
+        let a2 = Jet2::of(a02).add(Jet2::of(u[1] - a02).mul(p2));
+        // The knee flexes with the lift-off and is back at full extension (locked) on arrival.
+        let kappa = Jet2::cst(self.knee_flexion)
+            .mul(p1)
+            .mul(Jet2::cst(1.0).sub(p2));
+        let (s1, c1) = a1.sin_cos();
+        let (s2, c2) = a2.sin_cos();
+        let (sk, ck) = kappa.sin_cos();
+        let lt = Jet2::cst(self.leg_length * self.thigh_fraction);
+        let ls = Jet2::cst(self.leg_length * (1.0 - self.thigh_fraction));
+        // Thigh d(a) = (-c2 s1, -s2, -c2 c1); shank = mirror(-R_y(a1) R_x(a2) (sin k, 0, cos k)).
+        let thigh = [c2.mul(s1).neg(), s2.neg(), c2.mul(c1).neg()];
+        let shank = [
+            c1.mul(sk).add(s1.mul(c2).mul(ck)).neg(),
+            s2.mul(ck).neg(),
+            s1.mul(sk).sub(c1.mul(c2).mul(ck)),
+        ];
+        let rel = std::array::from_fn(|i| lt.mul(thigh[i]).add(ls.mul(shank[i])));
         Swing {
-            a: [m + gap1 * p2[0], a02 + gap2 * p2[0]],
-            a_h: [
-                m_h * (one - p2[0]) + gap1 * p2[1] / d2,
-                gap2 * p2[1] / d2,
-            ],
-            a_hh: [
-                m_hh * (one - p2[0]) - m_h * p2[1] * 2.0 / d2 + gap1 * p2[2] / (d2 * d2),
-                gap2 * p2[2] / (d2 * d2),
-            ],
-            progress: p2[0],
+            a: [a1.v, a2.v],
+            progress: p2.v,
+            rel,
         }
     }
 
@@ -172,21 +230,11 @@ impl MassiveFeet {
             T::cst(l),
         );
         let sw = self.swing(x, u);
-        let d = swing_dir(sw.a[0], sw.a[1]);
-        // dd/dh = D a', d2d/dh2 = d_aa[a', a'] + D a''.
-        let da = add(&scale(&d.d_1, sw.a_h[0]), &scale(&d.d_2, sw.a_h[1]));
-        let daa = add(
-            &add(
-                &scale(&d.d_11, sw.a_h[0] * sw.a_h[0]),
-                &scale(&d.d_12, sw.a_h[0] * sw.a_h[1] * 2.0),
-            ),
-            &add(
-                &scale(&d.d_22, sw.a_h[1] * sw.a_h[1]),
-                &add(&scale(&d.d_1, sw.a_hh[0]), &scale(&d.d_2, sw.a_hh[1])),
-            ),
-        );
-        let j_sw0 = add(&j_hip[0], &scale(&da, T::cst(l)));
-        let c_sw = add(&c_hip, &scale(&daa, hd * hd * l));
+        // The swing foot at r_hip + rel(h): dr/dh gains rel', the acceleration hd^2 rel''.
+        let rel_h = [sw.rel[0].d, sw.rel[1].d, sw.rel[2].d];
+        let rel_hh = [sw.rel[0].dd, sw.rel[1].dd, sw.rel[2].dd];
+        let j_sw0 = add(&j_hip[0], &rel_h);
+        let c_sw = add(&c_hip, &scale(&rel_hh, hd * hd));
         let v_hip = add(&scale(&j_hip[0], hd), &scale(&j_hip[1], sd));
         let v_swing = add(&scale(&j_sw0, hd), &scale(&j_hip[1], sd));
         let z_hip = f.e[2] * l;
@@ -206,7 +254,7 @@ impl MassiveFeet {
             v_hip,
             v_swing,
             z_hip,
-            z_swing: z_hip + d.d[2] * l,
+            z_swing: z_hip + sw.rel[2].v,
             swing: sw,
         }
     }
@@ -245,7 +293,7 @@ impl MassiveFeet {
         let k = self.kin(x, u);
         let a_land = k.swing.a;
         let e_old = leg_frame(x[0], x[2]).e;
-        let d = swing_dir(a_land[0], a_land[1]).d;
+        let d = swing_dir(a_land[0], a_land[1]);
         let e_new = scale(&d, T::cst(-1.0));
         let v = k.v_hip;
         let vf = k.v_swing;
@@ -338,6 +386,9 @@ impl HybridModel<7, 2> for MassiveFeet {
     }
 
     fn check_impact(&self, x: &[f64; 7], u: &[f64; 2]) -> Result<(), SimpleFall> {
+        if self.knee_flexion > 0.0 && self.swing(x, u).progress < 1.0 {
+            return Err(SimpleFall::EarlyLanding);
+        }
         let d = self.impact(x, u);
         if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
             return Err(SimpleFall::ImpactPull);
@@ -360,12 +411,15 @@ impl HybridModel<7, 2> for MassiveFeet {
     fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
         crate::walker::point_fall_event(i)
     }
-
 }
 
 impl Walker<7, 2> for MassiveFeet {
     fn model_name(&self) -> &'static str {
-        "massive-feet"
+        if self.knee_flexion > 0.0 {
+            "kneed"
+        } else {
+            "massive-feet"
+        }
     }
     fn state_names(&self) -> [&'static str; 7] {
         [
@@ -401,6 +455,18 @@ impl Walker<7, 2> for MassiveFeet {
             |v| v > 0.0 && v < 1.0,
             "a fraction in (0, 1) of |u1| past mid-stance",
         )?;
+        check(
+            "thigh fraction",
+            self.thigh_fraction,
+            |v| v > 0.0 && v < 1.0,
+            "a fraction in (0, 1) of the leg length",
+        )?;
+        check(
+            "knee flexion",
+            self.knee_flexion,
+            |v| (0.0..std::f64::consts::PI).contains(&v),
+            "a peak flexion in [0, pi) rad",
+        )?;
         Ok(self)
     }
     fn energy<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> T {
@@ -427,7 +493,7 @@ impl Walker<7, 2> for MassiveFeet {
         let a = self.swing(x_minus, u).a;
         add(
             &self.hip_position(x_minus),
-            &scale(&swing_dir(a[0], a[1]).d, self.leg_length),
+            &scale(&swing_dir(a[0], a[1]), self.leg_length),
         )
     }
     fn push(&self, x: &[f64; 7], u: &[f64; 2], dv: f64) -> [f64; 7] {
@@ -480,13 +546,15 @@ impl Walker<7, 2> for MassiveFeet {
         [false, hd_free, false, true, true, true, false]
     }
     fn cycle_extras(&self, x_star: &[f64; 7], u: &[f64; 2]) -> Vec<(String, f64)> {
-        vec![
+        let mut v = vec![
             ("foot mass ratio m_f/m".into(), self.mass_ratio()),
             ("swing reach fraction".into(), self.reach),
-            (
-                "energy (J)".into(),
-                self.energy_at(x_star, u),
-            ),
-        ]
+            ("peak swing-knee flexion (rad)".into(), self.knee_flexion),
+        ];
+        let opts = strider_hybrid::StrideOptions::with_tolerances(1e-10, 1e-12);
+        if let Some(z) = self.midstance_foot_height(x_star, u, &opts) {
+            v.push(("swing-foot height at mid-stance (m)".into(), z));
+        }
+        v
     }
 }

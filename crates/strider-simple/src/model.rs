@@ -242,6 +242,9 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for Disa
     }
 }
 
+/// A trajectory observer: the sample interval (s) and `f(t, x)`.
+pub type StateObserver<'a, const N: usize> = Option<(f64, &'a mut dyn FnMut(f64, &[f64; N]))>;
+
 /// Integrates the stance phase from `x0` for `duration` s with the impact disarmed (the
 /// state then), optionally sampling the trajectory. Falls are outcomes.
 pub fn advance_disarmed<W: Walker<N, M>, const N: usize, const M: usize>(
@@ -250,7 +253,7 @@ pub fn advance_disarmed<W: Walker<N, M>, const N: usize, const M: usize>(
     u: &[f64; M],
     duration: f64,
     opts: &StrideOptions,
-    obs: Option<(f64, &mut dyn FnMut(f64, &[f64; N]))>,
+    obs: StateObserver<'_, N>,
 ) -> Result<Advance<N>, Fall<N, SimpleFall>> {
     let o = StrideOptions {
         t_max: duration,
@@ -283,5 +286,6 @@ pub fn energy_gradient_of<W: Walker<N, M>, const N: usize, const M: usize>(
     x: &[f64; N],
     u: &[f64; M],
 ) -> [f64; N] {
-    w.energy(&strider_hybrid::seed(x), &strider_hybrid::lift(u)).du
+    w.energy(&strider_hybrid::seed(x), &strider_hybrid::lift(u))
+        .du
 }

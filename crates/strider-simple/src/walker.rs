@@ -79,6 +79,11 @@ pub enum SimpleFall {
     /// At impact the hip moves away from the new foot (`l_dot+ >= 0`): there is no heel strike
     /// to absorb, and the balanced or given push-off would have to pull or launch the walker.
     ImpactPull,
+    /// The upper body tipped past its limit ([`crate::torso`]).
+    TorsoDown,
+    /// The swing foot landed before the swing leg reached the placement, its knee not yet
+    /// locked ([`crate::massive_feet`]'s kneed walker).
+    EarlyLanding,
 }
 
 impl SimpleFall {
@@ -96,6 +101,10 @@ impl SimpleFall {
             SimpleFall::Slip => "the ground force left the friction cone: the stance foot slips",
             SimpleFall::ImpactPull => {
                 "at impact the hip moves away from the new foot (the impulse would pull)"
+            }
+            SimpleFall::TorsoDown => "the upper body tipped past 60 degrees",
+            SimpleFall::EarlyLanding => {
+                "the swing foot landed before the swing knee locked at full extension"
             }
         }
     }
@@ -420,7 +429,10 @@ impl crate::model::Walker<4, 2> for SimpleWalker {
     fn step_geometry(&self, _x_minus: &[f64; 4], u: &[f64; 2]) -> (f64, f64) {
         // The symmetric cycle's closed forms: `2 l cos u2 |sin u1|` and `2 l sin u2`.
         let l = self.leg_length;
-        (2.0 * l * u[1].cos() * u[0].sin().abs(), 2.0 * l * u[1].sin())
+        (
+            2.0 * l * u[1].cos() * u[0].sin().abs(),
+            2.0 * l * u[1].sin(),
+        )
     }
     fn push(&self, x: &[f64; 4], _u: &[f64; 2], dv: f64) -> [f64; 4] {
         // The rigid leg takes the radial part: only phi_splay_dot changes.
