@@ -229,9 +229,7 @@ fn feedback_coordinates<const N: usize>(a: &SMatrix<f64, N, N>, kal: &Kalman) ->
     let x = DMatrix::from_fn(r, nu, |i, j| xv[j * r + i]);
     let mut basis = DMatrix::<f64>::zeros(N, N);
     basis.view_mut((0, 0), (N, r)).copy_from(&uc);
-    basis
-        .view_mut((0, r), (N, nu))
-        .copy_from(&(&uc * &x + &uu));
+    basis.view_mut((0, r), (N, nu)).copy_from(&(&uc * &x + &uu));
     invert(basis)
 }
 

@@ -292,7 +292,9 @@ pub fn simulate_commanded<W: Walker<N, M>, const N: usize, const M: usize>(
             if tp > 0.0 {
                 let late = mid.is_some_and(|(tm, _)| tp >= tm);
                 if u.is_none() && late {
-                    u = Some(with_noise(ctrl.foot_placement(&measurement(mid.map(|m| m.1)))));
+                    u = Some(with_noise(
+                        ctrl.foot_placement(&measurement(mid.map(|m| m.1))),
+                    ));
                 }
                 let u_seg = u.unwrap_or(u_prev);
                 let res = match traj.as_mut() {

@@ -50,7 +50,12 @@ fn pole_placement_puts_the_controllable_poles_where_asked() {
         vec![(0.2, 0.1), (0.2, -0.1), (-0.1, 0.0)],
         vec![(0.5, 0.0), (0.0, 0.0), (-0.4, 0.0)],
     ] {
-        let d = design_poles(&c, &poles, Some(invariant_gradient(&w, &c.x_star, &c.u_star))).unwrap();
+        let d = design_poles(
+            &c,
+            &poles,
+            Some(invariant_gradient(&w, &c.x_star, &c.u_star)),
+        )
+        .unwrap();
         assert_eq!(d.controllable_dim, 3);
         assert_poles(&d, &c, &poles);
         // The energy is the uncontrollable mode, detected and explained.
@@ -61,7 +66,12 @@ fn pole_placement_puts_the_controllable_poles_where_asked() {
         assert!(u.pbh_sigma_min < 1e-8);
     }
     // Four poles cannot be placed: a clear error naming the count.
-    let e = design_poles(&c, &[(0.1, 0.0); 4], Some(invariant_gradient(&w, &c.x_star, &c.u_star))).unwrap_err();
+    let e = design_poles(
+        &c,
+        &[(0.1, 0.0); 4],
+        Some(invariant_gradient(&w, &c.x_star, &c.u_star)),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("number of poles"), "{e}");
 }
 
@@ -301,7 +311,12 @@ fn closed_loop_linearization_of_the_controllers() {
     let w = SimpleWalker::default();
     let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
     let c0 = default_cycle();
-    let d = design_poles(&c0, &[(0.1, 0.0), (0.0, 0.0), (-0.1, 0.0)], Some(invariant_gradient(&w, &c0.x_star, &c0.u_star))).unwrap();
+    let d = design_poles(
+        &c0,
+        &[(0.1, 0.0), (0.0, 0.0), (-0.1, 0.0)],
+        Some(invariant_gradient(&w, &c0.x_star, &c0.u_star)),
+    )
+    .unwrap();
     let mut fb = StateFeedback::from_design(&d);
     let j = closed_loop_jacobian(&w, &c0.x_star, &mut fb, &tight, 1e-5).unwrap();
     let exact = c0.a - c0.b * d.k;

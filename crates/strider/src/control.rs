@@ -144,14 +144,25 @@ pub fn design_at(
     match kind {
         ControllerKind::Lqr => {
             let (q, r) = a.lqr.unwrap_or((1.0, 1.0));
-            design_lqr(c, q, r, Some(strider_simple::invariant_gradient(w, &c.x_star, &c.u_star))).map_err(ce)
+            design_lqr(
+                c,
+                q,
+                r,
+                Some(strider_simple::invariant_gradient(w, &c.x_star, &c.u_star)),
+            )
+            .map_err(ce)
         }
         _ => {
             let poles: Vec<(f64, f64)> = a
                 .poles
                 .clone()
                 .map_or(DEFAULT_POLES.iter().map(|&v| (v, 0.0)).collect(), |p| p.0);
-            design_poles(c, &poles, Some(strider_simple::invariant_gradient(w, &c.x_star, &c.u_star))).map_err(ce)
+            design_poles(
+                c,
+                &poles,
+                Some(strider_simple::invariant_gradient(w, &c.x_star, &c.u_star)),
+            )
+            .map_err(ce)
         }
     }
 }
