@@ -19,7 +19,9 @@
 //! - [`sim`]: a controlled walk with disturbances (initial perturbation, sideways push at a
 //!   phase, seeded noise on state and placement, uneven floor, model mismatch);
 //! - [`sweep`]: parallel, deterministic, resumable analyses (stability region, push
-//!   survival vs phase, range of cycles, noise robustness).
+//!   survival vs phase, range of cycles, noise robustness);
+//! - [`turn`]: a controlled turn by a commanded angle on the walker with a yaw input;
+//! - [`stand`]: a controlled slow-down to standing still over one foot.
 //!
 //! The library never prints: progress goes through callbacks.
 #![warn(missing_docs)]
@@ -27,7 +29,9 @@
 pub mod controller;
 pub mod design;
 pub mod sim;
+pub mod stand;
 pub mod sweep;
+pub mod turn;
 
 pub use controller::{
     AnyController, Controller, Measurement, OpenLoop, StateFeedback, Symmetry, SymmetryMode,

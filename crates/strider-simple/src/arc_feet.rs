@@ -195,6 +195,7 @@ impl ArcFeet {
             PushOff::Balanced => -b / (a + 1.0),
             PushOff::Rate(r) => T::cst(r),
             PushOff::Impulse(p) => T::cst(p / self.mass),
+            PushOff::Scaled(k) => -b / (a + 1.0) * k,
         };
         let v_pre = add(&v, &scale(&e_old, l_dot_minus));
         let l_dot_plus = dot(&v_pre, &e_new);

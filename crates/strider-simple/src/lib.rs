@@ -17,7 +17,9 @@ pub mod error;
 mod kin;
 pub mod massive_feet;
 pub mod model;
+pub mod slow;
 pub mod torso;
+pub mod turning;
 pub mod walk;
 pub mod walker;
 
@@ -28,7 +30,9 @@ pub use massive_feet::MassiveFeet;
 pub use model::{
     advance_disarmed, energy_gradient_of, invariant_gradient, midstance_of, ImpactEnergy, Walker,
 };
+pub use slow::{capture_step, slowest_gait, Capture, SlowestGait};
 pub use torso::Torso;
+pub use turning::{circle_gait, CircleGait, TurningWalker};
 pub use walk::{
     midstance, walk, HipObserver, StepRecord, WalkEnd, WalkOptions, WalkSummary, World,
 };

@@ -302,7 +302,7 @@ impl MassiveFeet {
         let vv = dot(&v, &v);
         let ke_before = vv * (0.5 * self.mass) + dot(&vf, &vf) * (0.5 * self.foot_mass);
         let l_dot_minus = match self.push_off {
-            PushOff::Balanced => {
+            PushOff::Balanced | PushOff::Scaled(_) => {
                 // |P (v + ldot e_old)|^2 = gamma + 2 beta ldot + alpha ldot^2 = c2, the root that
                 // pushes, in the form without cancellation.
                 let alpha = -(a * a) + 1.0;
@@ -310,7 +310,11 @@ impl MassiveFeet {
                 let gamma = vv - b * b;
                 let c2 = (vv + dot(&vf, &vf) * mu) * (1.0 + mu);
                 let disc = beta * beta + alpha * (c2 - gamma);
-                (c2 - gamma) / (beta + disc.sqrt())
+                let k = match self.push_off {
+                    PushOff::Scaled(k) => k,
+                    _ => 1.0,
+                };
+                (c2 - gamma) / (beta + disc.sqrt()) * k
             }
             PushOff::Rate(r) => T::cst(r),
             PushOff::Impulse(p) => T::cst(p / (self.mass + self.foot_mass)),

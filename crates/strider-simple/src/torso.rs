@@ -248,7 +248,7 @@ impl Torso {
         let ko = dot5(&b_old, &m_old);
         let k_before = quad(&xi);
         let p_imp = match self.push_off {
-            PushOff::Balanced => {
+            PushOff::Balanced | PushOff::Scaled(_) => {
                 // E(x+) = E0: KE(P) = K0 + K1 P + K2 P^2 after the strike; positions keep.
                 let pe = self.energy_of(x) - k_before;
                 let target = x[8] - pe;
@@ -262,7 +262,11 @@ impl Torso {
                 }
                 let disc = k1 * k1 - k2 * (k0 - target) * 4.0;
                 // The root that pushes, without cancellation.
-                (target - k0) * 2.0 / (k1 + disc.sqrt())
+                let k = match self.push_off {
+                    PushOff::Scaled(k) => k,
+                    _ => 1.0,
+                };
+                (target - k0) * 2.0 / (k1 + disc.sqrt()) * k
             }
             PushOff::Rate(r) => T::cst(r) / ko,
             PushOff::Impulse(p) => T::cst(p),

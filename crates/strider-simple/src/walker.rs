@@ -27,6 +27,9 @@ pub enum PushOff {
     Rate(f64),
     /// A given push-off impulse along the old stance leg (N s, >= 0): `l_dot- = impulse / m`.
     Impulse(f64),
+    /// The balanced push-off times a factor in `[0, 2]`: below 1 every step loses energy (a
+    /// controlled slow-down), above 1 it gains.
+    Scaled(f64),
 }
 
 /// Parameters of the very simple 3D walker. See the module docs for the conventions.
@@ -169,6 +172,14 @@ impl SimpleWalker {
                     "a finite impulse >= 0 N s",
                 )?;
             }
+            PushOff::Scaled(k) => {
+                check(
+                    "push-off factor",
+                    k,
+                    |v| (0.0..=2.0).contains(&v),
+                    "a factor in [0, 2] of the balanced push-off",
+                )?;
+            }
         }
         Ok(self)
     }
@@ -233,12 +244,29 @@ impl SimpleWalker {
     /// The impact in detail: push-off rate `l_dot-`, heel-strike rate `l_dot+` and the
     /// post-impact state, generic so the hybrid layer can differentiate it.
     pub fn impact<T: Real>(&self, x: &[T; 4], u: &[T; 2]) -> ImpactDetail<T> {
+        self.impact_turned(x, u, None)
+    }
+
+    /// [`Self::impact`] with the new stance frame turned by a yaw `(sin, cos)` about `+z`
+    /// ([`crate::turning`]): the placement is read in the turned frame, and the new state
+    /// is expressed in it.
+    pub(crate) fn impact_turned<T: Real>(
+        &self,
+        x: &[T; 4],
+        u: &[T; 2],
+        yaw: Option<(T, T)>,
+    ) -> ImpactDetail<T> {
         let (sh, ch) = (x[0].sin(), x[0].cos());
         let (ss, cs) = (x[2].sin(), x[2].cos());
         let (su1, cu1) = (u[0].sin(), u[0].cos());
         let (su2, cu2) = (u[1].sin(), u[1].cos());
         let e_old = [cs * sh, -ss, cs * ch];
-        let e_new = [cu2 * su1, su2, cu2 * cu1];
+        let rot = |v: [T; 3], sy: T, cy: T| [cy * v[0] - sy * v[1], sy * v[0] + cy * v[1], v[2]];
+        let e_new0 = [cu2 * su1, su2, cu2 * cu1];
+        let e_new = match yaw {
+            Some((sy, cy)) => rot(e_new0, sy, cy),
+            None => e_new0,
+        };
         let v = self.hip_velocity(x);
         let dot = |p: &[T; 3], q: &[T; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
         let a = dot(&e_old, &e_new);
@@ -247,11 +275,16 @@ impl SimpleWalker {
             PushOff::Balanced => -b / (a + 1.0),
             PushOff::Rate(r) => T::cst(r),
             PushOff::Impulse(p) => T::cst(p / self.mass),
+            PushOff::Scaled(k) => -b / (a + 1.0) * k,
         };
         let v_pre: [T; 3] = std::array::from_fn(|i| v[i] + e_old[i] * l_dot_minus);
         let l_dot_plus = dot(&v_pre, &e_new);
         let v_post: [T; 3] = std::array::from_fn(|i| v_pre[i] - e_new[i] * l_dot_plus);
-        // Mirror y: the new stance leg becomes the "left" leg of the equations.
+        // Into the turned frame, then mirror y: the new stance leg becomes the "left" leg.
+        let v_post = match yaw {
+            Some((sy, cy)) => rot(v_post, -sy, cy),
+            None => v_post,
+        };
         let w = [v_post[0], -v_post[1], v_post[2]];
         let e_h = [cu1, T::cst(0.0), -su1];
         let e_s = [-(su2 * su1), -cu2, -(su2 * cu1)];
