@@ -12,6 +12,7 @@ mod demo;
 mod output;
 mod simple;
 mod simplest;
+mod variants;
 
 use clap::{Parser, Subcommand};
 

@@ -15,10 +15,13 @@ use strider_control::Controller;
 /// Subcommands for the very simple walker.
 #[derive(Subcommand, Debug)]
 pub enum SimpleCommand {
-    /// Find the limit cycle x* = S(x*, u*) and its exact linearization.
+    /// Find the limit cycle x* = S(x*, u*) and its exact linearization (of the point walker
+    /// or, with --model, of a thesis §4.2 variant).
     Cycle {
         #[command(flatten)]
         cycle: CycleArgs,
+        #[command(flatten)]
+        model: crate::variants::ModelArgs,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -33,6 +36,10 @@ pub enum SimpleCommand {
     Region(Box<crate::control::RegionArgs>),
     /// Compare all controllers (regions, pushes, range of cycles, noise) and write report.md.
     Compare(crate::control::CompareArgs),
+    /// Turn by a commanded angle (yaw by foot placement), or list circle gaits.
+    Turn(Box<crate::variants::TurnArgs>),
+    /// The slowest gait and a controlled slow-down to standing still.
+    Stand(crate::variants::StandArgs),
 }
 
 /// `strider simple walk`.
@@ -123,20 +130,29 @@ pub struct FamilyArgs {
 /// Runs a `simple` subcommand.
 pub fn run(cmd: SimpleCommand) -> anyhow::Result<()> {
     match cmd {
-        SimpleCommand::Cycle { cycle, json } => run_cycle(&cycle, json),
+        SimpleCommand::Cycle { cycle, model, json } => match model.model {
+            None => {
+                // Variant flags without --model are an error (they do not apply to it).
+                model.build(&cycle.walker())?;
+                run_cycle(&cycle, json)
+            }
+            Some(_) => crate::variants::run_cycle(&cycle, &model, json),
+        },
         SimpleCommand::Walk(a) => run_walk(&a),
         SimpleCommand::Family(a) => run_family(&a),
         SimpleCommand::Design(a) => crate::control::run_design(&a),
         SimpleCommand::Region(a) => crate::control::run_region(&a),
         SimpleCommand::Compare(a) => crate::control::run_compare(&a),
+        SimpleCommand::Turn(a) => crate::variants::run_turn(&a),
+        SimpleCommand::Stand(a) => crate::variants::run_stand(&a),
     }
 }
 
-/// The cycle as the JSON object other tools read.
-pub fn cycle_json(c: &LimitCycle) -> serde_json::Value {
+/// The cycle as the JSON object other tools read (any variant's: `A` is N x N).
+pub fn cycle_json<const N: usize, const M: usize>(c: &LimitCycle<N, M>) -> serde_json::Value {
     serde_json::json!({
-        "x_star": c.x_star,
-        "u_star": c.u_star,
+        "x_star": c.x_star.to_vec(),
+        "u_star": c.u_star.to_vec(),
         "step_time": c.step_time,
         "step_length": c.step_length,
         "step_width": c.step_width,
@@ -147,8 +163,8 @@ pub fn cycle_json(c: &LimitCycle) -> serde_json::Value {
         "min_leg_force": c.min_leg_force,
         "max_leg_force": c.max_leg_force,
         "midstance_splay_rate": c.midstance_splay_rate,
-        "A": LimitCycle::rows(&c.a),
-        "B": LimitCycle::rows(&c.b),
+        "A": strider_simple::cycle::rows(&c.a),
+        "B": strider_simple::cycle::rows(&c.b),
         "eigenvalues": complex_pairs(&c.eig),
         "lambda": [c.lambda.0, c.lambda.1],
         "residual": c.residual,

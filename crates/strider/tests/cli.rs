@@ -246,3 +246,44 @@ fn saved_config_replays_bit_for_bit() {
     assert_ne!(a, c);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Every §4.2 variant answers `simple cycle --model NAME --json` with the point walker's keys
+/// (A is N x N for its N states) plus the model's own; a flag for another model is a usage
+/// error that names the flag.
+#[test]
+fn variant_cycles_share_the_json_keys() {
+    for (model, n) in [("massive-feet", 7), ("kneed", 7), ("arc-feet", 6), ("torso", 9), ("point", 4)] {
+        let mut args = vec!["simple", "cycle"];
+        args.extend(CYCLE);
+        args.extend(["--model", model, "--json"]);
+        let v = json(&args);
+        for k in ["x_star", "u_star", "step_time", "speed", "A", "B", "eigenvalues", "lambda", "residual", "model", "state", "extras"] {
+            assert!(v.get(k).is_some(), "{model}: missing key {k}");
+        }
+        assert_eq!(v["A"].as_array().unwrap().len(), n, "{model}");
+        assert_eq!(v["B"][0].as_array().unwrap().len(), 2, "{model}");
+        assert_eq!(v["x_star"][1].as_f64(), Some(1.2), "{model}");
+        assert!(v["residual"].as_f64().unwrap() < 1e-11, "{model}");
+    }
+    let mut args = vec!["simple", "cycle"];
+    args.extend(CYCLE);
+    args.extend(["--model", "torso", "--radius-x", "0.3"]);
+    let (code, _, err) = strider(&args);
+    assert_eq!(code, 2);
+    assert!(err.contains("--radius-x") && err.contains("torso"), "{err}");
+}
+
+/// `simple turn` turns the travel by the commanded angle; `simple stand` comes to rest.
+#[test]
+fn turn_and_stand_commands_report_their_outcomes() {
+    let v = json(&["simple", "turn", "--angle", "45", "--turn-steps", "6", "--json"]);
+    assert!(v["outcome"]["fell"].is_null(), "{v}");
+    assert!(v["travel_error"].as_f64().unwrap().abs() < 1e-4);
+    assert!((v["travel_after"].as_f64().unwrap() - 45f64.to_radians()).abs() < 1e-4);
+    let (code, _, err) = strider(&["simple", "turn", "--turn-steps", "0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("turn steps"), "{err}");
+    let v = json(&["simple", "stand", "--hold", "4", "--json"]);
+    assert!(v["slow_down"]["time_still"].as_f64().unwrap() > 2.0, "{v}");
+    assert!(v["slowest_gait"]["midstance_hip_rate"].as_f64().unwrap() < 0.02);
+}
