@@ -94,9 +94,70 @@ fn kalman<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, 2>) -> Kal
         .iter()
         .map(|&i| se.eigenvalues[i].max(0.0).sqrt())
         .collect();
-    let r = sv.iter().filter(|&&s| s > RANK_TOL * sv[0]).count();
-    let t = DMatrix::from_fn(N, N, |i, j| se.eigenvectors[(i, idx[j])]);
+    let r_svd = sv.iter().filter(|&&s| s > RANK_TOL * sv[0]).count();
+    let (q, r) = staircase(a, b);
+    if r == r_svd {
+        let t = DMatrix::from_fn(N, N, |i, j| se.eigenvectors[(i, idx[j])]);
+        return Kalman { t, r, sv };
+    }
+    // The powers of an unstable A spread [B AB ...] over many orders of magnitude (|lambda|^N):
+    // its SVD then drops weakly reachable directions. The orthonormal Krylov basis decides
+    // the rank block by block instead; its complement comes from the SVD of the projector.
+    let qc = DMatrix::from_fn(N, r, |i, j| q[j][i]);
+    let proj = DMatrix::<f64>::identity(N, N) - &qc * qc.transpose();
+    let svd = proj.svd(true, false);
+    let u = svd.u.expect("requested");
+    let mut order: Vec<usize> = (0..N).collect();
+    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
+    let mut t = DMatrix::<f64>::zeros(N, N);
+    t.view_mut((0, 0), (N, r)).copy_from(&qc);
+    for k in 0..N - r {
+        t.set_column(r + k, &u.column(order[k]));
+    }
     Kalman { t, r, sv }
+}
+
+/// The reachable subspace by an orthonormal Krylov (staircase) iteration: start from the
+/// columns of `B`, map by `A`, keep what is new after two Gram-Schmidt passes when it is above
+/// `1e-6 max(1, |A|)` (the energy mode is unreachable to integration error, ~1e-9). Returns
+/// the basis vectors and their count.
+fn staircase<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SMatrix<f64, N, 2>,
+) -> (Vec<nalgebra::SVector<f64, N>>, usize) {
+    let tol = 1e-6 * a.norm().max(1.0);
+    let mut basis: Vec<nalgebra::SVector<f64, N>> = Vec::new();
+    let mut frontier: Vec<nalgebra::SVector<f64, N>> = (0..2).map(|j| b.column(j).into()).collect();
+    // Scale the inputs to unit size first (the test is on what each A-step adds).
+    for v in frontier.iter_mut() {
+        let n = v.norm();
+        if n > 0.0 {
+            *v /= n;
+        }
+    }
+    for _ in 0..N {
+        let mut next = Vec::new();
+        for v in &frontier {
+            let mut w = *v;
+            for _ in 0..2 {
+                for q in &basis {
+                    w -= *q * q.dot(&w);
+                }
+            }
+            let n = w.norm();
+            if n > tol && basis.len() < N {
+                let q = w / n;
+                basis.push(q);
+                next.push(a * q);
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        frontier = next;
+    }
+    let r = basis.len();
+    (basis, r)
 }
 
 /// The placement columns (the first two) of `B`.

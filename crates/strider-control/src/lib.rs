@@ -21,11 +21,14 @@
 //! - [`sweep`]: parallel, deterministic, resumable analyses (stability region, push
 //!   survival vs phase, range of cycles, noise robustness);
 //! - [`turn`]: a controlled turn by a commanded angle on the walker with a yaw input;
-//! - [`stand`]: a controlled slow-down to standing still over one foot.
+//! - [`stand`]: a controlled slow-down to standing still over one foot;
+//! - [`compare`]: every controller on every analysis for one model, as a report data
+//!   structure ([`compare::CompareReport`]).
 //!
 //! The library never prints: progress goes through callbacks.
 #![warn(missing_docs)]
 
+pub mod compare;
 pub mod controller;
 pub mod design;
 pub mod sim;

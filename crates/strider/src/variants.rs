@@ -449,9 +449,15 @@ pub fn report_md(r: &CompareReport) -> String {
             .map(|e| format!("{:.4}{:+.4}i", e[0], e[1]))
             .collect();
         md.push_str(&format!(
-            "- {} (controllable dimension {}): closed-loop eigenvalues {}\n",
+            "- {} (controllable dimension {}, |K| = {:.3}{}): closed-loop eigenvalues {}\n",
             d.method,
             d.controllable_dim,
+            d.gain_norm,
+            if d.method == "pole" {
+                format!(", placement error {:.1e}", d.placement_error)
+            } else {
+                String::new()
+            },
             ev.join(", ")
         ));
     }
