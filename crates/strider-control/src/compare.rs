@@ -66,6 +66,10 @@ pub struct CompareSpec {
     pub lqr: [f64; 2],
     /// Gain of the linear symmetry rule.
     pub linear_gain: f64,
+    /// Aim the symmetry controllers at the reference cycle's mid-stance `phi_splay_dot`
+    /// instead of 0 (for variants whose cycles are not symmetric).
+    #[serde(default)]
+    pub symmetry_at_reference: bool,
 }
 
 /// Upper limit on the cells of any one sweep of a comparison.
@@ -96,6 +100,7 @@ impl CompareSpec {
             spectrum_hip_rates: (0..25).map(|i| 0.8 + 0.05 * i as f64).collect(),
             lqr: [1.0, 1.0],
             linear_gain: DEFAULT_LINEAR_GAIN,
+            symmetry_at_reference: false,
         }
     }
 
@@ -122,7 +127,11 @@ impl CompareSpec {
             Ok(())
         };
         if self.region_grid < 2 {
-            return Err(invalid("region grid", self.region_grid, ">= 2 points per axis"));
+            return Err(invalid(
+                "region grid",
+                self.region_grid,
+                ">= 2 points per axis",
+            ));
         }
         cells("region grid^2", self.region_grid * self.region_grid)?;
         cells("push phases", self.push_phases.len())?;
@@ -334,7 +343,12 @@ pub fn controllers<W: Walker<N, M>, const N: usize, const M: usize>(
     let dc = if model == plant {
         *c
     } else {
-        find_cycle(model, c.u_star, SpeedSpec::HipRate(c.x_star[1]), &CycleOptions::default())?
+        find_cycle(
+            model,
+            c.u_star,
+            SpeedSpec::HipRate(c.x_star[1]),
+            &CycleOptions::default(),
+        )?
     };
     let grad = model
         .has_family()
@@ -343,6 +357,11 @@ pub fn controllers<W: Walker<N, M>, const N: usize, const M: usize>(
     let r = lqr.controllable_dim;
     let pole = design_poles(&dc, &default_poles(r), grad)?;
     let u = [c.u_star[0], c.u_star[1]];
+    let target = if spec.symmetry_at_reference {
+        dc.midstance_splay_rate
+    } else {
+        0.0
+    };
     Ok(vec![
         (AnyController::Open(OpenLoop { u }), None),
         (
@@ -354,15 +373,16 @@ pub fn controllers<W: Walker<N, M>, const N: usize, const M: usize>(
             Some(lqr),
         ),
         (
-            AnyController::Symmetry(Symmetry::predictive(
-                model.clone(),
-                u[0],
-                sweep::sweep_stride_options(),
-            )),
+            AnyController::Symmetry(
+                Symmetry::predictive(model.clone(), u[0], sweep::sweep_stride_options())
+                    .with_target(target),
+            ),
             None,
         ),
         (
-            AnyController::Symmetry(Symmetry::linear(model.clone(), u[0], spec.linear_gain)),
+            AnyController::Symmetry(
+                Symmetry::linear(model.clone(), u[0], spec.linear_gain).with_target(target),
+            ),
             None,
         ),
     ])
@@ -521,7 +541,10 @@ pub fn compare<W: Walker<N, M>, const N: usize, const M: usize>(
     let fam = family(&w, u0, &specs, &opts);
     let open_loop_lambda = fam
         .iter()
-        .map(|r| r.as_ref().map_or(f64::NAN, |c| c.lambda.0.hypot(c.lambda.1)))
+        .map(|r| {
+            r.as_ref()
+                .map_or(f64::NAN, |c| c.lambda.0.hypot(c.lambda.1))
+        })
         .collect();
     let spectrum_speeds = fam
         .iter()
@@ -579,7 +602,10 @@ pub fn compare<W: Walker<N, M>, const N: usize, const M: usize>(
             )
             .ok()?;
             let scale = cy.x_star[3].abs().max(1e-12);
-            Some((cy.midstance_splay_rate.abs(), cy.midstance_splay_rate.abs() / scale))
+            Some((
+                cy.midstance_splay_rate.abs(),
+                cy.midstance_splay_rate.abs() / scale,
+            ))
         })
         .collect();
     let max_abs = mids.iter().map(|m| m.0).fold(0.0, f64::max);

@@ -155,6 +155,10 @@ where
     pub mode: SymmetryMode,
     /// Integration settings of the predictions.
     pub stride: StrideOptions,
+    /// The mid-stance `phi_splay_dot` aimed at (rad/s): 0 in the thesis (every cycle of the
+    /// point walker passes mid-stance with none); a variant whose cycles are not symmetric
+    /// can be given its reference cycle's value ([`Symmetry::with_target`]).
+    pub target: f64,
     warm: Option<(f64, f64)>,
 }
 
@@ -169,6 +173,7 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> Symmetry<W, N, M> {
                 tol: 1e-9,
             },
             stride,
+            target: 0.0,
             warm: None,
         }
     }
@@ -179,8 +184,15 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> Symmetry<W, N, M> {
             u1,
             mode: SymmetryMode::Linear { gain },
             stride: StrideOptions::default(),
+            target: 0.0,
             warm: None,
         }
+    }
+
+    /// The same controller aiming at the mid-stance rate `target` (rad/s) instead of 0.
+    pub fn with_target(mut self, target: f64) -> Self {
+        self.target = target;
+        self
     }
 
     /// Predicted next mid-stance splay rate for `u2` (None: the model predicts a fall).
@@ -188,7 +200,7 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> Symmetry<W, N, M> {
         let u = self.model.input([self.u1, u2], yaw);
         let imp = self.model.step(x, &u, &self.stride).ok()?;
         let (_, m) = midstance_of(&self.model, &imp.x_plus, &u, &self.stride).ok()?;
-        Some(m[3])
+        Some(m[3] - self.target)
     }
 
     fn solve(&mut self, x: &[f64; N], yaw: f64, max_iter: usize, tol: f64) -> f64 {
@@ -251,7 +263,7 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> Controller<N> for Symmetry
             SymmetryMode::Linear { gain } => {
                 let g = gain * (self.model.leg_length() / self.model.gravity()).sqrt();
                 // No mid-stance (the walker fell back or is past it): keep the last width.
-                let sd = m.midstance.map_or(0.0, |s| s[3]);
+                let sd = m.midstance.map_or(0.0, |s| s[3] - self.target);
                 clamp_u([self.u1, m.x_start[2] + g * sd])
             }
         }

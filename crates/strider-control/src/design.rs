@@ -111,8 +111,8 @@ fn kalman<const N: usize>(a: &SMatrix<f64, N, N>, b: &SMatrix<f64, N, 2>) -> Kal
     order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
     let mut t = DMatrix::<f64>::zeros(N, N);
     t.view_mut((0, 0), (N, r)).copy_from(&qc);
-    for k in 0..N - r {
-        t.set_column(r + k, &u.column(order[k]));
+    for (k, &o) in order.iter().take(N - r).enumerate() {
+        t.set_column(r + k, &u.column(o));
     }
     Kalman { t, r, sv }
 }

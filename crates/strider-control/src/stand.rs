@@ -68,7 +68,7 @@ pub struct StandSample {
     pub t: f64,
     /// Hip speed (m/s).
     pub speed: f64,
-    /// Leg tilt from vertical, `acos(cos h cos s)` (rad).
+    /// Leg tilt from vertical (rad): the angle whose sine is the hip's horizontal offset over `l`.
     pub tilt: f64,
 }
 
@@ -139,7 +139,8 @@ pub fn slow_down_to_standing(
                 standing.push(StandSample {
                     t,
                     speed: (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt(),
-                    tilt: (s[0].cos() * s[2].cos()).clamp(-1.0, 1.0).acos(),
+                    // The hip's horizontal offset over l, as an angle (exact near upright).
+                    tilt: (s[0].sin() * s[2].cos()).hypot(s[2].sin()).min(1.0).asin(),
                 });
             };
             let o = StrideOptions {

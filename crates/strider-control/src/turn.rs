@@ -45,7 +45,7 @@ impl TurnSpec {
             ));
         }
         for (name, v) in [("steps before", self.before), ("steps after", self.after)] {
-            if v < 2 || v > MAX_TURN_STEPS {
+            if !(2..=MAX_TURN_STEPS).contains(&v) {
                 return Err(invalid(name, v, &format!("2..={MAX_TURN_STEPS} steps")));
             }
         }

@@ -135,3 +135,129 @@ fn a_controlled_slow_down_ends_standing() {
     .validated()
     .is_err());
 }
+
+/// A small comparison on every variant: five controllers, every analysis present, and the
+/// mid-stance symmetry holding where the physics is time-reversible (point, rolling feet)
+/// and breaking where it is not (feet driven by a swing law, a damped torso).
+#[test]
+fn the_comparison_report_covers_every_variant() {
+    use strider_control::compare::{compare, CompareSpec};
+    let spec = CompareSpec {
+        region_grid: 3,
+        region_range: [0.1, 0.1],
+        region_steps: 12,
+        push_phases: vec![0.3],
+        push_steps: 6,
+        family_hip_rates: vec![1.2, 1.6],
+        family_u2s: vec![0.05],
+        family_steps: 8,
+        noise_sigmas: vec![0.005],
+        noise_runs: 2,
+        noise_steps: 8,
+        spectrum_hip_rates: vec![1.2],
+        ..CompareSpec::full()
+    };
+    let none = |_: &str, _: usize, _: usize| true;
+    let check = |r: strider_control::compare::CompareReport, symmetric: bool| {
+        assert_eq!(r.rows.len(), 5, "{}", r.model);
+        let names: Vec<&str> = r.rows.iter().map(|r| r.controller.as_str()).collect();
+        assert_eq!(
+            names,
+            ["open", "pole", "lqr", "symmetry", "symmetry-linear"]
+        );
+        for row in &r.rows {
+            assert_eq!(row.region_classes.len(), 9);
+            assert_eq!(row.push_outward.len(), 1);
+            assert_eq!(row.noise[0].sigma, 0.005);
+            assert_eq!(row.family_existing, 2, "{}: {}", r.model, row.controller);
+        }
+        // Open loop cannot hold a laterally unstable cycle; the predictive symmetry can.
+        assert!(r.cycle.lambda[0].abs() > 1.0);
+        assert!(
+            r.rows[0].region_classes.iter().all(|&c| c < 2.0),
+            "{}",
+            r.model
+        );
+        let walks = r.rows[3]
+            .region_classes
+            .iter()
+            .filter(|&&c| c >= 1.0)
+            .count();
+        if symmetric {
+            assert!(r.rows[3].region_settled > 0.0, "{}", r.model);
+        } else {
+            // No cycle passes mid-stance without sideways rate: the controller that aims for
+            // that walks on but settles on none.
+            assert!(r.rows[3].region_settled == 0.0 && walks >= 5, "{}", r.model);
+        }
+        assert_eq!(
+            r.symmetry.symmetric, symmetric,
+            "{}: {:?}",
+            r.model, r.symmetry
+        );
+        assert_eq!(r.designs.len(), 2);
+    };
+    check(
+        compare(&SimpleWalker::default(), &spec, None, &none).unwrap(),
+        true,
+    );
+    check(
+        compare(&ArcFeet::thesis_biped(), &spec, None, &none).unwrap(),
+        true,
+    );
+    check(
+        compare(&MassiveFeet::default(), &spec, None, &none).unwrap(),
+        false,
+    );
+    check(
+        compare(&Torso::default(), &spec, None, &none).unwrap(),
+        false,
+    );
+    // Sizes are checked before anything runs.
+    let e = compare(
+        &SimpleWalker::default(),
+        &CompareSpec {
+            region_grid: 1000,
+            ..spec.clone()
+        },
+        None,
+        &none,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("region grid"), "{e}");
+}
+
+/// Where the symmetry property breaks the linear rule has nothing to hold: on the torso walker
+/// its closed loop (central differences of the controlled stride) has a mode above 1 for
+/// every gain, aimed at 0 or at the reference cycle's mid-stance rate, while on the point
+/// walker the documented gain contracts.
+#[test]
+fn the_linear_symmetry_rule_cannot_hold_the_torso() {
+    let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
+    let rho = |w: &Torso, c: &LimitCycle<9, 2>, gain: f64, target: f64| {
+        let mut s =
+            AnyController::Symmetry(Symmetry::linear(*w, c.u_star[0], gain).with_target(target));
+        spectral_radius_off_family(
+            &closed_loop_jacobian(w, &c.x_star, &mut s, &tight, 1e-5).unwrap(),
+        )
+        .0
+    };
+    let w = Torso::default();
+    let c = find_cycle(
+        &w,
+        [-0.3, 0.05],
+        SpeedSpec::HipRate(1.2),
+        &CycleOptions::default(),
+    )
+    .unwrap();
+    for gain in [1.0, 2.5, 3.5, 5.0] {
+        for target in [0.0, c.midstance_splay_rate] {
+            let r = rho(&w, &c, gain, target);
+            assert!(r > 1.2, "gain {gain}, target {target}: rho {r}");
+        }
+    }
+    let p = SimpleWalker::default();
+    let mut s = AnyController::Symmetry(Symmetry::linear(p, -0.3, DEFAULT_LINEAR_GAIN));
+    let j = closed_loop_jacobian(&p, &straight().x_star, &mut s, &tight, 1e-5).unwrap();
+    assert!(spectral_radius_off_family(&j).0 < 0.6);
+}

@@ -370,6 +370,12 @@ impl Walker<6, 2> for ArcFeet {
             ..*self
         }
     }
+    fn with_gravity(&self, g: f64) -> Self {
+        ArcFeet {
+            gravity: g,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

@@ -521,6 +521,12 @@ impl Walker<7, 2> for MassiveFeet {
             ..*self
         }
     }
+    fn with_gravity(&self, g: f64) -> Self {
+        MassiveFeet {
+            gravity: g,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

@@ -113,6 +113,9 @@ pub trait Walker<const N: usize, const M: usize>:
     /// stance foot.
     fn with_floor_offset(&self, dz: f64) -> Self;
 
+    /// The same model under gravity `g` (a controller's mismatched model).
+    fn with_gravity(&self, g: f64) -> Self;
+
     /// The full input from a foot placement and a yaw command (ignored by models without a
     /// yaw input).
     fn input(&self, placement: [f64; 2], yaw: f64) -> [f64; M];

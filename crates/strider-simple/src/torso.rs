@@ -472,6 +472,12 @@ impl Walker<9, 2> for Torso {
             ..*self
         }
     }
+    fn with_gravity(&self, g: f64) -> Self {
+        Torso {
+            gravity: g,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

@@ -152,6 +152,11 @@ impl Walker<4, 3> for TurningWalker {
             walker: self.walker.with_floor_offset(dz),
         }
     }
+    fn with_gravity(&self, g: f64) -> Self {
+        TurningWalker {
+            walker: self.walker.with_gravity(g),
+        }
+    }
     fn input(&self, placement: [f64; 2], yaw: f64) -> [f64; 3] {
         [placement[0], placement[1], yaw]
     }
@@ -302,6 +307,7 @@ fn summarize(
     let mut xs = x;
     let mut times = [0.0; 2];
     let mut hips = Vec::new();
+    #[allow(clippy::needless_range_loop)] // k is the step's index, not only an index
     for k in 0..3 {
         let uk = [u[0], u[1], if k % 2 == 0 { yaw } else { -yaw }];
         feet.push(world.stance_foot);

@@ -479,6 +479,12 @@ impl crate::model::Walker<4, 2> for SimpleWalker {
             ..*self
         }
     }
+    fn with_gravity(&self, g: f64) -> Self {
+        SimpleWalker {
+            gravity: g,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

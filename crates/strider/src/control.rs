@@ -665,6 +665,10 @@ pub struct CompareArgs {
     /// Seeded runs per noise level [40 for the point walker, 20 for the variants].
     #[arg(long)]
     pub runs: Option<usize>,
+    /// Aim the symmetry controllers at the reference cycle's mid-stance phi_splay_dot
+    /// instead of 0 (for variants whose cycles are not symmetric).
+    #[arg(long)]
+    pub symmetry_at_reference: bool,
     #[command(flatten)]
     pub model: crate::variants::ModelArgs,
 }
@@ -672,5 +676,5 @@ pub struct CompareArgs {
 /// Runs `strider simple compare`: every analysis for every controller on the same cases
 /// ([`strider_control::compare`]), CSV/JSON + figures in `out`, and `out/report.md`.
 pub fn run_compare(a: &CompareArgs) -> anyhow::Result<()> {
-    crate::variants::run_compare(&a.model, a.grid, a.runs, &a.out)
+    crate::variants::run_compare(&a.model, a.grid, a.runs, a.symmetry_at_reference, &a.out)
 }

@@ -40,6 +40,8 @@ pub enum SimpleCommand {
     Turn(Box<crate::variants::TurnArgs>),
     /// The slowest gait and a controlled slow-down to standing still.
     Stand(crate::variants::StandArgs),
+    /// One model parameter swept (--model NAME --param NAME --values FROM:TO:COUNT).
+    Vary(Box<crate::variants::VaryArgs>),
 }
 
 /// `strider simple walk`.
@@ -145,6 +147,7 @@ pub fn run(cmd: SimpleCommand) -> anyhow::Result<()> {
         SimpleCommand::Compare(a) => crate::control::run_compare(&a),
         SimpleCommand::Turn(a) => crate::variants::run_turn(&a),
         SimpleCommand::Stand(a) => crate::variants::run_stand(&a),
+        SimpleCommand::Vary(a) => crate::variants::run_vary(&a),
     }
 }
 

@@ -109,8 +109,16 @@ impl ModelArgs {
     pub fn build(&self, base: &SimpleWalker) -> anyhow::Result<AnyModel> {
         let kind = self.model.unwrap_or(ModelKind::Point);
         let flags: [(&str, Option<f64>, &[ModelKind]); 11] = [
-            ("--foot-mass", self.foot_mass, &[ModelKind::MassiveFeet, ModelKind::Kneed]),
-            ("--reach", self.reach, &[ModelKind::MassiveFeet, ModelKind::Kneed]),
+            (
+                "--foot-mass",
+                self.foot_mass,
+                &[ModelKind::MassiveFeet, ModelKind::Kneed],
+            ),
+            (
+                "--reach",
+                self.reach,
+                &[ModelKind::MassiveFeet, ModelKind::Kneed],
+            ),
             ("--knee-flexion", self.knee_flexion, &[ModelKind::Kneed]),
             ("--thigh-fraction", self.thigh_fraction, &[ModelKind::Kneed]),
             ("--radius-x", self.radius_x, &[ModelKind::ArcFeet]),
@@ -118,14 +126,23 @@ impl ModelArgs {
             ("--torso-mass", self.torso_mass, &[ModelKind::Torso]),
             ("--torso-height", self.torso_height, &[ModelKind::Torso]),
             ("--torso-gyration", self.torso_gyration, &[ModelKind::Torso]),
-            ("--upright-frequency", self.upright_frequency, &[ModelKind::Torso]),
-            ("--upright-damping", self.upright_damping, &[ModelKind::Torso]),
+            (
+                "--upright-frequency",
+                self.upright_frequency,
+                &[ModelKind::Torso],
+            ),
+            (
+                "--upright-damping",
+                self.upright_damping,
+                &[ModelKind::Torso],
+            ),
         ];
         for (name, v, kinds) in flags {
             if v.is_some() && !kinds.contains(&kind) {
                 return Err(UsageError(format!(
                     "{name} does not apply to --model {}",
-                    kind.to_possible_value().map_or("?".into(), |p| p.get_name().to_string())
+                    kind.to_possible_value()
+                        .map_or("?".into(), |p| p.get_name().to_string())
                 ))
                 .into());
             }
@@ -164,7 +181,9 @@ impl ModelArgs {
             }
             ModelKind::Torso => {
                 if b.friction.is_some() {
-                    return Err(UsageError("--friction does not apply to --model torso".into()).into());
+                    return Err(
+                        UsageError("--friction does not apply to --model torso".into()).into(),
+                    );
                 }
                 let d = Torso::default();
                 AnyModel::Torso(Torso {
@@ -209,7 +228,11 @@ fn print_variant_cycle<W: Walker<N, M>, const N: usize, const M: usize>(
     w: &W,
     c: &LimitCycle<N, M>,
 ) {
-    println!("{} walker: limit cycle u* = {:?} rad", w.model_name(), c.u_star);
+    println!(
+        "{} walker: limit cycle u* = {:?} rad",
+        w.model_name(),
+        c.u_star
+    );
     for (name, v) in w.state_names().iter().zip(c.x_star) {
         println!("  {name:<44} {v:+.9}");
     }
@@ -221,7 +244,11 @@ fn print_variant_cycle<W: Walker<N, M>, const N: usize, const M: usize>(
         "  push-off {:.5} m/s, energy lost per step {:.5} J, mid-stance phi_splay_dot {:+.3e} rad/s",
         c.pushoff_rate, c.energy_loss, c.midstance_splay_rate
     );
-    let ev: Vec<String> = c.eig.iter().map(|(r, i)| format!("{r:+.6}{i:+.6}i")).collect();
+    let ev: Vec<String> = c
+        .eig
+        .iter()
+        .map(|(r, i)| format!("{r:+.6}{i:+.6}i"))
+        .collect();
     println!("  eigenvalues of A: {}", ev.join(", "));
     println!(
         "  lambda = {:+.6}{:+.6}i, residual |S(x*) - x*| = {:.2e}",
@@ -253,6 +280,7 @@ pub fn run_compare(
     model: &ModelArgs,
     grid: Option<usize>,
     runs: Option<usize>,
+    symmetry_at_reference: bool,
     out: &Path,
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -267,6 +295,7 @@ pub fn run_compare(
     if let Some(r) = runs {
         spec.noise_runs = r;
     }
+    spec.symmetry_at_reference = symmetry_at_reference;
     let pb = bar(1, "compare");
     let progress = |stage: &str, done: usize, total: usize| {
         pb.set_message(stage.to_string());
@@ -298,7 +327,10 @@ fn render(r: &CompareReport, out: &Path) -> anyhow::Result<()> {
     for row in &r.rows {
         let n = &row.controller;
         let mut hm = Heatmap::new(
-            format!("stability region, {}: {n} (0 fell, 1 walks, 2 settles)", r.model),
+            format!(
+                "stability region, {}: {n} (0 fell, 1 walks, 2 settles)",
+                r.model
+            ),
             "d phi_hip_dot (rad/s)",
             "d phi_splay_dot (rad/s)",
             (-dh, dh),
@@ -312,7 +344,10 @@ fn render(r: &CompareReport, out: &Path) -> anyhow::Result<()> {
             format!("range of cycles, {}: {n} (grey: no cycle)", r.model),
             "phi_hip_dot* (rad/s)",
             "u2 (rad)",
-            (s.family_hip_rates[0], *s.family_hip_rates.last().expect("validated")),
+            (
+                s.family_hip_rates[0],
+                *s.family_hip_rates.last().expect("validated"),
+            ),
             (s.family_u2s[0], *s.family_u2s.last().expect("validated")),
             row_major(&row.family_classes, s.family_hip_rates.len()),
         );
@@ -321,7 +356,11 @@ fn render(r: &CompareReport, out: &Path) -> anyhow::Result<()> {
         strider_plot::heatmap(&out.join(format!("family_{n}")), &hm)?;
     }
     let curve = |v: &[f64]| -> Vec<(f64, f64)> {
-        s.push_phases.iter().copied().zip(v.iter().copied()).collect()
+        s.push_phases
+            .iter()
+            .copied()
+            .zip(v.iter().copied())
+            .collect()
     };
     let mut push = Vec::new();
     let mut noise = Vec::new();
@@ -363,7 +402,10 @@ fn render(r: &CompareReport, out: &Path) -> anyhow::Result<()> {
         }
     }
     let mut ch = Chart::new(
-        format!("largest sideways push survived ({} steps after), {}", s.push_steps, r.model),
+        format!(
+            "largest sideways push survived ({} steps after), {}",
+            s.push_steps, r.model
+        ),
         "phase of the step",
         "push dv (m/s)",
     );
@@ -379,7 +421,10 @@ fn render(r: &CompareReport, out: &Path) -> anyhow::Result<()> {
     );
     strider_plot::line_chart(&out.join("noise"), &ch, &noise)?;
     let mut ch = Chart::new(
-        format!("closed-loop spectral radius along the family, {} (< 1 stable)", r.model),
+        format!(
+            "closed-loop spectral radius along the family, {} (< 1 stable)",
+            r.model
+        ),
         "speed (m/s)",
         "largest |eigenvalue| off the neutral 1s",
     );
@@ -395,8 +440,14 @@ pub fn report_md(r: &CompareReport) -> String {
     let s = &r.spec;
     let c = &r.cycle;
     let mut md = format!(
-        "# Controller comparison: the {} walker\n\nParameters: `{}`\n\nReference cycle u* = {:?}, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step time {:.3} s, step width {:.3} m, open-loop lambda = {:.3}, mid-stance phi_splay_dot {:.2e} rad/s, residual {:.1e}.\n\n",
-        r.model, r.parameters, c.u_star, s.hip_rate, c.speed, c.step_time, c.step_width, c.lambda[0], c.midstance_splay_rate, c.residual
+        "# Controller comparison: the {} walker{}\n\nParameters: `{}`\n\nReference cycle u* = {:?}, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step time {:.3} s, step width {:.3} m, open-loop lambda = {:.3}, mid-stance phi_splay_dot {:.2e} rad/s, residual {:.1e}.\n\n",
+        r.model,
+        if s.symmetry_at_reference {
+            " (symmetry controllers aimed at the reference cycle's mid-stance rate)"
+        } else {
+            ""
+        },
+        r.parameters, c.u_star, s.hip_rate, c.speed, c.step_time, c.step_width, c.lambda[0], c.midstance_splay_rate, c.residual
     );
     md.push_str(&format!(
         "- Region: {g}x{g} initial (d phi_hip_dot, d phi_splay_dot) in [-{}, {}] x [-{}, {}] rad/s, {} steps; settles = walks and max |x_M - x_(M-1)| < 1e-6. Mismatch: the controllers' model has g x {}.\n- Push: sideways velocity impulse in step 1 at {} phases, {} steps after; worst..best phase.\n- Range: {} cycles (phi_hip_dot* in [{:.3}, {:.3}], u2 in [{:.3}, {:.3}]) from d phi_splay_dot = {}, {} steps, designs at the reference.\n- Noise: sigma on both rates and both placement angles, {} seeded runs of at most {} steps.\n- Sweeps at rtol 1e-8; {:.0} s.\n\n",
@@ -418,7 +469,11 @@ pub fn report_md(r: &CompareReport) -> String {
     for row in &r.rows {
         let (ow, ob) = ControllerRow::worst_best(&row.push_outward);
         let (iw, ib) = ControllerRow::worst_best(&row.push_inward);
-        let means: Vec<String> = row.noise.iter().map(|l| format!("{:.1}", l.mean_steps)).collect();
+        let means: Vec<String> = row
+            .noise
+            .iter()
+            .map(|l| format!("{:.1}", l.mean_steps))
+            .collect();
         md.push_str(&format!(
             "| {} | {:.1}% | {:.1}% | {ow:.3}..{ob:.3} | {iw:.3}..{ib:.3} | {}/{} | {} |\n",
             row.controller,
@@ -464,7 +519,9 @@ pub fn report_md(r: &CompareReport) -> String {
     md.push_str("\n## Figures\n\n");
     for row in &r.rows {
         let n = &row.controller;
-        md.push_str(&format!("![region {n}](region_{n}.png)\n![range {n}](family_{n}.png)\n"));
+        md.push_str(&format!(
+            "![region {n}](region_{n}.png)\n![range {n}](family_{n}.png)\n"
+        ));
     }
     for f in ["push_vs_phase", "noise", "eigen_vs_speed"] {
         md.push_str(&format!("![{f}]({f}.png)\n"));
@@ -524,7 +581,12 @@ fn parse_yaws(s: &str) -> Result<Yaws, String> {
 /// The straight cycle the turn and the stand start from (the documented reference).
 fn reference() -> anyhow::Result<(SimpleWalker, LimitCycle)> {
     let w = SimpleWalker::default();
-    let c = find_cycle(&w, [-0.3, 0.05], SpeedSpec::HipRate(1.2), &CycleOptions::default())?;
+    let c = find_cycle(
+        &w,
+        [-0.3, 0.05],
+        SpeedSpec::HipRate(1.2),
+        &CycleOptions::default(),
+    )?;
     Ok((w, c))
 }
 
@@ -575,12 +637,16 @@ pub fn run_turn(a: &TurnArgs) -> anyhow::Result<()> {
         before: a.before,
         after: a.after,
     };
-    let r = controlled_turn(&tw, &c, ctrl.as_mut(), &spec, a.out.as_ref().map(|_| 0.02))
-        .map_err(ce)?;
+    let r =
+        controlled_turn(&tw, &c, ctrl.as_mut(), &spec, a.out.as_ref().map(|_| 0.02)).map_err(ce)?;
     if let Some(d) = &a.out {
         std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
         write_json(&d.join("turn.json"), &r)?;
-        let feet: Vec<(f64, f64)> = r.steps.iter().map(|s| (s.stance_foot[0], s.stance_foot[1])).collect();
+        let feet: Vec<(f64, f64)> = r
+            .steps
+            .iter()
+            .map(|s| (s.stance_foot[0], s.stance_foot[1]))
+            .collect();
         let mut ch = Chart::new(
             format!(
                 "a {:.0} degree turn in {} steps ({})",
@@ -597,7 +663,11 @@ pub fn run_turn(a: &TurnArgs) -> anyhow::Result<()> {
             &d.join("turn"),
             &ch,
             &[
-                Series::new("hip", r.hip_path.iter().map(|p| (p[0], p[1])).collect(), Style::Line),
+                Series::new(
+                    "hip",
+                    r.hip_path.iter().map(|p| (p[0], p[1])).collect(),
+                    Style::Line,
+                ),
                 Series::new("footprints", feet, Style::Markers),
             ],
         )?;
@@ -647,6 +717,9 @@ pub struct StandArgs {
     /// How long to follow the standing walker (s).
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     pub hold: f64,
+    /// Write stand.json and the figure stand (hip speed and tilt after the capture) here.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -667,6 +740,45 @@ pub fn run_stand(a: &StandArgs) -> anyhow::Result<()> {
         },
     )
     .map_err(ce)?;
+    if let Some(d) = &a.out {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        write_json(
+            &d.join("stand.json"),
+            &serde_json::json!({"slowest_gait": slow, "slow_down": r}),
+        )?;
+        let mut ch = Chart::new(
+            format!(
+                "standing over one foot after the capture step ({} slowing steps at push-off x {})",
+                r.slow_steps.len(),
+                a.push_off_factor
+            ),
+            "time since the capture impact (s)",
+            "hip speed (m/s) / leg tilt (rad)",
+        );
+        ch.log_y = true;
+        strider_plot::line_chart(
+            &d.join("stand"),
+            &ch,
+            &[
+                Series::new(
+                    "hip speed",
+                    r.standing
+                        .iter()
+                        .map(|s| (s.t, s.speed.max(1e-12)))
+                        .collect(),
+                    Style::Line,
+                ),
+                Series::new(
+                    "leg tilt",
+                    r.standing
+                        .iter()
+                        .map(|s| (s.t, s.tilt.max(1e-12)))
+                        .collect(),
+                    Style::Dashed,
+                ),
+            ],
+        )?;
+    }
     if a.json {
         let mut v = serde_json::json!({"slowest_gait": slow, "slow_down": r});
         v["slow_down"]["standing"] = serde_json::Value::Null;
@@ -690,6 +802,188 @@ pub fn run_stand(a: &StandArgs) -> anyhow::Result<()> {
             "capture step u = ({:+.6}, {:+.6}) rad, push-off {:.5} m/s: the hip comes to rest over the foot (min speed {:.2e} m/s) and stays within 1 cm/s and 0.05 rad for {:.2} s of {} s",
             r.capture.placement[0], r.capture.placement[1], r.capture.pushoff_rate, r.min_speed, r.time_still, a.hold
         );
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------- vary
+
+/// `strider simple vary`: one model parameter swept, a cycle per value.
+#[derive(Args, Debug, Clone, serde::Serialize)]
+pub struct VaryArgs {
+    #[command(flatten)]
+    pub cycle: CycleArgs,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// The parameter: a model flag's name without dashes (foot-mass, reach, knee-flexion,
+    /// thigh-fraction, radius-x, radius-y, torso-mass, torso-height, torso-gyration,
+    /// upright-frequency, upright-damping).
+    #[arg(long)]
+    pub param: String,
+    /// Its values: VALUE or FROM:TO:COUNT (at most 200).
+    #[arg(long, value_parser = crate::args::parse_values, allow_hyphen_values = true)]
+    pub values: crate::args::Values,
+    /// Write vary.csv and the figures vary_lambda / vary_midstance here.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One value of a parameter sweep.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct VaryRow {
+    /// The parameter's value.
+    pub value: f64,
+    /// The cycle's numbers, or why there is none.
+    pub cycle: Result<serde_json::Value, String>,
+}
+
+fn set_param(m: &mut ModelArgs, name: &str, v: f64) -> anyhow::Result<()> {
+    let slot = match name {
+        "foot-mass" => &mut m.foot_mass,
+        "reach" => &mut m.reach,
+        "knee-flexion" => &mut m.knee_flexion,
+        "thigh-fraction" => &mut m.thigh_fraction,
+        "radius-x" => &mut m.radius_x,
+        "radius-y" => &mut m.radius_y,
+        "torso-mass" => &mut m.torso_mass,
+        "torso-height" => &mut m.torso_height,
+        "torso-gyration" => &mut m.torso_gyration,
+        "upright-frequency" => &mut m.upright_frequency,
+        "upright-damping" => &mut m.upright_damping,
+        other => {
+            return Err(UsageError(format!(
+                "invalid --param {other:?}: expected one of foot-mass, reach, knee-flexion, thigh-fraction, radius-x, radius-y, torso-mass, torso-height, torso-gyration, upright-frequency, upright-damping"
+            ))
+            .into())
+        }
+    };
+    *slot = Some(v);
+    Ok(())
+}
+
+/// Runs `strider simple vary`.
+pub fn run_vary(a: &VaryArgs) -> anyhow::Result<()> {
+    if a.values.0.len() > 200 {
+        return Err(UsageError(format!(
+            "invalid --values: {} values, expected at most 200",
+            a.values.0.len()
+        ))
+        .into());
+    }
+    let base = a.cycle.walker();
+    let mut rows = Vec::new();
+    for &v in &a.values.0 {
+        let mut m = a.model.clone();
+        set_param(&mut m, &a.param, v)?;
+        let model = m.build(&base)?;
+        let cycle = with_model!(&model, w => {
+            find_cycle(w, w.input(a.cycle.u(), 0.0), a.cycle.spec(), &CycleOptions::default())
+                .map(|c| cycle_json(w, &c))
+                .map_err(|e| e.to_string())
+        });
+        rows.push(VaryRow { value: v, cycle });
+    }
+    let get = |r: &VaryRow, k: &str, i: Option<usize>| -> f64 {
+        r.cycle.as_ref().ok().map_or(f64::NAN, |c| {
+            let x = &c[k];
+            match i {
+                Some(i) => x[i].as_f64().unwrap_or(f64::NAN),
+                None => x.as_f64().unwrap_or(f64::NAN),
+            }
+        })
+    };
+    if let Some(d) = &a.out {
+        std::fs::create_dir_all(d).with_context(|| format!("creating {}", d.display()))?;
+        let mut csv = format!(
+            "{},lambda_re,lambda_im,speed,step_time,step_width,midstance_splay_rate,residual,error\n",
+            a.param
+        );
+        for r in &rows {
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{}\n",
+                r.value,
+                get(r, "lambda", Some(0)),
+                get(r, "lambda", Some(1)),
+                get(r, "speed", None),
+                get(r, "step_time", None),
+                get(r, "step_width", None),
+                get(r, "midstance_splay_rate", None),
+                get(r, "residual", None),
+                r.cycle
+                    .as_ref()
+                    .err()
+                    .map_or(String::new(), |e| format!("\"{}\"", e.replace('"', "'")))
+            ));
+        }
+        std::fs::write(d.join("vary.csv"), csv).context("writing vary.csv")?;
+        let model_name = a
+            .model
+            .model
+            .and_then(|k| k.to_possible_value())
+            .map_or("point".to_string(), |p| p.get_name().to_string());
+        let pts = |f: &dyn Fn(&VaryRow) -> f64| -> Vec<(f64, f64)> {
+            rows.iter().map(|r| (r.value, f(r))).collect()
+        };
+        let ch = Chart::new(
+            format!("{model_name}: lateral eigenvalue and speed vs {}", a.param),
+            a.param.as_str(),
+            "lambda (real part) / speed (m/s)",
+        );
+        strider_plot::line_chart(
+            &d.join("vary_lambda"),
+            &ch,
+            &[
+                Series::new(
+                    "lambda",
+                    pts(&|r| get(r, "lambda", Some(0))),
+                    Style::LineMarkers,
+                ),
+                Series::new(
+                    "speed (m/s)",
+                    pts(&|r| get(r, "speed", None)),
+                    Style::Dashed,
+                ),
+            ],
+        )?;
+        let ch = Chart::new(
+            format!("{model_name}: mid-stance phi_splay_dot vs {}", a.param),
+            a.param.as_str(),
+            "phi_splay_dot at mid-stance (rad/s)",
+        );
+        strider_plot::line_chart(
+            &d.join("vary_midstance"),
+            &ch,
+            &[Series::new(
+                "mid-stance phi_splay_dot",
+                pts(&|r| get(r, "midstance_splay_rate", None)),
+                Style::LineMarkers,
+            )],
+        )?;
+    }
+    if a.json {
+        print_json(&rows)?;
+    } else {
+        println!(
+            "{:>12}  {:>12}  {:>8}  {:>9}  {:>12}  {:>9}",
+            a.param, "lambda", "speed", "step time", "mid phi_s_dot", "residual"
+        );
+        for r in &rows {
+            match &r.cycle {
+                Ok(_) => println!(
+                    "{:>12.5}  {:>12.5}  {:>8.4}  {:>9.4}  {:>+12.3e}  {:>9.1e}",
+                    r.value,
+                    get(r, "lambda", Some(0)),
+                    get(r, "speed", None),
+                    get(r, "step_time", None),
+                    get(r, "midstance_splay_rate", None),
+                    get(r, "residual", None)
+                ),
+                Err(e) => println!("{:>12.5}  no cycle: {e}", r.value),
+            }
+        }
     }
     Ok(())
 }

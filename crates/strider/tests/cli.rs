@@ -252,12 +252,31 @@ fn saved_config_replays_bit_for_bit() {
 /// error that names the flag.
 #[test]
 fn variant_cycles_share_the_json_keys() {
-    for (model, n) in [("massive-feet", 7), ("kneed", 7), ("arc-feet", 6), ("torso", 9), ("point", 4)] {
+    for (model, n) in [
+        ("massive-feet", 7),
+        ("kneed", 7),
+        ("arc-feet", 6),
+        ("torso", 9),
+        ("point", 4),
+    ] {
         let mut args = vec!["simple", "cycle"];
         args.extend(CYCLE);
         args.extend(["--model", model, "--json"]);
         let v = json(&args);
-        for k in ["x_star", "u_star", "step_time", "speed", "A", "B", "eigenvalues", "lambda", "residual", "model", "state", "extras"] {
+        for k in [
+            "x_star",
+            "u_star",
+            "step_time",
+            "speed",
+            "A",
+            "B",
+            "eigenvalues",
+            "lambda",
+            "residual",
+            "model",
+            "state",
+            "extras",
+        ] {
             assert!(v.get(k).is_some(), "{model}: missing key {k}");
         }
         assert_eq!(v["A"].as_array().unwrap().len(), n, "{model}");
@@ -276,7 +295,15 @@ fn variant_cycles_share_the_json_keys() {
 /// `simple turn` turns the travel by the commanded angle; `simple stand` comes to rest.
 #[test]
 fn turn_and_stand_commands_report_their_outcomes() {
-    let v = json(&["simple", "turn", "--angle", "45", "--turn-steps", "6", "--json"]);
+    let v = json(&[
+        "simple",
+        "turn",
+        "--angle",
+        "45",
+        "--turn-steps",
+        "6",
+        "--json",
+    ]);
     assert!(v["outcome"]["fell"].is_null(), "{v}");
     assert!(v["travel_error"].as_f64().unwrap().abs() < 1e-4);
     assert!((v["travel_after"].as_f64().unwrap() - 45f64.to_radians()).abs() < 1e-4);
