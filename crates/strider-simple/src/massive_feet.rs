@@ -154,8 +154,9 @@ impl MassiveFeet {
     }
 
     /// Height (m) of the swing foot above the floor at mid-stance (`phi_hip = 0`) of the step
-    /// from `x0` with input `u`: negative for a straight swing leg (the scuffing the guard
-    /// ignores), positive once the knee lifts the foot clear.
+    /// from `x0` with input `u`: a straight swing leg passes there within a millimetre of
+    /// the floor (0.7 mm on the reference cycle; elsewhere its guard ignores scuffing), the
+    /// kneed walker's 0.15 m above it.
     pub fn midstance_foot_height(
         &self,
         x0: &[f64; 7],
