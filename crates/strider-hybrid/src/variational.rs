@@ -61,6 +61,29 @@ where
     Mo: HybridModel<N, M>,
 {
     let mut counters = Counters::default();
+    // The integration to the event, for either tangent state; `state` reads (t, x, phi, psi).
+    fn run_to_event<Mo, S, F, const N: usize, const M: usize>(
+        model: &Mo,
+        f: &mut F,
+        s0: S,
+        u: &[f64; M],
+        opts: &StrideOptions,
+        counters: &mut Counters,
+    ) -> Result<(f64, S), LinearizeError<N, Mo::Fall>>
+    where
+        Mo: HybridModel<N, M>,
+        S: crate::stride::HasState<N>,
+        F: FnMut(&S) -> S,
+    {
+        let hit = integrate_until_event(model, f, s0, u, opts, None, counters);
+        if let Some(fall) = fall_from_hit(model, &hit) {
+            return Err(LinearizeError::Fell(fall));
+        }
+        let Hit::Event { t, s, .. } = hit else {
+            unreachable!()
+        };
+        Ok((t, s))
+    }
     let (t, x_minus, phi_rows, psi_rows) = if model.flow_uses_input() {
         let mut f = |s: &InputTangent<N, M>| {
             let fx = model.flow(&seed(&s.x), &lift::<Dual<N>, M>(u));
@@ -68,38 +91,19 @@ where
             let mut out = InputTangent::<N, M>::zero();
             for i in 0..N {
                 out.x[i] = fx[i].re;
-                for j in 0..N {
-                    let mut acc = 0.0;
-                    for k in 0..N {
-                        acc += fx[i].du[k] * s.phi[k][j];
-                    }
-                    out.phi[i][j] = acc;
-                }
-                for j in 0..M {
-                    let mut acc = fu[i].du[j];
-                    for k in 0..N {
-                        acc += fx[i].du[k] * s.psi[k][j];
-                    }
-                    out.psi[i][j] = acc;
-                }
+                out.phi[i] = propagate(&fx[i].du, &s.phi, [0.0; N]);
+                out.psi[i] = propagate(&fx[i].du, &s.psi, fu[i].du);
             }
             out
         };
-        let hit = integrate_until_event(
+        let (t, s) = run_to_event(
             model,
             &mut f,
             InputTangent::identity_at(*x0),
             u,
             opts,
-            None,
             &mut counters,
-        );
-        if let Some(fall) = fall_from_hit(model, &hit) {
-            return Err(LinearizeError::Fell(fall));
-        }
-        let Hit::Event { t, s, .. } = hit else {
-            unreachable!()
-        };
+        )?;
         (t, s.x, s.phi, s.psi)
     } else {
         let mut f = |s: &Tangent<N>| {
@@ -107,31 +111,18 @@ where
             let mut out = Tangent::<N>::zero_like();
             for i in 0..N {
                 out.x[i] = fx[i].re;
-                for j in 0..N {
-                    let mut acc = 0.0;
-                    for k in 0..N {
-                        acc += fx[i].du[k] * s.phi[k][j];
-                    }
-                    out.phi[i][j] = acc;
-                }
+                out.phi[i] = propagate(&fx[i].du, &s.phi, [0.0; N]);
             }
             out
         };
-        let hit = integrate_until_event(
+        let (t, s) = run_to_event(
             model,
             &mut f,
             Tangent::identity_at(*x0),
             u,
             opts,
-            None,
             &mut counters,
-        );
-        if let Some(fall) = fall_from_hit(model, &hit) {
-            return Err(LinearizeError::Fell(fall));
-        }
-        let Hit::Event { t, s, .. } = hit else {
-            unreachable!()
-        };
+        )?;
         (t, s.x, s.phi, [[0.0; M]; N])
     };
     model.check_impact(&x_minus, u).map_err(|reason| {
@@ -175,6 +166,23 @@ where
         dt_dx0,
         dt_du,
         phi,
+    })
+}
+
+/// One row of a sensitivity's derivative: `row = base + f_x[i] . sens`, summed in order (as
+/// the variational equations always were, so results stay bit-identical).
+#[inline(always)]
+fn propagate<const N: usize, const K: usize>(
+    fx_row: &[f64; N],
+    sens: &[[f64; K]; N],
+    base: [f64; K],
+) -> [f64; K] {
+    std::array::from_fn(|j| {
+        let mut acc = base[j];
+        for k in 0..N {
+            acc += fx_row[k] * sens[k][j];
+        }
+        acc
     })
 }
 

@@ -35,7 +35,9 @@
 use strider_hybrid::{Direction, HybridModel, Real};
 
 use crate::error::{check, SimpleError};
-use crate::kin::{accelerations, add, cross, dot, ground_force, mirror, scale, sub, PointMass, V3};
+use crate::kin::{
+    accelerations, add, cross, dot, ground_force, mirror, scale, solve_spd, sub, PointMass, V3,
+};
 use crate::model::{ImpactEnergy, Walker};
 use crate::walker::{PushOff, SimpleFall, SimpleWalker};
 
@@ -204,18 +206,17 @@ impl ArcFeet {
         let ey = [T::cst(0.0), T::cst(1.0), T::cst(0.0)];
         let g0 = cross(&ey, &g_new.rho);
         let g1 = cross(&g_new.f, &g_new.rho);
-        let (m00, m01, m11) = (dot(&g0, &g0), dot(&g0, &g1), dot(&g1, &g1));
-        let (r0, r1) = (dot(&g0, &w), dot(&g1, &w));
-        let det = m00 * m11 - m01 * m01;
+        let q = solve_spd(
+            &[
+                [dot(&g0, &g0), dot(&g0, &g1)],
+                [dot(&g0, &g1), dot(&g1, &g1)],
+            ],
+            &[dot(&g0, &w), dot(&g1, &w)],
+        );
         crate::walker::ImpactDetail {
             l_dot_minus,
             l_dot_plus,
-            x_plus: [
-                u[0],
-                (r0 * m11 - r1 * m01) / det,
-                u[1],
-                (r1 * m00 - r0 * m01) / det,
-            ],
+            x_plus: [u[0], q[0], u[1], q[1]],
         }
     }
 
@@ -252,31 +253,16 @@ impl HybridModel<6, 2> for ArcFeet {
     }
 
     fn check_impact(&self, x: &[f64; 6], u: &[f64; 2]) -> Result<(), SimpleFall> {
-        let d = self.impact(x, u);
-        if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
-            return Err(SimpleFall::ImpactPull);
-        }
-        Ok(())
+        crate::walker::check_pull(&self.impact(x, u))
     }
 
     fn fall_event_count(&self) -> usize {
-        if self.friction.is_some() {
-            5
-        } else {
-            4
-        }
+        crate::walker::fall_count(self.friction)
     }
 
     fn fall_events(&self, x: &[f64; 6], _u: &[f64; 2], out: &mut [f64]) {
-        let f = self.ground_reaction(x);
         let wt = self.mass * self.gravity;
-        out[0] = x[0].cos() * x[2].cos();
-        out[1] = std::f64::consts::FRAC_PI_2 - x[2].abs();
-        out[2] = f[2] / wt;
-        out[3] = x[1];
-        if let Some(mu) = self.friction {
-            out[4] = (mu * f[2] - f[0].hypot(f[1])) / wt;
-        }
+        crate::walker::contact_fall_values(x, self.ground_reaction(x), wt, self.friction, out);
     }
 
     fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
@@ -356,12 +342,16 @@ impl Walker<6, 2> for ArcFeet {
         // An impulse m dv e_y on the hip: G^T G dq_dot = G^T (dv e_y).
         let (pm, _, _) = self.point_mass(x);
         let [g0, g1] = pm.j;
-        let (m00, m01, m11) = (dot(&g0, &g0), dot(&g0, &g1), dot(&g1, &g1));
-        let (r0, r1) = (g0[1] * dv, g1[1] * dv);
-        let det = m00 * m11 - m01 * m01;
+        let dq = solve_spd(
+            &[
+                [dot(&g0, &g0), dot(&g0, &g1)],
+                [dot(&g0, &g1), dot(&g1, &g1)],
+            ],
+            &[g0[1] * dv, g1[1] * dv],
+        );
         let mut y = *x;
-        y[1] += (r0 * m11 - r1 * m01) / det;
-        y[3] += (r1 * m00 - r0 * m01) / det;
+        y[1] += dq[0];
+        y[3] += dq[1];
         y
     }
     fn with_floor_offset(&self, dz: f64) -> Self {
@@ -380,14 +370,14 @@ impl Walker<6, 2> for ArcFeet {
         placement
     }
     fn point_limit(&self) -> SimpleWalker {
-        SimpleWalker {
-            leg_length: self.leg_length,
-            gravity: self.gravity,
-            mass: self.mass,
-            push_off: self.push_off,
-            friction: self.friction,
-            floor_offset: self.floor_offset,
-        }
+        crate::walker::point_of(
+            self.leg_length,
+            self.gravity,
+            self.mass,
+            self.push_off,
+            self.friction,
+            self.floor_offset,
+        )
     }
     fn homotopy(&self, t: f64) -> Self {
         ArcFeet {

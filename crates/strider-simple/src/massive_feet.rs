@@ -64,8 +64,8 @@ use strider_hybrid::{Direction, HybridModel, Real};
 
 use crate::error::{check, SimpleError};
 use crate::kin::{
-    accelerations, add, dot, ground_force, leg_frame, mirror, scale, smooth_step_jet, sub,
-    swing_dir, Jet2, PointMass, V3,
+    accelerations, add, dot, ground_force, leg_frame, mirror, scale, smooth_step_jet, solve_spd,
+    sub, swing_dir, Jet2, PointMass, V3,
 };
 use crate::model::{ImpactEnergy, Walker};
 use crate::walker::{PushOff, SimpleFall, SimpleWalker};
@@ -346,17 +346,8 @@ impl MassiveFeet {
     }
 
     fn fall_values(&self, x: &[f64; 7], u: &[f64; 2], out: &mut [f64]) {
-        let (ch, cs) = (x[0].cos(), x[2].cos());
-        let f = self.ground_reaction(x, u);
         let wt = (self.mass + self.foot_mass) * self.gravity;
-        out[0] = ch * cs;
-        out[1] = std::f64::consts::FRAC_PI_2 - x[2].abs();
-        // The floor can only push: the vertical ground force over the weight.
-        out[2] = f[2] / wt;
-        out[3] = x[1];
-        if let Some(mu) = self.friction {
-            out[4] = (mu * f[2] - f[0].hypot(f[1])) / wt;
-        }
+        crate::walker::contact_fall_values(x, self.ground_reaction(x, u), wt, self.friction, out);
     }
 }
 
@@ -394,19 +385,11 @@ impl HybridModel<7, 2> for MassiveFeet {
         if self.knee_flexion > 0.0 && self.swing(x, u).progress < 1.0 {
             return Err(SimpleFall::EarlyLanding);
         }
-        let d = self.impact(x, u);
-        if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
-            return Err(SimpleFall::ImpactPull);
-        }
-        Ok(())
+        crate::walker::check_pull(&self.impact(x, u))
     }
 
     fn fall_event_count(&self) -> usize {
-        if self.friction.is_some() {
-            5
-        } else {
-            4
-        }
+        crate::walker::fall_count(self.friction)
     }
 
     fn fall_events(&self, x: &[f64; 7], u: &[f64; 2], out: &mut [f64]) {
@@ -504,16 +487,20 @@ impl Walker<7, 2> for MassiveFeet {
     fn push(&self, x: &[f64; 7], u: &[f64; 2], dv: f64) -> [f64; 7] {
         // An impulse m dv e_y on the hip: M dq_dot = J_hip^T (m dv e_y).
         let k = self.kin(x, u);
-        let [p0, p1] = &k.masses;
-        let m00 = p0.m * dot(&p0.j[0], &p0.j[0]) + p1.m * dot(&p1.j[0], &p1.j[0]);
-        let m01 = p0.m * dot(&p0.j[0], &p0.j[1]) + p1.m * dot(&p1.j[0], &p1.j[1]);
-        let m11 = p0.m * dot(&p0.j[1], &p0.j[1]) + p1.m * dot(&p1.j[1], &p1.j[1]);
-        let q0 = self.mass * dv * p0.j[0][1];
-        let q1 = self.mass * dv * p0.j[1][1];
-        let det = m00 * m11 - m01 * m01;
+        let mm = |i: usize, j: usize| {
+            k.masses
+                .iter()
+                .map(|p| p.m * dot(&p.j[i], &p.j[j]))
+                .sum::<f64>()
+        };
+        let hip = &k.masses[0];
+        let dq = solve_spd(
+            &[[mm(0, 0), mm(0, 1)], [mm(0, 1), mm(1, 1)]],
+            &[self.mass * dv * hip.j[0][1], self.mass * dv * hip.j[1][1]],
+        );
         let mut y = *x;
-        y[1] += (q0 * m11 - q1 * m01) / det;
-        y[3] += (q1 * m00 - q0 * m01) / det;
+        y[1] += dq[0];
+        y[3] += dq[1];
         y
     }
     fn with_floor_offset(&self, dz: f64) -> Self {
@@ -532,14 +519,14 @@ impl Walker<7, 2> for MassiveFeet {
         placement
     }
     fn point_limit(&self) -> SimpleWalker {
-        SimpleWalker {
-            leg_length: self.leg_length,
-            gravity: self.gravity,
-            mass: self.mass,
-            push_off: self.push_off,
-            friction: self.friction,
-            floor_offset: self.floor_offset,
-        }
+        crate::walker::point_of(
+            self.leg_length,
+            self.gravity,
+            self.mass,
+            self.push_off,
+            self.friction,
+            self.floor_offset,
+        )
     }
     fn homotopy(&self, t: f64) -> Self {
         MassiveFeet {

@@ -332,12 +332,8 @@ impl HybridModel<9, 2> for Torso {
     }
 
     fn fall_events(&self, x: &[f64; 9], _u: &[f64; 2], out: &mut [f64]) {
-        let f = self.ground_reaction(x);
         let wt = (self.mass + self.torso_mass) * self.gravity;
-        out[0] = x[0].cos() * x[2].cos();
-        out[1] = std::f64::consts::FRAC_PI_2 - x[2].abs();
-        out[2] = f[2] / wt;
-        out[3] = x[1];
+        crate::walker::contact_fall_values(x, self.ground_reaction(x), wt, None, out);
         out[4] = TORSO_LIMIT - x[4].hypot(x[6]);
     }
 
@@ -482,14 +478,14 @@ impl Walker<9, 2> for Torso {
         placement
     }
     fn point_limit(&self) -> SimpleWalker {
-        SimpleWalker {
-            leg_length: self.leg_length,
-            gravity: self.gravity,
-            mass: self.mass,
-            push_off: self.push_off,
-            friction: None,
-            floor_offset: self.floor_offset,
-        }
+        crate::walker::point_of(
+            self.leg_length,
+            self.gravity,
+            self.mass,
+            self.push_off,
+            None,
+            self.floor_offset,
+        )
     }
     fn homotopy(&self, t: f64) -> Self {
         // A torso of exactly zero mass has no dynamics: the limit keeps a vanishing one.

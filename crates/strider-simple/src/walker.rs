@@ -317,6 +317,61 @@ impl SimpleWalker {
     }
 }
 
+/// The point walker a variant reduces to: its shared parameters.
+pub(crate) fn point_of(
+    leg_length: f64,
+    gravity: f64,
+    mass: f64,
+    push_off: PushOff,
+    friction: Option<f64>,
+    floor_offset: f64,
+) -> SimpleWalker {
+    SimpleWalker {
+        leg_length,
+        gravity,
+        mass,
+        push_off,
+        friction,
+        floor_offset,
+    }
+}
+
+/// How many fall events a walker with this friction declares (the friction cone is the 5th).
+pub(crate) fn fall_count(friction: Option<f64>) -> usize {
+    if friction.is_some() {
+        5
+    } else {
+        4
+    }
+}
+
+/// An impact whose heel strike would not compress the new leg, or whose push-off would pull.
+pub(crate) fn check_pull(d: &ImpactDetail<f64>) -> Result<(), SimpleFall> {
+    if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
+        return Err(SimpleFall::ImpactPull);
+    }
+    Ok(())
+}
+
+/// The fall-event values of a walker on one contact from the ground reaction `f` (N) and the
+/// weight `wt` (N): leg past horizontal, splay limit, the floor pulling, falling back, and
+/// (with friction) the friction cone, in the order of [`point_fall_event`].
+pub(crate) fn contact_fall_values(
+    x: &[f64],
+    f: [f64; 3],
+    wt: f64,
+    friction: Option<f64>,
+    out: &mut [f64],
+) {
+    out[0] = x[0].cos() * x[2].cos();
+    out[1] = std::f64::consts::FRAC_PI_2 - x[2].abs();
+    out[2] = f[2] / wt;
+    out[3] = x[1];
+    if let Some(mu) = friction {
+        out[4] = (mu * f[2] - f[0].hypot(f[1])) / wt;
+    }
+}
+
 /// The point walker's fall events in order (hip height, splay limit, leg force, hip rate,
 /// friction cone), all falling through zero; the variants declare theirs in the same order.
 pub(crate) fn point_fall_event(i: usize) -> (Direction, SimpleFall) {
@@ -368,19 +423,11 @@ impl HybridModel<4, 2> for SimpleWalker {
     }
 
     fn check_impact(&self, x: &[f64; 4], u: &[f64; 2]) -> Result<(), SimpleFall> {
-        let d = self.impact(x, u);
-        if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
-            return Err(SimpleFall::ImpactPull);
-        }
-        Ok(())
+        check_pull(&self.impact(x, u))
     }
 
     fn fall_event_count(&self) -> usize {
-        if self.friction.is_some() {
-            5
-        } else {
-            4
-        }
+        fall_count(self.friction)
     }
 
     fn fall_events(&self, x: &[f64; 4], _u: &[f64; 2], out: &mut [f64]) {
