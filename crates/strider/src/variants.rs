@@ -594,11 +594,23 @@ fn reference() -> anyhow::Result<(SimpleWalker, LimitCycle)> {
 pub fn run_turn(a: &TurnArgs) -> anyhow::Result<()> {
     let (w, c) = reference()?;
     if let Some(yaws) = &a.circle {
+        if yaws.0.len() > 200 {
+            return Err(UsageError(format!(
+                "invalid --circle: {} yaws, expected at most 200",
+                yaws.0.len()
+            ))
+            .into());
+        }
+        let pb = bar(yaws.0.len(), "circle gaits");
         let gaits: Vec<_> = yaws
             .0
             .iter()
-            .map(|&y| circle_gait(&w, [-0.3, 0.05], y, 1.2, &CycleOptions::default()))
+            .map(|&y| {
+                pb.inc(1);
+                circle_gait(&w, [-0.3, 0.05], y, 1.2, &CycleOptions::default())
+            })
             .collect::<Result<_, _>>()?;
+        pb.finish_and_clear();
         if a.json {
             print_json(&gaits)?;
         } else {
@@ -875,7 +887,9 @@ pub fn run_vary(a: &VaryArgs) -> anyhow::Result<()> {
     }
     let base = a.cycle.walker();
     let mut rows = Vec::new();
+    let pb = bar(a.values.0.len(), &format!("vary {}", a.param));
     for &v in &a.values.0 {
+        pb.inc(1);
         let mut m = a.model.clone();
         set_param(&mut m, &a.param, v)?;
         let model = m.build(&base)?;
@@ -886,6 +900,7 @@ pub fn run_vary(a: &VaryArgs) -> anyhow::Result<()> {
         });
         rows.push(VaryRow { value: v, cycle });
     }
+    pb.finish_and_clear();
     let get = |r: &VaryRow, k: &str, i: Option<usize>| -> f64 {
         r.cycle.as_ref().ok().map_or(f64::NAN, |c| {
             let x = &c[k];
