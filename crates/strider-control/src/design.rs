@@ -58,6 +58,46 @@ pub struct Design<const N: usize = 4> {
     pub input_direction: Option<[f64; 2]>,
 }
 
+impl<const N: usize> Design<N> {
+    /// `|K|` (Frobenius): how hard the design pushes on the placement.
+    pub fn gain_norm(&self) -> f64 {
+        self.k.norm()
+    }
+
+    /// Largest distance from a requested pole to the nearest eigenvalue of `A - B K` (pole
+    /// placement; 0 for LQR, whose poles are what it obtained).
+    pub fn placement_error(&self) -> f64 {
+        if self.method != "pole" {
+            return 0.0;
+        }
+        self.placed
+            .iter()
+            .map(|p| {
+                self.closed_loop_eigenvalues
+                    .iter()
+                    .map(|e| (e[0] - p[0]).hypot(e[1] - p[1]))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Dimension of the reachable subspace of cycle `c`'s `(A, B)` (the foot placement's columns
+/// of `B`): how many poles a design can place.
+pub fn controllable_dim<const N: usize, const M: usize>(c: &LimitCycle<N, M>) -> usize {
+    kalman(&c.a, &placement_b(&c.b)).r
+}
+
+/// Default poles for a controllable dimension `r`: the point walker's 0.1, 0, -0.1, then
+/// distinct small ones (0.05, -0.05, 0.15, -0.15, 0.2, -0.2): a repeated pole is a Jordan block
+/// whose placement error grows like the root of the rounding.
+pub fn default_poles(r: usize) -> Vec<(f64, f64)> {
+    const P: [f64; 9] = [0.1, 0.0, -0.1, 0.05, -0.05, 0.15, -0.15, 0.2, -0.2];
+    (0..r)
+        .map(|i| (P.get(i).copied().unwrap_or(0.02 * i as f64), 0.0))
+        .collect()
+}
+
 fn ser_arr<S: serde::Serializer, const K: usize>(a: &[f64; K], s: S) -> Result<S::Ok, S::Error> {
     use serde::ser::SerializeSeq;
     let mut seq = s.serialize_seq(Some(K))?;
@@ -453,7 +493,7 @@ pub fn design_poles<const N: usize, const M: usize>(
 }
 
 /// Discrete LQR about cycle `c` on the controllable part: minimizes
-/// `sum q |x_k - x*|^2 + r |u_k - u*|^2` by Riccati iteration on `(A_c, B_c)` with
+/// `sum q |x_k - x*|^2 + r |u_k - u*|^2` ([`strider_numerics::dare`] on `(A_c, B_c)`) with
 /// `Q_c = U_c^T (q I) U_c`, `R = r I`.
 pub fn design_lqr<const N: usize, const M: usize>(
     c: &LimitCycle<N, M>,
@@ -475,32 +515,8 @@ pub fn design_lqr<const N: usize, const M: usize>(
     let bc = uc.transpose() * to_d(&b);
     let qc = DMatrix::<f64>::identity(n, n) * q;
     let rm = DMatrix::<f64>::identity(2, 2) * r;
-    let mut p = qc.clone();
-    let mut kc = DMatrix::<f64>::zeros(2, n);
-    let mut converged = false;
-    for _ in 0..100_000 {
-        let s = &rm + bc.transpose() * &p * &bc;
-        let Some(si) = s.try_inverse() else {
-            return Err(ControlError::Design("R + B^T P B is singular".into()));
-        };
-        kc = si * bc.transpose() * &p * &ac;
-        let acl = &ac - &bc * &kc;
-        let pn = &qc + kc.transpose() * &rm * &kc + acl.transpose() * &p * &acl;
-        let d = (&pn - &p).norm();
-        p = pn;
-        if !p.iter().all(|v| v.is_finite()) {
-            break;
-        }
-        if d <= 1e-13 * p.norm() {
-            converged = true;
-            break;
-        }
-    }
-    if !converged {
-        return Err(ControlError::Design(
-            "the Riccati iteration did not converge".into(),
-        ));
-    }
+    let kc = strider_numerics::dare(&ac, &bc, &qc, &rm)
+        .map_err(|e| ControlError::Design(e.to_string()))?;
     let acl = &ac - &bc * &kc;
     let placed = acl
         .complex_eigenvalues()

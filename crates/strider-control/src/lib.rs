@@ -20,19 +20,21 @@
 //!   phase, seeded noise on state and placement, uneven floor, model mismatch);
 //! - [`sweep`]: parallel, deterministic, resumable analyses (stability region, push
 //!   survival vs phase, range of cycles, noise robustness);
-//! - [`turn`]: a controlled turn by a commanded angle on the walker with a yaw input;
-//! - [`stand`]: a controlled slow-down to standing still over one foot;
-//! - [`compare`]: every controller on every analysis for one model, as a report data
-//!   structure ([`compare::CompareReport`]).
+//! - [`study`]: the controller catalogue and the studies as one call each (a controlled
+//!   walk, a region map, the spectral radius along the family, the comparison report of
+//!   every controller on any variant);
+//! - [`turn`]: a controlled turn by a commanded angle on the walker with a yaw input, and
+//!   the circle gaits;
+//! - [`stand`]: the slowest gait and a controlled slow-down to standing still over one foot.
 //!
 //! The library never prints: progress goes through callbacks.
 #![warn(missing_docs)]
 
-pub mod compare;
 pub mod controller;
 pub mod design;
 pub mod sim;
 pub mod stand;
+pub mod study;
 pub mod sweep;
 pub mod turn;
 
@@ -83,6 +85,19 @@ pub enum ControlError {
         /// What went wrong.
         message: String,
     },
+}
+
+impl ControlError {
+    /// Whether the error is the caller's input (a value out of range, a cycle that does not
+    /// exist, a results file of another run) rather than a failure of the machinery.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            ControlError::InvalidParameter { .. }
+            | ControlError::StaleResults { .. }
+            | ControlError::Simple(_) => true,
+            ControlError::Design(_) | ControlError::Io { .. } => false,
+        }
+    }
 }
 
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, range: &str) -> ControlError {

@@ -11,7 +11,8 @@
 
 use strider_hybrid::{stride_observed, Direction, FallCause, HybridModel, Real, StrideOptions};
 use strider_simple::{
-    capture_step, Capture, LimitCycle, PushOff, SimpleFall, SimpleWalker, Walker,
+    capture_step, find_cycle, slowest_gait, Capture, CycleOptions, LimitCycle, PushOff, SimpleFall,
+    SimpleWalker, SlowestGait, SpeedSpec, Walker,
 };
 
 use crate::controller::{Controller, Measurement, Symmetry};
@@ -46,6 +47,70 @@ impl StandSpec {
         }
         Ok(self)
     }
+}
+
+impl Default for StandSpec {
+    /// The documented slow-down: push-off at 0.9 of the balanced one, at most 40 slowing
+    /// steps, the standing walker followed for 10 s.
+    fn default() -> Self {
+        StandSpec {
+            push_off_factor: 0.9,
+            max_steps: 40,
+            hold: 10.0,
+        }
+    }
+}
+
+/// The slowest gait of a family and a controlled slow-down to standing from one of its
+/// cycles: what `strider simple stand` runs. `Default` is the documented one (the
+/// reference cycle `u* = (-0.3, 0.05)` rad, `phi_hip_dot* = 1.2` rad/s).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StandStudySpec {
+    /// The walker.
+    pub walker: SimpleWalker,
+    /// The cycle's foot placement (rad).
+    pub u: [f64; 2],
+    /// The cycle's post-impact hip rate (rad/s).
+    pub hip_rate: f64,
+    /// The slow-down.
+    pub stand: StandSpec,
+    /// Bisection tolerance of the slowest gait's hip rate (rad/s).
+    pub slowest_tol: f64,
+}
+
+impl Default for StandStudySpec {
+    fn default() -> Self {
+        StandStudySpec {
+            walker: SimpleWalker::default(),
+            u: [-0.3, 0.05],
+            hip_rate: 1.2,
+            stand: StandSpec::default(),
+            slowest_tol: 1e-7,
+        }
+    }
+}
+
+/// What [`stand_study`] found.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StandStudy {
+    /// The slowest gait of the cycle's family and what limits it.
+    pub slowest_gait: SlowestGait,
+    /// The slow-down from the cycle to standing.
+    pub slow_down: StandReport,
+}
+
+/// Runs `spec`: the slowest gait of the family of `(u, hip_rate)` and the slow-down from that
+/// cycle ([`slow_down_to_standing`]).
+pub fn stand_study(spec: &StandStudySpec) -> Result<StandStudy, ControlError> {
+    let w = spec.walker.validated()?;
+    let opts = CycleOptions::default();
+    let c = find_cycle(&w, spec.u, SpeedSpec::HipRate(spec.hip_rate), &opts)?;
+    let slowest = slowest_gait(&w, c.u_star, c.x_star[1], spec.slowest_tol, &opts)?;
+    Ok(StandStudy {
+        slowest_gait: slowest,
+        slow_down: slow_down_to_standing(&w, &c, &spec.stand)?,
+    })
 }
 
 /// One slowing step.

@@ -9,11 +9,14 @@
 //! walking and its direction of travel (the line through successive same-side footprints)
 //! has turned by the commanded angle.
 
-use strider_simple::{LimitCycle, TurningWalker, Walker, World};
+use strider_simple::{
+    circle_gait, find_cycle, CircleGait, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec,
+    TurningWalker, Walker, World,
+};
 
-use crate::controller::Controller;
+use crate::controller::{Controller, Symmetry};
 use crate::sim::{simulate_commanded, Disturbances, RunOutcome, SimOptions};
-use crate::{invalid, ControlError};
+use crate::{invalid, ControlError, DEFAULT_LINEAR_GAIN};
 
 /// Largest number of steps a turn may span (each step is a stride to integrate).
 pub const MAX_TURN_STEPS: usize = 10_000;
@@ -68,6 +71,152 @@ impl TurnSpec {
     }
 }
 
+impl Default for TurnSpec {
+    /// The documented turn: 90 degrees left over 8 steps, 4 straight steps before, 30 after.
+    fn default() -> Self {
+        TurnSpec {
+            angle: std::f64::consts::FRAC_PI_2,
+            turn_steps: 8,
+            before: 4,
+            after: 30,
+        }
+    }
+}
+
+/// Which controller keeps the walker balanced through a turn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TurnController {
+    /// The model-predictive symmetry controller (it sees the yaw).
+    #[default]
+    Symmetry,
+    /// The linear symmetry rule (with [`DEFAULT_LINEAR_GAIN`]).
+    SymmetryLinear,
+}
+
+/// Trajectory sample interval of a turn's hip path (s).
+pub const TURN_SAMPLE_DT: f64 = 0.02;
+
+/// A controlled turn from a straight cycle of the point walker with a yaw input: what
+/// `strider simple turn` runs. `Default` is the documented one (reference cycle
+/// `u* = (-0.3, 0.05)` rad, `phi_hip_dot* = 1.2` rad/s, [`TurnSpec::default`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TurnStudySpec {
+    /// The walker.
+    pub walker: SimpleWalker,
+    /// The straight cycle's foot placement (rad).
+    pub u: [f64; 2],
+    /// The straight cycle's post-impact hip rate (rad/s).
+    pub hip_rate: f64,
+    /// The turn.
+    pub turn: TurnSpec,
+    /// The balancing controller.
+    pub controller: TurnController,
+    /// Hip path sample interval (s), if the path is wanted.
+    pub sample_dt: Option<f64>,
+}
+
+impl Default for TurnStudySpec {
+    fn default() -> Self {
+        TurnStudySpec {
+            walker: SimpleWalker::default(),
+            u: [-0.3, 0.05],
+            hip_rate: 1.2,
+            turn: TurnSpec::default(),
+            controller: TurnController::default(),
+            sample_dt: None,
+        }
+    }
+}
+
+/// The straight cycle `(u, hip_rate)` of `walker`, validated.
+fn straight_cycle(
+    walker: &SimpleWalker,
+    u: [f64; 2],
+    hip_rate: f64,
+) -> Result<(SimpleWalker, LimitCycle), ControlError> {
+    let w = walker.validated()?;
+    let c = find_cycle(
+        &w,
+        u,
+        SpeedSpec::HipRate(hip_rate),
+        &CycleOptions::default(),
+    )?;
+    Ok((w, c))
+}
+
+/// Runs the turn of `spec` (see [`controlled_turn`]).
+pub fn turn_study(spec: &TurnStudySpec) -> Result<TurnReport, ControlError> {
+    let (w, c) = straight_cycle(&spec.walker, spec.u, spec.hip_rate)?;
+    let tw = TurningWalker { walker: w };
+    let mut ctrl: Box<dyn Controller<4>> = match spec.controller {
+        TurnController::Symmetry => Box::new(Symmetry::predictive(
+            tw,
+            c.u_star[0],
+            crate::sweep::sweep_stride_options(),
+        )),
+        TurnController::SymmetryLinear => {
+            Box::new(Symmetry::linear(tw, c.u_star[0], DEFAULT_LINEAR_GAIN))
+        }
+    };
+    controlled_turn(&tw, &c, ctrl.as_mut(), &spec.turn, spec.sample_dt)
+}
+
+/// Most circle gaits of one [`circle_gaits`] call.
+pub const MAX_CIRCLE_GAITS: usize = 200;
+
+/// Circle gaits (two-step fixed points turning a constant yaw per step) of the straight
+/// cycle's placement and hip rate: what `strider simple turn --circle` lists.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// The walker.
+    pub walker: SimpleWalker,
+    /// The placement both steps use (rad).
+    pub u: [f64; 2],
+    /// The post-impact hip rate the search starts from (rad/s).
+    pub hip_rate: f64,
+    /// World yaw per step of each gait (rad, at most [`MAX_CIRCLE_GAITS`]).
+    pub yaws: Vec<f64>,
+}
+
+impl CircleSpec {
+    /// The circle gaits of `yaws` about the documented straight cycle.
+    pub fn about_reference(yaws: Vec<f64>) -> Self {
+        let d = TurnStudySpec::default();
+        CircleSpec {
+            walker: d.walker,
+            u: d.u,
+            hip_rate: d.hip_rate,
+            yaws,
+        }
+    }
+}
+
+/// The circle gait of every yaw of `spec`, reporting `progress(done, total)`.
+pub fn circle_gaits(
+    spec: &CircleSpec,
+    progress: &dyn Fn(usize, usize),
+) -> Result<Vec<CircleGait>, ControlError> {
+    let n = spec.yaws.len();
+    if !(1..=MAX_CIRCLE_GAITS).contains(&n) {
+        return Err(invalid(
+            "yaws (count)",
+            n,
+            &format!("1..={MAX_CIRCLE_GAITS} yaws"),
+        ));
+    }
+    let w = spec.walker.validated()?;
+    let opts = CycleOptions::default();
+    let mut out = Vec::with_capacity(n);
+    for (i, &y) in spec.yaws.iter().enumerate() {
+        out.push(circle_gait(&w, spec.u, y, spec.hip_rate, &opts)?);
+        progress(i + 1, n);
+    }
+    Ok(out)
+}
+
 /// One step of the turn.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct TurnStep {
@@ -90,6 +239,8 @@ pub struct TurnStep {
 pub struct TurnReport {
     /// The spec.
     pub spec: TurnSpec,
+    /// The balancing controller's name.
+    pub controller: String,
     /// Every completed step.
     pub steps: Vec<TurnStep>,
     /// How the walk ended.
@@ -184,6 +335,7 @@ pub fn controlled_turn(
     let heading_change = (0..spec.steps()).map(|k| spec.yaw(k)).sum::<f64>();
     Ok(TurnReport {
         spec,
+        controller: ctrl.name(),
         travel_error: wrap(travel_after - travel_before - spec.angle),
         travel_before,
         travel_after,

@@ -141,24 +141,30 @@ fn a_controlled_slow_down_ends_standing() {
 /// and breaking where it is not (feet driven by a swing law, a damped torso).
 #[test]
 fn the_comparison_report_covers_every_variant() {
-    use strider_control::compare::{compare, CompareSpec};
+    use strider_control::study::{compare, CompareReport, CompareSpec};
+    use strider_control::sweep::RegionSpec;
     let spec = CompareSpec {
-        region_grid: 3,
-        region_range: [0.1, 0.1],
-        region_steps: 12,
+        region: RegionSpec {
+            grid: 3,
+            dh: (-0.1, 0.1),
+            ds: (-0.1, 0.1),
+            steps: 12,
+        },
         push_phases: vec![0.3],
         push_steps: 6,
-        family_hip_rates: vec![1.2, 1.6],
-        family_u2s: vec![0.05],
-        family_steps: 8,
+        range_hip_rates: vec![1.2, 1.6],
+        range_u2: vec![0.05],
+        range_steps: 8,
         noise_sigmas: vec![0.005],
         noise_runs: 2,
         noise_steps: 8,
-        spectrum_hip_rates: vec![1.2],
-        ..CompareSpec::full()
+        survival_sigma: 0.005,
+        eigen_hip_rates: vec![1.2],
+        trace_steps: 4,
+        ..CompareSpec::default()
     };
-    let none = |_: &str, _: usize, _: usize| true;
-    let check = |r: strider_control::compare::CompareReport, symmetric: bool| {
+    let none = |_: &str, _: usize, _: usize| {};
+    fn check<const N: usize, const M: usize>(r: CompareReport<N, M>, symmetric: bool) {
         assert_eq!(r.rows.len(), 5, "{}", r.model);
         let names: Vec<&str> = r.rows.iter().map(|r| r.controller.as_str()).collect();
         assert_eq!(
@@ -166,29 +172,26 @@ fn the_comparison_report_covers_every_variant() {
             ["open", "pole", "lqr", "symmetry", "symmetry-linear"]
         );
         for row in &r.rows {
-            assert_eq!(row.region_classes.len(), 9);
+            assert_eq!(row.region.cells.len(), 9);
             assert_eq!(row.push_outward.len(), 1);
             assert_eq!(row.noise[0].sigma, 0.005);
-            assert_eq!(row.family_existing, 2, "{}: {}", r.model, row.controller);
+            assert_eq!(row.range_counts().0, 2, "{}: {}", r.model, row.controller);
         }
         // Open loop cannot hold a laterally unstable cycle; the predictive symmetry can.
-        assert!(r.cycle.lambda[0].abs() > 1.0);
-        assert!(
-            r.rows[0].region_classes.iter().all(|&c| c < 2.0),
-            "{}",
-            r.model
-        );
-        let walks = r.rows[3]
-            .region_classes
+        assert!(r.cycle.lambda.0.abs() > 1.0);
+        assert_eq!(r.rows[0].region.settled(), 0, "{}", r.model);
+        let sym = &r.rows[3].region;
+        let walks = sym
+            .cells
             .iter()
-            .filter(|&&c| c >= 1.0)
+            .filter(|c| c.outcome.class() >= 1.0)
             .count();
         if symmetric {
-            assert!(r.rows[3].region_settled > 0.0, "{}", r.model);
+            assert!(sym.settled() > 0, "{}", r.model);
         } else {
             // No cycle passes mid-stance without sideways rate: the controller that aims for
             // that walks on but settles on none.
-            assert!(r.rows[3].region_settled == 0.0 && walks >= 5, "{}", r.model);
+            assert!(sym.settled() == 0 && walks >= 5, "{}", r.model);
         }
         assert_eq!(
             r.symmetry.symmetric, symmetric,
@@ -196,7 +199,7 @@ fn the_comparison_report_covers_every_variant() {
             r.model, r.symmetry
         );
         assert_eq!(r.designs.len(), 2);
-    };
+    }
     check(
         compare(&SimpleWalker::default(), &spec, None, &none).unwrap(),
         true,
@@ -217,14 +220,17 @@ fn the_comparison_report_covers_every_variant() {
     let e = compare(
         &SimpleWalker::default(),
         &CompareSpec {
-            region_grid: 1000,
+            region: RegionSpec {
+                grid: 1000,
+                ..spec.region
+            },
             ..spec.clone()
         },
         None,
         &none,
     )
     .unwrap_err();
-    assert!(e.to_string().contains("region grid"), "{e}");
+    assert!(e.to_string().contains("region.grid"), "{e}");
 }
 
 /// Where the symmetry property breaks the linear rule has nothing to hold: on the torso walker

@@ -366,6 +366,12 @@ impl Walker<6, 2> for ArcFeet {
             ..*self
         }
     }
+    fn with_leg_length(&self, l: f64) -> Self {
+        ArcFeet {
+            leg_length: l,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

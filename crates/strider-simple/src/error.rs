@@ -14,6 +14,14 @@ pub enum SimpleError {
         /// The accepted range, in words.
         range: &'static str,
     },
+    /// A parameter set for a model it does not belong to.
+    #[error("{name} does not apply to model {model}")]
+    NotApplicable {
+        /// The parameter.
+        name: &'static str,
+        /// The model.
+        model: &'static str,
+    },
     /// No limit cycle for the requested foot placement and speed.
     #[error("no limit cycle: {0}")]
     NoCycle(String),

@@ -20,6 +20,7 @@ pub mod model;
 pub mod slow;
 pub mod torso;
 pub mod turning;
+pub mod variant;
 pub mod walk;
 pub mod walker;
 
@@ -33,6 +34,10 @@ pub use model::{
 pub use slow::{capture_step, slowest_gait, Capture, SlowestGait};
 pub use torso::Torso;
 pub use turning::{circle_gait, CircleGait, TurningWalker};
+pub use variant::{
+    cycle_summary, vary, AnyWalker, CycleSummary, ModelKind, ModelParam, ModelSpec, VaryRow,
+    VarySpec, MAX_VARY_VALUES,
+};
 pub use walk::{
     midstance, walk, HipObserver, StepRecord, WalkEnd, WalkOptions, WalkSummary, World,
 };

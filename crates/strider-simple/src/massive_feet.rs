@@ -515,6 +515,12 @@ impl Walker<7, 2> for MassiveFeet {
             ..*self
         }
     }
+    fn with_leg_length(&self, l: f64) -> Self {
+        MassiveFeet {
+            leg_length: l,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

@@ -474,6 +474,12 @@ impl Walker<9, 2> for Torso {
             ..*self
         }
     }
+    fn with_leg_length(&self, l: f64) -> Self {
+        Torso {
+            leg_length: l,
+            ..*self
+        }
+    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
     }

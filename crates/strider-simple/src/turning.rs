@@ -157,6 +157,11 @@ impl Walker<4, 3> for TurningWalker {
             walker: self.walker.with_gravity(g),
         }
     }
+    fn with_leg_length(&self, l: f64) -> Self {
+        TurningWalker {
+            walker: self.walker.with_leg_length(l),
+        }
+    }
     fn input(&self, placement: [f64; 2], yaw: f64) -> [f64; 3] {
         [placement[0], placement[1], yaw]
     }
