@@ -5,7 +5,8 @@
 //!
 //! - [`Dop853`]: an 8th-order explicit Runge–Kutta integrator with dense output;
 //! - [`stride`]: the stride (Poincaré) map, with the impact located on the dense output by
-//!   Brent's method to a few ulp of time, never by step size;
+//!   Brent's method to a few ulp of time, never by step size, through any internal events
+//!   (jumps inside a stride, e.g. a knee strike: [`HybridModel::internal_event_count`]);
 //! - [`linearize`]: exact `A = dS/dx`, `B = dS/du` by variational equations + saltation,
 //!   with [`finite_difference_jacobians`] as the independent cross-check;
 //! - [`fixed_point`]: Newton on `S(x) - x` over chosen free components.
@@ -28,7 +29,7 @@ mod variational;
 
 pub use dop853::{Counters, Dop853, StepFailure, Tolerances};
 pub use fixed_point::{fixed_point, fixed_point_by, FixedPoint, FixedPointError, NewtonOptions};
-pub use model::{Direction, EventValues, HybridModel, MAX_FALL_EVENTS};
+pub use model::{Direction, EventValues, HybridModel, MAX_FALL_EVENTS, MAX_INTERNAL_EVENTS};
 pub use real::{lift, seed, Dual, Real};
 pub use state::{InputTangent, OdeState, Tangent};
 pub use stride::{

@@ -24,6 +24,9 @@ impl Direction {
 /// Most fall events a model may declare.
 pub const MAX_FALL_EVENTS: usize = 8;
 
+/// Most internal events a model may declare ([`HybridModel::internal_event_count`]).
+pub const MAX_INTERNAL_EVENTS: usize = 2;
+
 /// Event-function values at one state, as the event loop reads them after every step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EventValues {
@@ -113,5 +116,33 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
     /// Crossing direction and fall reason of fall event `i`.
     fn fall_event(&self, _i: usize) -> (Direction, Self::Fall) {
         unreachable!("model declared no fall events")
+    }
+
+    /// Number of internal events (at most [`MAX_INTERNAL_EVENTS`]): guarded jumps inside a
+    /// stride that do not end it (a swing knee striking its lock), so that one stride runs
+    /// through several guarded phases. Internal event `i` fires like the guard, at the first
+    /// crossing of [`Self::internal_guard`] in [`Self::internal_direction`] after it has been
+    /// strictly on the starting side; the integration then restarts from
+    /// [`Self::internal_reset`] at the same time and goes on to the impact (or the next
+    /// internal event). [`crate::linearize`] applies the saltation correction at each one.
+    /// A model keeps track of its phase in its state (an internal guard that has done its
+    /// job stays on its starting side).
+    fn internal_event_count(&self) -> usize {
+        0
+    }
+
+    /// The guard of internal event `i`.
+    fn internal_guard<T: Real>(&self, _i: usize, _x: &[T; N], _u: &[T; M]) -> T {
+        unreachable!("model declared no internal events")
+    }
+
+    /// Crossing direction of internal event `i`.
+    fn internal_direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+
+    /// The jump `x+ = R_i(x-, u)` at internal event `i`.
+    fn internal_reset<T: Real>(&self, _i: usize, x: &[T; N], _u: &[T; M]) -> [T; N] {
+        *x
     }
 }

@@ -2,7 +2,7 @@
 //! impact guard fires (located on the dense output), then apply the reset.
 
 use crate::dop853::{Counters, Dop853, StepFailure, Tolerances};
-use crate::model::{Direction, HybridModel, MAX_FALL_EVENTS};
+use crate::model::{Direction, HybridModel, MAX_FALL_EVENTS, MAX_INTERNAL_EVENTS};
 use crate::real::Dual;
 use crate::state::{OdeState, Tangent};
 use strider_numerics::brent;
@@ -105,6 +105,12 @@ pub(crate) enum Hit<S> {
         t: f64,
         s: S,
     },
+    /// Internal event `index` fired at `t` with state `s` (before its jump).
+    Internal {
+        index: usize,
+        t: f64,
+        s: S,
+    },
     TimeLimit {
         t: f64,
         s: S,
@@ -119,8 +125,11 @@ pub(crate) enum Hit<S> {
 /// Round-off band around zero in which an event function counts as "on" the surface.
 const EVENT_ZERO: f64 = 1e-13;
 
-/// Integrates from `s0` until the first event, sending dense samples to `observer` every
-/// `sample_dt` seconds (if given).
+/// Event functions watched at once: the guard, the fall events, the internal events.
+const MAX_EVENTS: usize = 1 + MAX_FALL_EVENTS + MAX_INTERNAL_EVENTS;
+
+/// Integrates from `s0` at time `t_start` until the first event, sending dense samples to
+/// `observer` every `sample_dt` seconds (if given).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn integrate_until_event<Mo, S, F, const N: usize, const M: usize>(
     model: &Mo,
@@ -128,6 +137,7 @@ pub(crate) fn integrate_until_event<Mo, S, F, const N: usize, const M: usize>(
     s0: S,
     u: &[f64; M],
     opts: &StrideOptions,
+    t_start: f64,
     mut observer: Observer<'_, S>,
     counters: &mut Counters,
 ) -> Hit<S>
@@ -137,36 +147,44 @@ where
     F: FnMut(&S) -> S,
 {
     let nf = model.fall_event_count().min(MAX_FALL_EVENTS);
+    let ni = model.internal_event_count().min(MAX_INTERNAL_EVENTS);
     let guard_dir = model.guard_direction();
-    let mut dirs = [Direction::Falling; MAX_FALL_EVENTS + 1];
+    let mut dirs = [Direction::Falling; MAX_EVENTS];
     dirs[0] = guard_dir;
     for (i, d) in dirs.iter_mut().enumerate().skip(1).take(nf) {
         *d = model.fall_event(i - 1).0;
     }
-    let ne = nf + 1;
-    // g[0] is the guard, g[1..] the fall events; each step's values come from one call.
-    let eval = |x: &[f64; N], fx: &[f64; N], out: &mut [f64; MAX_FALL_EVENTS + 1]| -> f64 {
+    for k in 0..ni {
+        dirs[1 + nf + k] = model.internal_direction(k);
+    }
+    let ne = 1 + nf + ni;
+    // g[0] is the guard, g[1..=nf] the fall events, then the internal events; each step's
+    // values come from one call (plus one per internal event).
+    let eval = |x: &[f64; N], fx: &[f64; N], out: &mut [f64; MAX_EVENTS]| -> f64 {
         let ev = model.event_values(x, fx, u);
         out[0] = ev.guard;
-        out[1..].copy_from_slice(&ev.falls);
+        out[1..=MAX_FALL_EVENTS].copy_from_slice(&ev.falls);
+        for k in 0..ni {
+            out[1 + nf + k] = model.internal_guard(k, x, u);
+        }
         ev.guard_rate
     };
 
-    let mut ig = Dop853::new(f, 0.0, s0, opts.tol, opts.h_max);
-    let mut g = [0.0; MAX_FALL_EVENTS + 1];
+    let mut ig = Dop853::new(f, t_start, s0, opts.tol, opts.h_max);
+    let mut g = [0.0; MAX_EVENTS];
     let mut g_rate_old = eval(s0.state(), ig.f().state(), &mut g);
     // armed[i]: the function has been strictly on its pre-crossing side.
-    let mut armed = [false; MAX_FALL_EVENTS + 1];
+    let mut armed = [false; MAX_EVENTS];
     for i in 0..ne {
         let pre = dirs[i].pre_sign();
         if g[i] * pre > EVENT_ZERO {
             armed[i] = true;
-        } else if i > 0 && g[i] * pre < -EVENT_ZERO {
+        } else if i > 0 && i <= nf && g[i] * pre < -EVENT_ZERO {
             // A fall event already past its surface: fall at once.
             counters.nfev += ig.counters.nfev;
             return Hit::Event {
                 index: i,
-                t: 0.0,
+                t: t_start,
                 s: s0,
             };
         }
@@ -174,8 +192,13 @@ where
 
     let mut next_sample = 0.0;
     if let Some((dt, obs)) = observer.as_mut() {
-        obs(0.0, &s0);
-        next_sample = *dt;
+        obs(t_start, &s0);
+        // The sample grid of the whole stride: multiples of dt.
+        next_sample = if t_start == 0.0 {
+            *dt
+        } else {
+            ((t_start / *dt).floor() + 1.0) * *dt
+        };
     }
     let result = loop {
         if let Err(failure) = ig.step(f) {
@@ -229,7 +252,15 @@ where
             if let Some((_, obs)) = observer.as_mut() {
                 obs(tr, &s);
             }
-            break Hit::Event { index: i, t: tr, s };
+            break if i > nf {
+                Hit::Internal {
+                    index: i - 1 - nf,
+                    t: tr,
+                    s,
+                }
+            } else {
+                Hit::Event { index: i, t: tr, s }
+            };
         }
         if t1 >= opts.t_max {
             let s = ig.dense(f, opts.t_max);
@@ -257,12 +288,15 @@ where
     F: FnMut(&S) -> S,
 {
     let s = ig.dense(f, t);
+    let nf = model.fall_event_count().min(MAX_FALL_EVENTS);
     if i == 0 {
         model.guard(s.state(), u)
-    } else {
+    } else if i <= nf {
         let mut out = [0.0; MAX_FALL_EVENTS];
         model.fall_events(s.state(), u, &mut out);
         out[i - 1]
+    } else {
+        model.internal_guard(i - 1 - nf, s.state(), u)
     }
 }
 
@@ -354,7 +388,7 @@ where
     S: HasState<N>,
 {
     match hit {
-        Hit::Event { index: 0, .. } => None,
+        Hit::Event { index: 0, .. } | Hit::Internal { .. } => None,
         Hit::Event { index, t, s } => Some(Fall {
             cause: FallCause::Model(model.fall_event(index - 1).1),
             t: *t,
@@ -373,7 +407,8 @@ where
     }
 }
 
-/// One stride `x+ = S(x0, u)`: the stance phase from `x0` until impact, then the reset.
+/// One stride `x+ = S(x0, u)`: the stance phase from `x0` until impact (through the
+/// model's internal events, if any), then the reset.
 pub fn stride<Mo, const N: usize, const M: usize>(
     model: &Mo,
     x0: &[f64; N],
@@ -387,7 +422,8 @@ where
 }
 
 /// [`stride`] that also sends the trajectory, sampled every `sample_dt` seconds on the dense
-/// output (plus the start and the impact instant), to `observer(t, x)`.
+/// output (plus the start, each internal event before and after its jump, and the impact
+/// instant), to `observer(t, x)`.
 pub fn stride_observed<Mo, const N: usize, const M: usize>(
     model: &Mo,
     x0: &[f64; N],
@@ -400,7 +436,21 @@ where
 {
     let mut counters = Counters::default();
     let mut f = |x: &[f64; N]| model.flow(x, u);
-    let hit = integrate_until_event(model, &mut f, *x0, u, opts, observer, &mut counters);
+    let mut observer = observer;
+    let (mut x, mut t0) = (*x0, 0.0);
+    // Through the internal events: each jumps the state and the integration restarts.
+    let hit = loop {
+        let obs = observer
+            .as_mut()
+            .map(|(dt, o)| (*dt, &mut **o as &mut dyn FnMut(f64, &[f64; N])));
+        match integrate_until_event(model, &mut f, x, u, opts, t0, obs, &mut counters) {
+            Hit::Internal { index, t, s } => {
+                x = model.internal_reset(index, &s, u);
+                t0 = t;
+            }
+            hit => break hit,
+        }
+    };
     if let Some(fall) = fall_from_hit(model, &hit) {
         return Err(fall);
     }

@@ -6,6 +6,12 @@
 //! gradients `g_x`, `g_u`, the impact time moves as
 //! `dt*/dx0 = -(g_x Phi) / (g_x f-)` and `dt*/du = -g_u / (g_x f-)`, so
 //! `A = R_x (Phi + f- dt*/dx0)` and `B = R_x f- dt*/du + R_u`.
+//!
+//! An internal event (a jump inside the stride, [`HybridModel::internal_event_count`]) at
+//! `t_i` with guard `h` and jump `R_i` updates the sensitivities the integration carries on:
+//! with `dt_i/dx0 = -(h_x Phi) / (h_x f-)`, `dt_i/du = -(h_x Psi + h_u) / (h_x f-)` and
+//! `f+ = f(R_i(x-))`, `Phi+ = R_i,x Phi + (R_i,x f- - f+) dt_i/dx0` and
+//! `Psi+ = R_i,x Psi + R_i,u + (R_i,x f- - f+) dt_i/du` (the saltation matrix).
 
 use nalgebra::{SMatrix, SVector};
 
@@ -30,7 +36,8 @@ pub struct Linearization<const N: usize, const M: usize> {
     pub dt_dx0: SVector<f64, N>,
     /// Gradient of the impact time with respect to `u`.
     pub dt_du: SVector<f64, M>,
-    /// Flow sensitivity `dx(t*)/dx0` at the (fixed) impact time, before the saltation term.
+    /// Flow sensitivity `dx(t*)/dx0` at the (fixed) impact time, before the impact's
+    /// saltation term (internal events' saltation included).
     pub phi: SMatrix<f64, N, N>,
 }
 
@@ -50,7 +57,8 @@ pub enum LinearizeError<const N: usize, F> {
 /// variational equations with the saltation correction. When the flow depends on the input
 /// ([`HybridModel::flow_uses_input`]) the input sensitivity `Psi = dx(t)/du`, with
 /// `Psi' = f_x Psi + f_u`, rides along too: `dt*/du = -(g_x Psi + g_u) / (g_x f-)` and
-/// `B = R_x (Psi + f- dt*/du) + R_u`.
+/// `B = R_x (Psi + f- dt*/du) + R_u`. A model with internal events always carries `Psi`
+/// (their jumps may depend on the input), with the saltation correction at each.
 pub fn linearize<Mo, const N: usize, const M: usize>(
     model: &Mo,
     x0: &[f64; N],
@@ -61,21 +69,33 @@ where
     Mo: HybridModel<N, M>,
 {
     let mut counters = Counters::default();
-    // The integration to the event, for either tangent state; `state` reads (t, x, phi, psi).
-    fn run_to_event<Mo, S, F, const N: usize, const M: usize>(
+    // The integration to the impact, for either tangent state, through the internal events
+    // (`jump` applies one to the tangent state).
+    fn run_to_event<Mo, S, F, J, const N: usize, const M: usize>(
         model: &Mo,
         f: &mut F,
         s0: S,
         u: &[f64; M],
         opts: &StrideOptions,
         counters: &mut Counters,
+        jump: J,
     ) -> Result<(f64, S), LinearizeError<N, Mo::Fall>>
     where
         Mo: HybridModel<N, M>,
         S: crate::stride::HasState<N>,
         F: FnMut(&S) -> S,
+        J: Fn(usize, &S) -> Result<S, LinearizeError<N, Mo::Fall>>,
     {
-        let hit = integrate_until_event(model, f, s0, u, opts, None, counters);
+        let (mut s, mut t0) = (s0, 0.0);
+        let hit = loop {
+            match integrate_until_event(model, f, s, u, opts, t0, None, counters) {
+                Hit::Internal { index, t, s: sm } => {
+                    s = jump(index, &sm)?;
+                    t0 = t;
+                }
+                hit => break hit,
+            }
+        };
         if let Some(fall) = fall_from_hit(model, &hit) {
             return Err(LinearizeError::Fell(fall));
         }
@@ -84,7 +104,9 @@ where
         };
         Ok((t, s))
     }
-    let (t, x_minus, phi_rows, psi_rows) = if model.flow_uses_input() {
+    let (t, x_minus, phi_rows, psi_rows) = if model.flow_uses_input()
+        || model.internal_event_count() > 0
+    {
         let mut f = |s: &InputTangent<N, M>| {
             let fx = model.flow(&seed(&s.x), &lift::<Dual<N>, M>(u));
             let fu = model.flow(&lift::<Dual<M>, N>(&s.x), &seed(u));
@@ -96,6 +118,7 @@ where
             }
             out
         };
+        let jump = |k: usize, s: &InputTangent<N, M>| internal_jump(model, k, s, u);
         let (t, s) = run_to_event(
             model,
             &mut f,
@@ -103,6 +126,7 @@ where
             u,
             opts,
             &mut counters,
+            jump,
         )?;
         (t, s.x, s.phi, s.psi)
     } else {
@@ -115,6 +139,7 @@ where
             }
             out
         };
+        let no_jump = |_: usize, _: &Tangent<N>| unreachable!("the model has no internal events");
         let (t, s) = run_to_event(
             model,
             &mut f,
@@ -122,6 +147,7 @@ where
             u,
             opts,
             &mut counters,
+            no_jump,
         )?;
         (t, s.x, s.phi, [[0.0; M]; N])
     };
@@ -166,6 +192,52 @@ where
         dt_dx0,
         dt_du,
         phi,
+    })
+}
+
+/// Internal event `k` applied to the state and its sensitivities (see the module docs).
+fn internal_jump<Mo, const N: usize, const M: usize>(
+    model: &Mo,
+    k: usize,
+    s: &InputTangent<N, M>,
+    u: &[f64; M],
+) -> Result<InputTangent<N, M>, LinearizeError<N, Mo::Fall>>
+where
+    Mo: HybridModel<N, M>,
+{
+    let xm = s.x;
+    let f_minus = SVector::<f64, N>::from(model.flow(&xm, u));
+    let hx = SVector::<f64, N>::from(
+        model
+            .internal_guard(k, &seed(&xm), &lift::<Dual<N>, M>(u))
+            .du,
+    );
+    let hu = SVector::<f64, M>::from(
+        model
+            .internal_guard(k, &lift::<Dual<M>, N>(&xm), &seed(u))
+            .du,
+    );
+    let rate = hx.dot(&f_minus);
+    if rate.abs() < 1e-12 {
+        return Err(LinearizeError::Grazing { rate });
+    }
+    let phi = SMatrix::<f64, N, N>::from_fn(|i, j| s.phi[i][j]);
+    let psi = SMatrix::<f64, N, M>::from_fn(|i, j| s.psi[i][j]);
+    let dt_dx0: SVector<f64, N> = -(phi.transpose() * hx) / rate;
+    let dt_du: SVector<f64, M> = -(psi.transpose() * hx + hu) / rate;
+    let rx_d = model.internal_reset(k, &seed(&xm), &lift::<Dual<N>, M>(u));
+    let ru_d = model.internal_reset(k, &lift::<Dual<M>, N>(&xm), &seed(u));
+    let rx = SMatrix::<f64, N, N>::from_fn(|i, j| rx_d[i].du[j]);
+    let ru = SMatrix::<f64, N, M>::from_fn(|i, j| ru_d[i].du[j]);
+    let x_plus: [f64; N] = std::array::from_fn(|i| rx_d[i].re);
+    let f_plus = SVector::<f64, N>::from(model.flow(&x_plus, u));
+    let kick = rx * f_minus - f_plus;
+    let phi_p = rx * phi + kick * dt_dx0.transpose();
+    let psi_p = rx * psi + ru + kick * dt_du.transpose();
+    Ok(InputTangent {
+        x: x_plus,
+        phi: std::array::from_fn(|i| std::array::from_fn(|j| phi_p[(i, j)])),
+        psi: std::array::from_fn(|i| std::array::from_fn(|j| psi_p[(i, j)])),
     })
 }
 

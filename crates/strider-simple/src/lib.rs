@@ -15,6 +15,7 @@ pub mod arc_feet;
 pub mod cycle;
 pub mod error;
 mod kin;
+pub mod knee;
 pub mod massive_feet;
 pub mod model;
 pub mod slow;
@@ -27,6 +28,7 @@ pub mod walker;
 pub use arc_feet::ArcFeet;
 pub use cycle::{family, find_cycle, find_cycle_from, CycleOptions, LimitCycle, SpeedSpec};
 pub use error::SimpleError;
+pub use knee::{KneeMode, KneeSwing, KneedWalker};
 pub use massive_feet::MassiveFeet;
 pub use model::{
     advance_disarmed, energy_gradient_of, invariant_gradient, midstance_of, ImpactEnergy, Walker,

@@ -43,7 +43,8 @@
 //! - Limit: `m_f -> 0` gives today's walker (same stance equations, same guard after the
 //!   reach, the same impact with `-b / (1 + a)`); the memory states then feed back nowhere.
 //!
-//! # The kneed walker (thesis §4.2.4, [`MassiveFeet::kneed`])
+//! # A prescribed knee profile ([`MassiveFeet::prescribed_knee`]; the passive knee of §4.2.4 is
+//! [`crate::knee`])
 //! The same walker with a knee at `thigh_fraction l` from the hip. The stance knee is locked
 //! straight (its lock carries no torque: the stance force runs along the straight leg). The
 //! swing knee flexes on the same kind of virtual constraint,
@@ -56,8 +57,9 @@
 //! first two derivatives in `phi_hip` come from second-order forward differentiation (jets).
 //! The knee moves the foot mass up and in during the swing and lifts the foot clear of the
 //! floor ([`MassiveFeet::midstance_foot_height`]). The knee is actuated along the profile (as the
-//! hip is), not the 8-DOF biped's passive knee with a lock: a passive swing knee needs a
-//! knee-strike event inside the step (a second hybrid phase). Limits: a stiff knee
+//! hip is), unlike the 8-DOF biped's passive knee with a lock ([`crate::knee`], whose knee
+//! strike is a second event inside the step); it stays as the actuated comparison (the
+//! passive knee's timing is set by the shank's pendulum, this one's by the profile). Limits: a stiff knee
 //! (`kappa_max -> 0`) is the massive-feet walker, and `m_f -> 0` today's walker.
 
 use strider_hybrid::{Direction, HybridModel, Real};
@@ -121,11 +123,11 @@ impl Default for MassiveFeet {
 /// The swing leg at one state: its hip-joint angles, the reach progress, and the foot's
 /// position relative to the hip with its first two derivatives in `phi_hip`.
 #[derive(Clone, Copy, Debug)]
-struct Swing<T> {
-    a: [T; 2],
+pub(crate) struct Swing<T> {
+    pub(crate) a: [T; 2],
     /// 0 before mid-stance, rising to 1 at arrival.
-    progress: T,
-    rel: [Jet2<T>; 3],
+    pub(crate) progress: T,
+    pub(crate) rel: [Jet2<T>; 3],
 }
 
 /// Everything the flow, the events and the energy share at one state.
@@ -143,10 +145,11 @@ struct Kin<T> {
 pub const DEFAULT_KNEE_FLEXION: f64 = 0.8;
 
 impl MassiveFeet {
-    /// The kneed walker (thesis §4.2.4): the massive-feet walker whose swing knee flexes on a
-    /// prescribed profile and locks at full extension when the swing leg arrives; the stance
-    /// knee is locked straight throughout.
-    pub fn kneed() -> Self {
+    /// The massive-feet walker with a prescribed swing-knee profile (an actuated knee): the
+    /// swing knee flexes on a profile and is straight again when the swing leg arrives; the
+    /// stance knee is locked straight throughout. The passive knee with a lock, the thesis'
+    /// 8-DOF biped's, is [`crate::knee::KneedWalker`].
+    pub fn prescribed_knee() -> Self {
         MassiveFeet {
             knee_flexion: DEFAULT_KNEE_FLEXION,
             ..Default::default()
@@ -174,8 +177,20 @@ impl MassiveFeet {
 
     /// The swing law `a(h)` (and the knee's `kappa(h)`), see the module docs.
     fn swing<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> Swing<T> {
+        self.swing_along(x, u, Jet2::var(x[0]), None)
+    }
+
+    /// The swing law along a jet `h` of the stance angle (the foot's derivatives along any
+    /// direction of motion), with the knee on the prescribed profile (`kappa = None`) or at a
+    /// knee angle of its own (a jet too: the passive knee of [`crate::knee`]).
+    pub(crate) fn swing_along<T: Real>(
+        &self,
+        x: &[T; 7],
+        u: &[T; 2],
+        h: Jet2<T>,
+        kappa: Option<Jet2<T>>,
+    ) -> Swing<T> {
         let (a01, a02, h0) = (x[4], x[5], x[6]);
-        let h = Jet2::var(x[0]);
         // From the lift-off angle to the mirror of the stance leg, complete halfway to
         // mid-stance.
         let d1 = if -h0.re() > 2e-3 {
@@ -195,9 +210,11 @@ impl MassiveFeet {
         let a1 = m.add(Jet2::of(u[0]).sub(m).mul(p2));
         let a2 = Jet2::of(a02).add(Jet2::of(u[1] - a02).mul(p2));
         // The knee flexes with the lift-off and is back at full extension (locked) on arrival.
-        let kappa = Jet2::cst(self.knee_flexion)
-            .mul(p1)
-            .mul(Jet2::cst(1.0).sub(p2));
+        let kappa = kappa.unwrap_or_else(|| {
+            Jet2::cst(self.knee_flexion)
+                .mul(p1)
+                .mul(Jet2::cst(1.0).sub(p2))
+        });
         let (s1, c1) = a1.sin_cos();
         let (s2, c2) = a2.sin_cos();
         let (sk, ck) = kappa.sin_cos();
@@ -289,6 +306,17 @@ impl MassiveFeet {
         x: &[T; 7],
         u: &[T; 2],
     ) -> (crate::walker::ImpactDetail<T>, [T; 3]) {
+        self.impact_with(x, u, T::cst(0.0))
+    }
+
+    /// [`Self::impact_full`] whose balanced (or scaled) push-off also adds `extra` J (the
+    /// energy a knee strike took during the step).
+    pub(crate) fn impact_with<T: Real>(
+        &self,
+        x: &[T; 7],
+        u: &[T; 2],
+        extra: T,
+    ) -> (crate::walker::ImpactDetail<T>, [T; 3]) {
         let l = self.leg_length;
         let mu = self.mass_ratio();
         let k = self.kin(x, u);
@@ -309,7 +337,7 @@ impl MassiveFeet {
                 let alpha = -(a * a) + 1.0;
                 let beta = dot(&v, &e_old) - a * b;
                 let gamma = vv - b * b;
-                let c2 = (vv + dot(&vf, &vf) * mu) * (1.0 + mu);
+                let c2 = (vv + dot(&vf, &vf) * mu + extra * (2.0 / self.mass)) * (1.0 + mu);
                 let disc = beta * beta + alpha * (c2 - gamma);
                 let k = match self.push_off {
                     PushOff::Scaled(k) => k,
@@ -403,11 +431,7 @@ impl HybridModel<7, 2> for MassiveFeet {
 
 impl Walker<7, 2> for MassiveFeet {
     fn model_name(&self) -> &'static str {
-        if self.knee_flexion > 0.0 {
-            "kneed"
-        } else {
-            "massive-feet"
-        }
+        "massive-feet"
     }
     fn state_names(&self) -> [&'static str; 7] {
         [

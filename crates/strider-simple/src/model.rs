@@ -206,6 +206,18 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for MidS
     fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
         self.0.fall_event(i)
     }
+    fn internal_event_count(&self) -> usize {
+        self.0.internal_event_count()
+    }
+    fn internal_guard<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> T {
+        self.0.internal_guard(i, x, u)
+    }
+    fn internal_direction(&self, i: usize) -> strider_hybrid::Direction {
+        self.0.internal_direction(i)
+    }
+    fn internal_reset<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> [T; N] {
+        self.0.internal_reset(i, x, u)
+    }
 }
 
 /// The state at mid-stance (`phi_hip = 0`) of the step starting at `x0`, and its time. The
@@ -245,6 +257,18 @@ impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for Disa
     }
     fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
         self.0.fall_event(i)
+    }
+    fn internal_event_count(&self) -> usize {
+        self.0.internal_event_count()
+    }
+    fn internal_guard<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> T {
+        self.0.internal_guard(i, x, u)
+    }
+    fn internal_direction(&self, i: usize) -> strider_hybrid::Direction {
+        self.0.internal_direction(i)
+    }
+    fn internal_reset<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> [T; N] {
+        self.0.internal_reset(i, x, u)
     }
 }
 

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::arc_feet::ArcFeet;
 use crate::cycle::{find_cycle, CycleOptions, LimitCycle, SpeedSpec};
 use crate::error::SimpleError;
+use crate::knee::KneedWalker;
 use crate::massive_feet::{MassiveFeet, DEFAULT_FOOT_MASS_RATIO};
 use crate::model::Walker;
 use crate::torso::Torso;
@@ -23,7 +24,8 @@ pub enum ModelKind {
     MassiveFeet,
     /// Rolling torus feet, radii `r_x` (sagittal) and `r_y` (lateral) (4.2.2).
     ArcFeet,
-    /// Massive feet with a swing knee that flexes and locks at full extension (4.2.4).
+    /// Massive feet with a passive swing knee that locks at full extension on knee strike
+    /// (4.2.4).
     Kneed,
     /// A torso on the hip kept upright by a hip torque (4.2.5).
     Torso,
@@ -59,10 +61,12 @@ pub enum ModelParam {
     FootMass,
     /// Fraction of `|u1|` past mid-stance at which the swing leg arrives.
     Reach,
-    /// Peak swing-knee flexion (rad).
+    /// Peak swing-knee flexion (rad) of a prescribed knee profile.
     KneeFlexion,
     /// Thigh length over leg length.
     ThighFraction,
+    /// Rotational stiffness of the passive knee (N m/rad).
+    KneeStiffness,
     /// Sagittal sole radius `r_x` (m).
     RadiusX,
     /// Lateral sole radius `r_y` (m).
@@ -81,11 +85,12 @@ pub enum ModelParam {
 
 impl ModelParam {
     /// Every parameter.
-    pub const ALL: [ModelParam; 11] = [
+    pub const ALL: [ModelParam; 12] = [
         ModelParam::FootMass,
         ModelParam::Reach,
         ModelParam::KneeFlexion,
         ModelParam::ThighFraction,
+        ModelParam::KneeStiffness,
         ModelParam::RadiusX,
         ModelParam::RadiusY,
         ModelParam::TorsoMass,
@@ -102,6 +107,7 @@ impl ModelParam {
             ModelParam::Reach => "reach",
             ModelParam::KneeFlexion => "knee-flexion",
             ModelParam::ThighFraction => "thigh-fraction",
+            ModelParam::KneeStiffness => "knee-stiffness",
             ModelParam::RadiusX => "radius-x",
             ModelParam::RadiusY => "radius-y",
             ModelParam::TorsoMass => "torso-mass",
@@ -117,7 +123,9 @@ impl ModelParam {
         use ModelKind as K;
         match self {
             ModelParam::FootMass | ModelParam::Reach => &[K::MassiveFeet, K::Kneed],
-            ModelParam::KneeFlexion | ModelParam::ThighFraction => &[K::Kneed],
+            ModelParam::KneeFlexion => &[K::MassiveFeet],
+            ModelParam::ThighFraction => &[K::MassiveFeet, K::Kneed],
+            ModelParam::KneeStiffness => &[K::Kneed],
             ModelParam::RadiusX | ModelParam::RadiusY => &[K::ArcFeet],
             _ => &[K::Torso],
         }
@@ -135,10 +143,13 @@ pub struct ModelSpec {
     /// Fraction of `|u1|` past mid-stance at which the swing leg arrives [0.8]
     /// (massive-feet, kneed).
     pub reach: Option<f64>,
-    /// Peak swing-knee flexion (rad) [0.8] (kneed).
+    /// Peak swing-knee flexion (rad) of a prescribed knee profile [0: a straight swing leg]
+    /// (massive-feet).
     pub knee_flexion: Option<f64>,
-    /// Thigh length over leg length [0.5] (kneed).
+    /// Thigh length over leg length [0.5] (massive-feet with a knee profile, kneed).
     pub thigh_fraction: Option<f64>,
+    /// Rotational stiffness of the passive knee (N m/rad) [0: free] (kneed).
+    pub knee_stiffness: Option<f64>,
     /// Sagittal sole radius `r_x` (m) [0.45] (arc-feet).
     pub radius_x: Option<f64>,
     /// Lateral sole radius `r_y` (m) [0.1125] (arc-feet).
@@ -161,8 +172,10 @@ pub struct ModelSpec {
 pub enum AnyWalker {
     /// The point walker.
     Point(SimpleWalker),
-    /// Feet with mass (the kneed walker too).
+    /// Feet with mass (with a prescribed knee profile too).
     Massive(MassiveFeet),
+    /// The passive kneed walker.
+    Kneed(KneedWalker),
     /// Rolling feet.
     Arc(ArcFeet),
     /// The torso.
@@ -177,6 +190,7 @@ macro_rules! with_walker {
         match $m {
             $crate::AnyWalker::Point($w) => $body,
             $crate::AnyWalker::Massive($w) => $body,
+            $crate::AnyWalker::Kneed($w) => $body,
             $crate::AnyWalker::Arc($w) => $body,
             $crate::AnyWalker::Torso($w) => $body,
         }
@@ -198,6 +212,7 @@ impl ModelSpec {
             ModelParam::Reach => &mut self.reach,
             ModelParam::KneeFlexion => &mut self.knee_flexion,
             ModelParam::ThighFraction => &mut self.thigh_fraction,
+            ModelParam::KneeStiffness => &mut self.knee_stiffness,
             ModelParam::RadiusX => &mut self.radius_x,
             ModelParam::RadiusY => &mut self.radius_y,
             ModelParam::TorsoMass => &mut self.torso_mass,
@@ -253,7 +268,13 @@ impl ModelSpec {
         let m = match self.model {
             ModelKind::Point => AnyWalker::Point(*b),
             ModelKind::MassiveFeet => AnyWalker::Massive(massive(MassiveFeet::default())),
-            ModelKind::Kneed => AnyWalker::Massive(massive(MassiveFeet::kneed())),
+            ModelKind::Kneed => {
+                let d = KneedWalker::default();
+                AnyWalker::Kneed(KneedWalker {
+                    legs: massive(d.legs),
+                    knee_stiffness: self.knee_stiffness.unwrap_or(d.knee_stiffness),
+                })
+            }
             ModelKind::ArcFeet => {
                 let d = ArcFeet::thesis_biped();
                 AnyWalker::Arc(ArcFeet {

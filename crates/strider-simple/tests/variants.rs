@@ -29,6 +29,7 @@ fn check_cycle<W: Walker<N, M>, const N: usize, const M: usize>(w: &W) -> LimitC
     let (a, b) =
         finite_difference_jacobians(w, &c.x_star, &c.u_star, &tight(), 3e-6, 3e-6).unwrap();
     let (da, db) = ((a - lin.a).abs().max(), (b - lin.b).abs().max());
+    eprintln!("{name}: |A - A_fd| {da:.1e}, |B - B_fd| {db:.1e}");
     assert!(
         da < 1e-7 && db < 1e-7,
         "{name}: |A - A_fd| {da:e}, |B - B_fd| {db:e}"
@@ -64,8 +65,8 @@ fn massive_feet_cycle_and_exact_jacobians() {
 }
 
 #[test]
-fn kneed_cycle_and_exact_jacobians() {
-    let w = MassiveFeet::kneed();
+fn prescribed_knee_cycle_and_exact_jacobians() {
+    let w = MassiveFeet::prescribed_knee();
     let c = check_cycle(&w);
     // The knee lifts the foot clear of the floor at mid-stance; a stiff swing leg would
     // pass below it (the scuffing its guard ignores).
@@ -256,7 +257,7 @@ fn energy_is_conserved_through_the_step_and_the_impact() {
         );
     }
     along(&MassiveFeet::default());
-    along(&MassiveFeet::kneed());
+    along(&MassiveFeet::prescribed_knee());
     along(&ArcFeet::thesis_biped());
     // The torso's PD does work in a step; the push-off gives back exactly what E0 asks.
     let w = Torso::default();
@@ -299,4 +300,123 @@ fn bad_variant_parameters_are_named_errors() {
     .validated()
     .unwrap_err();
     assert!(e.to_string().contains("upright frequency"), "{e}");
+}
+
+/// The passive knee: the cycle to 1e-11 through two events a step (knee strike, heel
+/// strike), its exact Jacobians (saltation at both) against central differences to 1e-7; the
+/// knee flexes, strikes its lock before the heel strike, and the strike takes energy.
+#[test]
+fn passive_knee_cycle_and_exact_jacobians() {
+    let w = KneedWalker::default();
+    let c = check_cycle(&w);
+    let k = w.knee_swing(&c.x_star, &c.u_star).unwrap();
+    eprintln!(
+        "kneed cycle: lambda {:?}, speed {:.4}, step time {:.4}, residual {:e}, {k:?}",
+        c.lambda, c.speed, c.step_time, c.residual
+    );
+    assert!(
+        k.peak_flexion > 0.05 && k.lock_fraction > 0.3 && k.lock_fraction < 1.0 && k.loss > 0.0,
+        "{k:?}"
+    );
+    // At the impact the knee is locked and remembers what its strike took.
+    let imp = w.step(&c.x_star, &c.u_star, &tight()).unwrap();
+    assert_eq!(imp.x_minus[knee::MODE], 1.0);
+    assert!((imp.x_minus[knee::KNEE_LOSS] - k.loss).abs() < 1e-9);
+}
+
+/// Energy is conserved while the knee swings free and while it is locked; the knee strike is
+/// inelastic (the loss is the Schur complement of the mass matrix times kappa_dot^2 / 2, > 0)
+/// and keeps the stance angles' generalized momenta; the push-off returns it, so the energy
+/// plus the stored loss is invariant through the whole stride.
+#[test]
+fn knee_strike_takes_energy_the_push_off_returns() {
+    let w = KneedWalker::default();
+    let c = cycle(&w, U);
+    let mut x0 = c.x_star;
+    x0[3] += 0.02;
+    let e0 = w.energy(&x0, &U);
+    let (mut drift, mut before_lock, mut after_lock) = (0.0_f64, f64::NAN, f64::NAN);
+    let mut last = x0;
+    let mut obs = |_t: f64, s: &[f64; 11]| {
+        drift = drift.max((w.family_invariant(s, &U) - e0).abs());
+        if s[knee::MODE] == 1.0 && last[knee::MODE] == 0.0 {
+            before_lock = w.energy(&last, &U);
+            after_lock = w.energy(s, &U);
+        }
+        last = *s;
+    };
+    let imp = w.step_observed(&x0, &U, &tight(), 0.005, &mut obs).unwrap();
+    assert!(drift < 1e-10, "invariant drift {drift:e}");
+    let loss = imp.x_minus[knee::KNEE_LOSS];
+    assert!(loss > 1e-5, "knee loss {loss:e}");
+    assert!(
+        ((before_lock - after_lock) - loss).abs() < 1e-10,
+        "{before_lock} -> {after_lock}, stored {loss}"
+    );
+    assert!((w.energy(&imp.x_plus, &U) - e0).abs() < 1e-10);
+}
+
+/// A knee locked from lift-off is the massive-feet walker (the same stride to round-off); a
+/// stiffer knee spring tends to it (the knee strikes sooner, with less flexion), and a
+/// massless shank is today's walker to 1e-8.
+#[test]
+fn locked_and_stiff_knee_tend_to_the_massive_feet_walker() {
+    let legs = MassiveFeet::default();
+    let w = KneedWalker {
+        legs,
+        knee_stiffness: 0.0,
+    };
+    let c = cycle(&legs, U);
+    let mut x = w.lift(&[0.0; 4], &[0.0; 4], &U);
+    x[..7].copy_from_slice(&c.x_star);
+    x[knee::MODE] = 1.0;
+    let a = legs.step(&c.x_star, &U, &tight()).unwrap();
+    let b = w.step(&x, &U, &tight()).unwrap();
+    let gap = (0..7)
+        .map(|i| (a.x_plus[i] - b.x_plus[i]).abs())
+        .fold((a.t - b.t).abs(), f64::max);
+    // The same equations on a longer state: the integrator's step choice differs slightly.
+    assert!(gap < 1e-10, "locked knee: gap {gap:e}");
+    // The spring: the gap to the massive-feet stride shrinks with the stiffness.
+    let (xm4, xp4): ([f64; 4], [f64; 4]) = (
+        c.x_minus[..4].try_into().unwrap(),
+        c.x_star[..4].try_into().unwrap(),
+    );
+    x[knee::MODE] = w.lift(&xm4, &xp4, &U)[knee::MODE];
+    let gap_at = |k: f64| {
+        let w = KneedWalker {
+            legs,
+            knee_stiffness: k,
+        };
+        let s = w.step(&x, &U, &tight()).unwrap();
+        (0..4)
+            .map(|i| (a.x_plus[i] - s.x_plus[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let gaps: Vec<f64> = [10.0, 100.0, 1000.0, 10000.0]
+        .iter()
+        .map(|&k| gap_at(k))
+        .collect();
+    eprintln!("stiff knee: gaps to the massive-feet stride {gaps:?}");
+    assert!(
+        gaps.windows(2).all(|g| g[1] < 0.1 * g[0]) && gaps[3] < 1e-5,
+        "{gaps:?}"
+    );
+    // A massless shank is held straight: today's walker. (The limit m_f -> 0 is not: the
+    // shank's pendulum keeps its timing whatever its mass, and from today's cycle, a shorter
+    // step, the foot lands before the knee has locked, an early landing.)
+    let (xm, xs) = around();
+    let w = KneedWalker {
+        legs: MassiveFeet {
+            foot_mass: 0.0,
+            ..legs
+        },
+        knee_stiffness: 0.0,
+    };
+    let (g, jg) = limit_gap(&w, &xm, &xs);
+    eprintln!("massless shank: gap {g:e}, Jacobian gap {jg:e}");
+    assert!(
+        g < 1e-8 && jg < 1e-8,
+        "m_f -> 0: gap {g:e}, Jacobian gap {jg:e}"
+    );
 }

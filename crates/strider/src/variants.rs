@@ -29,7 +29,8 @@ pub enum ModelArg {
     MassiveFeet,
     /// Rolling torus feet, radii r_x (sagittal) and r_y (lateral) (4.2.2).
     ArcFeet,
-    /// Massive feet with a swing knee that flexes and locks at full extension (4.2.4).
+    /// Massive feet with a passive swing knee that locks at full extension on knee strike
+    /// (4.2.4).
     Kneed,
     /// A torso on the hip kept upright by a hip PD (4.2.5).
     Torso,
@@ -61,12 +62,16 @@ pub struct ModelArgs {
     /// kneed).
     #[arg(long, allow_hyphen_values = true)]
     pub reach: Option<f64>,
-    /// Peak swing-knee flexion (rad) [0.8] (kneed).
+    /// Peak swing-knee flexion (rad) of a prescribed knee profile [0: a straight swing leg]
+    /// (massive-feet).
     #[arg(long, allow_hyphen_values = true)]
     pub knee_flexion: Option<f64>,
-    /// Thigh length over leg length [0.5] (kneed).
+    /// Thigh length over leg length [0.5] (massive-feet with a knee profile, kneed).
     #[arg(long, allow_hyphen_values = true)]
     pub thigh_fraction: Option<f64>,
+    /// Rotational stiffness of the passive knee (N m/rad) [0: free] (kneed).
+    #[arg(long, allow_hyphen_values = true)]
+    pub knee_stiffness: Option<f64>,
     /// Sagittal sole radius r_x (m) [0.45] (arc-feet).
     #[arg(long, allow_hyphen_values = true)]
     pub radius_x: Option<f64>,
@@ -99,6 +104,7 @@ impl ModelArgs {
             reach: self.reach,
             knee_flexion: self.knee_flexion,
             thigh_fraction: self.thigh_fraction,
+            knee_stiffness: self.knee_stiffness,
             radius_x: self.radius_x,
             radius_y: self.radius_y,
             torso_mass: self.torso_mass,
@@ -204,6 +210,8 @@ pub enum ParamArg {
     KneeFlexion,
     /// Thigh length over leg length.
     ThighFraction,
+    /// Rotational stiffness of the passive knee (N m/rad).
+    KneeStiffness,
     /// Sagittal sole radius r_x (m).
     RadiusX,
     /// Lateral sole radius r_y (m).
@@ -228,6 +236,7 @@ impl ParamArg {
             ParamArg::Reach => P::Reach,
             ParamArg::KneeFlexion => P::KneeFlexion,
             ParamArg::ThighFraction => P::ThighFraction,
+            ParamArg::KneeStiffness => P::KneeStiffness,
             ParamArg::RadiusX => P::RadiusX,
             ParamArg::RadiusY => P::RadiusY,
             ParamArg::TorsoMass => P::TorsoMass,

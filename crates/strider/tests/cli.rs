@@ -254,7 +254,7 @@ fn saved_config_replays_bit_for_bit() {
 fn variant_cycles_share_the_json_keys() {
     for (model, n) in [
         ("massive-feet", 7),
-        ("kneed", 7),
+        ("kneed", 11),
         ("arc-feet", 6),
         ("torso", 9),
         ("point", 4),
