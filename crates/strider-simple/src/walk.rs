@@ -58,6 +58,19 @@ impl World {
         std::array::from_fn(|i| self.stance_foot[i] + p[i])
     }
 
+    /// The swing foot's position in the world frame for stance state `x` and input `u`: where
+    /// the walker's swing law has it ([`Walker::next_foot`]; the point walker's massless swing
+    /// leg holds `u` for the whole step).
+    pub fn swing_foot<W: Walker<N, M>, const N: usize, const M: usize>(
+        &self,
+        w: &W,
+        x: &[f64; N],
+        u: &[f64; M],
+    ) -> [f64; 3] {
+        let d = self.to_world(w.next_foot(x, u));
+        std::array::from_fn(|i| self.stance_foot[i] + d[i])
+    }
+
     /// Moves the stance to the swing foot at impact (`x_minus` just before, input `u`).
     pub fn advance<W: Walker<N, M>, const N: usize, const M: usize>(
         &mut self,

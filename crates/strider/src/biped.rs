@@ -7,8 +7,9 @@ use clap::{Args, Subcommand, ValueEnum};
 use strider_biped::export::Format;
 use strider_biped::scenarios::{run_scenario, Scenario, Summary};
 use strider_biped::{Biped, SimulationOptions, BODY_NAMES, JOINT_NAMES};
+use strider_view::BipedRecorder;
 
-use crate::args::ConfigArg;
+use crate::args::{ConfigArg, IntegrationArgs};
 use crate::files::maybe_trajectory;
 use crate::output::{print_json, usage, write_json, write_text};
 
@@ -18,7 +19,7 @@ pub enum BipedCommand {
     Model(ModelArgs),
     /// Forward dynamics at one state with the floor and every submodel off.
     Aba(AbaArgs),
-    /// Simulate a ready-made scenario on the compliant floor.
+    /// Simulate a ready-made scenario (on the compliant, rigid or hybrid floor).
     Simulate(SimulateArgs),
     /// Walk under the thesis' state-machine controller (2D with the aligner, or 3D).
     Walk(crate::walk::WalkArgs),
@@ -69,16 +70,19 @@ pub enum ScenarioArg {
     Drop,
     Stand,
     PassiveFall,
+    Slide,
 }
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// Which scenario.
     #[arg(long, value_enum)]
     scenario: ScenarioArg,
-    /// Simulated time (s); default: 1.5 (drop), 10 (stand), 3 (passive-fall).
+    /// Simulated time (s); default: 1.5 (drop), 10 (stand), 3 (passive-fall), 2 (slide).
     #[arg(long)]
     duration: Option<f64>,
     /// Folder for trajectory.csv, summary.json and config.toml.
@@ -222,6 +226,7 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         ScenarioArg::Drop => Scenario::Drop,
         ScenarioArg::Stand => Scenario::Stand,
         ScenarioArg::PassiveFall => Scenario::PassiveFall,
+        ScenarioArg::Slide => Scenario::Slide,
     };
     if !(a.sample_dt.is_finite() && a.sample_dt > 0.0) {
         return Err(usage(format!(
@@ -230,14 +235,17 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         )));
     }
     let duration = a.duration.unwrap_or(scenario.default_duration());
-    let settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    let mut settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    a.integration.apply(&mut settings);
     let config_text = biped.config.to_toml();
+    let mut view = a.out.as_ref().map(|_| BipedRecorder::new(&biped));
     let summary: Summary = maybe_trajectory(
         a.out.as_deref(),
-        |_| {},
+        |s| view.iter_mut().for_each(|v| v.sample(s)),
         |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
     )?;
-    if let Some(dir) = &a.out {
+    if let (Some(dir), Some(view)) = (&a.out, view) {
+        strider_view::write_biped_scenario(dir, view, &summary)?;
         write_json(&dir.join("summary.json"), &summary)?;
         write_text(&dir.join("config.toml"), &config_text)?;
     }
@@ -278,9 +286,19 @@ fn print_simulation(summary: &Summary, out: Option<&Path>) {
         summary.jacobians,
         summary.segments
     );
+    if summary.floor.is_constrained() {
+        println!(
+            "  {} floor: {} constraint solves, {} impacts, drift up to {:.1e} m, slip {:.4} mm",
+            summary.floor.name(),
+            summary.constraint_solves,
+            summary.impacts,
+            summary.max_drift,
+            1e3 * summary.slip_distance
+        );
+    }
     if let Some(dir) = out {
         println!(
-            "  wrote {}/{{trajectory.csv, summary.json, config.toml}}",
+            "  wrote {}/{{viewer.html, trajectory.csv, summary.json, config.toml}}",
             dir.display()
         );
     }
