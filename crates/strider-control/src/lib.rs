@@ -1,6 +1,8 @@
 //! # strider-control
 //!
-//! Controllers and their analyses for the very simple 3D walker ([`strider_simple`]).
+//! Controllers and their analyses for the very simple 3D walker ([`strider_simple`]), generic
+//! over its variants ([`strider_simple::Walker`]: the state and input dimensions, the cycle,
+//! `A`/`B`, the mid-stance section); the point walker is one implementation.
 //!
 //! Conventions are those of [`strider_simple::walker`] (stated once there): state
 //! `x = (phi_hip, phi_hip_dot, phi_splay, phi_splay_dot)` of the stance leg just after impact,
@@ -19,7 +21,11 @@
 //! - [`sweep`]: parallel, deterministic, resumable analyses (stability region, push
 //!   survival vs phase, range of cycles, noise robustness);
 //! - [`study`]: the controller catalogue and the studies as one call each (a controlled
-//!   walk, a region map, the spectral radius along the family, the comparison report).
+//!   walk, a region map, the spectral radius along the family, the comparison report of
+//!   every controller on any variant);
+//! - [`turn`]: a controlled turn by a commanded angle on the walker with a yaw input, and
+//!   the circle gaits;
+//! - [`stand`]: the slowest gait and a controlled slow-down to standing still over one foot.
 //!
 //! The library never prints: progress goes through callbacks.
 #![warn(missing_docs)]
@@ -27,8 +33,10 @@
 pub mod controller;
 pub mod design;
 pub mod sim;
+pub mod stand;
 pub mod study;
 pub mod sweep;
+pub mod turn;
 
 pub use controller::{
     AnyController, Controller, Measurement, OpenLoop, StateFeedback, Symmetry, SymmetryMode,
@@ -36,8 +44,9 @@ pub use controller::{
 };
 pub use design::{design_lqr, design_poles, Design, Uncontrollable};
 pub use sim::{
-    closed_loop_jacobian, closed_loop_step, simulate, spectral_radius_off_family, Disturbances,
-    FellInfo, Push, RunOutcome, SimOptions, StepInfo,
+    closed_loop_jacobian, closed_loop_step, simulate, simulate_commanded,
+    spectral_radius_off_family, Disturbances, FellInfo, Push, RunOutcome, SimOptions, StepInfo,
+    YawCommand,
 };
 
 /// Errors of the control layer: bad input (named, with the accepted range) or a design that

@@ -3,17 +3,21 @@
 //! ([`ControllerSpec`]), a controlled walk ([`controlled_walk`]) and its [`Trace`], the
 //! closed-loop spectral radius along the family ([`eigen_vs_speed`]), a stability-region
 //! map ([`region_map`]) and the comparison of every controller on the same cases
-//! ([`compare`]), each returning a data structure the CLI renders.
+//! ([`compare`], thesis §3.6 and §4.2 on every variant), each returning a data structure
+//! the CLI renders. Everything but the controlled walk and the demo is generic over the
+//! variant ([`Walker`]); the point walker is one of them.
 
 use std::path::Path;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use strider_simple::{
-    family, find_cycle, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec, StepRecord,
+    family, find_cycle, invariant_gradient, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec,
+    StepRecord, Walker,
 };
 
 use crate::controller::{AnyController, Controller, OpenLoop, StateFeedback, Symmetry};
-use crate::design::{design_lqr, design_poles, Design};
+use crate::design::{controllable_dim, default_poles, design_lqr, design_poles, Design};
 use crate::sim::{
     closed_loop_jacobian, simulate, spectral_radius_off_family, Disturbances, FellInfo,
     HipObserver, RunOutcome, SimOptions, StepInfo,
@@ -48,9 +52,6 @@ impl ControllerKind {
     ];
 }
 
-/// Default poles of the pole-placement design (the controllable part, real).
-pub const DEFAULT_POLES: [f64; 3] = [0.1, 0.0, -0.1];
-
 /// Default LQR weights `(Q, R)` (scalar times identity).
 pub const DEFAULT_LQR_WEIGHTS: (f64, f64) = (1.0, 1.0);
 
@@ -60,7 +61,8 @@ pub const DEFAULT_LQR_WEIGHTS: (f64, f64) = (1.0, 1.0);
 pub struct ControllerSpec {
     /// Which controller.
     pub kind: ControllerKind,
-    /// Poles `(re, im)` of the pole placement (default [`DEFAULT_POLES`]).
+    /// Poles `(re, im)` of the pole placement (default [`default_poles`] of the controllable
+    /// dimension: 0.1, 0, -0.1 for the point walker).
     pub poles: Option<Vec<(f64, f64)>>,
     /// LQR weights `(Q, R)` (default [`DEFAULT_LQR_WEIGHTS`]).
     pub lqr: Option<(f64, f64)>,
@@ -73,6 +75,9 @@ pub struct ControllerSpec {
     pub model_gravity: Option<f64>,
     /// The controller's model leg length (m; default the plant's).
     pub model_leg_length: Option<f64>,
+    /// Aim the symmetry controllers at the design cycle's mid-stance `phi_splay_dot` instead
+    /// of 0 (for variants whose cycles are not symmetric at mid-stance).
+    pub symmetry_at_reference: bool,
 }
 
 impl Default for ControllerSpec {
@@ -85,9 +90,14 @@ impl Default for ControllerSpec {
             gain: DEFAULT_LINEAR_GAIN,
             model_gravity: None,
             model_leg_length: None,
+            symmetry_at_reference: false,
         }
     }
 }
+
+/// A controller of variant `W` and its design (for a pole or LQR controller).
+pub type BuiltController<W, const N: usize, const M: usize> =
+    (AnyController<W, N, M>, Option<Design<N>>);
 
 impl ControllerSpec {
     /// The controller `kind` with its default settings.
@@ -99,19 +109,27 @@ impl ControllerSpec {
     }
 
     /// The pole or LQR design (by [`ControllerSpec::lqr`] for [`ControllerKind::Lqr`],
-    /// poles otherwise) about cycle `c` of the model walker `w`.
-    pub fn design(&self, w: &SimpleWalker, c: &LimitCycle) -> Result<Design, ControlError> {
+    /// poles otherwise) about cycle `c` of the model walker `w`; the family's invariant
+    /// (if the model has one) names the mode no placement moves.
+    pub fn design<W: Walker<N, M>, const N: usize, const M: usize>(
+        &self,
+        w: &W,
+        c: &LimitCycle<N, M>,
+    ) -> Result<Design<N>, ControlError> {
+        let grad = w
+            .has_family()
+            .then(|| invariant_gradient(w, &c.x_star, &c.u_star));
         match self.kind {
             ControllerKind::Lqr => {
                 let (q, r) = self.lqr.unwrap_or(DEFAULT_LQR_WEIGHTS);
-                design_lqr(c, q, r, Some(w))
+                design_lqr(c, q, r, grad)
             }
             _ => {
                 let poles: Vec<(f64, f64)> = self
                     .poles
                     .clone()
-                    .unwrap_or_else(|| DEFAULT_POLES.iter().map(|&v| (v, 0.0)).collect());
-                design_poles(c, &poles, Some(w))
+                    .unwrap_or_else(|| default_poles(controllable_dim(c)));
+                design_poles(c, &poles, grad)
             }
         }
     }
@@ -119,17 +137,17 @@ impl ControllerSpec {
     /// The controller for a walk starting on cycle `start` of `plant`: designs are made on
     /// the controller's model (the mismatch settings) at the design hip rate (or the
     /// walk's).
-    pub fn build(
+    pub fn build<W: Walker<N, M>, const N: usize, const M: usize>(
         &self,
-        plant: &SimpleWalker,
-        start: &LimitCycle,
-    ) -> Result<(AnyController, Option<Design>), ControlError> {
-        let mut model = *plant;
+        plant: &W,
+        start: &LimitCycle<N, M>,
+    ) -> Result<BuiltController<W, N, M>, ControlError> {
+        let mut model = plant.clone();
         if let Some(g) = self.model_gravity {
-            model.gravity = g;
+            model = model.with_gravity(g);
         }
         if let Some(l) = self.model_leg_length {
-            model.leg_length = l;
+            model = model.with_leg_length(l);
         }
         let model = model.validated()?;
         if !(self.gain.is_finite() && self.gain > 0.0) {
@@ -139,54 +157,65 @@ impl ControllerSpec {
                 "a finite dimensionless gain > 0",
             ));
         }
-        let u = start.u_star;
+        // The cycle the designs (and a symmetry target) refer to, on the controller's model.
+        let design_cycle = || -> Result<LimitCycle<N, M>, ControlError> {
+            if self.design_hip_rate.is_none() && model == *plant {
+                return Ok(*start);
+            }
+            let hd = self.design_hip_rate.unwrap_or(start.x_star[1]);
+            let opts = CycleOptions::default();
+            Ok(find_cycle(
+                &model,
+                start.u_star,
+                SpeedSpec::HipRate(hd),
+                &opts,
+            )?)
+        };
+        let target = if self.symmetry_at_reference {
+            design_cycle()?.midstance_splay_rate
+        } else {
+            0.0
+        };
+        let u = [start.u_star[0], start.u_star[1]];
         Ok(match self.kind {
             ControllerKind::Open => (AnyController::Open(OpenLoop { u }), None),
             ControllerKind::Pole | ControllerKind::Lqr => {
-                let needs_new = self.design_hip_rate.is_some() || model != *plant;
-                let dc = if needs_new {
-                    let hd = self.design_hip_rate.unwrap_or(start.x_star[1]);
-                    find_cycle(&model, u, SpeedSpec::HipRate(hd), &CycleOptions::default())?
-                } else {
-                    *start
-                };
-                let d = self.design(&model, &dc)?;
+                let d = self.design(&model, &design_cycle()?)?;
                 (
                     AnyController::Feedback(StateFeedback::from_design(&d)),
                     Some(d),
                 )
             }
             ControllerKind::Symmetry => (
-                AnyController::Symmetry(Symmetry::predictive(
-                    model,
-                    u[0],
-                    sweep::sweep_stride_options(),
-                )),
+                AnyController::Symmetry(
+                    Symmetry::predictive(model, u[0], sweep::sweep_stride_options())
+                        .with_target(target),
+                ),
                 None,
             ),
             ControllerKind::SymmetryLinear => (
-                AnyController::Symmetry(Symmetry::linear(model, u[0], self.gain)),
+                AnyController::Symmetry(
+                    Symmetry::linear(model, u[0], self.gain).with_target(target),
+                ),
                 None,
             ),
         })
     }
 }
 
-/// The five controllers about cycle `c` of `plant`, designed on `model` (the controller's
-/// model), in report order.
-pub fn all_controllers(
-    plant: &SimpleWalker,
-    model: &SimpleWalker,
-    c: &LimitCycle,
-) -> Result<Vec<(AnyController, Option<Design>)>, ControlError> {
+/// The five controllers about cycle `c` of `plant`, each [`ControllerKind`] with the settings
+/// of `template` (weights, gain, the controller's model), in report order.
+pub fn all_controllers<W: Walker<N, M>, const N: usize, const M: usize>(
+    plant: &W,
+    c: &LimitCycle<N, M>,
+    template: &ControllerSpec,
+) -> Result<Vec<BuiltController<W, N, M>>, ControlError> {
     ControllerKind::ALL
         .iter()
         .map(|&kind| {
             ControllerSpec {
                 kind,
-                model_gravity: Some(model.gravity),
-                model_leg_length: Some(model.leg_length),
-                ..Default::default()
+                ..template.clone()
             }
             .build(plant, c)
         })
@@ -382,7 +411,7 @@ pub const TRACE_SAMPLE_DT: f64 = 0.02;
 
 /// A controlled walk recorded for figures.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Trace {
+pub struct Trace<const N: usize = 4> {
     /// Controller name.
     pub name: String,
     /// World-frame hip path from above `(x, y)` (m), every [`TRACE_SAMPLE_DT`].
@@ -394,24 +423,24 @@ pub struct Trace {
     /// Mid-stance splay rate per step (rad/s).
     pub mids: Vec<f64>,
     /// How it ended.
-    pub outcome: RunOutcome,
+    pub outcome: RunOutcome<N>,
 }
 
 /// Walks `steps` steps from `x0` with `ctrl` (about cycle `c`) and records a [`Trace`].
-pub fn trace(
-    w: &SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &AnyController,
-    x0: &[f64; 4],
+pub fn trace<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    c: &LimitCycle<N, M>,
+    ctrl: &AnyController<W, N, M>,
+    x0: &[f64; N],
     steps: usize,
     dist: &Disturbances,
-) -> Trace {
+) -> Trace<N> {
     let mut ctrl = ctrl.clone();
     let mut hip = Vec::new();
     let mut feet = Vec::new();
     let mut change = Vec::new();
     let mut mids = Vec::new();
-    let mut obs = |_t: f64, h: [f64; 3], _x: &[f64; 4]| hip.push((h[0], h[1]));
+    let mut obs = |_t: f64, h: [f64; 3], _x: &[f64; N]| hip.push((h[0], h[1]));
     let opts = SimOptions {
         nominal_step_time: c.step_time,
         measure_midstance: true,
@@ -427,7 +456,7 @@ pub fn trace(
         &mut |s| {
             feet.push((s.world.stance_foot[0], s.world.stance_foot[1]));
             change.push(
-                (0..4)
+                (0..N)
                     .map(|i| (s.x_plus[i] - s.x_start[i]).abs())
                     .fold(0.0, f64::max),
             );
@@ -456,14 +485,16 @@ pub struct EigenCurve {
 
 /// Spectral radius along the family (neutral eigenvalues 1 left out: the energy, and for
 /// the symmetry controllers the step width as well): open loop (`|lambda|`), the
-/// state-feedback designs made at one cycle (`A - B K`, exact), and the symmetry
-/// controllers with their one setting (central differences of the closed-loop stride map,
-/// the predictive form solved tightly so its placement is a smooth function).
-pub fn eigen_vs_speed(
-    w: &SimpleWalker,
-    u: [f64; 2],
+/// state-feedback designs made at one cycle (`A - B K`, exact), and each symmetry controller
+/// of `ctrls` with its one setting (central differences of the closed-loop stride map, the
+/// predictive form solved tightly so its placement is a smooth function). The family's
+/// members are computed in parallel; a curve has a point wherever the cycle exists and the
+/// closed loop's perturbed strides do not fall.
+pub fn eigen_vs_speed<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u: [f64; M],
     hip_rates: &[f64],
-    designs: &[Design],
+    ctrls: &[BuiltController<W, N, M>],
 ) -> Vec<EigenCurve> {
     let fam = family(
         w,
@@ -475,37 +506,62 @@ pub fn eigen_vs_speed(
         &CycleOptions::default(),
     );
     let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
-    let mut predictive = Symmetry::predictive(*w, u[0], tight);
-    predictive.mode = SymmetryMode::Predictive {
-        max_iter: 30,
-        tol: 1e-13,
-    };
-    let mut symmetric: Vec<AnyController> = vec![
-        AnyController::Symmetry(predictive),
-        AnyController::Symmetry(Symmetry::linear(*w, u[0], DEFAULT_LINEAR_GAIN)),
-    ];
+    let designs: Vec<&Design<N>> = ctrls.iter().filter_map(|(_, d)| d.as_ref()).collect();
+    let symmetric: Vec<Symmetry<W, N, M>> = ctrls
+        .iter()
+        .filter_map(|(c, _)| match c {
+            AnyController::Symmetry(s) => {
+                let mut s = s.clone();
+                s.stride = tight;
+                if let SymmetryMode::Predictive { .. } = s.mode {
+                    s.mode = SymmetryMode::Predictive {
+                        max_iter: 30,
+                        tol: 1e-13,
+                    };
+                }
+                Some(s)
+            }
+            _ => None,
+        })
+        .collect();
     let curve = |name: String| EigenCurve {
         name,
         points: Vec::new(),
     };
     let mut out = vec![curve("open loop |lambda|".to_string())];
-    for d in designs {
+    for d in &designs {
         out.push(curve(format!("{} closed loop rho", d.method)));
     }
     for s in &symmetric {
         out.push(curve(format!("{} closed loop rho", s.name())));
     }
-    for c in fam.iter().flatten() {
-        out[0].points.push((c.speed, c.lambda.0.hypot(c.lambda.1)));
-        for (j, d) in designs.iter().enumerate() {
-            let (rho, _) = spectral_radius_off_family(&(c.a - c.b * d.k));
-            out[j + 1].points.push((c.speed, rho));
-        }
-        for (j, s) in symmetric.iter_mut().enumerate() {
-            if let Some(jac) = closed_loop_jacobian(w, &c.x_star, s, &tight, 1e-5) {
-                out[designs.len() + 1 + j]
-                    .points
-                    .push((c.speed, spectral_radius_off_family(&jac).0));
+    // One row per member: the value of every curve (None: no point).
+    let rows: Vec<Vec<Option<f64>>> = fam
+        .par_iter()
+        .map(|r| {
+            let Ok(c) = r else {
+                return vec![None; out.len()];
+            };
+            let mut row = vec![Some(c.lambda.0.hypot(c.lambda.1))];
+            let b2 = nalgebra::SMatrix::<f64, N, 2>::from_fn(|i, j| c.b[(i, j)]);
+            for d in &designs {
+                row.push(Some(spectral_radius_off_family(&(c.a - b2 * d.k)).0));
+            }
+            for s in &symmetric {
+                let mut s = AnyController::Symmetry(s.clone());
+                row.push(
+                    closed_loop_jacobian(w, &c.x_star, &mut s, &tight, 1e-5)
+                        .map(|j| spectral_radius_off_family(&j).0),
+                );
+            }
+            row
+        })
+        .collect();
+    for (r, c) in rows.iter().zip(&fam) {
+        let Ok(c) = c else { continue };
+        for (curve, v) in out.iter_mut().zip(r) {
+            if let Some(v) = v {
+                curve.points.push((c.speed, *v));
             }
         }
     }
@@ -554,10 +610,10 @@ impl RegionReport {
 
 /// The stability region of `ctrl` about cycle `c` of `w` ([`sweep::stability_region`]),
 /// resumable through `csv` if given.
-pub fn region_map(
-    w: &SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &AnyController,
+pub fn region_map<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    c: &LimitCycle<N, M>,
+    ctrl: &AnyController<W, N, M>,
     spec: &RegionSpec,
     csv: Option<&Path>,
     progress: sweep::Progress<'_>,
@@ -579,13 +635,19 @@ pub fn region_map(
     })
 }
 
-/// The comparison of every controller on the same cases ([`compare`]). `Default` is the
-/// CLI's `strider simple compare`.
+/// Most cells of any one sweep of a comparison.
+pub const MAX_COMPARE_CELLS: usize = 250_000;
+
+/// Most steps of any one walk of a comparison.
+pub const MAX_COMPARE_STEPS: usize = 10_000;
+
+/// The comparison of every controller on the same cases ([`compare`]) for any variant (the
+/// walker is passed beside it). `Default` is the thesis-scale one of the point walker, the
+/// CLI's `strider simple compare`; [`CompareSpec::reduced`] the smaller one of the costlier
+/// variants.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CompareSpec {
-    /// The plant.
-    pub walker: SimpleWalker,
     /// The reference cycle's foot placement (rad).
     pub u: [f64; 2],
     /// The reference cycle's post-impact hip rate (rad/s).
@@ -624,12 +686,18 @@ pub struct CompareSpec {
     pub trace_perturb: f64,
     /// Steps of the traces.
     pub trace_steps: usize,
+    /// LQR weights `(Q, R)`.
+    pub lqr: (f64, f64),
+    /// Gain of the linear symmetry rule.
+    pub linear_gain: f64,
+    /// Aim the symmetry controllers at the reference cycle's mid-stance `phi_splay_dot`
+    /// instead of 0 (for variants whose cycles are not symmetric).
+    pub symmetry_at_reference: bool,
 }
 
 impl Default for CompareSpec {
     fn default() -> Self {
         CompareSpec {
-            walker: SimpleWalker::default(),
             u: [-0.3, 0.05],
             hip_rate: 1.2,
             gravity_mismatch: 0.02,
@@ -654,6 +722,115 @@ impl Default for CompareSpec {
             eigen_hip_rates: (0..25).map(|i| 0.8 + 0.05 * i as f64).collect(),
             trace_perturb: 0.05,
             trace_steps: 30,
+            lqr: DEFAULT_LQR_WEIGHTS,
+            linear_gain: DEFAULT_LINEAR_GAIN,
+            symmetry_at_reference: false,
+        }
+    }
+}
+
+impl CompareSpec {
+    /// The smaller comparison of the costlier variants (a stride of the feet with mass costs
+    /// ~100 of the point walker's): 31 x 31 region, 10 push phases, 7 x 7 cycles, 20 noise
+    /// runs, 13 hip rates for the spectrum.
+    pub fn reduced() -> Self {
+        let d = CompareSpec::default();
+        CompareSpec {
+            region: RegionSpec {
+                grid: 31,
+                ..d.region
+            },
+            push_phases: (0..10).map(|i| i as f64 * 0.1).collect(),
+            range_hip_rates: (0..7).map(|i| 0.8 + 0.2 * i as f64).collect(),
+            range_u2: (0..7).map(|i| 0.02 + 0.02 * i as f64).collect(),
+            noise_runs: 20,
+            eigen_hip_rates: (0..13).map(|i| 0.8 + 0.1 * i as f64).collect(),
+            ..d
+        }
+    }
+
+    /// The comparison of the model named `model` (the point walker's [`Default`], the
+    /// variants' [`CompareSpec::reduced`]).
+    pub fn for_model(model: strider_simple::ModelKind) -> Self {
+        match model {
+            strider_simple::ModelKind::Point => CompareSpec::default(),
+            _ => CompareSpec::reduced(),
+        }
+    }
+
+    /// Checks every size against [`MAX_COMPARE_CELLS`] / [`MAX_COMPARE_STEPS`] and every
+    /// value's range; errors name the field.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let g = self.region.grid;
+        if g < 2 || g * g > MAX_COMPARE_CELLS {
+            return Err(invalid(
+                "region.grid",
+                g,
+                &format!("2..={} points per axis", MAX_COMPARE_CELLS.isqrt()),
+            ));
+        }
+        let cells = [
+            ("push_phases", self.push_phases.len()),
+            ("range_hip_rates", self.range_hip_rates.len()),
+            ("range_u2", self.range_u2.len()),
+            ("noise_sigmas", self.noise_sigmas.len()),
+            ("noise_runs", self.noise_runs),
+            ("eigen_hip_rates", self.eigen_hip_rates.len()),
+            (
+                "range_hip_rates x range_u2",
+                self.range_hip_rates.len() * self.range_u2.len(),
+            ),
+            (
+                "noise_sigmas x noise_runs",
+                self.noise_sigmas.len() * self.noise_runs,
+            ),
+        ];
+        for (name, n) in cells {
+            if !(1..=MAX_COMPARE_CELLS).contains(&n) {
+                return Err(invalid(name, n, &format!("1..={MAX_COMPARE_CELLS} cells")));
+            }
+        }
+        for (name, v) in [
+            ("region.steps", self.region.steps),
+            ("push_steps", self.push_steps),
+            ("range_steps", self.range_steps),
+            ("noise_steps", self.noise_steps),
+            ("trace_steps", self.trace_steps),
+        ] {
+            if !(1..=MAX_COMPARE_STEPS).contains(&v) {
+                return Err(invalid(name, v, &format!("1..={MAX_COMPARE_STEPS} steps")));
+            }
+        }
+        if let Some(&p) = self.push_phases.iter().find(|p| !(0.0..1.0).contains(*p)) {
+            return Err(invalid("push_phases", p, "phases in [0, 1)"));
+        }
+        let sigmas = self.noise_sigmas.iter().chain([&self.survival_sigma]);
+        if let Some(&s) = sigmas.into_iter().find(|s| !(s.is_finite() && **s >= 0.0)) {
+            return Err(invalid("noise_sigmas", s, "finite sigmas >= 0"));
+        }
+        for (name, v) in [
+            ("push_max", self.push_max),
+            ("linear_gain", self.linear_gain),
+            ("lqr Q", self.lqr.0),
+            ("lqr R", self.lqr.1),
+            ("gravity_mismatch + 1", 1.0 + self.gravity_mismatch),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(name, v, "a finite value > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The settings every controller of the comparison shares (`gravity`: the controllers'
+    /// model gravity, m/s^2).
+    fn controllers(&self, gravity: Option<f64>) -> ControllerSpec {
+        ControllerSpec {
+            lqr: Some(self.lqr),
+            gain: self.linear_gain,
+            model_gravity: gravity,
+            symmetry_at_reference: self.symmetry_at_reference,
+            ..Default::default()
         }
     }
 }
@@ -733,46 +910,102 @@ impl CompareRow {
     }
 }
 
+/// Whether the family's cycles are symmetric at mid-stance (the property the symmetry
+/// controllers build on: the thesis' point walker passes mid-stance with `phi_splay_dot = 0`
+/// on every cycle).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SymmetryCheck {
+    /// Cycles of the range of cycles that exist.
+    pub cycles: usize,
+    /// Largest `|phi_splay_dot|` at mid-stance among them (rad/s).
+    pub max_midstance_splay_rate: f64,
+    /// The same relative to each cycle's post-impact splay rate (the size of the sideways
+    /// motion).
+    pub max_relative: f64,
+    /// Whether every cycle is symmetric (relative < [`SYMMETRIC_TOL`]).
+    pub symmetric: bool,
+}
+
+/// The relative mid-stance splay rate below which a cycle counts as symmetric (the point
+/// walker's are ~1e-12: the cycle search's tolerance).
+pub const SYMMETRIC_TOL: f64 = 1e-8;
+
+/// The mid-stance symmetry of `w`'s cycles at placements `(u1, u2)` for `u2` of `u2s` and the
+/// hip rates `hip_rates` (found in parallel).
+pub fn symmetry_check<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    u1: f64,
+    hip_rates: &[f64],
+    u2s: &[f64],
+) -> SymmetryCheck {
+    let grid: Vec<(f64, f64)> = u2s
+        .iter()
+        .flat_map(|&u2| hip_rates.iter().map(move |&h| (h, u2)))
+        .collect();
+    let opts = CycleOptions::default();
+    let mids: Vec<(f64, f64)> = grid
+        .par_iter()
+        .filter_map(|&(h, u2)| {
+            let u = w.input([u1, u2], 0.0);
+            let cy = find_cycle(w, u, SpeedSpec::HipRate(h), &opts).ok()?;
+            let m = cy.midstance_splay_rate.abs();
+            Some((m, m / cy.x_star[3].abs().max(1e-12)))
+        })
+        .collect();
+    let max_rel = mids.iter().map(|m| m.1).fold(0.0, f64::max);
+    SymmetryCheck {
+        cycles: mids.len(),
+        max_midstance_splay_rate: mids.iter().map(|m| m.0).fold(0.0, f64::max),
+        max_relative: max_rel,
+        symmetric: !mids.is_empty() && max_rel < SYMMETRIC_TOL,
+    }
+}
+
 /// Everything [`compare`] measured.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct CompareReport {
+pub struct CompareReport<const N: usize = 4, const M: usize = 2> {
+    /// The model's name ([`Walker::model_name`]).
+    pub model: String,
+    /// The model's parameters (its `Debug` form).
+    pub parameters: String,
     /// What was run.
     pub spec: CompareSpec,
     /// The reference cycle.
-    pub cycle: LimitCycle,
+    pub cycle: LimitCycle<N, M>,
     /// One row per controller, in [`ControllerKind::ALL`] order.
     pub rows: Vec<CompareRow>,
     /// The pole and LQR designs.
-    pub designs: Vec<Design>,
+    pub designs: Vec<Design<N>>,
     /// The spectral radius along the family.
     pub eigen: Vec<EigenCurve>,
     /// Traces from the perturbed cycle, one per controller.
-    pub traces: Vec<Trace>,
+    pub traces: Vec<Trace<N>>,
+    /// Whether the range's cycles are symmetric at mid-stance.
+    pub symmetry: SymmetryCheck,
 }
 
-/// Runs every analysis for every controller on the same cases. The sweeps' resumable CSV
-/// files go to `csv_dir` (`region_<c>.csv`, `mismatch/region_<c>.csv`, `push_<c>.csv`,
-/// `family_<c>.csv`, `noise_<c>.csv`) if given; `progress(label, done, total)` follows each
-/// sweep.
-pub fn compare(
+/// Runs every analysis for every controller on the same cases for the variant `w`. The
+/// sweeps' resumable CSV files go to `csv_dir` (`region_<c>.csv`, `mismatch/region_<c>.csv`,
+/// `push_<c>.csv`, `family_<c>.csv`, `noise_<c>.csv`) if given; `progress(label, done,
+/// total)` follows each sweep.
+pub fn compare<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
     spec: &CompareSpec,
     csv_dir: Option<&Path>,
     progress: &(dyn Fn(&str, usize, usize) + Sync),
-) -> Result<CompareReport, ControlError> {
-    let w = spec.walker.validated()?;
+) -> Result<CompareReport<N, M>, ControlError> {
+    spec.validate()?;
+    let w = w.clone().validated()?;
+    let u = w.input(spec.u, 0.0);
     let c = find_cycle(
         &w,
-        spec.u,
+        u,
         SpeedSpec::HipRate(spec.hip_rate),
         &CycleOptions::default(),
     )?;
-    let ctrls = all_controllers(&w, &w, &c)?;
-    let mismatched = SimpleWalker {
-        gravity: w.gravity * (1.0 + spec.gravity_mismatch),
-        ..w
-    };
-    let ctrls_mm = all_controllers(&w, &mismatched, &c)?;
-    let file = |sub: &str, name: String| csv_dir.map(|d| d.join(sub).join(name));
+    let ctrls = all_controllers(&w, &c, &spec.controllers(None))?;
+    let mismatched = Some(w.gravity() * (1.0 + spec.gravity_mismatch));
+    let ctrls_mm = all_controllers(&w, &c, &spec.controllers(mismatched))?;
     if let Some(d) = csv_dir {
         for sub in ["", "mismatch"] {
             let dir = d.join(sub);
@@ -784,105 +1017,130 @@ pub fn compare(
     }
     let mut rows = Vec::new();
     for ((ctrl, _), (ctrl_mm, _)) in ctrls.iter().zip(&ctrls_mm) {
-        let name = ctrl.name();
-        let follow = |label: String| {
-            move |done: usize, total: usize| {
-                progress(&label, done, total);
-                true
-            }
-        };
-        let csv = file("", format!("region_{name}.csv"));
-        let region = region_map(
-            &w,
-            &c,
-            ctrl,
-            &spec.region,
-            csv.as_deref(),
-            &follow(format!("region {name}")),
-        )?;
-        let csv = file("mismatch", format!("region_{name}.csv"));
-        let region_mismatch = region_map(
-            &w,
-            &c,
-            ctrl_mm,
-            &spec.region,
-            csv.as_deref(),
-            &follow(format!("region {name}")),
-        )?;
-        let csv = file("", format!("push_{name}.csv"));
-        let pushes: Vec<_> = sweep::push_survival(
-            &w,
-            &c,
-            ctrl,
-            &spec.push_phases,
-            spec.push_steps,
-            spec.push_max,
-            csv.as_deref(),
-            &follow(format!("push {name}")),
-        )?
-        .into_iter()
-        .flatten()
-        .collect();
-        let np = spec.push_phases.len();
-        let curve = |sign: usize| -> Vec<(f64, f64)> {
-            pushes[sign * np..(sign + 1) * np]
-                .iter()
-                .map(|p| (p.phase, p.max_push))
-                .collect()
-        };
-        let csv = file("", format!("family_{name}.csv"));
-        let range: Vec<_> = sweep::family_range(
-            &w,
-            spec.u[0],
-            &spec.range_hip_rates,
-            &spec.range_u2,
-            ctrl,
-            spec.range_steps,
-            spec.range_perturb,
-            csv.as_deref(),
-            &follow(format!("family {name}")),
-        )?
-        .into_iter()
-        .flatten()
-        .collect();
-        let csv = file("", format!("noise_{name}.csv"));
-        let noise = sweep::noise_robustness(
-            &w,
-            &c,
-            ctrl,
-            &spec.noise_sigmas,
-            spec.noise_runs,
-            spec.noise_steps,
-            spec.noise_seed,
-            false,
-            csv.as_deref(),
-            &follow(format!("noise {name}")),
-        )?;
-        rows.push(CompareRow {
-            controller: name,
-            region,
-            region_mismatch,
-            push_outward: curve(0),
-            push_inward: curve(1),
-            range,
-            noise: noise_levels(&noise, &spec.noise_sigmas, spec.noise_runs),
-        });
+        rows.push(compare_row(&w, &c, ctrl, ctrl_mm, spec, csv_dir, progress)?);
     }
-    let designs: Vec<Design> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
-    let eigen = eigen_vs_speed(&w, spec.u, &spec.eigen_hip_rates, &designs);
+    let designs: Vec<Design<N>> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
+    progress("spectrum", 0, spec.eigen_hip_rates.len());
+    let eigen = eigen_vs_speed(&w, u, &spec.eigen_hip_rates, &ctrls);
     let mut x0 = c.x_star;
     x0[3] += spec.trace_perturb;
     let traces = ctrls
         .iter()
         .map(|(ct, _)| trace(&w, &c, ct, &x0, spec.trace_steps, &Default::default()))
         .collect();
+    progress(
+        "symmetry",
+        0,
+        spec.range_hip_rates.len() * spec.range_u2.len(),
+    );
+    let symmetry = symmetry_check(&w, spec.u[0], &spec.range_hip_rates, &spec.range_u2);
     Ok(CompareReport {
+        model: w.model_name().to_string(),
+        parameters: format!("{w:?}"),
         spec: spec.clone(),
         cycle: c,
         rows,
         designs,
         eigen,
         traces,
+        symmetry,
+    })
+}
+
+/// One controller's sweeps of [`compare`].
+fn compare_row<W: Walker<N, M>, const N: usize, const M: usize>(
+    w: &W,
+    c: &LimitCycle<N, M>,
+    ctrl: &AnyController<W, N, M>,
+    ctrl_mm: &AnyController<W, N, M>,
+    spec: &CompareSpec,
+    csv_dir: Option<&Path>,
+    progress: &(dyn Fn(&str, usize, usize) + Sync),
+) -> Result<CompareRow, ControlError> {
+    let name = ctrl.name();
+    let file =
+        |sub: &str, what: &str| csv_dir.map(|d| d.join(sub).join(format!("{what}_{name}.csv")));
+    let follow = |label: String| {
+        move |done: usize, total: usize| {
+            progress(&label, done, total);
+            true
+        }
+    };
+    let csv = file("", "region");
+    let region = region_map(
+        w,
+        c,
+        ctrl,
+        &spec.region,
+        csv.as_deref(),
+        &follow(format!("region {name}")),
+    )?;
+    let csv = file("mismatch", "region");
+    let region_mismatch = region_map(
+        w,
+        c,
+        ctrl_mm,
+        &spec.region,
+        csv.as_deref(),
+        &follow(format!("region {name}")),
+    )?;
+    let csv = file("", "push");
+    let pushes: Vec<_> = sweep::push_survival(
+        w,
+        c,
+        ctrl,
+        &spec.push_phases,
+        spec.push_steps,
+        spec.push_max,
+        csv.as_deref(),
+        &follow(format!("push {name}")),
+    )?
+    .into_iter()
+    .flatten()
+    .collect();
+    let np = spec.push_phases.len();
+    let curve = |sign: usize| -> Vec<(f64, f64)> {
+        pushes[sign * np..(sign + 1) * np]
+            .iter()
+            .map(|p| (p.phase, p.max_push))
+            .collect()
+    };
+    let csv = file("", "family");
+    let range: Vec<_> = sweep::family_range(
+        w,
+        spec.u[0],
+        &spec.range_hip_rates,
+        &spec.range_u2,
+        ctrl,
+        spec.range_steps,
+        spec.range_perturb,
+        csv.as_deref(),
+        &follow(format!("family {name}")),
+    )?
+    .into_iter()
+    .flatten()
+    .collect();
+    let csv = file("", "noise");
+    let noise = sweep::noise_robustness(
+        w,
+        c,
+        ctrl,
+        &spec.noise_sigmas,
+        spec.noise_runs,
+        spec.noise_steps,
+        spec.noise_seed,
+        false,
+        csv.as_deref(),
+        &follow(format!("noise {name}")),
+    )?;
+    Ok(CompareRow {
+        controller: name,
+        region,
+        region_mismatch,
+        push_outward: curve(0),
+        push_inward: curve(1),
+        range,
+        noise: noise_levels(&noise, &spec.noise_sigmas, spec.noise_runs),
     })
 }
 
@@ -1091,7 +1349,7 @@ pub fn demo_study(
             strider_simple::describe_fall(&f.cause)
         ))
     })?;
-    let ctrls = all_controllers(&w, &w, &c)?;
+    let ctrls = all_controllers(&w, &c, &ControllerSpec::default())?;
     let push = Disturbances {
         push: Some(spec.push),
         ..Default::default()
@@ -1115,7 +1373,7 @@ pub fn demo_study(
         spec.animation_sample_dt,
     );
     let designs: Vec<Design> = ctrls.iter().filter_map(|(_, d)| d.clone()).collect();
-    let eigen = eigen_vs_speed(&w, u, &spec.eigen_hip_rates, &designs);
+    let eigen = eigen_vs_speed(&w, u, &spec.eigen_hip_rates, &ctrls);
     let region = region_map(&w, &c, linear, &spec.region, region_csv, progress)?;
     let mut survival = Vec::new();
     for (ct, _) in &ctrls {
@@ -1250,7 +1508,7 @@ mod tests {
     fn the_controller_catalogue_builds_every_kind_and_refuses_a_bad_gain() {
         let w = SimpleWalker::default();
         let c = cycle_of(&w, [-0.3, 0.05], SpeedSpec::HipRate(1.2)).unwrap();
-        let all = all_controllers(&w, &w, &c).unwrap();
+        let all = all_controllers(&w, &c, &ControllerSpec::default()).unwrap();
         let names: Vec<String> = all.iter().map(|(c, _)| c.name()).collect();
         assert_eq!(names.len(), 5);
         assert_eq!(all.iter().filter(|(_, d)| d.is_some()).count(), 2);

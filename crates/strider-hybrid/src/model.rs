@@ -24,6 +24,9 @@ impl Direction {
 /// Most fall events a model may declare.
 pub const MAX_FALL_EVENTS: usize = 8;
 
+/// Most internal events a model may declare ([`HybridModel::internal_event_count`]).
+pub const MAX_INTERNAL_EVENTS: usize = 2;
+
 /// Event-function values at one state, as the event loop reads them after every step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EventValues {
@@ -38,8 +41,10 @@ pub struct EventValues {
 /// A hybrid walker: one continuous mode (the stance phase) closed by an impact.
 ///
 /// The state `x` has `N` components; the input `u` (e.g. the foot placement) has `M` and is
-/// held constant during a step. Inputs act only at the guard and at the reset, never in the
-/// flow, which is what foot-placement walkers need and what keeps `dS/du` cheap.
+/// held constant during a step. For massless swing legs inputs act only at the guard and at
+/// the reset; a model whose stance flow depends on the input too (a swing leg with mass driven
+/// toward the commanded placement) says so with [`Self::flow_uses_input`], and the
+/// linearization then carries the input sensitivity `dx(t)/du` along the flow.
 ///
 /// `flow`, `guard` and `reset` are written once, generic over [`Real`]: the hybrid layer
 /// evaluates them with dual numbers to get exact Jacobians (`df/dx`, `dg/dx`, `dg/du`,
@@ -54,8 +59,14 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
     /// Model-specific reasons for a fall.
     type Fall: Copy + std::fmt::Debug + PartialEq + Send + Sync;
 
-    /// The autonomous vector field `dx/dt = f(x)` of the stance phase.
-    fn flow<T: Real>(&self, x: &[T; N]) -> [T; N];
+    /// The autonomous vector field `dx/dt = f(x, u)` of the stance phase (`u` held constant).
+    fn flow<T: Real>(&self, x: &[T; N], u: &[T; M]) -> [T; N];
+
+    /// Whether [`Self::flow`] depends on `u`. `false` (the default) lets the linearization
+    /// skip the input sensitivities: `dS/du` then comes from the guard and the reset alone.
+    fn flow_uses_input(&self) -> bool {
+        false
+    }
 
     /// The impact guard `g(x, u)`; impact is its crossing in [`Self::guard_direction`].
     fn guard<T: Real>(&self, x: &[T; N], u: &[T; M]) -> T;
@@ -79,8 +90,9 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
         0
     }
 
-    /// Writes the values of the fall event functions at `x` into `out[..fall_event_count()]`.
-    fn fall_events(&self, _x: &[f64; N], _out: &mut [f64]) {}
+    /// Writes the values of the fall event functions at `x` (input `u`) into
+    /// `out[..fall_event_count()]`.
+    fn fall_events(&self, _x: &[f64; N], _u: &[f64; M], _out: &mut [f64]) {}
 
     /// The guard, its rate along the flow and the fall events at `x` (with `fx = f(x)`),
     /// evaluated together once per integrator step. Override it to share work (the
@@ -93,7 +105,7 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
         });
         let g = self.guard(&xd, &lift::<Dual<1>, M>(u));
         let mut falls = [0.0; MAX_FALL_EVENTS];
-        self.fall_events(x, &mut falls);
+        self.fall_events(x, u, &mut falls);
         EventValues {
             guard: g.re,
             guard_rate: g.du[0],
@@ -104,5 +116,33 @@ pub trait HybridModel<const N: usize, const M: usize>: Sync {
     /// Crossing direction and fall reason of fall event `i`.
     fn fall_event(&self, _i: usize) -> (Direction, Self::Fall) {
         unreachable!("model declared no fall events")
+    }
+
+    /// Number of internal events (at most [`MAX_INTERNAL_EVENTS`]): guarded jumps inside a
+    /// stride that do not end it (a swing knee striking its lock), so that one stride runs
+    /// through several guarded phases. Internal event `i` fires like the guard, at the first
+    /// crossing of [`Self::internal_guard`] in [`Self::internal_direction`] after it has been
+    /// strictly on the starting side; the integration then restarts from
+    /// [`Self::internal_reset`] at the same time and goes on to the impact (or the next
+    /// internal event). [`crate::linearize`] applies the saltation correction at each one.
+    /// A model keeps track of its phase in its state (an internal guard that has done its
+    /// job stays on its starting side).
+    fn internal_event_count(&self) -> usize {
+        0
+    }
+
+    /// The guard of internal event `i`.
+    fn internal_guard<T: Real>(&self, _i: usize, _x: &[T; N], _u: &[T; M]) -> T {
+        unreachable!("model declared no internal events")
+    }
+
+    /// Crossing direction of internal event `i`.
+    fn internal_direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+
+    /// The jump `x+ = R_i(x-, u)` at internal event `i`.
+    fn internal_reset<T: Real>(&self, _i: usize, x: &[T; N], _u: &[T; M]) -> [T; N] {
+        *x
     }
 }

@@ -11,13 +11,35 @@
 //!   footprints and optional mid-stance measurement.
 #![warn(missing_docs)]
 
+pub mod arc_feet;
 pub mod cycle;
 pub mod error;
+mod kin;
+pub mod knee;
+pub mod massive_feet;
+pub mod model;
+pub mod slow;
+pub mod torso;
+pub mod turning;
+pub mod variant;
 pub mod walk;
 pub mod walker;
 
+pub use arc_feet::ArcFeet;
 pub use cycle::{family, find_cycle, find_cycle_from, CycleOptions, LimitCycle, SpeedSpec};
 pub use error::SimpleError;
+pub use knee::{KneeMode, KneeSwing, KneedWalker};
+pub use massive_feet::MassiveFeet;
+pub use model::{
+    advance_disarmed, energy_gradient_of, invariant_gradient, midstance_of, ImpactEnergy, Walker,
+};
+pub use slow::{capture_step, slowest_gait, Capture, SlowestGait};
+pub use torso::Torso;
+pub use turning::{circle_gait, CircleGait, TurningWalker};
+pub use variant::{
+    cycle_summary, vary, AnyWalker, CycleSummary, ModelKind, ModelParam, ModelSpec, VaryRow,
+    VarySpec, MAX_VARY_VALUES,
+};
 pub use walk::{
     midstance, walk, HipObserver, StepRecord, WalkEnd, WalkOptions, WalkSummary, World,
 };
@@ -25,8 +47,8 @@ pub use walker::{ImpactDetail, PushOff, SimpleFall, SimpleWalker};
 
 use strider_hybrid::{Fall, FallCause};
 
-/// A stride failure of the simple walker.
-pub type SimpleFallInfo = Fall<4, SimpleFall>;
+/// A stride failure of the simple walker (state dimension `N`, 4 for the point walker).
+pub type SimpleFallInfo<const N: usize = 4> = Fall<N, SimpleFall>;
 
 /// A short description of a fall cause.
 pub fn describe_fall(cause: &FallCause<SimpleFall>) -> String {
@@ -46,6 +68,8 @@ pub fn fall_tag(cause: &FallCause<SimpleFall>) -> &'static str {
         FallCause::Model(SimpleFall::WalkingBackward) => "walking_backward",
         FallCause::Model(SimpleFall::Slip) => "slip",
         FallCause::Model(SimpleFall::ImpactPull) => "impact_pull",
+        FallCause::Model(SimpleFall::TorsoDown) => "torso_down",
+        FallCause::Model(SimpleFall::EarlyLanding) => "early_landing",
         FallCause::NoImpact => "no_impact",
         FallCause::Numerical(_) => "numerical",
     }

@@ -27,6 +27,9 @@ pub enum PushOff {
     Rate(f64),
     /// A given push-off impulse along the old stance leg (N s, >= 0): `l_dot- = impulse / m`.
     Impulse(f64),
+    /// The balanced push-off times a factor in `[0, 2]`: below 1 every step loses energy (a
+    /// controlled slow-down), above 1 it gains.
+    Scaled(f64),
 }
 
 /// Parameters of the very simple 3D walker. See the module docs for the conventions.
@@ -79,6 +82,11 @@ pub enum SimpleFall {
     /// At impact the hip moves away from the new foot (`l_dot+ >= 0`): there is no heel strike
     /// to absorb, and the balanced or given push-off would have to pull or launch the walker.
     ImpactPull,
+    /// The upper body tipped past its limit ([`crate::torso`]).
+    TorsoDown,
+    /// The swing foot landed before the swing leg reached the placement, its knee not yet
+    /// locked ([`crate::massive_feet`]'s kneed walker).
+    EarlyLanding,
 }
 
 impl SimpleFall {
@@ -96,6 +104,10 @@ impl SimpleFall {
             SimpleFall::Slip => "the ground force left the friction cone: the stance foot slips",
             SimpleFall::ImpactPull => {
                 "at impact the hip moves away from the new foot (the impulse would pull)"
+            }
+            SimpleFall::TorsoDown => "the upper body tipped past 60 degrees",
+            SimpleFall::EarlyLanding => {
+                "the swing foot landed before the swing knee locked at full extension"
             }
         }
     }
@@ -158,6 +170,14 @@ impl SimpleWalker {
                     p,
                     |v| v >= 0.0,
                     "a finite impulse >= 0 N s",
+                )?;
+            }
+            PushOff::Scaled(k) => {
+                check(
+                    "push-off factor",
+                    k,
+                    |v| (0.0..=2.0).contains(&v),
+                    "a factor in [0, 2] of the balanced push-off",
                 )?;
             }
         }
@@ -224,12 +244,29 @@ impl SimpleWalker {
     /// The impact in detail: push-off rate `l_dot-`, heel-strike rate `l_dot+` and the
     /// post-impact state, generic so the hybrid layer can differentiate it.
     pub fn impact<T: Real>(&self, x: &[T; 4], u: &[T; 2]) -> ImpactDetail<T> {
+        self.impact_turned(x, u, None)
+    }
+
+    /// [`Self::impact`] with the new stance frame turned by a yaw `(sin, cos)` about `+z`
+    /// ([`crate::turning`]): the placement is read in the turned frame, and the new state
+    /// is expressed in it.
+    pub(crate) fn impact_turned<T: Real>(
+        &self,
+        x: &[T; 4],
+        u: &[T; 2],
+        yaw: Option<(T, T)>,
+    ) -> ImpactDetail<T> {
         let (sh, ch) = (x[0].sin(), x[0].cos());
         let (ss, cs) = (x[2].sin(), x[2].cos());
         let (su1, cu1) = (u[0].sin(), u[0].cos());
         let (su2, cu2) = (u[1].sin(), u[1].cos());
         let e_old = [cs * sh, -ss, cs * ch];
-        let e_new = [cu2 * su1, su2, cu2 * cu1];
+        let rot = |v: [T; 3], sy: T, cy: T| [cy * v[0] - sy * v[1], sy * v[0] + cy * v[1], v[2]];
+        let e_new0 = [cu2 * su1, su2, cu2 * cu1];
+        let e_new = match yaw {
+            Some((sy, cy)) => rot(e_new0, sy, cy),
+            None => e_new0,
+        };
         let v = self.hip_velocity(x);
         let dot = |p: &[T; 3], q: &[T; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
         let a = dot(&e_old, &e_new);
@@ -238,11 +275,16 @@ impl SimpleWalker {
             PushOff::Balanced => -b / (a + 1.0),
             PushOff::Rate(r) => T::cst(r),
             PushOff::Impulse(p) => T::cst(p / self.mass),
+            PushOff::Scaled(k) => -b / (a + 1.0) * k,
         };
         let v_pre: [T; 3] = std::array::from_fn(|i| v[i] + e_old[i] * l_dot_minus);
         let l_dot_plus = dot(&v_pre, &e_new);
         let v_post: [T; 3] = std::array::from_fn(|i| v_pre[i] - e_new[i] * l_dot_plus);
-        // Mirror y: the new stance leg becomes the "left" leg of the equations.
+        // Into the turned frame, then mirror y: the new stance leg becomes the "left" leg.
+        let v_post = match yaw {
+            Some((sy, cy)) => rot(v_post, -sy, cy),
+            None => v_post,
+        };
         let w = [v_post[0], -v_post[1], v_post[2]];
         let e_h = [cu1, T::cst(0.0), -su1];
         let e_s = [-(su2 * su1), -cu2, -(su2 * cu1)];
@@ -275,6 +317,74 @@ impl SimpleWalker {
     }
 }
 
+/// The point walker a variant reduces to: its shared parameters.
+pub(crate) fn point_of(
+    leg_length: f64,
+    gravity: f64,
+    mass: f64,
+    push_off: PushOff,
+    friction: Option<f64>,
+    floor_offset: f64,
+) -> SimpleWalker {
+    SimpleWalker {
+        leg_length,
+        gravity,
+        mass,
+        push_off,
+        friction,
+        floor_offset,
+    }
+}
+
+/// How many fall events a walker with this friction declares (the friction cone is the 5th).
+pub(crate) fn fall_count(friction: Option<f64>) -> usize {
+    if friction.is_some() {
+        5
+    } else {
+        4
+    }
+}
+
+/// An impact whose heel strike would not compress the new leg, or whose push-off would pull.
+pub(crate) fn check_pull(d: &ImpactDetail<f64>) -> Result<(), SimpleFall> {
+    if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
+        return Err(SimpleFall::ImpactPull);
+    }
+    Ok(())
+}
+
+/// The fall-event values of a walker on one contact from the ground reaction `f` (N) and the
+/// weight `wt` (N): leg past horizontal, splay limit, the floor pulling, falling back, and
+/// (with friction) the friction cone, in the order of [`point_fall_event`].
+pub(crate) fn contact_fall_values(
+    x: &[f64],
+    f: [f64; 3],
+    wt: f64,
+    friction: Option<f64>,
+    out: &mut [f64],
+) {
+    out[0] = x[0].cos() * x[2].cos();
+    out[1] = std::f64::consts::FRAC_PI_2 - x[2].abs();
+    out[2] = f[2] / wt;
+    out[3] = x[1];
+    if let Some(mu) = friction {
+        out[4] = (mu * f[2] - f[0].hypot(f[1])) / wt;
+    }
+}
+
+/// The point walker's fall events in order (hip height, splay limit, leg force, hip rate,
+/// friction cone), all falling through zero; the variants declare theirs in the same order.
+pub(crate) fn point_fall_event(i: usize) -> (Direction, SimpleFall) {
+    let reason = match i {
+        0 => SimpleFall::HipAtGround,
+        1 => SimpleFall::SplayLimit,
+        2 => SimpleFall::LegPull,
+        3 => SimpleFall::WalkingBackward,
+        _ => SimpleFall::Slip,
+    };
+    (Direction::Falling, reason)
+}
+
 /// What happens at one impact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImpactDetail<T> {
@@ -290,7 +400,7 @@ pub struct ImpactDetail<T> {
 impl HybridModel<4, 2> for SimpleWalker {
     type Fall = SimpleFall;
 
-    fn flow<T: Real>(&self, x: &[T; 4]) -> [T; 4] {
+    fn flow<T: Real>(&self, x: &[T; 4], _u: &[T; 2]) -> [T; 4] {
         let (l, g) = (self.leg_length, self.gravity);
         let (sh, ch) = x[0].sin_cos();
         let (ss, cs) = x[2].sin_cos();
@@ -313,22 +423,14 @@ impl HybridModel<4, 2> for SimpleWalker {
     }
 
     fn check_impact(&self, x: &[f64; 4], u: &[f64; 2]) -> Result<(), SimpleFall> {
-        let d = self.impact(x, u);
-        if d.l_dot_plus >= 0.0 || d.l_dot_minus < 0.0 {
-            return Err(SimpleFall::ImpactPull);
-        }
-        Ok(())
+        check_pull(&self.impact(x, u))
     }
 
     fn fall_event_count(&self) -> usize {
-        if self.friction.is_some() {
-            5
-        } else {
-            4
-        }
+        fall_count(self.friction)
     }
 
-    fn fall_events(&self, x: &[f64; 4], out: &mut [f64]) {
+    fn fall_events(&self, x: &[f64; 4], _u: &[f64; 2], out: &mut [f64]) {
         self.fall_values(x, Real::cos(x[0]), Real::cos(x[2]), out);
     }
 
@@ -348,13 +450,6 @@ impl HybridModel<4, 2> for SimpleWalker {
     }
 
     fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
-        let reason = match i {
-            0 => SimpleFall::HipAtGround,
-            1 => SimpleFall::SplayLimit,
-            2 => SimpleFall::LegPull,
-            3 => SimpleFall::WalkingBackward,
-            _ => SimpleFall::Slip,
-        };
-        (Direction::Falling, reason)
+        point_fall_event(i)
     }
 }

@@ -193,7 +193,7 @@ impl SimplestWalker {
 impl HybridModel<4, 0> for SimplestWalker {
     type Fall = SimplestFall;
 
-    fn flow<T: Real>(&self, x: &[T; 4]) -> [T; 4] {
+    fn flow<T: Real>(&self, x: &[T; 4], _u: &[T; 0]) -> [T; 4] {
         let (theta, theta_dot, phi, phi_dot) = (x[0], x[1], x[2], x[3]);
         let s = (theta - self.slope).sin();
         let c = (theta - self.slope).cos();
@@ -238,7 +238,7 @@ impl HybridModel<4, 0> for SimplestWalker {
         3
     }
 
-    fn fall_events(&self, x: &[f64; 4], out: &mut [f64]) {
+    fn fall_events(&self, x: &[f64; 4], _u: &[f64; 0], out: &mut [f64]) {
         // theta_dot can only rise through 0 while theta_ddot = sin(theta - gamma) > 0, i.e.
         // before mid-stance: that is the backward fall.
         out[0] = x[1];

@@ -102,6 +102,8 @@ impl SimpleRecorder {
             world: World {
                 stance_foot: r.stance_foot,
                 stance_left: r.stance_left,
+                // An open-loop walk of the point walker never turns.
+                heading: 0.0,
             },
         });
     }

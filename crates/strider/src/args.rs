@@ -253,6 +253,7 @@ impl ControlArgs {
             gain: self.gain,
             model_gravity: self.model_gravity,
             model_leg_length: self.model_leg_length,
+            ..Default::default()
         }
     }
 }

@@ -116,7 +116,7 @@ fn controlled(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
     strider_view::write_recorded_walk(&pushed, &d.spec.walker, &d.animation, &label, true)?;
     println!("wrote {0}/{{viewer.html, walk.gif}}", pushed.display());
     crate::figures::eigen_figure(&a.out.join("eigen_vs_speed"), &d.eigen)?;
-    crate::simple::write_region(&a.out, &d.region)?;
+    crate::simple::write_region(&a.out, &d.region, None)?;
     let s = &d.spec;
     let curves: Vec<(String, &strider_control::study::NoiseLevel)> =
         d.survival.iter().map(|(n, l)| (n.clone(), l)).collect();

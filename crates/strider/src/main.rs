@@ -15,6 +15,7 @@ mod files;
 mod output;
 mod simple;
 mod simplest;
+mod variants;
 mod view;
 mod walk;
 

@@ -193,3 +193,21 @@ pub fn load_config(path: &Path) -> anyhow::Result<Vec<String>> {
     }
     Ok(argv)
 }
+
+/// The cycle as the JSON object other tools read (any variant's: `A` is N x N): the
+/// library's own serialisation, so the CLI and the Python binding print the same object.
+pub fn cycle_json<const N: usize, const M: usize>(
+    c: &strider_simple::LimitCycle<N, M>,
+) -> serde_json::Value {
+    serde_json::to_value(c).expect("a limit cycle serialises")
+}
+
+/// The JSON of a design (any variant's: `K` is 2 x N), the library's serialisation.
+pub fn design_json<const N: usize>(d: &strider_control::Design<N>) -> serde_json::Value {
+    serde_json::to_value(d).expect("a design serialises")
+}
+
+/// Complex numbers `(re, im)` as `[re, im]` pairs, for JSON.
+pub fn complex_pairs(v: &[(f64, f64)]) -> Vec<[f64; 2]> {
+    v.iter().map(|&(re, im)| [re, im]).collect()
+}

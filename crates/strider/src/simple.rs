@@ -11,23 +11,29 @@ use strider_control::study::{
     RegionReport, REGION_HALF_WIDTHS,
 };
 use strider_control::sweep::{sweep_stride_options, RegionSpec};
-use strider_control::{Disturbances, Push};
-use strider_simple::{LimitCycle, SimpleWalker, SpeedSpec};
+use strider_control::{Design, Disturbances, Push};
+use strider_simple::{with_walker, LimitCycle, SimpleWalker, SpeedSpec};
 use strider_view::{simple_fall, SimpleRecorder};
 
 use crate::args::{
     parse_pair, parse_poles, parse_values, ControlArgs, CycleArgs, Pair, Poles, Values,
 };
 use crate::files::WalkFiles;
-use crate::output::{bar, follow, print_json, sorted, usage, write_json, write_text, Stages};
+use crate::output::{
+    bar, cycle_json, design_json, follow, print_json, sorted, usage, write_json, write_text,
+    Stages,
+};
 
 /// Subcommands for the very simple walker.
 #[derive(Subcommand, Debug)]
 pub enum SimpleCommand {
-    /// Find the limit cycle x* = S(x*, u*) and its exact linearization.
+    /// Find the limit cycle x* = S(x*, u*) and its exact linearization (of the point walker
+    /// or, with --model, of a thesis §4.2 variant).
     Cycle {
         #[command(flatten)]
         cycle: CycleArgs,
+        #[command(flatten)]
+        model: crate::variants::ModelArgs,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -42,6 +48,12 @@ pub enum SimpleCommand {
     Region(Box<RegionArgs>),
     /// Compare all controllers (regions, pushes, range of cycles, noise) and write report.md.
     Compare(CompareArgs),
+    /// Turn by a commanded angle (yaw by foot placement), or list circle gaits.
+    Turn(Box<crate::variants::TurnArgs>),
+    /// The slowest gait and a controlled slow-down to standing still.
+    Stand(crate::variants::StandArgs),
+    /// One model parameter swept (--model NAME --param NAME --values FROM:TO:COUNT).
+    Vary(Box<crate::variants::VaryArgs>),
 }
 
 /// `strider simple walk`.
@@ -174,23 +186,43 @@ pub struct CompareArgs {
     /// Output folder.
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
-    /// Grid points per axis of the stability-region maps.
-    #[arg(long, default_value_t = CompareSpec::default().region.grid)]
-    pub grid: usize,
-    /// Seeded runs per noise level.
-    #[arg(long, default_value_t = CompareSpec::default().noise_runs)]
-    pub runs: usize,
+    /// Grid points per axis of the stability-region maps [61 for the point walker, 31 for
+    /// the variants].
+    #[arg(long)]
+    pub grid: Option<usize>,
+    /// Seeded runs per noise level [40 for the point walker, 20 for the variants].
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Aim the symmetry controllers at the reference cycle's mid-stance phi_splay_dot
+    /// instead of 0 (for variants whose cycles are not symmetric).
+    #[arg(long)]
+    pub symmetry_at_reference: bool,
+    #[command(flatten)]
+    pub model: crate::variants::ModelArgs,
 }
 
 /// Runs a `simple` subcommand.
 pub fn run(cmd: SimpleCommand) -> anyhow::Result<()> {
     match cmd {
-        SimpleCommand::Cycle { cycle, json } => run_cycle(&cycle, json),
+        SimpleCommand::Cycle { cycle, model, json } => match model.model {
+            None => {
+                // Variant flags without --model are an error (they do not apply to it).
+                model
+                    .spec()
+                    .check_applies()
+                    .map_err(crate::variants::flag_error)?;
+                run_cycle(&cycle, json)
+            }
+            Some(_) => crate::variants::run_cycle(&cycle, &model, json),
+        },
         SimpleCommand::Walk(a) => run_walk(&a),
         SimpleCommand::Family(a) => run_family(&a),
         SimpleCommand::Design(a) => run_design(&a),
         SimpleCommand::Region(a) => run_region(&a),
         SimpleCommand::Compare(a) => run_compare(&a),
+        SimpleCommand::Turn(a) => crate::variants::run_turn(&a),
+        SimpleCommand::Stand(a) => crate::variants::run_stand(&a),
+        SimpleCommand::Vary(a) => crate::variants::run_vary(&a),
     }
 }
 
@@ -455,9 +487,10 @@ fn run_design(a: &DesignArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes a region map's JSON and figure next to its CSV.
-pub fn write_region(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
-    crate::figures::region_figure(dir, r)?;
+/// Writes a region map's JSON and figure next to its CSV (`model` names a variant in the
+/// figure's title).
+pub fn write_region(dir: &Path, r: &RegionReport, model: Option<&str>) -> anyhow::Result<()> {
+    crate::figures::region_figure(dir, r, model)?;
     write_json(
         &dir.join(format!("region_{}.json", r.controller)),
         &serde_json::json!({"controller": r.controller, "spec": r.spec, "settled_fraction": r.fraction,
@@ -481,7 +514,7 @@ pub fn region(
     let pb = bar(spec.grid * spec.grid, &format!("region {}", ctrl.name()));
     let r = region_map(w, c, ctrl, spec, Some(&csv), &follow(&pb))?;
     pb.finish_and_clear();
-    write_region(dir, &r)?;
+    write_region(dir, &r, None)?;
     Ok(r)
 }
 
@@ -522,31 +555,50 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
 fn run_compare(a: &CompareArgs) -> anyhow::Result<()> {
     let out = &a.out;
     crate::output::create_dir(out)?;
-    let mut spec = CompareSpec::default();
-    spec.region.grid = a.grid;
-    spec.noise_runs = a.runs;
-    let stages = Stages::new();
-    let r = compare(&spec, Some(out), &|label, done, total| {
-        stages.update(label, done, total)
-    })?;
-    stages.finish();
-    crate::figures::compare_figures(out, &r)?;
-    for row in &r.rows {
-        write_region(out, &row.region)?;
-        write_region(&out.join("mismatch"), &row.region_mismatch)?;
+    let model = a.model.spec();
+    let mut spec = CompareSpec::for_model(model.model);
+    if let Some(g) = a.grid {
+        spec.region.grid = g;
     }
-    write_json(&out.join("compare.json"), &compare_json(&r))?;
-    let rp = out.join("report.md");
-    write_text(&rp, compare_markdown(&r))?;
+    if let Some(r) = a.runs {
+        spec.noise_runs = r;
+    }
+    spec.symmetry_at_reference = a.symmetry_at_reference;
+    let m = model
+        .build(&SimpleWalker::default())
+        .map_err(crate::variants::flag_error)?;
+    let stages = Stages::new();
+    let progress = |label: &str, done: usize, total: usize| stages.update(label, done, total);
+    with_walker!(&m, w => {
+        let r = compare(w, &spec, Some(out), &progress)?;
+        stages.finish();
+        write_compare(out, &r)?;
+    });
     println!(
         "wrote {} (and CSV, JSON, PNG, SVG next to it)",
-        rp.display()
+        out.join("report.md").display()
     );
     Ok(())
 }
 
-/// The comparison as JSON: the cycle, one row per controller, the designs.
-fn compare_json(r: &CompareReport) -> serde_json::Value {
+/// The comparison's figures, region JSON, `compare.json` and `report.md` in `out`.
+fn write_compare<const N: usize, const M: usize>(
+    out: &Path,
+    r: &CompareReport<N, M>,
+) -> anyhow::Result<()> {
+    crate::figures::compare_figures(out, r)?;
+    let model = (r.model != "point").then_some(r.model.as_str());
+    for row in &r.rows {
+        write_region(out, &row.region, model)?;
+        write_region(&out.join("mismatch"), &row.region_mismatch, model)?;
+    }
+    write_json(&out.join("compare.json"), &compare_json(r))?;
+    write_text(&out.join("report.md"), compare_markdown(r))
+}
+
+/// The comparison as JSON: the model, the cycle, one row per controller, the designs, the
+/// mid-stance symmetry of the family.
+fn compare_json<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> serde_json::Value {
     let rows: Vec<serde_json::Value> = r
         .rows
         .iter()
@@ -569,63 +621,48 @@ fn compare_json(r: &CompareReport) -> serde_json::Value {
             })
         })
         .collect();
-    serde_json::json!({"cycle": r.cycle, "rows": rows, "designs": r.designs})
+    let designs: Vec<serde_json::Value> = r
+        .designs
+        .iter()
+        .map(|d| {
+            let mut v = design_json(d);
+            v["gain_norm"] = serde_json::json!(d.gain_norm());
+            v["placement_error"] = serde_json::json!(d.placement_error());
+            v
+        })
+        .collect();
+    serde_json::json!({"model": r.model, "parameters": r.parameters, "cycle": cycle_json(&r.cycle),
+        "rows": rows, "designs": designs, "symmetry": r.symmetry,
+        "symmetry_at_reference": r.spec.symmetry_at_reference})
 }
 
 /// The noise levels of the report's table, by value.
 const REPORT_SIGMAS: [f64; 3] = [0.005, 0.01, 0.02];
 
-/// `report.md`: the setup, one table row per controller, the designs, the figures.
-fn compare_markdown(r: &CompareReport) -> String {
+/// `report.md`: the model and cycle, the setup, one table row per controller, the
+/// mid-stance symmetry of the family, the designs, the figures.
+fn compare_markdown<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> String {
     let (s, c) = (&r.spec, &r.cycle);
-    let mut md = String::from("# Controller comparison: the very simple 3D walker\n\n");
+    let mut md = if r.model == "point" {
+        String::from("# Controller comparison: the very simple 3D walker\n\n")
+    } else {
+        format!(
+            "# Controller comparison: the {} variant of the very simple 3D walker\n\n",
+            r.model
+        )
+    };
+    let modulus = c.lambda.0.hypot(c.lambda.1);
     md.push_str(&format!(
-        "Cycle u* = ({}, {}) rad, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step width {:.3} m, open-loop lambda = {:.3} (laterally unstable).\n\n",
-        s.u[0], s.u[1], s.hip_rate, c.speed, c.step_width, c.lambda.0
+        "Parameters: `{}`\n\nCycle u* = ({}, {}) rad, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step width {:.3} m, open-loop lambda = {:.3} ({}).\n\n",
+        r.parameters, s.u[0], s.u[1], s.hip_rate, c.speed, c.step_width, c.lambda.0,
+        if modulus > 1.0 { "laterally unstable" } else { "stable" }
     ));
     md.push_str(&compare_setup(s));
-    let sigma_cols: Vec<String> = REPORT_SIGMAS
-        .iter()
-        .enumerate()
-        .map(|(i, x)| {
-            if i == 0 {
-                format!("mean steps sigma={x}")
-            } else {
-                format!("sigma={x}")
-            }
-        })
-        .collect();
-    md.push_str(&format!("| controller | region settled | region, mismatch | push out (worst..best) m/s | push in (worst..best) m/s | range settled / cycles | {} |\n|---|---|---|---|---|---|{}\n", sigma_cols.join(" | "), "---|".repeat(REPORT_SIGMAS.len())));
-    for row in &r.rows {
-        let [ow, ob, iw, ib] = row.push_extremes();
-        let (exist, settled) = row.range_counts();
-        let means: Vec<String> = REPORT_SIGMAS
-            .iter()
-            .map(|&x| {
-                row.noise_at(x)
-                    .map_or("n/a".into(), |l| format!("{:.1}", l.mean_steps))
-            })
-            .collect();
-        md.push_str(&format!(
-            "| {} | {:.1}% | {:.1}% | {ow:.3}..{ob:.3} | {iw:.3}..{ib:.3} | {settled}/{exist} | {} |\n",
-            row.controller,
-            100.0 * row.region.fraction,
-            100.0 * row.region_mismatch.fraction,
-            means.join(" | ")
-        ));
-    }
+    md.push_str(&compare_table(r));
+    md.push_str(&symmetry_section(r));
     md.push_str("\n## Designs\n\n");
     for d in &r.designs {
-        let ev: Vec<String> = d
-            .closed_loop_eigenvalues
-            .iter()
-            .map(|e| format!("{:.4}{:+.4}i", e[0], e[1]))
-            .collect();
-        md.push_str(&format!(
-            "- {}: closed-loop eigenvalues {} (the 1 is the energy, uncontrollable)\n",
-            d.method,
-            ev.join(", ")
-        ));
+        md.push_str(&design_line(d));
     }
     md.push_str("\n## Figures\n\n");
     for row in &r.rows {
@@ -645,6 +682,92 @@ fn compare_markdown(r: &CompareReport) -> String {
         md.push_str(&format!("![{f}]({f}.png)\n"));
     }
     md
+}
+
+/// The report's table: one row per controller.
+fn compare_table<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> String {
+    let sigma_cols: Vec<String> = REPORT_SIGMAS
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            if i == 0 {
+                format!("mean steps sigma={x}")
+            } else {
+                format!("sigma={x}")
+            }
+        })
+        .collect();
+    let mut md = format!("| controller | region settled | region, mismatch | push out (worst..best) m/s | push in (worst..best) m/s | range settled / cycles | {} |\n|---|---|---|---|---|---|{}\n", sigma_cols.join(" | "), "---|".repeat(REPORT_SIGMAS.len()));
+    for row in &r.rows {
+        let [ow, ob, iw, ib] = row.push_extremes();
+        let (exist, settled) = row.range_counts();
+        let means: Vec<String> = REPORT_SIGMAS
+            .iter()
+            .map(|&x| {
+                row.noise_at(x)
+                    .map_or("n/a".into(), |l| format!("{:.1}", l.mean_steps))
+            })
+            .collect();
+        md.push_str(&format!(
+            "| {} | {:.1}% | {:.1}% | {ow:.3}..{ob:.3} | {iw:.3}..{ib:.3} | {settled}/{exist} | {} |\n",
+            row.controller,
+            100.0 * row.region.fraction,
+            100.0 * row.region_mismatch.fraction,
+            means.join(" | ")
+        ));
+    }
+    md
+}
+
+/// Whether the symmetry the symmetry controllers build on holds on the range of cycles.
+fn symmetry_section<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> String {
+    let sym = &r.symmetry;
+    let aim = if r.spec.symmetry_at_reference {
+        format!(
+            " The symmetry controllers aim at the reference cycle's mid-stance rate, {:.3e} rad/s.",
+            r.cycle.midstance_splay_rate
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "\n## Mid-stance symmetry\n\nOver the {} cycles of the range, the largest |phi_splay_dot| at mid-stance is {:.2e} rad/s ({:.2e} of the cycle's post-impact splay rate): {}.{aim}\n",
+        sym.cycles,
+        sym.max_midstance_splay_rate,
+        sym.max_relative,
+        if sym.symmetric {
+            "every cycle is symmetric at mid-stance, as the symmetry controllers assume"
+        } else {
+            "the cycles are not symmetric at mid-stance, so a controller aiming at phi_splay_dot = 0 there steers off every cycle"
+        }
+    )
+}
+
+/// One design in the report: its size, gain, poles and what it cannot move.
+fn design_line<const N: usize>(d: &Design<N>) -> String {
+    let ev: Vec<String> = d
+        .closed_loop_eigenvalues
+        .iter()
+        .map(|e| format!("{:.4}{:+.4}i", e[0], e[1]))
+        .collect();
+    let fixed: Vec<String> = d
+        .uncontrollable
+        .iter()
+        .map(|u| format!("{:.4}{:+.4}i ({})", u.eigenvalue[0], u.eigenvalue[1], u.why))
+        .collect();
+    format!(
+        "- {} (controllable dimension {} of {N}, |K| = {:.3}{}): closed-loop eigenvalues {}; left in place: {}\n",
+        d.method,
+        d.controllable_dim,
+        d.gain_norm(),
+        if d.method == "pole" {
+            format!(", placement error {:.1e}", d.placement_error())
+        } else {
+            String::new()
+        },
+        ev.join(", "),
+        if fixed.is_empty() { "none".to_string() } else { fixed.join("; ") }
+    )
 }
 
 /// The report's list of what was run.
