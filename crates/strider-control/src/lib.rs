@@ -61,13 +61,10 @@ pub enum ControlError {
     /// A limit cycle needed by the analysis does not exist.
     #[error(transparent)]
     Simple(#[from] strider_simple::SimpleError),
-    /// A results file in the output folder was written by a different run (other controller,
-    /// cycle, grid or seed): resuming from it would mix results.
-    #[error("{path} holds results of a different run: remove it or write to another folder")]
-    StaleResults {
-        /// The file.
-        path: String,
-    },
+    /// The sweep engine refused a results file, a shard or a map (results of a different
+    /// run, a bad shard, too many cells), or could not write it.
+    #[error(transparent)]
+    Sweep(#[from] strider_sweep::SweepError),
     /// Reading or writing a results file.
     #[error("{path}: {message}")]
     Io {
@@ -83,9 +80,8 @@ impl ControlError {
     /// exist, a results file of another run) rather than a failure of the machinery.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            ControlError::InvalidParameter { .. }
-            | ControlError::StaleResults { .. }
-            | ControlError::Simple(_) => true,
+            ControlError::InvalidParameter { .. } | ControlError::Simple(_) => true,
+            ControlError::Sweep(e) => e.is_bad_input(),
             ControlError::Design(_) | ControlError::Io { .. } => false,
         }
     }

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 use strider_simple::{
     family, find_cycle, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec, StepRecord,
 };
+use strider_sweep::{Manifest, Shard};
 
 use crate::controller::{AnyController, Controller, OpenLoop, StateFeedback, Symmetry};
 use crate::design::{design_lqr, design_poles, Design};
@@ -469,9 +470,9 @@ pub struct RegionReport {
     pub controller: String,
     /// The map.
     pub spec: RegionSpec,
-    /// The cells, row by row (`iy * grid + ix`).
+    /// The cells run, by index (`iy * grid + ix`): all of them, or one shard's.
     pub cells: Vec<RegionCell>,
-    /// Fraction of the map that settled.
+    /// Fraction of the cells run that settled.
     pub fraction: f64,
     /// Plant strides integrated (the predictive controller's own predictions not counted).
     pub strides: usize,
@@ -480,21 +481,35 @@ pub struct RegionReport {
 }
 
 impl RegionReport {
+    /// The report of `cells` (any subset of the map, by index) of a map of `controller`.
+    pub fn of(controller: String, spec: RegionSpec, cells: Vec<RegionCell>, seconds: f64) -> Self {
+        let fraction =
+            cells.iter().filter(|c| c.outcome.converged).count() as f64 / cells.len().max(1) as f64;
+        let strides = cells.iter().map(|c| c.outcome.strides).sum();
+        RegionReport {
+            controller,
+            spec,
+            cells,
+            fraction,
+            strides,
+            seconds,
+        }
+    }
+
     /// Cells that settled.
     pub fn settled(&self) -> usize {
         self.cells.iter().filter(|c| c.outcome.converged).count()
     }
 
-    /// The map's outcome classes (0 fell, 1 walks, 2 settles), row `iy` by column `ix`.
+    /// The map's outcome classes (0 fell, 1 walks, 2 settles; NaN: not run here), row `iy`
+    /// by column `ix`.
     pub fn classes(&self) -> Vec<Vec<f64>> {
         let n = self.spec.grid;
-        (0..n)
-            .map(|iy| {
-                (0..n)
-                    .map(|ix| self.cells[iy * n + ix].outcome.class())
-                    .collect()
-            })
-            .collect()
+        let mut v = vec![vec![f64::NAN; n]; n];
+        for c in &self.cells {
+            v[c.index / n][c.index % n] = c.outcome.class();
+        }
+        v
     }
 }
 
@@ -512,17 +527,80 @@ pub fn region_map(
     let cells = sweep::stability_region(w, c, ctrl, spec, csv, progress)?;
     let seconds = t0.elapsed().as_secs_f64();
     let cells: Vec<RegionCell> = cells.into_iter().flatten().collect();
-    let fraction = cells.iter().filter(|c| c.outcome.converged).count() as f64
-        / (spec.grid * spec.grid) as f64;
-    let strides = cells.iter().map(|c| c.outcome.strides).sum();
-    Ok(RegionReport {
+    Ok(RegionReport::of(ctrl.name(), *spec, cells, seconds))
+}
+
+/// The engine name of a stability-region folder's manifest.
+pub const REGION_ENGINE: &str = "simple-region";
+
+/// What a stability-region folder's manifest records of the map: enough to render it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionFolderSpec {
+    /// The controller's name.
+    pub controller: String,
+    /// The map.
+    pub region: RegionSpec,
+}
+
+/// The manifest of shard `shard` of the stability region of `ctrl` about `c`: rows in
+/// `region_<controller>.csv`.
+pub fn region_manifest(
+    w: &SimpleWalker,
+    c: &LimitCycle,
+    ctrl: &AnyController,
+    spec: &RegionSpec,
+    shard: Shard,
+) -> Result<Manifest, ControlError> {
+    let map = sweep::RegionMap::new(w, c, ctrl, spec)?;
+    let folder = RegionFolderSpec {
         controller: ctrl.name(),
-        spec: *spec,
-        cells,
-        fraction,
-        strides,
-        seconds,
+        region: *spec,
+    };
+    Ok(Manifest {
+        engine: REGION_ENGINE.into(),
+        fingerprint: map.fingerprint(),
+        cells: map.cells(),
+        shard,
+        rows: format!("region_{}.csv", ctrl.name()),
+        spec: serde_json::to_value(folder).map_err(|e| ControlError::Io {
+            path: "manifest".into(),
+            message: e.to_string(),
+        })?,
     })
+}
+
+/// Shard `shard` of the stability region of `ctrl` about `c` in folder `dir` (its
+/// manifest and rows file; a rerun resumes, a folder of another run is refused).
+pub fn region_map_in(
+    w: &SimpleWalker,
+    c: &LimitCycle,
+    ctrl: &AnyController,
+    spec: &RegionSpec,
+    shard: Shard,
+    dir: &Path,
+    progress: sweep::Progress<'_>,
+) -> Result<RegionReport, ControlError> {
+    let map = sweep::RegionMap::new(w, c, ctrl, spec)?;
+    let manifest = region_manifest(w, c, ctrl, spec, shard)?;
+    let t0 = std::time::Instant::now();
+    let cells = manifest.run_in(dir, &|i| map.cell(i), progress)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let cells: Vec<RegionCell> = cells.into_iter().flatten().collect();
+    Ok(RegionReport::of(ctrl.name(), *spec, cells, seconds))
+}
+
+/// The report of a merged stability-region map: `manifest`'s map with `cells`.
+pub fn region_report_of_manifest(
+    manifest: &Manifest,
+    cells: Vec<RegionCell>,
+) -> Result<RegionReport, ControlError> {
+    let s: RegionFolderSpec =
+        serde_json::from_value(manifest.spec.clone()).map_err(|e| ControlError::Io {
+            path: format!("{} manifest", manifest.rows),
+            message: format!("not a stability-region spec: {e}"),
+        })?;
+    Ok(RegionReport::of(s.controller, s.region, cells, 0.0))
 }
 
 /// The comparison of every controller on the same cases ([`compare`]). `Default` is the

@@ -1,33 +1,24 @@
 //! Analyses over many walks: stability region, push survival vs phase, range of cycles,
 //! noise robustness.
 //!
-//! Every analysis is a list of independent cells run in parallel (rayon). Each cell's seed is
-//! derived from `(seed, cell index)` alone, so results do not depend on the thread count.
-//! With a CSV path, every finished cell is appended as one line (flushed), and a rerun reads
-//! the file back and skips finished cells: an interrupted sweep resumes where it stopped.
+//! Every analysis is a list of independent cells run by the sweep engine
+//! ([`strider_sweep`]): in parallel (rayon), each cell's seed derived from `(seed, cell
+//! index)` alone, so results do not depend on the thread count; with a CSV path every
+//! finished cell is appended as one line, and a rerun reads the file back and skips
+//! finished cells, so an interrupted sweep resumes where it stopped. The stability region
+//! also runs as shards ([`RegionMap`], `strider simple region --shard K/N`).
 //! Progress goes to a callback `progress(done, total) -> keep_going`.
 
-use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::Mutex;
 
-use rayon::prelude::*;
 use strider_hybrid::{StrideOptions, Tolerances};
 use strider_simple::{find_cycle_from, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec};
+pub use strider_sweep::{cell_seed, no_progress, Cell, Progress};
+use strider_sweep::{fingerprint, Shard, Sweep};
 
 use crate::controller::{AnyController, Controller};
 use crate::sim::{simulate, Disturbances, Push, SimOptions};
 use crate::{invalid, ControlError};
-
-/// Progress callback: `(cells done, total) -> keep going`.
-pub type Progress<'a> = &'a (dyn Fn(usize, usize) -> bool + Sync);
-
-/// A progress callback that never stops.
-pub fn no_progress(_: usize, _: usize) -> bool {
-    true
-}
 
 /// The integration tolerance of the sweeps: rtol 1e-8 (atol 1e-10). A fall or a settle is
 /// decided by O(1e-3) state differences, 5 orders above the integration error, and it costs
@@ -42,122 +33,19 @@ pub fn sweep_stride_options() -> StrideOptions {
     }
 }
 
-/// The seed of cell `index` of a sweep seeded `seed` (SplitMix64 of both).
-pub fn cell_seed(seed: u64, index: usize) -> u64 {
-    let mix = |mut z: u64| {
-        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    };
-    mix(seed ^ mix(index as u64))
-}
-
-/// One result line of a sweep.
-pub trait Cell: Sized + Send {
-    /// CSV header (first column `index`).
-    fn header() -> &'static str;
-    /// The cell's index.
-    fn index(&self) -> usize;
-    /// One CSV line (no newline); floats in shortest round-trip form.
-    fn to_csv(&self) -> String;
-    /// Parses a line written by [`Cell::to_csv`].
-    fn from_csv(line: &str) -> Option<Self>;
-}
-
-fn io_err(path: &Path, e: impl std::fmt::Display) -> ControlError {
-    ControlError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-/// Runs cells `0..n` with `f`, resuming from and appending to `csv`. Returns all cells in
-/// index order, or `None` for cells not run because `progress` asked to stop.
-///
-/// `run` fingerprints everything the cells depend on (plant, cycle, controller, grid,
-/// seeds, ...); it is the file's first line, and a file written for another run is an
-/// error, never silently reused.
-pub fn run_cells<T: Cell>(
+/// Runs cells `0..n` of the whole map with `f`, resuming from and appending to `csv`.
+/// Returns all cells in index order, or `None` for cells not run because `progress` asked
+/// to stop. `run` describes everything the cells depend on (plant, cycle, controller,
+/// grid, seeds, ...); its fingerprint heads the file, and a file written for another run
+/// is an error, never silently reused.
+fn run_cells<T: Cell>(
     n: usize,
     csv: Option<&Path>,
     run: &str,
     f: &(dyn Fn(usize) -> T + Sync),
     progress: Progress<'_>,
 ) -> Result<Vec<Option<T>>, ControlError> {
-    let mut done: BTreeMap<usize, T> = BTreeMap::new();
-    let mut file = None;
-    // One line, whatever the Debug formatting of the parts.
-    let run_line = format!("# run: {}", run.replace(['\n', '\r'], " "));
-    if let Some(p) = csv {
-        if p.exists() {
-            let text = std::fs::read_to_string(p).map_err(|e| io_err(p, e))?;
-            let mut lines = text.lines();
-            let first = lines.next();
-            if first.is_some_and(|l| l != run_line) {
-                return Err(ControlError::StaleResults {
-                    path: p.display().to_string(),
-                });
-            }
-            if lines.next() == Some(T::header()) {
-                // A torn last line (interrupted mid-write) fails to parse and is redone.
-                for l in lines {
-                    if let Some(c) = T::from_csv(l) {
-                        if c.index() < n {
-                            done.insert(c.index(), c);
-                        }
-                    }
-                }
-            }
-        }
-        // Rewrite the clean lines so appends start on a fresh line.
-        let mut out = run_line.clone();
-        out.push('\n');
-        out.push_str(T::header());
-        out.push('\n');
-        for c in done.values() {
-            out.push_str(&c.to_csv());
-            out.push('\n');
-        }
-        std::fs::write(p, out).map_err(|e| io_err(p, e))?;
-        let fh = std::fs::OpenOptions::new()
-            .append(true)
-            .open(p)
-            .map_err(|e| io_err(p, e))?;
-        file = Some(Mutex::new(fh));
-    }
-    let todo: Vec<usize> = (0..n).filter(|i| !done.contains_key(i)).collect();
-    let count = AtomicUsize::new(done.len());
-    let stop = AtomicBool::new(false);
-    let write_err: Mutex<Option<ControlError>> = Mutex::new(None);
-    let fresh: Vec<Option<T>> = todo
-        .par_iter()
-        .map(|&i| {
-            if stop.load(Ordering::Relaxed) {
-                return None;
-            }
-            let c = f(i);
-            if let (Some(fm), Some(p)) = (&file, csv) {
-                let line = c.to_csv() + "\n";
-                let mut fh = fm.lock().expect("not poisoned");
-                if let Err(e) = fh.write_all(line.as_bytes()) {
-                    write_err.lock().expect("ok").get_or_insert(io_err(p, e));
-                }
-            }
-            let k = count.fetch_add(1, Ordering::Relaxed) + 1;
-            if !progress(k, n) {
-                stop.store(true, Ordering::Relaxed);
-            }
-            Some(c)
-        })
-        .collect();
-    if let Some(e) = write_err.into_inner().expect("ok") {
-        return Err(e);
-    }
-    for c in fresh.into_iter().flatten() {
-        done.insert(c.index(), c);
-    }
-    Ok((0..n).map(|i| done.remove(&i)).collect())
+    Ok(Sweep::new(n, fingerprint(run), csv).run(f, progress)?)
 }
 
 fn fnum(s: Option<&str>) -> Option<f64> {
@@ -305,7 +193,89 @@ fn lin(r: (f64, f64), n: usize, i: usize) -> f64 {
     r.0 + (r.1 - r.0) * i as f64 / (n - 1) as f64
 }
 
-/// The stability-region map of `ctrl` about cycle `c`.
+/// The stability-region map of `ctrl` about cycle `c` of `plant`: its cells and the
+/// fingerprint of everything they depend on.
+#[derive(Clone, Debug)]
+pub struct RegionMap<'a> {
+    plant: &'a SimpleWalker,
+    cycle: &'a LimitCycle,
+    ctrl: &'a AnyController,
+    spec: RegionSpec,
+}
+
+impl<'a> RegionMap<'a> {
+    /// The map, checked.
+    pub fn new(
+        plant: &'a SimpleWalker,
+        cycle: &'a LimitCycle,
+        ctrl: &'a AnyController,
+        spec: &RegionSpec,
+    ) -> Result<Self, ControlError> {
+        if spec.grid < 2 {
+            return Err(invalid("grid", spec.grid, "at least 2 points per axis"));
+        }
+        if spec.grid > MAX_REGION_GRID {
+            return Err(invalid(
+                "grid",
+                spec.grid,
+                &format!("at most {MAX_REGION_GRID} points per axis"),
+            ));
+        }
+        Ok(RegionMap {
+            plant,
+            cycle,
+            ctrl,
+            spec: *spec,
+        })
+    }
+
+    /// Cells of the whole map (`grid^2`).
+    pub fn cells(&self) -> usize {
+        self.spec.grid * self.spec.grid
+    }
+
+    /// The fingerprint of everything the cells depend on.
+    pub fn fingerprint(&self) -> String {
+        let (plant, c, ctrl, spec) = (self.plant, self.cycle, self.ctrl, &self.spec);
+        fingerprint(&format!(
+            "stability_region {plant:?} {:?} {:?} {ctrl:?} {spec:?}",
+            c.x_star, c.u_star
+        ))
+    }
+
+    /// The sweep of `shard` of the map, journalled to `csv`.
+    pub fn sweep(&self, shard: Shard, csv: Option<&Path>) -> Sweep {
+        Sweep::new(self.cells(), self.fingerprint(), csv).shard(shard)
+    }
+
+    /// Walks cell `i` (`iy * grid + ix`).
+    pub fn cell(&self, i: usize) -> RegionCell {
+        let (spec, c, n) = (&self.spec, self.cycle, self.spec.grid);
+        let (ix, iy) = (i % n, i / n);
+        let (dh, ds) = (lin(spec.dh, n, ix), lin(spec.ds, n, iy));
+        let mut x0 = c.x_star;
+        x0[1] += dh;
+        x0[3] += ds;
+        RegionCell {
+            index: i,
+            dh,
+            ds,
+            outcome: run_one(
+                self.plant,
+                &x0,
+                spec.steps,
+                self.ctrl,
+                &Disturbances::default(),
+                c.step_time,
+            ),
+        }
+    }
+}
+
+/// The most grid points per axis of a stability-region map (`grid^2` walks).
+pub const MAX_REGION_GRID: usize = 1000;
+
+/// The stability-region map of `ctrl` about cycle `c`, resumable through `csv`.
 pub fn stability_region(
     plant: &SimpleWalker,
     c: &LimitCycle,
@@ -314,45 +284,15 @@ pub fn stability_region(
     csv: Option<&Path>,
     progress: Progress<'_>,
 ) -> Result<Vec<Option<RegionCell>>, ControlError> {
-    if spec.grid < 2 {
-        return Err(invalid("grid", spec.grid, "at least 2 points per axis"));
-    }
-    let n = spec.grid;
-    let run = format!(
-        "stability_region {plant:?} {:?} {:?} {ctrl:?} {spec:?}",
-        c.x_star, c.u_star
-    );
-    run_cells(
-        n * n,
-        csv,
-        &run,
-        &|i| {
-            let (ix, iy) = (i % n, i / n);
-            let (dh, ds) = (lin(spec.dh, n, ix), lin(spec.ds, n, iy));
-            let mut x0 = c.x_star;
-            x0[1] += dh;
-            x0[3] += ds;
-            RegionCell {
-                index: i,
-                dh,
-                ds,
-                outcome: run_one(
-                    plant,
-                    &x0,
-                    spec.steps,
-                    ctrl,
-                    &Disturbances::default(),
-                    c.step_time,
-                ),
-            }
-        },
-        progress,
-    )
+    let map = RegionMap::new(plant, c, ctrl, spec)?;
+    Ok(map
+        .sweep(Shard::WHOLE, csv)
+        .run(&|i| map.cell(i), progress)?)
 }
 
-/// Fraction of the map's cells that settled.
+/// Fraction of the map's cells that settled (of those given).
 pub fn region_fraction(cells: &[Option<RegionCell>]) -> f64 {
-    let n = cells.len().max(1) as f64;
+    let n = cells.iter().flatten().count().max(1) as f64;
     cells
         .iter()
         .flatten()

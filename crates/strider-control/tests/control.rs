@@ -3,6 +3,7 @@
 use strider_control::sweep::{self, RegionSpec};
 use strider_control::*;
 use strider_simple::{find_cycle, midstance, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec};
+use strider_sweep::SweepError;
 
 fn cycle(u: [f64; 2], hd: f64) -> LimitCycle {
     find_cycle(
@@ -399,6 +400,9 @@ fn a_results_file_of_another_run_is_not_reused() {
     // ... another one is refused.
     let e = sweep::stability_region(&w, &c, &ctrl, &spec(0.2), Some(&csv), &sweep::no_progress)
         .unwrap_err();
-    assert!(matches!(e, ControlError::StaleResults { .. }), "{e}");
+    assert!(
+        matches!(e, ControlError::Sweep(SweepError::StaleResults { .. })),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -27,6 +27,9 @@ pub enum BipedCommand {
     Gait(crate::walk::GaitArgs),
     /// Search the walking controller's unstated parameters with CMA-ES over seeded walks.
     Tune(crate::walk::TuneArgs),
+    /// A robustness map from a TOML spec: one walk per grid point (push magnitude, phase,
+    /// direction, noise, step-down height, seed), resumable, shardable (--shard K/N).
+    Region(crate::region::RegionArgs),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -107,6 +110,7 @@ pub fn run(c: BipedCommand) -> anyhow::Result<()> {
         BipedCommand::Walk(a) => crate::walk::walk_cmd(&a),
         BipedCommand::Gait(a) => crate::walk::gait_cmd(&a),
         BipedCommand::Tune(a) => crate::walk::tune_cmd(&a),
+        BipedCommand::Region(a) => crate::region::run(&a),
     }
 }
 

@@ -1,7 +1,7 @@
 //! `strider`: the command-line front end. Every command parses its flags into a library
 //! spec, makes one library call and renders the result (tables, JSON, CSV, figures). Only
 //! this crate prints. Modules: one per command group (`simple`, `simplest`, `biped`,
-//! `walk`, `demo`); the shared flag parsers (`args`), file writers (`files`), figures
+//! `walk`, `region`, `demo`, and `sweeps`: shards and `merge`); the shared flag parsers (`args`), file writers (`files`), figures
 //! (`figures`) and output, progress and exit-code helpers (`output`).
 //!
 //! Exit codes: 0 success; 2 bad input, or no such limit cycle or gait (the message says
@@ -13,8 +13,10 @@ mod demo;
 mod figures;
 mod files;
 mod output;
+mod region;
 mod simple;
 mod simplest;
+mod sweeps;
 mod walk;
 
 use clap::{Parser, Subcommand};
@@ -44,6 +46,9 @@ enum Command {
     /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
     #[command(subcommand)]
     Biped(biped::BipedCommand),
+    /// Merge the shard folders of one map (`--shard K/N` of `simple region` or `biped
+    /// region`) into the folder a single machine's run would have written, byte for byte.
+    Merge(sweeps::MergeArgs),
     /// Run again the command saved with --save-config.
     Replay {
         /// The configuration file.
@@ -69,6 +74,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Simple(c) => simple::run(c),
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(c),
+        Command::Merge(a) => sweeps::merge_cmd(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)

@@ -24,6 +24,12 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
                 .downcast_ref::<strider_walk::WalkError>()
                 .is_some_and(|e| e.is_bad_input())
             || cause
+                .downcast_ref::<strider_sweep::SweepError>()
+                .is_some_and(|e| e.is_bad_input())
+            || cause
+                .downcast_ref::<strider_robustness::RobustnessError>()
+                .is_some_and(|e| e.is_bad_input())
+            || cause
                 .downcast_ref::<strider_gait::GaitError>()
                 .is_some_and(|e| e.is_bad_input());
         if bad_input {

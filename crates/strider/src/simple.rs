@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use strider_control::study::{
-    compare, controlled_walk, cycle_of, family_grid, region_map, step_record, CompareReport,
-    CompareSpec, ControlledWalk, ControlledWalkSpec, ControllerKind, ControllerSpec, DemoSpec,
-    RegionReport, REGION_HALF_WIDTHS,
+    compare, controlled_walk, cycle_of, family_grid, region_manifest, region_map_in,
+    region_report_of_manifest, step_record, CompareReport, CompareSpec, ControlledWalk,
+    ControlledWalkSpec, ControllerKind, ControllerSpec, DemoSpec, RegionReport, REGION_HALF_WIDTHS,
 };
 use strider_control::sweep::{sweep_stride_options, RegionSpec};
 use strider_control::{Design, Disturbances, Push};
@@ -167,6 +167,8 @@ pub struct RegionArgs {
     /// Output folder (region_<controller>.csv is appended to as cells finish: rerun to resume).
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub sweep: crate::sweeps::SweepArgs,
 }
 
 /// `strider simple compare`.
@@ -507,25 +509,8 @@ pub fn write_region(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
     )
 }
 
-/// A region map of `ctrl` with its progress bar, CSV, JSON and figure in `dir`.
-pub fn region(
-    w: &strider_simple::SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &strider_control::AnyController,
-    spec: &RegionSpec,
-    dir: &Path,
-) -> anyhow::Result<RegionReport> {
-    use strider_control::Controller;
-    crate::output::create_dir(dir)?;
-    let csv = dir.join(format!("region_{}.csv", ctrl.name()));
-    let pb = bar(spec.grid * spec.grid, &format!("region {}", ctrl.name()));
-    let r = region_map(w, c, ctrl, spec, Some(&csv), &follow(&pb))?;
-    pb.finish_and_clear();
-    write_region(dir, &r)?;
-    Ok(r)
-}
-
 fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
+    use strider_control::Controller;
     let w = a.cycle.walker().validated()?;
     let c = cycle_of(&w, a.cycle.u(), a.cycle.spec())?;
     let (ctrl, _) = a.control.spec().build(&w, &c)?;
@@ -543,9 +528,28 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
         ds: (-range.1, range.1),
         steps: a.steps,
     };
-    let r = region(&w, &c, &ctrl, &spec, &a.out)?;
+    let shard = a.sweep.shard;
+    let manifest = region_manifest(&w, &c, &ctrl, &spec, shard)?;
+    let r = a.sweep.install(|| {
+        let pb = bar(
+            shard.len(manifest.cells),
+            &format!("region {}", ctrl.name()),
+        );
+        let r = region_map_in(&w, &c, &ctrl, &spec, shard, &a.out, &follow(&pb));
+        pb.finish_and_clear();
+        Ok(r?)
+    })?;
+    write_region_results(&a.out, &r)?;
+    a.sweep.install(|| {
+        crate::sweeps::write_timing(
+            &a.out,
+            &manifest,
+            r.seconds,
+            serde_json::json!({"strides": r.strides}),
+        )
+    })?;
     println!(
-        "{}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,png,svg}}",
+        "{} shard {shard}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,sweep.json,png,svg}}",
         r.controller,
         r.settled(),
         r.cells.len(),
@@ -557,6 +561,31 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
         r.controller
     );
     Ok(())
+}
+
+/// A region folder's results beside its rows: the JSON (without wall time, which goes
+/// to the timing file) and the figure, functions of the cells alone, so a merge of
+/// shards writes the same bytes as one machine's run.
+fn write_region_results(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
+    crate::figures::region_figure(dir, r)?;
+    write_json(
+        &dir.join(format!("region_{}.json", r.controller)),
+        &serde_json::json!({"controller": r.controller, "spec": r.spec,
+            "settled_fraction": r.fraction, "cells": r.cells.len(), "strides": r.strides,
+            "stride_tolerance": sweep_stride_options().tol}),
+    )
+}
+
+/// Merges stability-region shard folders into `out`: returns (cells, shards).
+pub fn merge_region(
+    parts: &[(strider_sweep::Manifest, PathBuf)],
+    out: &Path,
+) -> anyhow::Result<(usize, usize)> {
+    let merged = strider_sweep::merge::<strider_control::sweep::RegionCell>(parts)?;
+    merged.manifest.write_finished(out, &merged.rows)?;
+    let r = region_report_of_manifest(&merged.manifest, merged.rows)?;
+    write_region_results(out, &r)?;
+    Ok((r.cells.len(), parts.len()))
 }
 
 fn run_compare(a: &CompareArgs) -> anyhow::Result<()> {
