@@ -549,8 +549,9 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
         )
     })?;
     println!(
-        "{} shard {shard}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,sweep.json,png,svg}}",
+        "{}{}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,png,svg}}",
         r.controller,
+        if shard.is_whole() { String::new() } else { format!(" shard {shard}") },
         r.settled(),
         r.cells.len(),
         100.0 * r.fraction,
