@@ -121,6 +121,26 @@ fn extent(v: &[f64]) -> (f64, f64) {
 }
 
 fn figures(dir: &Path, s: &Summary) -> anyhow::Result<()> {
+    if s.magnitudes.len() > 1 {
+        push_figures(dir, s)?;
+    }
+    for (name, label, pts) in [
+        ("noise", "noise (m/s, sd of the touchdown kick)", &s.noise),
+        ("step_down", "step down (m)", &s.step_down),
+    ] {
+        if pts.len() < 2 {
+            continue; // one level: the summary's number says it all
+        }
+        let mut c = Chart::new(format!("survival vs {name}"), label, "survival");
+        c.y_range = Some((0.0, 1.05));
+        let series = [Series::new("all walks", pts.clone(), Style::LineMarkers)];
+        strider_plot::line_chart(&dir.join(format!("region_{name}")), &c, &series)?;
+    }
+    Ok(())
+}
+
+/// Survival over phase x magnitude per direction, and the largest push survived.
+fn push_figures(dir: &Path, s: &Summary) -> anyhow::Result<()> {
     for d in &s.directions {
         let mut hm = Heatmap::new(
             format!(
@@ -139,10 +159,11 @@ fn figures(dir: &Path, s: &Summary) -> anyhow::Result<()> {
         strider_plot::heatmap(&dir.join(stem), &hm)?;
     }
     let mut chart = Chart::new(
-        "largest survived push per phase (every smaller push survived too)",
+        "largest push survived per phase, every smaller one too (none: the smallest fell)",
         "push phase (fraction of a step)",
         "push magnitude (m/s)",
     );
+    chart.x_range = Some(extent(&s.phases));
     chart.y_range = Some((
         0.0,
         s.magnitudes
@@ -158,23 +179,11 @@ fn figures(dir: &Path, s: &Summary) -> anyhow::Result<()> {
                 .phases
                 .iter()
                 .zip(&d.largest_survived)
-                .map(|(&p, m)| (p, m.unwrap_or(0.0)))
+                .map(|(&p, m)| (p, m.unwrap_or(f64::NAN)))
                 .collect();
             Series::new(format!("{} deg", d.direction), pts, Style::LineMarkers)
         })
         .collect();
     strider_plot::line_chart(&dir.join("region_largest_push"), &chart, &series)?;
-    for (name, label, pts) in [
-        ("noise", "noise (m/s, sd of the touchdown kick)", &s.noise),
-        ("step_down", "step down (m)", &s.step_down),
-    ] {
-        if pts.len() < 2 {
-            continue; // one level: the summary's number says it all
-        }
-        let mut c = Chart::new(format!("survival vs {name}"), label, "survival");
-        c.y_range = Some((0.0, 1.05));
-        let series = [Series::new("all walks", pts.clone(), Style::LineMarkers)];
-        strider_plot::line_chart(&dir.join(format!("region_{name}")), &c, &series)?;
-    }
     Ok(())
 }

@@ -52,6 +52,14 @@ fn results(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
+/// `strider merge SHARDS... --out OUT`.
+fn merge(shards: &[PathBuf], out: &Path) -> Output {
+    let mut args = vec!["merge".to_string()];
+    args.extend(shards.iter().map(|d| d.display().to_string()));
+    args.extend(["--out".into(), out.display().to_string()]);
+    strider(&args.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 fn same_folders(a: &Path, b: &Path) {
     let (ra, rb) = (results(a), results(b));
     let names = |r: &[(String, Vec<u8>)]| r.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
@@ -122,21 +130,10 @@ fn biped_region_resumes_after_sigkill_and_its_shards_merge_to_the_same_bytes() {
     for (k, d) in shards.iter().enumerate() {
         run(d, &["--shard", &format!("{k}/4"), "--threads", "1"]);
     }
-    let mut args = vec!["merge".to_string()];
-    args.extend(shards.iter().map(|d| d.display().to_string()));
-    args.extend(["--out".into(), merged.display().to_string()]);
-    ok(strider(
-        &args.iter().map(String::as_str).collect::<Vec<_>>(),
-    ));
+    ok(merge(&shards, &merged));
     same_folders(&whole, &merged);
-    let o = strider(&[
-        "merge",
-        shards[0].to_str().unwrap(),
-        shards[1].to_str().unwrap(),
-        shards[3].to_str().unwrap(),
-        "--out",
-        tmp("refused").to_str().unwrap(),
-    ]);
+    let three = [shards[0].clone(), shards[1].clone(), shards[3].clone()];
+    let o = merge(&three, &tmp("refused"));
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("shard 2/4"), "{err}");
@@ -197,12 +194,7 @@ fn simple_region_shards_merge_to_the_unsharded_folder() {
     for (k, d) in shards.iter().enumerate() {
         with(d, &["--shard", &format!("{k}/3")]);
     }
-    let mut args = vec!["merge".to_string()];
-    args.extend(shards.iter().map(|d| d.display().to_string()));
-    args.extend(["--out".into(), merged.display().to_string()]);
-    ok(strider(
-        &args.iter().map(String::as_str).collect::<Vec<_>>(),
-    ));
+    ok(merge(&shards, &merged));
     same_folders(&whole, &merged);
     for d in shards.iter().chain([&whole, &merged]) {
         let _ = std::fs::remove_dir_all(d);
