@@ -17,6 +17,9 @@ pub struct DirectionSurvival {
     pub direction: f64,
     /// `survival[phase][magnitude]`, over the seeds, noise levels and step-downs.
     pub survival: Vec<Vec<f64>>,
+    /// `mean_steps[phase][magnitude]`: steps taken, mean over the same walks (all of
+    /// them, numerical failures included).
+    pub mean_steps: Vec<Vec<f64>>,
     /// Per phase, the largest push magnitude (m/s) such that every walk at it and at
     /// every smaller magnitude survived; `None` if the smallest already fell.
     pub largest_survived: Vec<Option<f64>>,
@@ -55,14 +58,24 @@ pub struct Summary {
 struct Tally {
     walked: usize,
     fell: usize,
+    walks: usize,
+    steps: usize,
 }
 
 impl Tally {
     fn add(&mut self, r: &Row) {
+        self.walks += 1;
+        self.steps += r.steps_taken;
         match r.outcome {
             Outcome::Walked => self.walked += 1,
             Outcome::Fell => self.fell += 1,
             Outcome::Numerical | Outcome::Error => {}
+        }
+    }
+    fn mean_steps(self) -> f64 {
+        match self.walks {
+            0 => f64::NAN,
+            n => self.steps as f64 / n as f64,
         }
     }
     fn survival(self) -> f64 {
@@ -136,6 +149,10 @@ impl Summary {
                 DirectionSurvival {
                     direction,
                     survival,
+                    mean_steps: by_phase
+                        .iter()
+                        .map(|m| m.iter().map(|t| t.mean_steps()).collect())
+                        .collect(),
                     largest_survived,
                 }
             })

@@ -144,7 +144,7 @@ fn push_figures(dir: &Path, s: &Summary) -> anyhow::Result<()> {
     for d in &s.directions {
         let mut hm = Heatmap::new(
             format!(
-                "survival, push from {} deg (fraction of walks that took every step)",
+                "survival, push towards {} deg (fraction of walks that took every step)",
                 d.direction
             ),
             "push magnitude (m/s)",
