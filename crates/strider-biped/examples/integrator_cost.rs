@@ -65,7 +65,7 @@ fn main() {
         ] {
             let (q, v, mode) = biped.scenario(scenario);
             let settings = SimulationOptions {
-                method,
+                method: method.into(),
                 jacobian: kind,
                 ..Default::default()
             };

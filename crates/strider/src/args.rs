@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
+use strider_biped::{MethodChoice, SimulationOptions};
 use strider_control::study::{ControllerKind, ControllerSpec};
 use strider_control::DEFAULT_LINEAR_GAIN;
 use strider_simple::{PushOff, SimpleWalker, SpeedSpec};
@@ -302,4 +303,56 @@ pub fn finite_pair(name: &str, s: &str) -> anyhow::Result<(f64, f64)> {
 /// Parses flag `name`'s value `s` as a comma-separated list of numbers.
 pub fn number_list(name: &str, s: &str) -> anyhow::Result<Vec<f64>> {
     parse_list(s).map_err(|e| usage(format!("{name} = {s:?}: {e}")))
+}
+
+/// `--method`: the biped's stiff integrator.
+#[derive(Args, Debug)]
+pub struct MethodArg {
+    /// Integration method; default `auto`: RODAS4, or Radau5 at rtol <= 1e-7 (see
+    /// docs/decisions.md).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodValue>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MethodValue {
+    Auto,
+    Rodas4,
+    Ros34pw2,
+    Radau5,
+}
+
+impl MethodArg {
+    /// The method named by `--method`, if given.
+    pub fn choice(&self) -> Option<MethodChoice> {
+        self.method.map(|m| match m {
+            MethodValue::Auto => MethodChoice::Auto,
+            MethodValue::Rodas4 => MethodChoice::Rodas4,
+            MethodValue::Ros34pw2 => MethodChoice::Ros34pw2,
+            MethodValue::Radau5 => MethodChoice::Radau5,
+        })
+    }
+}
+
+/// `--method` and `--rtol` of the commands that simulate the biped over time.
+#[derive(Args, Debug)]
+pub struct IntegrationArgs {
+    #[command(flatten)]
+    pub method: MethodArg,
+    /// Relative tolerance of the integration (atol = rtol / 100); default: the
+    /// simulation options' (1e-6).
+    #[arg(long)]
+    pub rtol: Option<f64>,
+}
+
+impl IntegrationArgs {
+    /// Sets the flags that were given on `settings` (validated by the library).
+    pub fn apply(&self, settings: &mut SimulationOptions) {
+        if let Some(m) = self.method.choice() {
+            settings.method = m;
+        }
+        if let Some(rtol) = self.rtol {
+            *settings = settings.with_rtol(rtol);
+        }
+    }
 }

@@ -1,7 +1,8 @@
 //! `strider`: the command-line front end. Every command parses its flags into a library
 //! spec, makes one library call and renders the result (tables, JSON, CSV, figures). Only
 //! this crate prints. Modules: one per command group (`simple`, `simplest`, `biped`,
-//! `walk`, `region`, `demo`, and `sweeps`: shards and `merge`); the shared flag parsers (`args`), file writers (`files`), figures
+//! `walk`, `region`, `demo`, `view`, and `sweeps`: shards and `merge`); the shared flag
+//! parsers (`args`), file writers (`files`), figures
 //! (`figures`) and output, progress and exit-code helpers (`output`).
 //!
 //! Exit codes: 0 success; 2 bad input, or no such limit cycle or gait (the message says
@@ -17,6 +18,7 @@ mod region;
 mod simple;
 mod simplest;
 mod sweeps;
+mod view;
 mod walk;
 
 use clap::{Parser, Subcommand};
@@ -49,6 +51,8 @@ enum Command {
     /// Merge the shard folders of one map (`--shard K/N` of `simple region` or `biped
     /// region`) into the folder a single machine's run would have written, byte for byte.
     Merge(sweeps::MergeArgs),
+    /// Print where a run's viewer.html is, or serve its folder on 127.0.0.1 (--serve).
+    View(view::ViewArgs),
     /// Run again the command saved with --save-config.
     Replay {
         /// The configuration file.
@@ -75,6 +79,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(c),
         Command::Merge(a) => sweeps::merge_cmd(&a),
+        Command::View(a) => view::run(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
             let cli = Cli::try_parse_from(&argv)
