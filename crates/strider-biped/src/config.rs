@@ -137,7 +137,9 @@ pub struct BipedConfig {
     pub gravity: f64,
     /// Torso: a box centred on the torso frame.
     pub torso: BoxBody,
-    /// Hip link (each side), centred on the hip joint.
+    /// Hip link (each side): it reaches from the hip joint outward to the splay joint,
+    /// centred at `min(splay_offset, hip.size.y / 2)` outward of the hip joint (on the hip
+    /// joint when `splay_offset = 0`).
     pub hip: BoxBody,
     /// Upper leg (each side), centred half its length below the splay joint.
     pub upper_leg: BoxBody,
@@ -147,6 +149,12 @@ pub struct BipedConfig {
     pub foot: FootBody,
     /// Distance between the two hip joints along the torso's y (m).
     pub hip_width: f64,
+    /// Lateral offset of each splay joint outward of its hip joint, along the torso's y
+    /// (m, >= 0): the splay joints sit at `±(hip_width / 2 + splay_offset)`. The model note
+    /// put them on the hip joints (0, the default); the thesis' Table 2.1 hip link (0.1 m
+    /// along the torso's long axis) outside a 0.3 m torso puts them at ±0.20 (0.05, its
+    /// centre) or ±0.25 (0.10, its outer end): `docs/decisions.md`.
+    pub splay_offset: f64,
     /// Splay-to-knee distance (m).
     pub upper_leg_length: f64,
     /// Knee-to-ankle distance (m).
@@ -189,11 +197,25 @@ impl Default for BipedConfig {
                 inertia: [0.325e-3, 1.0e-3, 1.125e-3],
             },
             hip_width: 0.3,
+            splay_offset: 0.0,
             upper_leg_length: 0.5,
             lower_leg_length: 0.5,
             floor: FloorParams::default(),
             floor_shape: FloorShape::default(),
             joints: JointParams::default(),
+        }
+    }
+}
+
+/// Writes `user` over `base`, table by table (a sub-table in `user` changes only the keys
+/// it names): how a partial TOML file is read over defaults or a preset.
+pub fn merge_tables(base: &mut toml::Table, user: toml::Table) {
+    for (k, v) in user {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => merge_tables(b, u),
+            (_, v) => {
+                base.insert(k, v);
+            }
         }
     }
 }
@@ -236,6 +258,13 @@ fn check_inertia(name: &str, i: [f64; 3]) -> Result<(), BipedError> {
 impl BipedConfig {
     /// Reads a TOML file's text; missing fields take the defaults.
     pub fn from_toml(text: &str) -> Result<Self, BipedError> {
+        Self::from_toml_over(&BipedConfig::default(), text)
+    }
+
+    /// Reads a TOML file's text over `base`: the fields it names (also inside tables)
+    /// replace `base`'s, the others keep `base`'s values (a preset's model under
+    /// `--config`).
+    pub fn from_toml_over(base: &BipedConfig, text: &str) -> Result<Self, BipedError> {
         // Two former fields, named with where they went rather than as unknown.
         if let Ok(t) = text.parse::<toml::Table>() {
             for (key, home) in [
@@ -255,8 +284,14 @@ impl BipedConfig {
                 }
             }
         }
-        let c: BipedConfig =
-            toml::from_str(text).map_err(|e| BipedError::Config(format!("TOML: {e}")))?;
+        let bad = |e: &dyn std::fmt::Display| BipedError::Config(format!("TOML: {e}"));
+        let user: toml::Table = toml::from_str(text).map_err(|e| bad(&e))?;
+        let toml::Value::Table(mut table) = toml::Value::try_from(base).map_err(|e| bad(&e))?
+        else {
+            return Err(bad(&"the base configuration is not a table"));
+        };
+        merge_tables(&mut table, user);
+        let c: BipedConfig = toml::Value::Table(table).try_into().map_err(|e| bad(&e))?;
         c.validate()?;
         Ok(c)
     }
@@ -287,6 +322,14 @@ impl BipedConfig {
         }
         check_inertia("foot", self.foot.inertia)?;
         positive("hip_width", self.hip_width)?;
+        non_negative("splay_offset", self.splay_offset)?;
+        if self.splay_offset > Self::MAX_SPLAY_OFFSET {
+            return Err(BipedError::Config(format!(
+                "splay_offset = {}; accepted: 0 ..= {} m",
+                self.splay_offset,
+                Self::MAX_SPLAY_OFFSET
+            )));
+        }
         positive("upper_leg_length", self.upper_leg_length)?;
         positive("lower_leg_length", self.lower_leg_length)?;
         self.floor
@@ -310,6 +353,21 @@ impl BipedConfig {
             non_negative(&format!("{name}.kd"), g.kd)?;
         }
         Ok(())
+    }
+
+    /// The largest splay-joint offset (m): beyond half a metre the leg hangs outside any
+    /// walker this model describes.
+    pub const MAX_SPLAY_OFFSET: f64 = 0.5;
+
+    /// The hip link's centre outward of the hip joint (m): the link spans from the hip
+    /// joint toward the splay joint, at most half its length (see [`BipedConfig::hip`]).
+    pub fn hip_link_centre(&self) -> f64 {
+        self.splay_offset.min(self.hip.size[1] / 2.0)
+    }
+
+    /// Lateral position of each splay joint from the torso's centre (m).
+    pub fn splay_joint_y(&self) -> f64 {
+        self.hip_width / 2.0 + self.splay_offset
     }
 
     /// Total mass (kg).

@@ -52,8 +52,11 @@ impl Biped {
     pub fn shapes(&self) -> Vec<(Shape, Vector3<f64>)> {
         let c = &self.config;
         let mut out = vec![(Shape::Box(c.torso.size), Vector3::zeros())];
-        for _ in 0..2 {
-            out.push((Shape::Box(c.hip.size), Vector3::zeros()));
+        for side in crate::Side::BOTH {
+            out.push((
+                Shape::Box(c.hip.size),
+                Vector3::new(0.0, side.sign() * c.hip_link_centre(), 0.0),
+            ));
             out.push((
                 Shape::Box(c.upper_leg.size),
                 Vector3::new(0.0, 0.0, -c.upper_leg_length / 2.0),

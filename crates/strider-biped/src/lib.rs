@@ -14,9 +14,10 @@
 //!   splay > 0 moves the leg outward on both sides (axis `side * x`); knee > 0 is flexion
 //!   (lower leg backward), range `[0, 1.6]` rad; ankle > 0 points the toes down.
 //! - Bodies ([`BODY_NAMES`]): torso, then per side hip, upper leg, lower leg, foot. A body's
-//!   frame sits on its joint: hip and upper-leg frames at the hip joint
-//!   `(0, ±hip_width/2, 0)` of the torso, lower leg at the knee, foot at the ankle (the
-//!   ellipsoid's centre).
+//!   frame sits on its joint: the hip frame at the hip joint
+//!   `(0, ±hip_width/2, 0)` of the torso, the upper-leg frame at the splay joint
+//!   `splay_offset` further out along the hip body's y, lower leg at the knee, foot at the
+//!   ankle (the ellipsoid's centre).
 #![warn(missing_docs)]
 
 pub mod config;

@@ -654,6 +654,7 @@ fn exports_of_a_changed_config_match_its_model() {
     let mut c = BipedConfig {
         gravity: 1.62,
         hip_width: 0.27,
+        splay_offset: 0.07,
         upper_leg_length: 0.43,
         lower_leg_length: 0.47,
         ..BipedConfig::default()

@@ -233,7 +233,7 @@ impl StepMap<'_> {
             self.params,
             options.v0,
             options.start_angle,
-        );
+        )?;
         let push_start = GaitState {
             y: [q, v].concat(),
             mode: Mode::default(),

@@ -17,6 +17,7 @@
 //! - [`spec`]: one walk from one serialisable [`WalkSpec`] by [`run_walk`], the walk
 //!   configuration file;
 //! - [`runner`]: the walk engine [`walk_with`] and its result ([`WalkResult`]);
+//! - [`preset`]: the thesis' own experiments as named setups ([`Preset`]);
 //! - [`tune`]: what the CMA-ES search of the controller's unstated parameters tunes.
 //!
 //! The library never prints.
@@ -29,6 +30,7 @@ pub mod lqr;
 pub mod params;
 pub mod placement;
 pub mod policy;
+pub mod preset;
 pub mod runner;
 pub mod section;
 pub mod spec;
@@ -41,12 +43,14 @@ pub use lqr::{GaitFamily, LqrPolicy};
 pub use params::{SpeedControl, WalkMode, WalkParams};
 pub use placement::Placement;
 pub use policy::{PlacementHook, StepPolicy};
+pub use preset::{Preset, LOADED_TOUCHDOWN};
 pub use runner::{
     walk_with, AlignerRamp, GaitSummary, RunOptions, StepMetrics, TorsoPush, WalkDisturbances,
     WalkResult,
 };
 pub use section::{GaitState, Section, SectionEvent};
 pub use spec::{
-    demo_walks, read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource,
-    FootPlacement, LqrRun, Start, StartKind, StepLqrTable, WalkOverview, WalkReport, WalkSpec,
+    demo_walks, read_walk_config, read_walk_config_over, run_walk, walk_config_toml,
+    ControllerName, FamilySource, FootPlacement, LqrRun, Start, StartKind, StepLqrTable,
+    WalkOverview, WalkReport, WalkSpec,
 };

@@ -123,6 +123,10 @@ impl Default for WalkParams {
 }
 
 impl WalkParams {
+    /// The largest ankle setpoint magnitude (rad): beyond pi/2 (the foot straight up, as
+    /// in the thesis' heel walking) with some room for the leg's own pitch.
+    pub const MAX_ANKLE: f64 = 2.0;
+
     /// The 2D gait (§2.5.1): Table 2.2's hip setpoints and gains, swing ankle, aligner and
     /// optional floor switching, with the parameters the thesis leaves unstated (ankle
     /// gains, stance ankle setpoint, speed controller, touchdown detection) from the CMA-ES
@@ -209,14 +213,14 @@ impl WalkParams {
         fin(
             "swing_ankle",
             self.swing_ankle,
-            self.swing_ankle.abs() < 1.5,
-            "|swing_ankle| < 1.5 rad",
+            self.swing_ankle.abs() <= Self::MAX_ANKLE,
+            "|swing_ankle| <= 2 rad (feet straight up, heel walking: -pi/2)",
         )?;
         fin(
             "stance_ankle",
             self.stance_ankle,
-            self.stance_ankle.abs() < 1.5,
-            "|stance_ankle| < 1.5 rad",
+            self.stance_ankle.abs() <= Self::MAX_ANKLE,
+            "|stance_ankle| <= 2 rad (feet straight up, heel walking: -pi/2)",
         )?;
         fin(
             "splay",

@@ -270,24 +270,24 @@ impl WalkResult {
 
 /// The push start, at the instant state 1 begins: the right foot has just touched down
 /// ahead with its ankle at the stance setpoint (so it lands on its heel, tilted with the
-/// leg), the left foot is behind with its ankle at the swing setpoint; the torso is
-/// upright and moves forward at `v0` with the stance leg rotating about its foot.
+/// leg), the left foot is behind with its ankle at the swing setpoint, both splays at
+/// their setpoint; the torso is upright and moves forward at `v0` with the stance leg
+/// rotating about its foot.
+///
+/// The stance foot's lowest point sits at the static penetration of the whole weight and
+/// its material point does not move (vertical torso velocity and stance hip rate solved
+/// for it), whatever the splay, hip, knee and ankle setpoints and the geometry: a start
+/// above the floor would drop the walker, one below it would throw it up.
 pub fn start_state(
     biped: &Biped,
     params: &WalkParams,
     v0: f64,
     half_angle: f64,
-) -> (Vec<f64>, Vec<f64>) {
+) -> Result<(Vec<f64>, Vec<f64>), WalkError> {
     let c = &biped.config;
-    let legs = c.upper_leg_length + c.lower_leg_length;
     let d = c.floor.static_penetration(c.total_mass() * c.gravity);
-    let mut q = biped.standing_q(d).as_slice().to_vec();
-    // The stance foot is pitched by -half_angle + stance ankle; its centre sits at the
-    // support distance of the tilted ellipsoid above the floor.
-    let [a, _, cz] = c.foot.semi_axes;
-    let tilt = -half_angle + params.stance_ankle;
-    let centre = (a * a * tilt.sin().powi(2) + cz * cz * tilt.cos().powi(2)).sqrt();
-    q[2] = centre - d + legs * half_angle.cos();
+    let mut q = biped.standing_q(0.0).as_slice().to_vec();
+    q[2] = 0.0;
     let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
     set(&mut q, Side::Right, Joint::Hip, -half_angle);
     set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
@@ -297,12 +297,35 @@ pub fn start_state(
     // would throw the torso sideways.
     set(&mut q, Side::Left, Joint::Splay, params.splay);
     set(&mut q, Side::Right, Joint::Splay, params.splay);
-    let mut v = vec![0.0; strider_biped::NV];
+    let zero = vec![0.0; strider_biped::NV];
+    let low = biped.foot_contact(&q, &zero, Side::Right)?.point;
+    q[2] = c.floor_shape.height_at(low.x, low.y) - low.z - d;
+    // The contact point's velocity is linear in v: solve for the torso's vz and the stance
+    // hip's rate that keep it still in x and z given the forward speed v0.
+    let hip = Biped::v_index(Joint::Hip.of(Side::Right));
+    let velocity = |vz: f64, rate: f64| -> Result<Vector3<f64>, WalkError> {
+        let mut v = zero.clone();
+        v[0] = v0;
+        v[2] = vz;
+        v[hip] = rate;
+        Ok(biped.foot_contact(&q, &v, Side::Right)?.velocity)
+    };
+    let base = velocity(0.0, 0.0)?;
+    let dz = velocity(1.0, 0.0)? - base;
+    let dr = velocity(0.0, 1.0)? - base;
+    let det = dz.x * dr.z - dr.x * dz.z;
+    if det.abs() < 1e-9 {
+        return Err(WalkError::Params(format!(
+            "start_angle = {half_angle}: the stance leg cannot carry the push start there              (its foot cannot be held still); accepted: a leg that is not horizontal"
+        )));
+    }
+    let vz = (-base.x * dr.z + dr.x * base.z) / det;
+    let rate = (-dz.x * base.z + base.x * dz.z) / det;
+    let mut v = zero;
     v[0] = v0;
-    v[2] = v0 * half_angle.tan();
-    let rate = v0 / (legs * half_angle.cos());
-    v[Biped::v_index(Joint::Hip.of(Side::Right))] = rate;
-    (q, v)
+    v[2] = vz;
+    v[hip] = rate;
+    Ok((q, v))
 }
 
 /// Accumulates a step's metrics from the output samples.
@@ -411,7 +434,7 @@ where
     let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, rule);
     let mut sim = match start {
         None => {
-            let (q, v) = start_state(biped, params, options.v0, options.start_angle);
+            let (q, v) = start_state(biped, params, options.v0, options.start_angle)?;
             Simulation::new(biped.clone(), &q, &v, Mode::default(), &options.simulation)?
         }
         Some((s, at)) => {

@@ -485,6 +485,16 @@ pub fn read_walk_config(
     text: &str,
     name: &str,
 ) -> Result<(WalkParams, Option<StepLqrTable>), WalkError> {
+    read_walk_config_over(&WalkParams::for_mode(mode), text, name)
+}
+
+/// As [`read_walk_config`], over `base` (a preset's parameters) instead of a mode's
+/// defaults.
+pub fn read_walk_config_over(
+    base: &WalkParams,
+    text: &str,
+    name: &str,
+) -> Result<(WalkParams, Option<StepLqrTable>), WalkError> {
     let bad = |e: &dyn std::fmt::Display| WalkError::Params(format!("{name}: {e}"));
     let mut user: toml::Table = toml::from_str(text).map_err(|e| bad(&e))?;
     let lqr = match user.remove("step_lqr") {
@@ -494,28 +504,13 @@ pub fn read_walk_config(
                 .map_err(|e| bad(&format!("[step_lqr]: {e}")))?,
         ),
     };
-    let toml::Value::Table(mut table) =
-        toml::Value::try_from(WalkParams::for_mode(mode)).map_err(|e| bad(&e))?
-    else {
+    let toml::Value::Table(mut table) = toml::Value::try_from(base).map_err(|e| bad(&e))? else {
         return Err(bad(&"the defaults are not a table"));
     };
-    merge_tables(&mut table, user);
+    strider_biped::config::merge_tables(&mut table, user);
     let p: WalkParams = toml::Value::Table(table).try_into().map_err(|e| bad(&e))?;
     p.validate()?;
     Ok((p, lqr))
-}
-
-/// Writes `user` over `base`, table by table (a sub-table in `user` changes only the keys
-/// it names).
-fn merge_tables(base: &mut toml::Table, user: toml::Table) {
-    for (k, v) in user {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => merge_tables(b, u),
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
 }
 
 /// The walk configuration file of `params` (and the `[step_lqr]` table of an LQR walk), as

@@ -129,3 +129,51 @@ fn the_same_seed_gives_the_same_walk() {
     assert_eq!(a.steps.len(), b.steps.len());
     assert_ne!(a.final_state, c.final_state);
 }
+
+#[test]
+fn the_push_start_stands_the_stance_foot_at_its_static_penetration() {
+    // Every splay setpoint of either geometry (splay joint on the hip joint, or 0.05 m
+    // outward, Table 2.1's hip link outside the torso) starts loaded: the first sample's
+    // normal force is the weight (within 10 %) and the walker never falls freely over the
+    // first 60 ms: the stance foot keeps over 30 % of the weight (the pendulum's own
+    // unloading at the push start's speed takes it to ~39 % at every splay, the splay-0
+    // start included; the old start, 12.8 mm above the floor at -0.2, gave 0).
+    for offset in [0.0, 0.05] {
+        let model = BipedConfig {
+            splay_offset: offset,
+            ..BipedConfig::default()
+        };
+        let weight = model.total_mass() * model.gravity;
+        let biped = Biped::new(model).unwrap();
+        for splay in [-0.3, -0.2, -0.1, 0.0, 0.1] {
+            let mut p = WalkParams::three_d();
+            p.splay = splay;
+            let mut forces = Vec::new();
+            let options = RunOptions {
+                steps: 1,
+                simulation: strider_biped::SimulationOptions::default().with_sample_dt(1e-3),
+                ..Default::default()
+            };
+            walk_with(&biped, &p, &options, None, PlacementHook::none(), |s| {
+                forces.push((s.t, s.feet[1].force.normal));
+                if s.t > 0.06 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            })
+            .unwrap();
+            let (t0, f0) = forces[0];
+            assert!(t0 < 1e-9, "first sample at {t0}");
+            assert!(
+                (f0 - weight).abs() < 0.1 * weight,
+                "offset {offset}, splay {splay}: first normal force {f0} N vs weight {weight} N"
+            );
+            let low = forces.iter().map(|f| f.1).fold(f64::MAX, f64::min);
+            assert!(
+                low > 0.3 * weight,
+                "offset {offset}, splay {splay}: stance force fell to {low} N in 60 ms"
+            );
+        }
+    }
+}

@@ -267,14 +267,23 @@ pub struct ConfigArg {
 impl ConfigArg {
     /// The model configuration of `--config` (the defaults without it).
     pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
+        self.config_over(&strider_biped::BipedConfig::default())
+    }
+
+    /// The model configuration of `--config` read over `base` (a preset's model; `base`
+    /// itself without it).
+    pub fn config_over(
+        &self,
+        base: &strider_biped::BipedConfig,
+    ) -> anyhow::Result<strider_biped::BipedConfig> {
         match &self.config {
             Some(p) => {
                 let text = std::fs::read_to_string(p)
                     .with_context(|| format!("reading {}", p.display()))?;
-                Ok(strider_biped::BipedConfig::from_toml(&text)
+                Ok(strider_biped::BipedConfig::from_toml_over(base, &text)
                     .with_context(|| p.display().to_string())?)
             }
-            None => Ok(strider_biped::BipedConfig::default()),
+            None => Ok(base.clone()),
         }
     }
 

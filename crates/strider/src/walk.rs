@@ -11,9 +11,9 @@ use strider_biped::AlignerParams;
 use strider_gait::{FamilyProgress, FamilySpec, PeriodicGaitSpec};
 use strider_walk::tune::{tune_2d, TuneReport, TuneSpec};
 use strider_walk::{
-    read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
-    GaitFamily, RunOptions, SectionEvent, Start, StartKind, StepLqrTable, TorsoPush, WalkMode,
-    WalkReport, WalkSpec,
+    read_walk_config_over, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
+    GaitFamily, Preset, RunOptions, SectionEvent, Start, StartKind, StepLqrTable, TorsoPush,
+    WalkMode, WalkReport, WalkSpec,
 };
 
 use crate::args::{finite_pair, number_list, ConfigArg};
@@ -27,6 +27,31 @@ pub enum ModeArg {
     TwoD,
     #[value(name = "3d")]
     ThreeD,
+}
+
+/// The thesis' own experiments (`strider_walk::Preset`).
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum PresetArg {
+    /// §2.5.1: Table 2.2 as written (stance ankle 0), aligner 1500/100.
+    #[value(name = "thesis-2d")]
+    Thesis2d,
+    /// §2.6: heel walking (feet straight up), splay -0.2, splay joints at ±0.20 m,
+    /// aligner 100/13.
+    #[value(name = "thesis-3d")]
+    Thesis3d,
+    /// thesis-3d with the splay joints at ±0.25 m.
+    #[value(name = "thesis-3d-outer")]
+    Thesis3dOuter,
+}
+
+impl PresetArg {
+    pub fn preset(self) -> Preset {
+        match self {
+            PresetArg::Thesis2d => Preset::Thesis2d,
+            PresetArg::Thesis3d => Preset::Thesis3d,
+            PresetArg::Thesis3dOuter => Preset::Thesis3dOuter,
+        }
+    }
 }
 
 impl ModeArg {
@@ -81,9 +106,13 @@ pub enum StartArg {
 pub struct WalkArgs {
     #[command(flatten)]
     config: ConfigArg,
-    /// 2D (aligner holds the torso, splays held) or 3D.
-    #[arg(long, value_enum, default_value = "2d")]
-    mode: ModeArg,
+    /// 2D (aligner holds the torso, splays held) or 3D [default: 2d, or the preset's].
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// A thesis experiment's model and walk parameters; --config, --walk-config and the
+    /// other flags override its values.
+    #[arg(long, value_enum, conflicts_with = "mode")]
+    preset: Option<PresetArg>,
     /// Sideways foot placement (3D).
     #[arg(long, value_enum, default_value = "none")]
     controller: ControllerArg,
@@ -238,12 +267,24 @@ fn walk_config(
     mode: WalkMode,
     file: &Option<PathBuf>,
 ) -> anyhow::Result<(strider_walk::WalkParams, Option<StepLqrTable>)> {
+    walk_config_over(&strider_walk::WalkParams::for_mode(mode), file)
+}
+
+/// `--walk-config` read over `base` (a preset's or a mode's parameters).
+fn walk_config_over(
+    base: &strider_walk::WalkParams,
+    file: &Option<PathBuf>,
+) -> anyhow::Result<(strider_walk::WalkParams, Option<StepLqrTable>)> {
     let Some(path) = file else {
-        return Ok((strider_walk::WalkParams::for_mode(mode), None));
+        return Ok((*base, None));
     };
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    Ok(read_walk_config(mode, &text, &path.display().to_string())?)
+    Ok(read_walk_config_over(
+        base,
+        &text,
+        &path.display().to_string(),
+    )?)
 }
 
 fn aligner(name: &str, s: &str) -> anyhow::Result<AlignerParams> {
@@ -254,7 +295,11 @@ fn aligner(name: &str, s: &str) -> anyhow::Result<AlignerParams> {
 impl WalkArgs {
     /// The walk these flags describe.
     fn spec(&self) -> anyhow::Result<WalkSpec> {
-        let (params, table) = walk_config(self.mode.mode(), &self.walk_config)?;
+        let mut spec = match self.preset {
+            Some(p) => p.preset().spec(),
+            None => WalkSpec::new(self.mode.unwrap_or(ModeArg::TwoD).mode()),
+        };
+        let (params, table) = walk_config_over(&spec.params, &self.walk_config)?;
         let lqr = self.controller == ControllerArg::Lqr;
         if !lqr && (self.family.is_some() || self.start.is_some()) {
             return Err(usage("--family and --start are for --controller lqr"));
@@ -264,8 +309,7 @@ impl WalkArgs {
                 "--walk-config has a [step_lqr] table (a walk under the step LQR): add --controller lqr",
             ));
         }
-        let mut spec = WalkSpec::new(self.mode.mode());
-        spec.model = self.config.config()?;
+        spec.model = self.config.config_over(&spec.model)?;
         spec.params = params;
         spec.placement = self.controller.name().placement();
         if let FootPlacement::Lqr { family, .. } = &mut spec.placement {

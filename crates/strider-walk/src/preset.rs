@@ -1,0 +1,155 @@
+//! The thesis' own experiments, set up as the thesis set them up: named [`Preset`]s of the
+//! model and the walking controller's parameters, for the CLI's `--preset`, the region
+//! maps and the Python package (one place).
+//!
+//! - `thesis-2d` (§2.5.1): Table 2.2 exactly as written (hip ±0.3 at 300/100, swing ankle
+//!   −0.25, stance ankle 0, the swing floor off in states 1 and 3), aligner 1500/100, the
+//!   model note's geometry. What the thesis leaves unstated (ankle gains, touchdown
+//!   detection, the swing's shortest duration, the push start) is from the CMA-ES search
+//!   toward Table 2.3 (`strider biped tune --preset thesis-2d`, docs/biped.md).
+//! - `thesis-3d` (§2.6): heel walking, "pointing the feet straight up": both ankle
+//!   setpoints −π/2 (toes up; the foot's long axis along the leg, the heel end with radii
+//!   b²/a = 37.5 mm and c²/a = 16.7 mm under it), splay −0.2 on both legs, aligner 100/13,
+//!   the splay joints at ±0.20 m (Table 2.1's hip link outside the torso, the splay joint
+//!   at its centre: [`BipedConfig::splay_offset`] 0.05).
+//! - `thesis-3d-outer`: as `thesis-3d` with the splay joints at the hip link's outer end,
+//!   ±0.25 m (`splay_offset` 0.10), the other reading of Table 2.1.
+//!
+//! Every preset's touchdown counts only once the new stance foot carries
+//! [`LOADED_TOUCHDOWN`] of the body weight, never on a graze or a bounce.
+
+use serde::{Deserialize, Serialize};
+use strider_biped::{AlignerParams, BipedConfig, Gains};
+
+use crate::params::{WalkMode, WalkParams};
+use crate::runner::RunOptions;
+use crate::spec::WalkSpec;
+use crate::WalkError;
+
+/// The load that counts as touchdown in the presets, as a fraction of the body weight: a
+/// landing, not a graze (a few newtons between two samples) or a bounce (docs/biped.md,
+/// "Touchdown").
+pub const LOADED_TOUCHDOWN: f64 = 0.3;
+
+/// A named setup of the model and the walking controller.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Preset {
+    /// §2.5.1, Table 2.2 as written.
+    Thesis2d,
+    /// §2.6: heel walking, splay −0.2, splay joints at ±0.20 m, aligner 100/13.
+    Thesis3d,
+    /// `thesis-3d` with the splay joints at ±0.25 m.
+    Thesis3dOuter,
+}
+
+impl Preset {
+    /// Every preset.
+    pub const ALL: [Preset; 3] = [Preset::Thesis2d, Preset::Thesis3d, Preset::Thesis3dOuter];
+
+    /// The preset's name (as `--preset` takes it).
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Thesis2d => "thesis-2d",
+            Preset::Thesis3d => "thesis-3d",
+            Preset::Thesis3dOuter => "thesis-3d-outer",
+        }
+    }
+
+    /// The preset of that name.
+    pub fn from_name(name: &str) -> Result<Preset, WalkError> {
+        Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Preset::ALL.iter().map(|p| p.name()).collect();
+                WalkError::Params(format!(
+                    "preset = {name:?}; accepted: {}",
+                    names.join(" | ")
+                ))
+            })
+    }
+
+    /// The walking mode.
+    pub fn mode(self) -> WalkMode {
+        match self {
+            Preset::Thesis2d => WalkMode::TwoD,
+            Preset::Thesis3d | Preset::Thesis3dOuter => WalkMode::ThreeD,
+        }
+    }
+
+    /// The model.
+    pub fn model(self) -> BipedConfig {
+        let splay_offset = match self {
+            Preset::Thesis2d => 0.0,
+            Preset::Thesis3d => 0.05,
+            Preset::Thesis3dOuter => 0.10,
+        };
+        BipedConfig {
+            splay_offset,
+            ..BipedConfig::default()
+        }
+    }
+
+    /// The walking controller's parameters for [`Preset::model`].
+    pub fn params(self) -> WalkParams {
+        let model = self.model();
+        let touchdown_force = LOADED_TOUCHDOWN * model.total_mass() * model.gravity;
+        let table_2_2 = WalkParams {
+            mode: WalkMode::TwoD,
+            hip_angle: 0.3,
+            hip: Gains {
+                kp: 300.0,
+                kd: 100.0,
+            },
+            swing_ankle: -0.25,
+            stance_ankle: 0.0,
+            swing_floor_off: true,
+            touchdown_force,
+            aligner: AlignerParams::WALK_2D,
+            splay: 0.0,
+            // Unstated by the thesis: from the CMA-ES search (docs/biped.md).
+            ankle: Gains {
+                kp: 366.3,
+                kd: 18.45,
+            },
+            min_swing_time: 0.043,
+            speed: None,
+            roll: None,
+            ..WalkParams::two_d()
+        };
+        match self {
+            Preset::Thesis2d => table_2_2,
+            Preset::Thesis3d | Preset::Thesis3dOuter => WalkParams {
+                mode: WalkMode::ThreeD,
+                swing_ankle: -std::f64::consts::FRAC_PI_2,
+                stance_ankle: -std::f64::consts::FRAC_PI_2,
+                splay: -0.2,
+                aligner: AlignerParams::WALK_3D,
+                ..table_2_2
+            },
+        }
+    }
+
+    /// The push start's options (the run's other options are the defaults).
+    pub fn run(self) -> RunOptions {
+        RunOptions::default()
+    }
+
+    /// The whole walk: [`Preset::model`], [`Preset::params`], [`Preset::run`], no foot
+    /// placement, the push start.
+    pub fn spec(self) -> WalkSpec {
+        WalkSpec {
+            model: self.model(),
+            params: self.params(),
+            run: self.run(),
+            ..WalkSpec::new(self.mode())
+        }
+    }
+}
+
+impl std::fmt::Display for Preset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
