@@ -45,8 +45,8 @@ pub use placement::Placement;
 pub use policy::{PlacementHook, StepPolicy};
 pub use preset::{Preset, LOADED_TOUCHDOWN};
 pub use runner::{
-    walk_with, AlignerRamp, GaitSummary, RunOptions, StepMetrics, TorsoPush, WalkDisturbances,
-    WalkResult,
+    walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, StepMetrics, TorsoPush,
+    WalkDisturbances, WalkResult,
 };
 pub use section::{GaitState, Section, SectionEvent};
 pub use spec::{

@@ -182,6 +182,53 @@ pub struct StepMetrics {
     pub v_ref: Option<f64>,
     /// Aligner stiffness during the step (N m/rad).
     pub aligner_kp: f64,
+    /// Stance-foot slip episodes in the step: the slip speed of the stance foot, while it
+    /// carries at least [`crate::LOADED_TOUCHDOWN`] of the weight, rising above
+    /// [`SLIP_SPEED`] (counted on the output samples; a landing's first skid does not
+    /// count).
+    pub slips: usize,
+    /// Time in the step with both feet's normal forces zero (s; on the output samples): a
+    /// flight the gait should not have.
+    pub unloaded_time: f64,
+}
+
+/// The stance foot's slip speed that counts as a slip (m/s): above the friction law's
+/// creep of a loaded foot (millimetres a second) and well below walking speed.
+pub const SLIP_SPEED: f64 = 0.05;
+
+/// How a walker fell, from the torso's horizontal velocity at the fall in its heading
+/// frame: sideways if the lateral part is the larger, else forward or backward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FallDirection {
+    /// Along the torso's y axis.
+    Sideways,
+    /// Along its heading.
+    Forward,
+    /// Against its heading.
+    Backward,
+}
+
+impl FallDirection {
+    /// The direction of a fall with the torso's world velocity `v` and heading (yaw) `yaw`.
+    pub fn of(v: Vector3<f64>, yaw: f64) -> Self {
+        let forward = yaw.cos() * v.x + yaw.sin() * v.y;
+        let lateral = -yaw.sin() * v.x + yaw.cos() * v.y;
+        if lateral.abs() > forward.abs() {
+            FallDirection::Sideways
+        } else if forward >= 0.0 {
+            FallDirection::Forward
+        } else {
+            FallDirection::Backward
+        }
+    }
+
+    /// The direction of the fall that ends in state `y = [q; v]`.
+    pub fn of_state(y: &[f64]) -> Self {
+        let r = torso_orientation(y);
+        let v = r * Vector3::new(y[NQ], y[NQ + 1], y[NQ + 2]);
+        FallDirection::of(v, r.euler_angles().2)
+    }
 }
 
 /// A walk's outcome.
@@ -191,6 +238,10 @@ pub struct WalkResult {
     pub steps_taken: usize,
     /// `None`, or why and when it fell.
     pub fell: Option<FallReport>,
+    /// Which way it fell, if it did.
+    pub fell_direction: Option<FallDirection>,
+    /// Stance-foot slip episodes over the walk (the steps' and the unfinished step's).
+    pub slips: usize,
     /// Metrics of every step.
     pub steps: Vec<StepMetrics>,
     /// Controller transitions in order.
@@ -339,12 +390,18 @@ struct Accumulator {
     clearance: f64,
     penetration: f64,
     hip_drop: f64,
+    slips: usize,
+    slipping: bool,
+    unloaded_time: f64,
+    /// The normal force above which the stance foot counts as loaded (N).
+    loaded: f64,
 }
 
 impl Accumulator {
-    fn new() -> Self {
+    fn new(loaded: f64) -> Self {
         Accumulator {
             clearance: f64::INFINITY,
+            loaded,
             ..Default::default()
         }
     }
@@ -362,12 +419,25 @@ impl Accumulator {
             .iter()
             .filter_map(|f| f.contact.map(|c| f.force.force().dot(&c.velocity)))
             .sum();
+        let unloaded = s.feet.iter().all(|f| f.force.normal <= 0.0);
         if let Some(t0) = self.last_t {
             let dt = s.t - t0;
             self.abs_work += p_abs * dt;
             self.pos_work += p_pos * dt;
             self.floor_work += floor_p * dt;
+            if unloaded {
+                self.unloaded_time += dt;
+            }
         }
+        let foot = &s.feet[stance.index()];
+        let slip = foot.force.normal >= self.loaded
+            && foot
+                .contact
+                .is_some_and(|c| c.velocity.xy().norm() > SLIP_SPEED);
+        if slip && !self.slipping {
+            self.slips += 1;
+        }
+        self.slipping = slip;
         self.last_t = Some(s.t);
         self.peak = self.peak.max(p_abs);
         let swing = stance.other();
@@ -475,6 +545,7 @@ where
     let mut last_step_time = 0.65;
     let mut pushed = false;
     let mut y_td = (sim.y[1], 0.0);
+    let mut slips = 0;
     while steps.len() < options.steps {
         let stance = ctrl.phase.stance();
         let step_index = steps.len();
@@ -504,7 +575,7 @@ where
             p.at_touchdown(&sim, &mut ctrl);
             ctrl.apply_to(&mut sim)?;
         }
-        let mut acc = Accumulator::new();
+        let mut acc = Accumulator::new(crate::LOADED_TOUCHDOWN * m_g);
         let deadline = t_start + options.max_step_time;
         let mut outcome;
         let mut next_decision = 0;
@@ -554,6 +625,7 @@ where
             }
             break;
         }
+        slips += acc.slips;
         let td = match outcome {
             WalkEvent::Touchdown(td) => td,
             WalkEvent::Fell(f) => {
@@ -610,6 +682,8 @@ where
             torso_vy: y_td.1,
             v_ref: ctrl.params.speed.map(|s| s.v_ref),
             aligner_kp: ctrl.params.aligner.kp,
+            slips: acc.slips,
+            unloaded_time: acc.unloaded_time,
         });
         y_td = (td.torso[1], td.torso_velocity[1]);
         last_step_time = step_time;
@@ -633,7 +707,11 @@ where
     }
     Ok(WalkResult {
         steps_taken: steps.len(),
+        fell_direction: fell
+            .as_ref()
+            .map(|_| FallDirection::of_state(sim.y.as_slice())),
         fell,
+        slips,
         steps,
         transitions: std::mem::take(&mut ctrl.transitions),
         placements: std::mem::take(&mut ctrl.placements),

@@ -20,7 +20,7 @@ use crate::lqr::{GaitFamily, LqrPolicy};
 use crate::params::{SpeedControl, WalkMode, WalkParams};
 use crate::placement::Placement;
 use crate::policy::PlacementHook;
-use crate::runner::{walk_with, AlignerRamp, GaitSummary, RunOptions, WalkResult};
+use crate::runner::{walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, WalkResult};
 use crate::section::{GaitState, SectionEvent};
 use crate::WalkError;
 
@@ -332,6 +332,16 @@ pub struct LqrSummary {
     pub decisions: usize,
 }
 
+/// A fall as the walk's overview reports it: why and when, and which way.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WalkFall {
+    /// Why and when.
+    #[serde(flatten)]
+    pub report: FallReport,
+    /// Which way (from the torso's horizontal velocity in its heading frame).
+    pub direction: FallDirection,
+}
+
 /// A walk in a few numbers: the outcome and the means over the steps after the start-up
 /// (the first `min(steps, 4)` skipped).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -340,8 +350,13 @@ pub struct WalkOverview {
     pub mode: WalkMode,
     /// Completed steps.
     pub steps_taken: usize,
-    /// `None`, or why and when it fell.
-    pub fell: Option<FallReport>,
+    /// `None`, or why, when and which way it fell.
+    pub fell: Option<WalkFall>,
+    /// Stance-foot slip episodes over the whole walk (slip speed above
+    /// [`crate::runner::SLIP_SPEED`]).
+    pub slips: usize,
+    /// Slips per completed step over the whole walk.
+    pub slips_per_step: f64,
     /// Simulated time (s).
     pub duration: f64,
     /// The means (and extremes) over the steps after the start-up.
@@ -360,7 +375,12 @@ impl WalkOverview {
         WalkOverview {
             mode,
             steps_taken: result.steps_taken,
-            fell: result.fell.clone(),
+            fell: result.fell.clone().map(|report| WalkFall {
+                report,
+                direction: result.fell_direction.unwrap_or(FallDirection::Forward),
+            }),
+            slips: result.slips,
+            slips_per_step: result.slips as f64 / result.steps_taken.max(1) as f64,
             duration: result.duration,
             gait: result.summary(result.steps.len().min(4)),
             integrator: result.stats,

@@ -9,6 +9,7 @@ use strider_search::Knob;
 
 use crate::params::{SpeedControl, WalkParams};
 use crate::policy::PlacementHook;
+use crate::preset::Preset;
 use crate::runner::{walk_with, RunOptions, WalkResult};
 
 /// A knob named `name` searched over `[lo, hi]` from `start`.
@@ -36,6 +37,35 @@ pub fn knobs_2d() -> Vec<Knob> {
         knob("speed.v_ref", 0.3, 1.2, s.v_ref),
         knob("speed.max_angle", 0.05, 0.8, s.max_angle),
         knob("touchdown_force", 1.0, 30.0, p.touchdown_force),
+        knob("min_swing_time", 0.0, 0.3, p.min_swing_time),
+        knob("v0", 0.3, 1.2, o.v0),
+        knob("start_angle", 0.1, 0.3, o.start_angle),
+    ]
+}
+
+/// The knobs of a preset's search: what the thesis leaves unstated, nothing Table 2.2
+/// states. For `thesis-2d`: ankle gains, the speed controller's gains (§2.5.2, Table 2.2's
+/// starred setpoints), touchdown detection (from [`crate::LOADED_TOUCHDOWN`] of the body
+/// weight up to the whole weight, so a graze never counts), the swing's shortest
+/// duration and the push start. The stance ankle stays at Table 2.2's 0.
+pub fn knobs_for(preset: Preset) -> Vec<Knob> {
+    let p = preset.params();
+    let o = preset.run();
+    let m = preset.model();
+    let weight = m.total_mass() * m.gravity;
+    let s = p.speed.unwrap_or(SpeedControl::tuned(0.66));
+    vec![
+        knob("ankle.kp", 20.0, 500.0, p.ankle.kp),
+        knob("ankle.kd", 0.5, 20.0, p.ankle.kd),
+        knob("speed.k", 0.0, 3.0, s.k),
+        knob("speed.v_ref", 0.3, 1.2, s.v_ref),
+        knob("speed.max_angle", 0.05, 0.8, s.max_angle),
+        knob(
+            "touchdown_force",
+            crate::LOADED_TOUCHDOWN * weight,
+            weight,
+            p.touchdown_force,
+        ),
         knob("min_swing_time", 0.0, 0.3, p.min_swing_time),
         knob("v0", 0.3, 1.2, o.v0),
         knob("start_angle", 0.1, 0.3, o.start_angle),
@@ -139,6 +169,10 @@ pub struct TuneSpec {
     pub seed: u64,
     /// Initial CMA-ES step size (fraction of each knob's range).
     pub sigma: f64,
+    /// Search a preset's unstated parameters ([`knobs_for`]) over its model and
+    /// parameters instead of the 2D default's ([`knobs_2d`]); `model` is then the
+    /// preset's.
+    pub preset: Option<Preset>,
 }
 
 impl Default for TuneSpec {
@@ -152,6 +186,7 @@ impl Default for TuneSpec {
             noise: 0.01,
             seed: 7,
             sigma: 0.25,
+            preset: None,
         }
     }
 }
@@ -223,13 +258,15 @@ pub fn tune_2d(
     use std::sync::atomic::{AtomicUsize, Ordering};
     spec.validate()?;
     let biped = Biped::new(spec.model.clone())?;
-    let base = WalkParams::two_d();
+    let (base, knobs, run) = match spec.preset {
+        Some(p) => (p.params(), knobs_for(p), p.run()),
+        None => (WalkParams::two_d(), knobs_2d(), RunOptions::default()),
+    };
     let mut options = RunOptions {
         steps: spec.steps,
-        ..Default::default()
+        ..run
     };
     options.simulation.sample_dt = f64::INFINITY;
-    let knobs = knobs_2d();
     let done = AtomicUsize::new(0);
     let opts = strider_search::SearchOptions {
         population: spec.population,

@@ -133,11 +133,11 @@ pub fn maybe_trajectory<T>(
 /// The biped walk's per-step table.
 pub fn write_steps(path: &Path, r: &WalkResult) -> anyhow::Result<()> {
     let mut w = create(path)?;
-    writeln!(w, "step,stance,t_start,step_time,step_length,speed,clearance,mean_power,positive_power,peak_power,specific_resistance,floor_dissipation,penetration,hip_drop,torso_y,torso_vy,v_ref,aligner_kp")?;
+    writeln!(w, "step,stance,t_start,step_time,step_length,speed,clearance,mean_power,positive_power,peak_power,specific_resistance,floor_dissipation,penetration,hip_drop,torso_y,torso_vy,v_ref,aligner_kp,slips,unloaded_time")?;
     for s in &r.steps {
         writeln!(
             w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             s.step,
             s.stance
                 .map_or("", |x| if x.index() == 0 { "left" } else { "right" }),
@@ -156,7 +156,9 @@ pub fn write_steps(path: &Path, r: &WalkResult) -> anyhow::Result<()> {
             s.torso_y,
             s.torso_vy,
             s.v_ref.map_or(String::new(), |v| v.to_string()),
-            s.aligner_kp
+            s.aligner_kp,
+            s.slips,
+            s.unloaded_time
         )?;
     }
     w.flush()?;

@@ -222,6 +222,10 @@ pub struct GaitArgs {
 pub struct TuneArgs {
     #[command(flatten)]
     config: ConfigArg,
+    /// Search what a preset leaves unstated (thesis-2d: ankle gains, speed controller,
+    /// touchdown load, start-up; the stance ankle stays at Table 2.2's 0), over its model.
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
     /// Which gait's unstated parameters to search (2D: ankle gains, stance ankle, speed
     /// controller, touchdown detection, start-up).
     #[arg(long, value_enum, default_value = "2d")]
@@ -666,8 +670,16 @@ pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
             "tune searches the 2D gait's unstated parameters; use --mode 2d",
         ));
     }
+    let preset = a.preset.map(PresetArg::preset);
+    if preset.is_some_and(|p| p.mode() != WalkMode::TwoD) {
+        return Err(usage(
+            "tune searches a 2D gait's unstated parameters; accepted: --preset thesis-2d",
+        ));
+    }
+    let base = preset.map_or_else(strider_biped::BipedConfig::default, Preset::model);
     let spec = TuneSpec {
-        model: a.config.config()?,
+        model: a.config.config_over(&base)?,
+        preset,
         generations: a.generations,
         population: a.population,
         seeds: a.seeds,

@@ -2,7 +2,8 @@
 //! `cargo run --release -p strider-research --bin walk2d -- [steps] [2d|3d]`.
 //! Environment overrides (for exploration): HIP HKP HKD AKP AKD SWA STA MST TDF, SPK VREF
 //! SPMAX (speed control), PLACE=fixed|predictor|symmetry|capture with GAIN/OFF, ALKP ALKD
-//! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED.
+//! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED; PRESET=thesis-2d|thesis-3d|..
+//! (model and parameters from the preset), SPEED=none, SPLAYOFF (model splay_offset).
 use std::ops::ControlFlow;
 use strider_biped::{Biped, BipedConfig};
 use strider_walk::{walk_with, Placement, PlacementHook, SpeedControl, WalkParams};
@@ -10,10 +11,13 @@ use strider_walk::{walk_with, Placement, PlacementHook, SpeedControl, WalkParams
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let steps = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10);
-    let mut params = if args.get(2).map(String::as_str) == Some("3d") {
-        WalkParams::three_d()
-    } else {
-        WalkParams::two_d()
+    let preset = std::env::var("PRESET")
+        .ok()
+        .map(|n| strider_walk::Preset::from_name(&n).unwrap());
+    let mut params = match (preset, args.get(2).map(String::as_str)) {
+        (Some(p), _) => p.params(),
+        (None, Some("3d")) => WalkParams::three_d(),
+        _ => WalkParams::two_d(),
     };
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
     let set = |v: &mut f64, k: &str| {
@@ -42,6 +46,9 @@ fn main() {
             max_angle: env("SPMAX").unwrap_or(0.4),
             profile: None,
         });
+    }
+    if std::env::var("SPEED").as_deref() == Ok("none") {
+        params.speed = None;
     }
     if let Some(kp) = env("ROLLKP") {
         params.roll = Some(strider_biped::Gains {
@@ -74,7 +81,11 @@ fn main() {
         _ => Placement::Fixed,
     };
     let opts = strider_research::common3d::run_options_from_env(steps);
-    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let mut model = preset.map_or_else(BipedConfig::default, |p| p.model());
+    if let Some(x) = env("SPLAYOFF") {
+        model.splay_offset = x;
+    }
+    let biped = Biped::new(model).unwrap();
     let t0 = std::time::Instant::now();
     let hook = PlacementHook::Rule(placement);
     let r = walk_with(&biped, &params, &opts, None, hook, |_| {
