@@ -4,7 +4,9 @@
 //! States: 1 right stance, left foot behind; 2 right stance, left foot passed; 3 and 4
 //! mirrored. Transitions 1→2 (3→4) when the swing ankle passes the stance ankle along x;
 //! 2→3 (4→1) at swing-foot touchdown, detected when the swing foot's normal force reaches
-//! [`WalkParams::touchdown_force`]. Both are located events of the integrator, so a
+//! [`WalkParams::touchdown_force`] (and, with [`WalkParams::touchdown_dwell`], has kept
+//! at least half of it that long: a bounce does not count). All are located events of
+//! the integrator, so a
 //! transition happens once, at its instant, and cannot chatter.
 //!
 //! [`WalkingController::advance`] runs the simulation under the controller and returns
@@ -85,6 +87,11 @@ impl Phase {
 
 const EV_PASS: usize = 0;
 const EV_TOUCH: usize = 1;
+/// With a touchdown dwell: the swing foot's load reaches the touchdown force (the wait
+/// starts) ...
+const EV_LOAD: usize = 2;
+/// ... or falls below half of it (the wait is off again: a bounce).
+const EV_UNLOAD: usize = 3;
 
 /// The walking controller.
 pub struct WalkingController {
@@ -107,6 +114,9 @@ pub struct WalkingController {
     /// Setting: [`WalkingController::advance`] also returns at the mid-stance pass (1→2,
     /// 3→4), for a step-to-step controller that decides there.
     pub stop_at_pass: bool,
+    /// With a touchdown dwell: when the swing foot's load last reached the touchdown force
+    /// (and has stayed above half of it since).
+    pub loaded_since: Option<f64>,
 }
 
 impl WalkingController {
@@ -122,6 +132,7 @@ impl WalkingController {
             last_touchdown: None,
             placements: Vec::new(),
             stop_at_pass: false,
+            loaded_since: None,
         }
     }
 
@@ -235,12 +246,13 @@ impl WalkingController {
         });
         self.phase = next;
         self.phase_start = t;
+        self.loaded_since = None;
     }
 }
 
 impl Supervisor for WalkingController {
     fn n_events(&self) -> usize {
-        2
+        4
     }
 
     fn events(&self, probe: &Probe, out: &mut [f64]) {
@@ -251,13 +263,28 @@ impl Supervisor for WalkingController {
         } else {
             -1.0
         };
-        out[EV_TOUCH] = if self.phase.early() {
-            -1.0
-        } else {
-            // min(.) keeps the function continuous while holding off an early graze.
-            let ready = (probe.t - self.phase_start - self.params.min_swing_time) * 1e3;
-            (probe.feet[swing.index()].force.normal - self.params.touchdown_force).min(ready)
-        };
+        out[EV_LOAD] = -1.0;
+        out[EV_UNLOAD] = -1.0;
+        out[EV_TOUCH] = -1.0;
+        if self.phase.early() {
+            return;
+        }
+        // min(.) keeps the function continuous while holding off an early graze.
+        let ready = (probe.t - self.phase_start - self.params.min_swing_time) * 1e3;
+        let force = probe.feet[swing.index()].force.normal;
+        let load = self.params.touchdown_force;
+        if self.params.touchdown_dwell <= 0.0 {
+            out[EV_TOUCH] = (force - load).min(ready);
+            return;
+        }
+        match self.loaded_since {
+            None => out[EV_LOAD] = (force - load).min(ready),
+            Some(t0) => {
+                // Half the load: hysteresis, so the arming crossing cannot disarm at once.
+                out[EV_UNLOAD] = 0.5 * load - force;
+                out[EV_TOUCH] = probe.t - t0 - self.params.touchdown_dwell;
+            }
+        }
     }
 
     fn event_direction(&self, _index: usize) -> strider_biped::sim::Crossing {
@@ -327,6 +354,14 @@ impl Supervisor for WalkingController {
                 if self.stop_at_pass {
                     return ControlFlow::Break(());
                 }
+                ControlFlow::Continue(())
+            }
+            EV_LOAD => {
+                self.loaded_since = Some(probe.t);
+                ControlFlow::Continue(())
+            }
+            EV_UNLOAD => {
+                self.loaded_since = None;
                 ControlFlow::Continue(())
             }
             EV_TOUCH => {

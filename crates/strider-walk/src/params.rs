@@ -103,6 +103,13 @@ pub struct WalkParams {
     pub swing_floor_off: bool,
     /// Normal force that counts as swing-foot touchdown (N).
     pub touchdown_force: f64,
+    /// How long the swing foot must keep carrying `touchdown_force` before the touchdown
+    /// counts (s; 0 = at once, the thesis' and the tuned defaults'). A light foot that hits
+    /// the floor bounces: its force spikes past any threshold between two samples and is
+    /// zero again for ~35 ms, and a touchdown on the spike switches the trailing floor off
+    /// under a loaded foot (docs/biped.md, "Touchdown"). The load is dropped (the wait
+    /// starts again) when the force falls below half `touchdown_force`.
+    pub touchdown_dwell: f64,
     /// Shortest time in states 2 and 4 before a touchdown counts (s): keeps a foot that
     /// grazes the floor right after the ankles pass from ending the step at once.
     pub min_swing_time: f64,
@@ -126,6 +133,8 @@ impl WalkParams {
     /// The largest ankle setpoint magnitude (rad): beyond pi/2 (the foot straight up, as
     /// in the thesis' heel walking) with some room for the leg's own pitch.
     pub const MAX_ANKLE: f64 = 2.0;
+    /// The longest touchdown dwell (s): a tenth of a second is a third of a double support.
+    pub const MAX_TOUCHDOWN_DWELL: f64 = 0.1;
 
     /// The 2D gait (§2.5.1): Table 2.2's hip setpoints and gains, swing ankle, aligner and
     /// optional floor switching, with the parameters the thesis leaves unstated (ankle
@@ -154,6 +163,7 @@ impl WalkParams {
             },
             swing_floor_off: true,
             touchdown_force: 2.362,
+            touchdown_dwell: 0.0,
             min_swing_time: 0.043,
             aligner: AlignerParams::WALK_2D,
             speed: Some(SpeedControl::tuned(0.656)),
@@ -233,6 +243,12 @@ impl WalkParams {
             self.touchdown_force,
             self.touchdown_force > 0.0,
             "> 0 N",
+        )?;
+        fin(
+            "touchdown_dwell",
+            self.touchdown_dwell,
+            (0.0..=Self::MAX_TOUCHDOWN_DWELL).contains(&self.touchdown_dwell),
+            "0 ..= 0.1 s",
         )?;
         fin(
             "min_swing_time",

@@ -15,21 +15,28 @@
 //! - `thesis-3d-outer`: as `thesis-3d` with the splay joints at the hip link's outer end,
 //!   ±0.25 m (`splay_offset` 0.10), the other reading of Table 2.1.
 //!
-//! Every preset's touchdown counts only once the new stance foot carries
-//! [`LOADED_TOUCHDOWN`] of the body weight, never on a graze or a bounce.
+//! Every preset's touchdown counts only once the new stance foot has carried
+//! [`LOADED_TOUCHDOWN`] of the body weight for [`TOUCHDOWN_DWELL`], never on a graze or a
+//! bounce.
 
 use serde::{Deserialize, Serialize};
 use strider_biped::{AlignerParams, BipedConfig, Gains};
 
-use crate::params::{WalkMode, WalkParams};
+use crate::params::{SpeedControl, WalkMode, WalkParams};
 use crate::runner::RunOptions;
 use crate::spec::WalkSpec;
+
 use crate::WalkError;
 
 /// The load that counts as touchdown in the presets, as a fraction of the body weight: a
 /// landing, not a graze (a few newtons between two samples) or a bounce (docs/biped.md,
 /// "Touchdown").
 pub const LOADED_TOUCHDOWN: f64 = 0.3;
+
+/// How long the presets' landing foot must keep that load before the touchdown counts
+/// (s): longer than a bouncing foot's spike (a few ms between two 2 ms samples), short
+/// against the ~0.1 s double support.
+pub const TOUCHDOWN_DWELL: f64 = 0.01;
 
 /// A named setup of the model and the walking controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -94,7 +101,7 @@ impl Preset {
     /// The walking controller's parameters for [`Preset::model`].
     pub fn params(self) -> WalkParams {
         let model = self.model();
-        let touchdown_force = LOADED_TOUCHDOWN * model.total_mass() * model.gravity;
+        let weight = model.total_mass() * model.gravity;
         let table_2_2 = WalkParams {
             mode: WalkMode::TwoD,
             hip_angle: 0.3,
@@ -105,16 +112,26 @@ impl Preset {
             swing_ankle: -0.25,
             stance_ankle: 0.0,
             swing_floor_off: true,
-            touchdown_force,
+            // The search's 22.62 N is 0.339 of the weight (at least LOADED_TOUCHDOWN).
+            touchdown_force: (0.339 * weight).max(LOADED_TOUCHDOWN * weight),
+            touchdown_dwell: TOUCHDOWN_DWELL,
             aligner: AlignerParams::WALK_2D,
             splay: 0.0,
-            // Unstated by the thesis: from the CMA-ES search (docs/biped.md).
+            // Unstated by the thesis: from the CMA-ES search `strider biped tune --preset
+            // thesis-2d --generations 6 --population 8 --seeds 2 --steps 8 --seed 7`
+            // (96 walks, 17 min on the shared machine; docs/biped.md): the best walks 3
+            // steps on average, none walks on.
             ankle: Gains {
-                kp: 366.3,
-                kd: 18.45,
+                kp: 316.6,
+                kd: 18.19,
             },
-            min_swing_time: 0.043,
-            speed: None,
+            min_swing_time: 0.0407,
+            speed: Some(SpeedControl {
+                k: 2.858,
+                v_ref: 0.941,
+                max_angle: 0.05,
+                profile: None,
+            }),
             roll: None,
             ..WalkParams::two_d()
         };
@@ -126,6 +143,8 @@ impl Preset {
                 stance_ankle: -std::f64::consts::FRAC_PI_2,
                 splay: -0.2,
                 aligner: AlignerParams::WALK_3D,
+                // On the heel the ankle cannot move the contact point (§2.5.2's lever).
+                speed: None,
                 ..table_2_2
             },
         }
@@ -133,7 +152,20 @@ impl Preset {
 
     /// The push start's options (the run's other options are the defaults).
     pub fn run(self) -> RunOptions {
-        RunOptions::default()
+        match self {
+            // From the same search as the parameters.
+            Preset::Thesis2d => RunOptions {
+                v0: 0.985,
+                start_angle: 0.161,
+                ..RunOptions::default()
+            },
+            // Heel walking: the default push start (0.533 m/s) does not carry the longer
+            // leg (its heel 0.15 m below the ankle) over the stance foot; 0.9 m/s does.
+            Preset::Thesis3d | Preset::Thesis3dOuter => RunOptions {
+                v0: 0.9,
+                ..RunOptions::default()
+            },
+        }
     }
 
     /// The whole walk: [`Preset::model`], [`Preset::params`], [`Preset::run`], no foot

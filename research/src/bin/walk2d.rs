@@ -34,6 +34,7 @@ fn main() {
     set(&mut params.stance_ankle, "STA");
     set(&mut params.min_swing_time, "MST");
     set(&mut params.touchdown_force, "TDF");
+    set(&mut params.touchdown_dwell, "TDW");
     set(&mut params.aligner.kp, "ALKP");
     set(&mut params.aligner.kd, "ALKD");
     set(&mut params.splay, "SPLAY");
@@ -88,7 +89,20 @@ fn main() {
     let biped = Biped::new(model).unwrap();
     let t0 = std::time::Instant::now();
     let hook = PlacementHook::Rule(placement);
-    let r = walk_with(&biped, &params, &opts, None, hook, |_| {
+    // TRACE=1: one line every 10 ms (torso, joints, normal forces) on stderr.
+    let trace = std::env::var("TRACE").is_ok();
+    let mut next = 0.0;
+    let r = walk_with(&biped, &params, &opts, None, hook, |s| {
+        if trace && s.t >= next {
+            next = s.t + std::env::var("TRACE").ok().and_then(|v| v.parse().ok()).unwrap_or(0.01);
+            let q = s.q.as_slice();
+            eprintln!(
+                "t {:.3} x {:+.3} y {:+.3} z {:.3} vx {:+.3} hips {:+.3} {:+.3} knees {:.3} {:.3} ankles {:+.3} {:+.3} N {:6.1} {:6.1} floors {} {}",
+                s.t, q[0], q[1], q[2], s.v[0], q[7], q[11], q[9], q[13], q[10], q[14],
+                s.feet[0].force.normal, s.feet[1].force.normal,
+                s.feet[0].floor_on as u8, s.feet[1].floor_on as u8
+            );
+        }
         ControlFlow::Continue(())
     })
     .unwrap();
