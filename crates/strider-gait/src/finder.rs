@@ -6,7 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::Serialize;
-use strider_biped::{Biped, SimulationOptions};
+use strider_biped::{Biped, MethodChoice, SimulationOptions};
 use strider_walk::{GaitState, Section, SectionEvent, WalkParams};
 
 use crate::step_map::StepMap;
@@ -217,6 +217,8 @@ pub struct PeriodicGaitSpec {
     /// Relative tolerance of the step-map integrations (`atol = rtol / 100`), `0 < rtol <
     /// 1e-3`.
     pub rtol: f64,
+    /// The step-map integrations' method (default: chosen by `rtol`).
+    pub method: MethodChoice,
     /// Steps of the walk from the push start that gives the first guess (1 ..= 1000).
     pub guess_steps: usize,
 }
@@ -227,6 +229,7 @@ impl Default for PeriodicGaitSpec {
             model: strider_biped::BipedConfig::default(),
             params: WalkParams::two_d(),
             rtol: 1e-9,
+            method: MethodChoice::Auto,
             guess_steps: 20,
         }
     }
@@ -251,7 +254,10 @@ pub fn find_periodic_gait(spec: &PeriodicGaitSpec) -> Result<PeriodicGait, GaitE
     spec.params.validate()?;
     let biped = Biped::new(spec.model.clone())?;
     let opts = GaitOptions {
-        simulation: SimulationOptions::default().with_rtol(spec.rtol),
+        simulation: SimulationOptions {
+            method: spec.method,
+            ..SimulationOptions::default().with_rtol(spec.rtol)
+        },
         ..GaitOptions::default()
     };
     let guess = opts

@@ -185,3 +185,73 @@ impl std::fmt::Display for Preset {
         f.write_str(self.name())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use strider_biped::{Biped, Side};
+
+    #[test]
+    fn thesis_2d_is_table_2_2_as_written() {
+        let p = Preset::Thesis2d.params();
+        assert_eq!(p.mode, WalkMode::TwoD);
+        assert_eq!((p.hip_angle, p.hip.kp, p.hip.kd), (0.3, 300.0, 100.0));
+        assert_eq!((p.swing_ankle, p.stance_ankle), (-0.25, 0.0));
+        assert!(p.swing_floor_off);
+        assert_eq!(p.aligner, AlignerParams::WALK_2D);
+        let m = Preset::Thesis2d.model();
+        assert!(p.touchdown_force >= LOADED_TOUCHDOWN * m.total_mass() * m.gravity);
+        assert_eq!(p.touchdown_dwell, TOUCHDOWN_DWELL);
+        p.validate().unwrap();
+    }
+
+    #[test]
+    fn thesis_3d_walks_on_its_heels_with_the_splay_joints_at_the_hip_links() {
+        for (preset, y) in [(Preset::Thesis3d, 0.20), (Preset::Thesis3dOuter, 0.25)] {
+            let spec = preset.spec();
+            assert!((spec.model.splay_joint_y() - y).abs() < 1e-12);
+            assert_eq!(spec.params.splay, -0.2);
+            assert_eq!(spec.params.aligner, AlignerParams::WALK_3D);
+            spec.validate().unwrap();
+            // Feet straight up: at the push start the stance foot stands on the heel end of
+            // its long axis, a = 0.15 m below the ankle (within 5 mm), not on the sole.
+            let biped = Biped::new(spec.model.clone()).unwrap();
+            let (q, v) =
+                crate::runner::start_state(&biped, &spec.params, spec.run.v0, spec.run.start_angle)
+                    .unwrap();
+            let c = biped.foot_contact(&q, &v, Side::Right).unwrap();
+            let a = spec.model.foot.semi_axes[0];
+            assert!(
+                (c.point_body.x + a).abs() < 0.005,
+                "{preset}: contact at {:?} in the foot frame",
+                c.point_body
+            );
+            // Standing still on it: the stance foot's contact point does not move.
+            assert!(c.velocity.norm() < 1e-9, "{:?}", c.velocity);
+        }
+    }
+
+    #[test]
+    fn names_round_trip_and_a_bad_name_lists_the_accepted() {
+        for p in Preset::ALL {
+            assert_eq!(Preset::from_name(p.name()).unwrap(), p);
+        }
+        let e = Preset::from_name("thesis-4d").unwrap_err().to_string();
+        assert!(
+            e.contains("thesis-4d") && e.contains("thesis-3d-outer"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn files_read_over_a_preset_keep_its_other_values() {
+        let base = Preset::Thesis3d;
+        let (p, _) =
+            crate::read_walk_config_over(&base.params(), "splay = -0.1\n", "w.toml").unwrap();
+        assert_eq!(p.splay, -0.1);
+        assert_eq!(p.stance_ankle, base.params().stance_ankle);
+        let m = BipedConfig::from_toml_over(&base.model(), "gravity = 9.8\n").unwrap();
+        assert_eq!(m.splay_offset, 0.05);
+        assert_eq!(m.gravity, 9.8);
+    }
+}

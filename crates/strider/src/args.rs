@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
+use strider_biped::{MethodChoice, SimulationOptions};
 use strider_control::study::{ControllerKind, ControllerSpec};
 use strider_control::DEFAULT_LINEAR_GAIN;
 use strider_simple::{PushOff, SimpleWalker, SpeedSpec};
@@ -262,29 +263,42 @@ pub struct ConfigArg {
     /// Model configuration (TOML; missing fields take the defaults of the model note).
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Floor model: compliant (Hunt-Crossley springs, the default), rigid (constraint,
+    /// inelastic impact, Coulomb stick/slip) or hybrid (constraint normal force, compliant
+    /// friction); overrides the config's `[floor] model`.
+    #[arg(long, value_name = "MODEL", value_parser = parse_floor)]
+    pub floor: Option<strider_contact::FloorModel>,
+}
+
+fn parse_floor(s: &str) -> Result<strider_contact::FloorModel, String> {
+    s.parse()
 }
 
 impl ConfigArg {
-    /// The model configuration of `--config` (the defaults without it).
+    /// The model configuration of `--config` (the defaults without it), with `--floor`.
     pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
         self.config_over(&strider_biped::BipedConfig::default())
     }
 
     /// The model configuration of `--config` read over `base` (a preset's model; `base`
-    /// itself without it).
+    /// itself without it), with `--floor`.
     pub fn config_over(
         &self,
         base: &strider_biped::BipedConfig,
     ) -> anyhow::Result<strider_biped::BipedConfig> {
-        match &self.config {
+        let mut config = match &self.config {
             Some(p) => {
                 let text = std::fs::read_to_string(p)
                     .with_context(|| format!("reading {}", p.display()))?;
-                Ok(strider_biped::BipedConfig::from_toml_over(base, &text)
-                    .with_context(|| p.display().to_string())?)
+                strider_biped::BipedConfig::from_toml_over(base, &text)
+                    .with_context(|| p.display().to_string())?
             }
-            None => Ok(base.clone()),
+            None => base.clone(),
+        };
+        if let Some(m) = self.floor {
+            config.floor.model = m;
         }
+        Ok(config)
     }
 
     /// The biped of `--config`.
@@ -311,4 +325,56 @@ pub fn finite_pair(name: &str, s: &str) -> anyhow::Result<(f64, f64)> {
 /// Parses flag `name`'s value `s` as a comma-separated list of numbers.
 pub fn number_list(name: &str, s: &str) -> anyhow::Result<Vec<f64>> {
     parse_list(s).map_err(|e| usage(format!("{name} = {s:?}: {e}")))
+}
+
+/// `--method`: the biped's stiff integrator.
+#[derive(Args, Debug)]
+pub struct MethodArg {
+    /// Integration method; default `auto`: RODAS4, or Radau5 at rtol <= 1e-7 (see
+    /// docs/decisions.md).
+    #[arg(long, value_enum)]
+    pub method: Option<MethodValue>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum MethodValue {
+    Auto,
+    Rodas4,
+    Ros34pw2,
+    Radau5,
+}
+
+impl MethodArg {
+    /// The method named by `--method`, if given.
+    pub fn choice(&self) -> Option<MethodChoice> {
+        self.method.map(|m| match m {
+            MethodValue::Auto => MethodChoice::Auto,
+            MethodValue::Rodas4 => MethodChoice::Rodas4,
+            MethodValue::Ros34pw2 => MethodChoice::Ros34pw2,
+            MethodValue::Radau5 => MethodChoice::Radau5,
+        })
+    }
+}
+
+/// `--method` and `--rtol` of the commands that simulate the biped over time.
+#[derive(Args, Debug)]
+pub struct IntegrationArgs {
+    #[command(flatten)]
+    pub method: MethodArg,
+    /// Relative tolerance of the integration (atol = rtol / 100); default: the
+    /// simulation options' (1e-6).
+    #[arg(long)]
+    pub rtol: Option<f64>,
+}
+
+impl IntegrationArgs {
+    /// Sets the flags that were given on `settings` (validated by the library).
+    pub fn apply(&self, settings: &mut SimulationOptions) {
+        if let Some(m) = self.method.choice() {
+            settings.method = m;
+        }
+        if let Some(rtol) = self.rtol {
+            *settings = settings.with_rtol(rtol);
+        }
+    }
 }

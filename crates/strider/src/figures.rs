@@ -6,9 +6,7 @@ use std::path::Path;
 
 use strider_biped::sim::Sample;
 use strider_biped::JOINT_NAMES;
-use strider_control::study::{
-    CompareReport, CompareRow, DemoStudy, EigenCurve, RegionReport, Trace,
-};
+use strider_control::study::{CompareReport, CompareRow, EigenCurve, RegionReport, Trace};
 use strider_plot::{line_chart, Chart, Heatmap, Series, Style};
 use strider_simple::LimitCycle;
 use strider_walk::WalkResult;
@@ -241,51 +239,6 @@ pub fn phase_planes(out: &Path, c: &LimitCycle, pts: &[[f64; 4]]) -> anyhow::Res
         2,
     )?;
     Ok(())
-}
-
-/// The demo's animated walk as a GIF: the walker from the side and from the front, the
-/// camera following the hip, footprints left behind. Returns the number of frames.
-pub fn walk_animation(path: &Path, d: &DemoStudy, caption: &str) -> anyhow::Result<usize> {
-    use strider_plot::{AnimContent, AnimFrame, AnimPanel};
-    let frames: Vec<AnimFrame> = d
-        .frames
-        .iter()
-        .map(|f| {
-            let (hip, foot, swing) = (f.hip, f.stance_foot, f.swing_foot);
-            let view = |a: usize, b: usize, half: f64| AnimContent {
-                lines: vec![
-                    (vec![(foot[a], foot[b]), (hip[a], hip[b])], 0),
-                    (vec![(hip[a], hip[b]), (swing[a], swing[b])], 1),
-                    (vec![(hip[a] - 3.0, 0.0), (hip[a] + 3.0, 0.0)], 7),
-                ],
-                dots: f
-                    .footprints
-                    .iter()
-                    .map(|p| ((p[a], p[b]), 4, 7))
-                    .chain(std::iter::once(((hip[a], hip[b]), 9, 3)))
-                    .collect(),
-                view: Some(((hip[a] - half, hip[a] + half), (-0.1, 1.2))),
-            };
-            AnimFrame {
-                caption: format!("{} controller, {caption}: t = {:.2} s", d.animated, f.t),
-                panels: vec![view(0, 2, 1.0), view(1, 2, 0.6)],
-            }
-        })
-        .collect();
-    let panel = |title: &str, x_label: &str, x_range| AnimPanel {
-        title: title.into(),
-        x_label: x_label.into(),
-        y_label: "z (m)".into(),
-        x_range,
-        y_range: (-0.1, 1.2),
-    };
-    let panels = [
-        panel("from the side", "x (m)", (-1.0, 1.0)),
-        panel("from the front", "y (m)", (-0.6, 0.6)),
-    ];
-    let delay_ms = (d.spec.frame_dt * 1000.0).round() as u32; // real time
-    strider_plot::animation_gif(path, &panels, &frames, delay_ms, (720, 360))?;
-    Ok(frames.len())
 }
 
 /// What a biped walk's figures need of its samples: the last few seconds, and a decimated

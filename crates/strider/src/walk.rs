@@ -9,6 +9,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::AlignerParams;
 use strider_gait::{FamilyProgress, FamilySpec, PeriodicGaitSpec};
+use strider_view::BipedRecorder;
 use strider_walk::tune::{tune_2d, TuneReport, TuneSpec};
 use strider_walk::{
     read_walk_config_over, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
@@ -16,7 +17,7 @@ use strider_walk::{
     WalkMode, WalkReport, WalkSpec,
 };
 
-use crate::args::{finite_pair, number_list, ConfigArg};
+use crate::args::{finite_pair, number_list, ConfigArg, IntegrationArgs, MethodArg};
 use crate::figures::{walk_figures, Recorder};
 use crate::files::{maybe_trajectory, write_decisions, write_steps};
 use crate::output::{bar, create_dir, print_json, sorted, spinner, usage, write_json, write_text};
@@ -106,6 +107,8 @@ pub enum StartArg {
 pub struct WalkArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// 2D (aligner holds the torso, splays held) or 3D [default: 2d, or the preset's].
     #[arg(long, value_enum)]
     mode: Option<ModeArg>,
@@ -184,6 +187,8 @@ pub enum SectionArg {
 pub struct GaitArgs {
     #[command(flatten)]
     config: ConfigArg,
+    #[command(flatten)]
+    method: MethodArg,
     /// 2D: the thesis controller's periodic gait. 3D: the gait family by continuation in
     /// the aligner's gains with a step-to-step LQR at each (for --controller lqr).
     #[arg(long, value_enum, default_value = "2d")]
@@ -341,6 +346,7 @@ impl WalkArgs {
         self.schedule(&mut spec)?;
         spec.run.steps = self.steps;
         spec.run.simulation.sample_dt = self.sample_dt;
+        self.integration.apply(&mut spec.run.simulation);
         spec.run.disturbances.noise = self.noise;
         spec.run.disturbances.seed = self.seed;
         spec.run.disturbances.push = self.push()?;
@@ -401,15 +407,23 @@ impl WalkArgs {
 pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     let spec = a.spec()?;
     let mut rec = Recorder::new();
+    let mut view = a
+        .out
+        .as_ref()
+        .map(|_| BipedRecorder::for_config(&spec.model))
+        .transpose()?;
     let bar = spinner("walking");
     let report = maybe_trajectory(
         a.out.as_deref(),
-        |s| rec.add(s),
+        |s| {
+            rec.add(s);
+            view.iter_mut().for_each(|v| v.sample(s));
+        },
         |obs| Ok(run_walk(&spec, obs)?),
     )?;
     bar.finish_and_clear();
-    if let Some(dir) = &a.out {
-        write_walk_folder(dir, &spec, &report, &rec)?;
+    if let (Some(dir), Some(view)) = (&a.out, view) {
+        write_walk_folder(dir, &spec, &report, &rec, view)?;
     }
     if a.json {
         return print_json(&sorted(&report.summary)?);
@@ -419,12 +433,13 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
 }
 
 /// A walk's folder: steps.csv, summary.json, config.toml, walk.toml (with `[step_lqr]`
-/// and decisions.csv under the LQR), the figures.
+/// and decisions.csv under the LQR), the figures, viewer.html and walk.gif.
 fn write_walk_folder(
     dir: &Path,
     spec: &WalkSpec,
     r: &WalkReport,
     rec: &Recorder,
+    view: BipedRecorder,
 ) -> anyhow::Result<()> {
     write_steps(&dir.join("steps.csv"), &r.result)?;
     write_json(&dir.join("summary.json"), &sorted(&r.summary)?)?;
@@ -440,6 +455,7 @@ fn write_walk_folder(
     if !r.result.steps.is_empty() {
         walk_figures(dir, rec, &r.result)?;
     }
+    strider_view::write_biped_walk(dir, view, spec, r)?;
     Ok(())
 }
 
@@ -492,7 +508,7 @@ fn print_walk(r: &WalkReport, out: Option<&Path>) {
     );
     if let Some(dir) = out {
         println!(
-            "  wrote {}/{{trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
+            "  wrote {}/{{viewer.html, walk.gif, trajectory.csv, steps.csv, summary.json, config.toml, walk.toml{}, figures}}",
             dir.display(),
             if r.lqr.is_some() { ", decisions.csv" } else { "" }
         );
@@ -511,6 +527,7 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         model: a.config.config()?,
         params,
         rtol: a.rtol.unwrap_or(PeriodicGaitSpec::default().rtol),
+        method: a.method.choice().unwrap_or_default(),
         ..Default::default()
     };
     let bar = spinner("finding the periodic gait");
@@ -555,6 +572,7 @@ impl GaitArgs {
                 SectionArg::Pass => SectionEvent::Pass,
             },
             rtol: self.rtol.unwrap_or(d.rtol),
+            method: self.method.choice().unwrap_or(d.method),
             eps: self.eps,
             pieces: self.pieces,
             ..d
@@ -737,8 +755,13 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
     for (name, spec) in strider_walk::demo_walks() {
         let dir = out.join(name);
         let mut rec = Recorder::new();
-        let report = maybe_trajectory(Some(&dir), |s| rec.add(s), |obs| Ok(run_walk(&spec, obs)?))?;
-        write_walk_folder(&dir, &spec, &report, &rec)?;
+        let mut view = BipedRecorder::for_config(&spec.model)?;
+        let also = |s: &_| {
+            rec.add(s);
+            view.sample(s);
+        };
+        let report = maybe_trajectory(Some(&dir), also, |obs| Ok(run_walk(&spec, obs)?))?;
+        write_walk_folder(&dir, &spec, &report, &rec, view)?;
         reports.push(report);
     }
     let [r2, r3, r0] = &reports[..] else {
@@ -775,7 +798,7 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
         r0.result.final_heading()
     );
     println!(
-        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (trajectory, steps, figures)",
+        "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (viewer.html, walk.gif, trajectory, steps, figures)",
         out.display()
     );
     Ok(())

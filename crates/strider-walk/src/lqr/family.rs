@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::Simulation;
-use strider_biped::{AlignerParams, BipedConfig, SimulationOptions};
+use strider_biped::{AlignerParams, BipedConfig, MethodChoice, SimulationOptions};
 
 use super::orbit::{OrbitLqr, OrbitPolicy};
 use super::step::{LqrGait, StepLqr};
@@ -45,6 +45,10 @@ pub struct GaitFamily {
     pub rtol: f64,
     /// Absolute tolerance of the step-map integrations.
     pub atol: f64,
+    /// The step-map integrations' method (absent in families computed before the
+    /// choice existed, which used RODAS4 at every tolerance).
+    #[serde(default = "rodas4_before_the_choice")]
+    pub method: MethodChoice,
     /// Central-difference step of the Jacobians.
     pub eps: f64,
     /// Newton's tolerance on the residual.
@@ -167,6 +171,11 @@ impl StepPolicy for LqrPolicy {
 
 const DEFAULT_3D: &str = include_str!("../../data/family3d.json");
 
+/// The method of families saved without one (RODAS4 was then the only method used).
+fn rodas4_before_the_choice() -> MethodChoice {
+    MethodChoice::Rodas4
+}
+
 impl GaitFamily {
     /// Relative tolerance of the stored default's integrations.
     pub const DEFAULT_RTOL: f64 = 1e-8;
@@ -269,6 +278,7 @@ impl GaitFamily {
     /// The simulation options the family was computed with.
     pub fn simulation(&self) -> SimulationOptions {
         SimulationOptions {
+            method: self.method,
             rtol: self.rtol,
             atol: self.atol,
             ..SimulationOptions::default()
