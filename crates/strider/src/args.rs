@@ -278,14 +278,23 @@ fn parse_floor(s: &str) -> Result<strider_contact::FloorModel, String> {
 impl ConfigArg {
     /// The model configuration of `--config` (the defaults without it), with `--floor`.
     pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
+        self.config_over(&strider_biped::BipedConfig::default())
+    }
+
+    /// The model configuration of `--config` read over `base` (a preset's model; `base`
+    /// itself without it), with `--floor`.
+    pub fn config_over(
+        &self,
+        base: &strider_biped::BipedConfig,
+    ) -> anyhow::Result<strider_biped::BipedConfig> {
         let mut config = match &self.config {
             Some(p) => {
                 let text = std::fs::read_to_string(p)
                     .with_context(|| format!("reading {}", p.display()))?;
-                strider_biped::BipedConfig::from_toml(&text)
+                strider_biped::BipedConfig::from_toml_over(base, &text)
                     .with_context(|| p.display().to_string())?
             }
-            None => strider_biped::BipedConfig::default(),
+            None => base.clone(),
         };
         if let Some(m) = self.floor {
             config.floor.model = m;
