@@ -32,7 +32,8 @@ pub fn simple(e: strider_simple::SimpleError) -> PyErr {
 pub fn control(e: strider_control::ControlError) -> PyErr {
     use strider_control::ControlError as E;
     match e {
-        E::InvalidParameter { .. } | E::StaleResults { .. } => invalid(e.to_string()),
+        E::InvalidParameter { .. } => invalid(e.to_string()),
+        E::Sweep(ref s) if s.is_bad_input() => invalid(e.to_string()),
         E::Simple(s) => simple(s),
         other => failure(other.to_string()),
     }

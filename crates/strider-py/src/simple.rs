@@ -666,7 +666,17 @@ impl Design {
 #[pyfunction(name = "design_lqr")]
 #[pyo3(signature = (walker, cycle, q=1.0, r=1.0))]
 fn py_design_lqr(walker: &SimpleWalker, cycle: &LimitCycle, q: f64, r: f64) -> PyResult<Design> {
-    let d = design_lqr(&cycle.c, q, r, Some(&walker.w)).map_err(errors::control)?;
+    let d = design_lqr(
+        &cycle.c,
+        q,
+        r,
+        Some(strider_simple::invariant_gradient(
+            &walker.w,
+            &cycle.c.x_star,
+            &cycle.c.u_star,
+        )),
+    )
+    .map_err(errors::control)?;
     Ok(Design { d })
 }
 
@@ -682,7 +692,16 @@ fn py_design_poles(
     let poles: Vec<(f64, f64)> = poles.map_or(vec![(0.1, 0.0), (0.0, 0.0), (-0.1, 0.0)], |p| {
         p.iter().map(|c| (c.re, c.im)).collect()
     });
-    let d = design_poles(&cycle.c, &poles, Some(&walker.w)).map_err(errors::control)?;
+    let d = design_poles(
+        &cycle.c,
+        &poles,
+        Some(strider_simple::invariant_gradient(
+            &walker.w,
+            &cycle.c.x_star,
+            &cycle.c.u_star,
+        )),
+    )
+    .map_err(errors::control)?;
     Ok(Design { d })
 }
 
@@ -818,6 +837,7 @@ impl Controller {
             k,
             x_start: x,
             midstance: mid,
+            yaw: 0.0,
         });
         Ok(vec1(py, &u))
     }

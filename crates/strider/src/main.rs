@@ -42,7 +42,7 @@ enum Command {
     Demo(demo::DemoArgs),
     /// The very simple 3D walker (thesis ch. 3).
     #[command(subcommand)]
-    Simple(simple::SimpleCommand),
+    Simple(Box<simple::SimpleCommand>),
     /// Garcia et al.'s simplest walking model (1998), the hybrid layer's published check.
     #[command(subcommand)]
     Simplest(simplest::SimplestCommand),
@@ -76,7 +76,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
     }
     match cli.command {
         Command::Demo(a) => demo::run(&a),
-        Command::Simple(c) => simple::run(c),
+        Command::Simple(c) => simple::run(*c),
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(*c),
         Command::Merge(a) => sweeps::merge_cmd(&a),
