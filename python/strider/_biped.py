@@ -66,8 +66,11 @@ def biped_walk(
 ) -> BipedWalk:
     """Walks the 8-DOF biped: the keyword arguments are ``strider biped walk``'s flags.
 
-    ``biped`` (a :class:`strider.Biped`, default the model note's), ``mode`` ("2d": the
-    aligner holds the torso, splays held; "3d"), ``controller`` (sideways foot placement in
+    ``biped`` (a :class:`strider.Biped`, default the model note's, or the preset's),
+    ``mode`` ("2d", the default: the aligner holds the torso, splays held; "3d"), or
+    ``preset`` (a thesis setup, as ``--preset``: "thesis-2d" (Table 2.2), "thesis-3d"
+    (§2.6 heel walking), "thesis-3d-outer"; it fixes the mode and is the base the other
+    arguments change; ``params`` are read over its parameters), ``controller`` (sideways foot placement in
     3D: "none", "predictor", "symmetry", "capture", "xcom", or "lqr": the step-to-step LQR
     over the embedded gait family, which walks without the aligner), ``steps``, ``params``
     (TOML text of the controller's ``WalkParams``, as ``--walk-config``; missing fields

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import strider
+from strider.errors import InvalidInput
 
 from conftest import same
 
@@ -176,6 +177,22 @@ def test_biped_walk_3d_push_noise_json(cli):
     out, _, _ = cli("biped", "walk", *flags, "--json")
     r = strider.biped_walk(mode="3d", controller="symmetry", steps=5, noise=0.005, seed=3, push=(2, 0.3, 0.1))
     same(r.summary, out)
+
+
+@pytest.mark.parametrize("preset", ["thesis-2d", "thesis-3d"])
+def test_biped_walk_preset_json(cli, preset):
+    # A thesis preset (issue 11) is the same base in both: its model, mode and parameters.
+    out, _, _ = cli("biped", "walk", "--preset", preset, "--steps", 3, "--json")
+    r = strider.biped_walk(preset=preset, steps=3)
+    same(r.summary, out)
+    assert r.spec["model"]["splay_offset"] == strider.walk_spec(preset=preset)["model"]["splay_offset"]
+
+
+def test_biped_walk_preset_and_mode_are_exclusive():
+    with pytest.raises(InvalidInput, match="preset= or mode="):
+        strider.walk_spec(preset="thesis-3d", mode="3d")
+    with pytest.raises(InvalidInput, match="thesis-2d"):
+        strider.walk_spec(preset="no-such-preset")
 
 
 def test_periodic_gait_json(cli):

@@ -14,8 +14,9 @@ use pyo3::types::PyDict;
 use strider_biped::AlignerParams;
 use strider_gait::{find_periodic_gait, PeriodicGaitSpec};
 use strider_walk::{
-    read_walk_config, run_walk, run_walk_with_policy, ControllerName, FamilySource, FootPlacement,
-    GaitFamily, Start, StartKind, TorsoPush, WalkMode, WalkReport, WalkResult, WalkSpec,
+    read_walk_config, read_walk_config_over, run_walk, run_walk_with_policy, ControllerName,
+    FamilySource, FootPlacement, GaitFamily, Start, StartKind, TorsoPush, WalkMode, WalkReport,
+    WalkResult, WalkSpec,
 };
 
 use crate::arrays::{from_py, to_py};
@@ -80,7 +81,11 @@ fn gains(name: &str, p: (f64, f64)) -> PyResult<AlignerParams> {
 /// The keyword arguments of `strider.biped_walk` (those of `strider biped walk`'s flags).
 pub struct WalkKwargs<'a> {
     pub biped: Option<&'a Biped>,
-    pub mode: &'a str,
+    /// `"2d"`/`"3d"`; `None`: 2D, or the preset's mode.
+    pub mode: Option<&'a str>,
+    /// A thesis setup (`strider biped walk --preset`): its model and parameters are the base
+    /// the other arguments change.
+    pub preset: Option<&'a str>,
     pub controller: &'a str,
     pub steps: usize,
     pub params: Option<&'a str>,
@@ -103,10 +108,25 @@ impl WalkKwargs<'_> {
     /// (`crates/strider/src/walk.rs`, `WalkArgs::spec`): the library's spec and its
     /// schedule methods, so the two cannot drift apart in meaning.
     pub fn spec(&self) -> PyResult<WalkSpec> {
-        let mode = walk_mode(self.mode)?;
+        let preset = self
+            .preset
+            .map(strider_walk::Preset::from_name)
+            .transpose()
+            .map_err(errors::walk)?;
+        let mut spec = match (preset, self.mode) {
+            (Some(_), Some(_)) => {
+                return Err(invalid(
+                    "give preset= or mode=, not both (a preset fixes the mode)",
+                ))
+            }
+            (Some(p), None) => p.spec(),
+            (None, m) => WalkSpec::new(walk_mode(m.unwrap_or("2d"))?),
+        };
         let (params, table) = match self.params {
-            Some(text) => read_walk_config(mode, text, "params").map_err(errors::walk)?,
-            None => (strider_walk::WalkParams::for_mode(mode), None),
+            Some(text) => {
+                read_walk_config_over(&spec.params, text, "params").map_err(errors::walk)?
+            }
+            None => (spec.params, None),
         };
         let name = controller_name(self.controller)?;
         let lqr = name == ControllerName::Lqr;
@@ -118,7 +138,6 @@ impl WalkKwargs<'_> {
                 "params has a [step_lqr] table (a walk under the step LQR): add controller=\"lqr\"",
             ));
         }
-        let mut spec = WalkSpec::new(mode);
         if let Some(b) = self.biped {
             spec.model = b.b.config.clone();
         }
@@ -275,12 +294,13 @@ fn report_dict<'py>(
 /// library's ``WalkSpec``: model, params, placement, start, run); pass it back as
 /// ``biped_walk(spec=...)`` to replay the walk.
 #[pyfunction(name = "_walk_spec")]
-#[pyo3(signature = (*, biped=None, mode="2d", controller="none", steps=20, params=None, aligner=None, aligner_ramp=None, aligner_start=None, family=None, start=None, v_ref=None, v_ramp=None, noise=None, seed=1, push=None, step_down=None, sample_dt=None))]
+#[pyo3(signature = (*, biped=None, mode=None, preset=None, controller="none", steps=20, params=None, aligner=None, aligner_ramp=None, aligner_start=None, family=None, start=None, v_ref=None, v_ramp=None, noise=None, seed=1, push=None, step_down=None, sample_dt=None))]
 #[allow(clippy::too_many_arguments)]
 fn walk_spec<'py>(
     py: Python<'py>,
     biped: Option<&Biped>,
-    mode: &str,
+    mode: Option<&str>,
+    preset: Option<&str>,
     controller: &str,
     steps: usize,
     params: Option<&str>,
@@ -301,6 +321,7 @@ fn walk_spec<'py>(
     let k = WalkKwargs {
         biped,
         mode,
+        preset,
         controller,
         steps,
         params,
