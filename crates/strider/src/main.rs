@@ -79,7 +79,13 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Simple(c) => simple::run(*c),
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(*c),
-        Command::Merge(a) => sweeps::merge_cmd(&a),
+        Command::Merge(a) => sweeps::merge_cmd(
+            &a,
+            &[
+                (strider_control::study::REGION_ENGINE, simple::merge_region),
+                (strider_robustness::ENGINE, region::merge_map),
+            ],
+        ),
         Command::View(a) => view::run(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;

@@ -77,26 +77,28 @@ pub struct MergeArgs {
     pub json: bool,
 }
 
-/// Merges the shards and writes the whole map's folder through its engine.
-pub fn merge_cmd(a: &MergeArgs) -> anyhow::Result<()> {
+/// The rows' merge of one engine: writes the whole map's folder from the shards and
+/// returns (cells, shards).
+pub type EngineMerge = fn(&[(Manifest, PathBuf)], &Path) -> anyhow::Result<(usize, usize)>;
+
+/// Merges the shards and writes the whole map's folder through its engine, one of
+/// `engines` (name, merge): passed in by `main` so this module needs no map command's.
+pub fn merge_cmd(a: &MergeArgs, engines: &[(&str, EngineMerge)]) -> anyhow::Result<()> {
     let parts = a
         .dirs
         .iter()
         .map(|d| Manifest::read(d))
         .collect::<Result<Vec<_>, _>>()?;
     let engine = parts[0].0.engine.clone();
-    let (cells, shards) = match engine.as_str() {
-        strider_control::study::REGION_ENGINE => crate::simple::merge_region(&parts, &a.out)?,
-        strider_robustness::ENGINE => crate::region::merge_map(&parts, &a.out)?,
-        other => {
-            return Err(crate::output::usage(format!(
-                "{}: engine {other:?}; accepted: {} | {}",
-                a.dirs[0].display(),
-                strider_control::study::REGION_ENGINE,
-                strider_robustness::ENGINE
-            )))
-        }
+    let Some((_, merge)) = engines.iter().find(|(name, _)| *name == engine) else {
+        let names: Vec<&str> = engines.iter().map(|(n, _)| *n).collect();
+        return Err(crate::output::usage(format!(
+            "{}: engine {engine:?}; accepted: {}",
+            a.dirs[0].display(),
+            names.join(" | ")
+        )));
     };
+    let (cells, shards) = merge(&parts, &a.out)?;
     let shard_times: Vec<serde_json::Value> = parts
         .iter()
         .map(|(m, d)| {
