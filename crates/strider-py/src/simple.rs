@@ -12,8 +12,9 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use strider_control::sweep::{self, RegionSpec};
 use strider_control::{
-    design_lqr, design_poles, AnyController, Controller as _, Design as RsDesign, Measurement,
-    OpenLoop, StateFeedback, Symmetry, DEFAULT_LINEAR_GAIN,
+    study::{ControllerKind, ControllerSpec},
+    AnyController, Controller as _, Design as RsDesign, Measurement, OpenLoop, StateFeedback,
+    Symmetry, DEFAULT_LINEAR_GAIN,
 };
 use strider_hybrid::{linearize, stride, LinearizeError, StrideOptions};
 use strider_simple::{
@@ -666,17 +667,13 @@ impl Design {
 #[pyfunction(name = "design_lqr")]
 #[pyo3(signature = (walker, cycle, q=1.0, r=1.0))]
 fn py_design_lqr(walker: &SimpleWalker, cycle: &LimitCycle, q: f64, r: f64) -> PyResult<Design> {
-    let d = design_lqr(
-        &cycle.c,
-        q,
-        r,
-        Some(strider_simple::invariant_gradient(
-            &walker.w,
-            &cycle.c.x_star,
-            &cycle.c.u_star,
-        )),
-    )
-    .map_err(errors::control)?;
+    // The library's design, as the CLI's: the family's invariant gradient when the model has one.
+    let spec = ControllerSpec {
+        kind: ControllerKind::Lqr,
+        lqr: Some((q, r)),
+        ..ControllerSpec::default()
+    };
+    let d = spec.design(&walker.w, &cycle.c).map_err(errors::control)?;
     Ok(Design { d })
 }
 
@@ -692,16 +689,12 @@ fn py_design_poles(
     let poles: Vec<(f64, f64)> = poles.map_or(vec![(0.1, 0.0), (0.0, 0.0), (-0.1, 0.0)], |p| {
         p.iter().map(|c| (c.re, c.im)).collect()
     });
-    let d = design_poles(
-        &cycle.c,
-        &poles,
-        Some(strider_simple::invariant_gradient(
-            &walker.w,
-            &cycle.c.x_star,
-            &cycle.c.u_star,
-        )),
-    )
-    .map_err(errors::control)?;
+    let spec = ControllerSpec {
+        kind: ControllerKind::Pole,
+        poles: Some(poles),
+        ..ControllerSpec::default()
+    };
+    let d = spec.design(&walker.w, &cycle.c).map_err(errors::control)?;
     Ok(Design { d })
 }
 
