@@ -312,6 +312,53 @@ impl BipedConfig {
         Ok(())
     }
 
+    /// Values far (more than [`BipedConfig::VALIDATED_FACTOR`] times) from the model note's
+    /// defaults, where the model, its contact and the integrator's tolerances were checked:
+    /// valid, but the results (a fall, or a numerical failure) may say more about the
+    /// integration than the walker. One message per value, naming it and the range.
+    pub fn warnings(&self) -> Vec<String> {
+        let d = BipedConfig::default();
+        let f = Self::VALIDATED_FACTOR;
+        let mut out = Vec::new();
+        let mut check = |name: &str, v: f64, reference: f64| {
+            if reference > 0.0 && v > 0.0 && (v > reference * f || v < reference / f) {
+                out.push(format!(
+                    "{name} = {v:e} is far outside the validated range {:e} ..= {:e} (the \
+                     default {reference:e} within a factor {f}); expect a slow or failed integration",
+                    reference / f,
+                    reference * f
+                ));
+            }
+        };
+        check("gravity", self.gravity, d.gravity);
+        check("floor.k", self.floor.k, d.floor.k);
+        check("floor.lambda", self.floor.lambda, d.floor.lambda);
+        for (name, b, r) in [
+            ("torso", &self.torso, &d.torso),
+            ("hip", &self.hip, &d.hip),
+            ("upper_leg", &self.upper_leg, &d.upper_leg),
+            ("lower_leg", &self.lower_leg, &d.lower_leg),
+        ] {
+            check(&format!("{name}.mass"), b.mass, r.mass);
+        }
+        check("foot.mass", self.foot.mass, d.foot.mass);
+        for (name, g, r) in [
+            ("joints.end_stop", self.joints.end_stop, d.joints.end_stop),
+            (
+                "joints.knee_lock",
+                self.joints.knee_lock,
+                d.joints.knee_lock,
+            ),
+            ("joints.hold", self.joints.hold, d.joints.hold),
+        ] {
+            check(&format!("{name}.kp"), g.kp, r.kp);
+        }
+        out
+    }
+
+    /// How far from the defaults a value may lie before [`BipedConfig::warnings`] names it.
+    pub const VALIDATED_FACTOR: f64 = 100.0;
+
     /// Total mass (kg).
     pub fn total_mass(&self) -> f64 {
         self.torso.mass

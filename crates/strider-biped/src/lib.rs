@@ -35,7 +35,7 @@ pub use config::{AlignerParams, BipedConfig, BoxBody, FootBody, Gains, JointPara
 pub use dynamics::{Evaluation, FootReport, Workspace};
 pub use layout::{torso_orientation, Joint, Side, BODY_NAMES, JOINT_NAMES, NQ, NV, NY};
 pub use model::Biped;
-pub use sim::{FallReason, FallReport, SimEnd, Simulation, SimulationOptions};
+pub use sim::{FallReason, FallReport, NumericalFailure, SimEnd, Simulation, SimulationOptions};
 pub use submodels::{Drive, KneeLock, Mode};
 
 /// Errors of the biped layer: bad configuration or bad input, each message naming the value

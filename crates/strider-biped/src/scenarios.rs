@@ -166,6 +166,10 @@ pub struct Summary {
     pub segments: usize,
     /// `null`, or why and when the biped fell.
     pub fell: Option<FallReport>,
+    /// Absent, or why and when the integration failed (not a fall; see
+    /// [`crate::NumericalFailure`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numerical_failure: Option<crate::NumericalFailure>,
     /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
     pub events: Vec<SimEvent>,
 }
@@ -182,11 +186,9 @@ pub fn run_scenario<O>(
 where
     O: FnMut(&Sample) -> ControlFlow<()>,
 {
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(BipedError::State(format!(
-            "duration = {duration} s; accepted: finite and > 0"
-        )));
-    }
+    strider_numerics::limits::duration("duration", duration)
+        .map_err(|e| BipedError::State(e.to_string()))?;
+    settings.validate_for(duration)?;
     let (q, v, mode) = biped.scenario(scenario);
     let mut sim = Simulation::new(biped, &q, &v, mode, settings)?;
     let energy_start = sim.energy().total();
@@ -215,8 +217,12 @@ where
         rhs_evaluations: stats.rhs_evaluations,
         jacobians: stats.jacobians,
         segments: stats.segments,
-        fell: match outcome {
-            SimEnd::Fell(f) => Some(f),
+        fell: match &outcome {
+            SimEnd::Fell(f) => Some(f.clone()),
+            _ => None,
+        },
+        numerical_failure: match outcome {
+            SimEnd::NumericalFailure(f) => Some(f),
             _ => None,
         },
         events: sim.events.clone(),

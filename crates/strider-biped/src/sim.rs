@@ -234,9 +234,6 @@ pub enum FallReason {
         /// The fall height (m).
         height: f64,
     },
-    /// The integrator gave up: a numerical breakdown reported as an outcome with its time
-    /// rather than a NaN passed on.
-    IntegrationStopped(IntegrationFailure),
     /// No walking-controller touchdown within the longest step allowed (s).
     Stalled {
         /// The longest step (s).
@@ -255,7 +252,6 @@ impl std::fmt::Display for FallReason {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             FallReason::TorsoLow { height } => write!(f, "torso centre below {height:.3} m"),
-            FallReason::IntegrationStopped(reason) => write!(f, "integration stopped: {reason}"),
             FallReason::Stalled { max_step_time } => {
                 write!(f, "no touchdown within {max_step_time} s (stalled)")
             }
@@ -329,7 +325,8 @@ pub struct SimulationOptions {
     pub atol: f64,
     /// Largest step (s), > 0.
     pub max_step: f64,
-    /// Spacing of output samples (s), > 0; `inf` for none but the first.
+    /// Spacing of output samples (s), >= [`strider_numerics::limits::MIN_SAMPLE_DT`]; `inf`
+    /// for none but the first.
     pub sample_dt: f64,
     /// A segment after an event starts with the step size the integrator would have tried
     /// next (`true`) or with a fresh initial-step estimate.
@@ -383,10 +380,17 @@ impl SimulationOptions {
         if !(self.max_step.is_finite() && self.max_step > 0.0) {
             return bad("max_step", self.max_step, "finite and > 0 s");
         }
-        if self.sample_dt.is_nan() || self.sample_dt <= 0.0 {
-            return bad("sample_dt", self.sample_dt, "> 0 s (inf: no samples)");
-        }
+        strider_numerics::limits::sample_dt("simulation.sample_dt", self.sample_dt, 0.0)
+            .map_err(|e| BipedError::Config(e.to_string()))?;
         Ok(())
+    }
+
+    /// [`SimulationOptions::validate`], and that a run of at most `horizon` seconds stays
+    /// within [`strider_numerics::limits::MAX_SAMPLES`] samples.
+    pub fn validate_for(&self, horizon: f64) -> Result<(), BipedError> {
+        self.validate()?;
+        strider_numerics::limits::sample_dt("simulation.sample_dt", self.sample_dt, horizon)
+            .map_err(|e| BipedError::Config(e.to_string()))
     }
 }
 
@@ -418,6 +422,29 @@ pub struct Simulation {
     touching: [bool; 2],
 }
 
+/// The integrator gave up: a numerical breakdown (step size below its floor, a non-finite
+/// right-hand side, ...), reported as its own outcome with its time rather than as a fall
+/// or a NaN passed on. It says the model or its parameters left what the integrator can
+/// follow (a floor stiffness of 1e12 N/m, a 1 km step), not what the walker did.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct NumericalFailure {
+    /// What failed.
+    #[serde(serialize_with = "display")]
+    pub reason: IntegrationFailure,
+    /// Simulated time of the last good state (s).
+    pub t: f64,
+}
+
+fn display<S: serde::Serializer>(r: &IntegrationFailure, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(r)
+}
+
+impl std::fmt::Display for NumericalFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "numerical failure at {:.3} s: {}", self.t, self.reason)
+    }
+}
+
 /// How a call to [`Simulation::advance`] ended.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SimEnd {
@@ -425,6 +452,8 @@ pub enum SimEnd {
     Reached,
     /// The biped fell.
     Fell(FallReport),
+    /// The integrator failed (not a fall).
+    NumericalFailure(NumericalFailure),
     /// The observer asked to stop.
     Interrupted,
     /// The supervisor asked to stop at its event `event` (its own index, from 0).
@@ -731,11 +760,9 @@ impl Simulation {
                     self.t = t;
                     self.y = y;
                     // A numerical breakdown of a physical simulation: report it as an
-                    // outcome with its time rather than passing a NaN on.
-                    return Ok(SimEnd::Fell(FallReport {
-                        reason: FallReason::IntegrationStopped(reason),
-                        t,
-                    }));
+                    // outcome with its time rather than passing a NaN on, and not as a
+                    // fall (the walker did not fall; the integration could not go on).
+                    return Ok(SimEnd::NumericalFailure(NumericalFailure { reason, t }));
                 }
                 Stop::Event {
                     index,

@@ -91,6 +91,16 @@ impl ControlError {
     }
 }
 
+impl From<strider_numerics::limits::LimitError> for ControlError {
+    fn from(e: strider_numerics::limits::LimitError) -> Self {
+        ControlError::InvalidParameter {
+            name: e.option,
+            value: e.value,
+            range: e.accepted,
+        }
+    }
+}
+
 pub(crate) fn invalid(name: &str, value: impl std::fmt::Display, range: &str) -> ControlError {
     ControlError::InvalidParameter {
         name: name.to_string(),

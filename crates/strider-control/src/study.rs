@@ -247,9 +247,14 @@ impl ControlledWalkSpec {
     /// Checks the sample interval and the noise levels (the walker, cycle and controller are
     /// checked as they are built).
     pub fn validate(&self) -> Result<(), ControlError> {
+        use strider_numerics::limits;
+        limits::steps("steps", self.steps, 1)?;
         if let Some(dt) = self.sample_dt {
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(invalid("sample_dt", dt, "a time > 0 s"));
+            // A walk lasts at most `steps` strides of at most `t_max` each.
+            let horizon = self.steps as f64 * strider_hybrid::StrideOptions::default().t_max;
+            limits::sample_dt("sample_dt", dt, horizon)?;
+            if dt.is_infinite() {
+                return Err(invalid("sample_dt", dt, "a finite time (s)"));
             }
         }
         let d = &self.disturbances;
@@ -274,8 +279,8 @@ pub fn controlled_walk(
     on_step: &mut dyn FnMut(&StepInfo),
     observer: HipObserver<'_>,
 ) -> Result<ControlledWalk, ControlError> {
-    let c = cycle_of(&spec.walker, spec.u, spec.speed)?;
     spec.validate()?;
+    let c = cycle_of(&spec.walker, spec.u, spec.speed)?;
     let d = &spec.disturbances;
     let w = spec.walker.validated()?;
     let mut x0 = c.x_star;
@@ -753,7 +758,7 @@ pub fn compare(
             ctrl_mm,
             &spec.region,
             csv.as_deref(),
-            &follow(format!("region {name}")),
+            &follow(format!("region {name}, model mismatch")),
         )?;
         let csv = file("", format!("push_{name}.csv"));
         let pushes: Vec<_> = sweep::push_survival(
@@ -865,16 +870,32 @@ pub fn family_grid(
     hips: &[f64],
     splays: &[f64],
     specs: &[SpeedSpec],
-) -> Vec<FamilyRow> {
+) -> Result<Vec<FamilyRow>, ControlError> {
     use rayon::prelude::*;
+    use strider_numerics::limits;
+    limits::finite_values("hip", hips)?;
+    limits::finite_values("splay", splays)?;
+    let members: Vec<f64> = specs
+        .iter()
+        .map(|s| match *s {
+            SpeedSpec::HipRate(v) | SpeedSpec::Speed(v) => v,
+        })
+        .collect();
+    limits::finite_values("speed/hip-rate", &members)?;
+    let cells = hips
+        .len()
+        .saturating_mul(splays.len())
+        .saturating_mul(specs.len());
+    limits::cells("hip x splay x speed", cells)?;
     let grid: Vec<[f64; 2]> = hips
         .iter()
         .flat_map(|&u1| splays.iter().map(move |&u2| [u1, u2]))
         .collect();
     let opts = CycleOptions::default();
-    grid.par_iter()
+    Ok(grid
+        .par_iter()
         .map(|&u| (u, family(walker, u, specs, &opts)))
-        .collect()
+        .collect())
 }
 
 /// What `strider demo` studies on the simple walker. `Default` is the demo.

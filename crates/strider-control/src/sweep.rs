@@ -260,6 +260,24 @@ pub struct RegionSpec {
     pub steps: usize,
 }
 
+impl RegionSpec {
+    /// Most points per axis: the map has at most [`strider_numerics::limits::MAX_CELLS`]
+    /// cells.
+    pub const MAX_GRID: usize = 1000;
+
+    /// Checks the grid, the ranges and the steps; the error names the bad value and its
+    /// range.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        use strider_numerics::limits;
+        limits::count("grid", self.grid, 2, Self::MAX_GRID)?;
+        limits::cells("grid", self.grid * self.grid)?;
+        limits::finite_values("dh", &[self.dh.0, self.dh.1])?;
+        limits::finite_values("ds", &[self.ds.0, self.ds.1])?;
+        limits::steps("steps", self.steps, 1)?;
+        Ok(())
+    }
+}
+
 /// One cell of a stability-region map.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RegionCell {
@@ -314,9 +332,7 @@ pub fn stability_region(
     csv: Option<&Path>,
     progress: Progress<'_>,
 ) -> Result<Vec<Option<RegionCell>>, ControlError> {
-    if spec.grid < 2 {
-        return Err(invalid("grid", spec.grid, "at least 2 points per axis"));
-    }
+    spec.validate()?;
     let n = spec.grid;
     let run = format!(
         "stability_region {plant:?} {:?} {:?} {ctrl:?} {spec:?}",

@@ -85,6 +85,19 @@ pub fn gait_family(
     params: &WalkParams,
     levels: &[AlignerParams],
     opts: &FamilyOptions,
+    progress: impl FnMut(&LqrGait),
+) -> Result<Vec<LqrGait>, GaitError> {
+    gait_family_continued(biped, params, levels, opts, Vec::new(), progress)
+}
+
+/// [`gait_family`] continuing after `done`, the gaits of the first `done.len()` levels
+/// (from a checkpoint): the next level starts from the last one's state.
+pub fn gait_family_continued(
+    biped: &Biped,
+    params: &WalkParams,
+    levels: &[AlignerParams],
+    opts: &FamilyOptions,
+    done: Vec<LqrGait>,
     mut progress: impl FnMut(&LqrGait),
 ) -> Result<Vec<LqrGait>, GaitError> {
     let Some(first) = levels.first() else {
@@ -97,15 +110,31 @@ pub fn gait_family(
             "gait family: params.mode = 2d; accepted: 3d (the splays are the inputs)".into(),
         ));
     }
+    if done.len() > levels.len() {
+        return Err(GaitError::Params(format!(
+            "gait family: {} gaits done of {} levels; accepted: at most one per level",
+            done.len(),
+            levels.len()
+        )));
+    }
     let mut p = *params;
     p.aligner = *first;
-    let map = opts.gait.step_map(biped, &p);
-    let mut guess = map.guess_from_walk(opts.guess_steps)?;
-    if opts.gait.at == SectionEvent::Pass {
-        guess = map.pass_after(&guess)?;
-    }
-    let mut family = Vec::with_capacity(levels.len());
-    for level in levels {
+    let mut guess = match done.last() {
+        Some(g) => g.state.clone(),
+        None => {
+            let map = opts.gait.step_map(biped, &p);
+            let guess = map.guess_from_walk(opts.guess_steps)?;
+            if opts.gait.at == SectionEvent::Pass {
+                map.pass_after(&guess)?
+            } else {
+                guess
+            }
+        }
+    };
+    let skip = done.len();
+    let mut family = done;
+    family.reserve(levels.len() - skip);
+    for level in &levels[skip..] {
         p.aligner = *level;
         let gopts = GaitOptions {
             section: section_for(*level),
@@ -264,6 +293,13 @@ pub enum FamilyProgress<'a> {
     Gait(&'a LqrGait),
     /// An orbit with its periodic LQR.
     Orbit(&'a OrbitLqr),
+    /// A checkpoint held this many finished gaits and orbits (reported once, first).
+    Resumed {
+        /// Gaits taken from the checkpoint.
+        gaits: usize,
+        /// Orbits taken from the checkpoint.
+        orbits: usize,
+    },
 }
 
 /// The gait family `spec` describes: the periodic gait at each aligner level by
@@ -271,16 +307,77 @@ pub enum FamilyProgress<'a> {
 /// LQR. `progress` is called after each gait and each orbit.
 pub fn compute_family(
     spec: &FamilySpec,
+    progress: impl FnMut(FamilyProgress<'_>),
+) -> Result<GaitFamily, GaitError> {
+    compute_family_resumable(spec, None, progress)
+}
+
+/// [`compute_family`] with a checkpoint: each gait and each orbit is appended to
+/// `checkpoint` (fingerprinted with the spec and the crate version, floats as exact bits)
+/// as it is finished. A rerun with the same file takes the finished levels from it,
+/// reports them once as [`FamilyProgress::Resumed`], and continues the continuation from
+/// the last one: the family is bit for bit that of an uninterrupted run.
+pub fn compute_family_resumable(
+    spec: &FamilySpec,
+    checkpoint: Option<&std::path::Path>,
     mut progress: impl FnMut(FamilyProgress<'_>),
 ) -> Result<GaitFamily, GaitError> {
+    use strider_search::checkpoint::{decode_exact, encode_exact, Checkpoint, CheckpointError};
+    let ck = |e: CheckpointError| GaitError::Walk(strider_walk::WalkError::Checkpoint(e));
+    let path = checkpoint.map_or(String::new(), |p| p.display().to_string());
     spec.validate()?;
+    let fingerprint = format!(
+        "strider-gait {} compute_family {}",
+        env!("CARGO_PKG_VERSION"),
+        serde_json::to_string(spec).unwrap_or_default()
+    );
+    let (mut ckpt, records) = match checkpoint {
+        Some(p) => {
+            let (c, r) = Checkpoint::open(p, &fingerprint).map_err(ck)?;
+            (Some(c), r)
+        }
+        None => (None, Vec::new()),
+    };
+    let (mut done_gaits, mut done_orbits) = (Vec::new(), Vec::new());
+    // A record of the right run that does not decode: a damaged file.
+    let bad = |_: String| ck(CheckpointError::Stale { path: path.clone() });
+    for r in &records {
+        if let Some(j) = r.strip_prefix("gait ") {
+            done_gaits.push(decode_exact::<LqrGait>(j).map_err(bad)?);
+        } else if let Some(j) = r.strip_prefix("orbit ") {
+            done_orbits.push(decode_exact::<OrbitLqr>(j).map_err(bad)?);
+        }
+    }
+    if !records.is_empty() {
+        progress(FamilyProgress::Resumed {
+            gaits: done_gaits.len(),
+            orbits: done_orbits.len(),
+        });
+    }
+    let mut write_error: Option<GaitError> = None;
+    let mut record = |kind: &str, line: Result<String, String>| {
+        if let (Some(c), None) = (ckpt.as_mut(), &write_error) {
+            let r = line
+                .map_err(|message| CheckpointError::Io {
+                    path: path.clone(),
+                    message,
+                })
+                .and_then(|l| c.append(&[format!("{kind} {l}")]))
+                .map_err(ck);
+            if let Err(e) = r {
+                write_error = Some(e);
+            }
+        }
+    };
     let simulation = SimulationOptions::default().with_rtol(spec.rtol);
     let biped = Biped::new(spec.model.clone())?;
     let mut opts = spec.options();
     opts.gait.simulation = simulation;
-    let gaits = gait_family(&biped, &spec.params, &spec.levels, &opts, |g| {
-        progress(FamilyProgress::Gait(g))
-    })?;
+    let gaits =
+        gait_family_continued(&biped, &spec.params, &spec.levels, &opts, done_gaits, |g| {
+            record("gait", encode_exact(g));
+            progress(FamilyProgress::Gait(g))
+        })?;
     let mut params = spec.params;
     params.aligner = spec.levels[0];
     let mut family = GaitFamily {
@@ -300,13 +397,20 @@ pub fn compute_family(
         orbit_splay_range: default_orbit_splay(),
     };
     if spec.pieces > 1 {
-        add_orbits(
+        add_orbits_continued(
             &mut family,
             spec.pieces,
             &spec.orbit_weights,
             spec.orbit_splay_range,
-            |o| progress(FamilyProgress::Orbit(o)),
+            done_orbits,
+            |o| {
+                record("orbit", encode_exact(o));
+                progress(FamilyProgress::Orbit(o))
+            },
         )?;
+    }
+    if let Some(e) = write_error {
+        return Err(e);
     }
     Ok(family)
 }
@@ -320,6 +424,18 @@ pub fn add_orbits(
     pieces: usize,
     weights: &LqrWeights,
     splay_range: f64,
+    progress: impl FnMut(&OrbitLqr),
+) -> Result<(), GaitError> {
+    add_orbits_continued(family, pieces, weights, splay_range, Vec::new(), progress)
+}
+
+/// [`add_orbits`] continuing after `done`, the orbits of the first `done.len()` gaits.
+pub fn add_orbits_continued(
+    family: &mut GaitFamily,
+    pieces: usize,
+    weights: &LqrWeights,
+    splay_range: f64,
+    done: Vec<OrbitLqr>,
     mut progress: impl FnMut(&OrbitLqr),
 ) -> Result<(), GaitError> {
     if !(splay_range.is_finite() && splay_range > 0.0 && splay_range < 1.0) {
@@ -328,8 +444,10 @@ pub fn add_orbits(
         )));
     }
     let biped = Biped::new(family.biped.clone())?;
-    let mut orbits = Vec::with_capacity(family.gaits.len());
-    for g in &family.gaits {
+    let skip = done.len().min(family.gaits.len());
+    let mut orbits = done;
+    orbits.truncate(skip);
+    for g in &family.gaits[skip..] {
         let mut p = family.params;
         p.aligner = g.aligner;
         let opts = GaitOptions {

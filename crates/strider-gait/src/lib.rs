@@ -18,7 +18,9 @@ pub mod finder;
 pub mod orbit;
 pub mod step_map;
 
-pub use design::{compute_family, FamilyOptions, FamilyProgress, FamilySpec};
+pub use design::{
+    compute_family, compute_family_resumable, FamilyOptions, FamilyProgress, FamilySpec,
+};
 pub use finder::{find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec};
 pub use step_map::{StepMap, SubMapEnd, SubMapResult};
 

@@ -10,11 +10,14 @@
 //! - [`dare`] and [`periodic_dare`]: the discrete-time LQR gain from the algebraic Riccati
 //!   equation, and the periodic gains of a cyclic sequence of linear maps.
 //!
+//! - [`limits`]: the limits on every size a user sets, and [`limits::LimitError`].
+//!
 //! Dense matrices are `nalgebra::DMatrix<f64>`; errors are [`RiccatiError`].
 #![warn(missing_docs)]
 
 mod brent;
 mod eigen;
+pub mod limits;
 mod riccati;
 
 pub use brent::brent;

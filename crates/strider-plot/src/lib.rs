@@ -237,6 +237,10 @@ pub struct Heatmap {
     pub value_range: Option<(f64, f64)>,
     /// Figure size in pixels `(width, height)`, colour bar included.
     pub size: (u32, u32),
+    /// Names of the values 0, 1, ..., n - 1 of a categorical map (e.g. fell, walks,
+    /// settles): drawn as a legend of n colour swatches instead of a continuous colour
+    /// bar, the value range set to `(0, n - 1)`. Empty: a continuous map.
+    pub categories: Vec<String>,
 }
 
 impl Heatmap {
@@ -260,6 +264,7 @@ impl Heatmap {
             value_label: String::new(),
             value_range: None,
             size: (900, 600),
+            categories: Vec::new(),
         }
     }
 }
@@ -761,6 +766,56 @@ fn build_chart<'a, DB: DrawingBackend, X: AsRangedCoord, Y: AsRangedCoord>(
         .map_err(de)
 }
 
+/// The corner for the legend: the upper right unless its box would cover more data points
+/// than another corner's (then the corner covering fewest; ties keep the earlier of upper
+/// right, upper left, lower right, lower left). `size` is the box as fractions of the
+/// plotting area.
+fn legend_corner(
+    plan: &Plan,
+    x: (f64, f64),
+    y: (f64, f64),
+    log_y: bool,
+    size: (f64, f64),
+) -> SeriesLabelPosition {
+    let ty = |v: f64| {
+        if log_y {
+            v.max(f64::MIN_POSITIVE).log10()
+        } else {
+            v
+        }
+    };
+    let (y0, y1) = (ty(y.0), ty(y.1));
+    let (w, h) = (size.0.min(1.0), size.1.min(1.0));
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let covered = |right: bool, upper: bool| {
+        plan.series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| inside(p, x, y, log_y))
+            .filter(|p| {
+                let u = (p.0 - x.0) / (x.1 - x.0);
+                let v = (ty(p.1) - y0) / (y1 - y0);
+                let in_x = if right { u >= 1.0 - w } else { u <= w };
+                let in_y = if upper { v >= 1.0 - h } else { v <= h };
+                in_x && in_y
+            })
+            .count()
+    };
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, right, upper) in corners {
+        let n = covered(right, upper);
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
 /// Draws one chart (title, axes, series, legend) into `area`.
 fn draw_chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -926,9 +981,22 @@ where
         }
     }
     if labelled >= 1 && plan.series.len() >= 2 {
+        let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let longest = plan
+            .series
+            .iter()
+            .map(|s| s.label.chars().count())
+            .max()
+            .unwrap_or(0);
+        // The legend box's size as fractions of the plotting area (glyphs ~0.55 em wide).
+        let box_w =
+            (longest as f64 * 0.55 * fonts.legend + legend_len as f64 + 3.0 * fonts.px(8.0) as f64)
+                / pw.max(1) as f64;
+        let box_h =
+            (labelled as f64 * 1.3 * fonts.legend + 2.0 * fonts.px(8.0) as f64) / ph.max(1) as f64;
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(plan, x, y, log_y, (box_w, box_h)))
             .label_font(font(fonts.legend))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.5))
@@ -1044,6 +1112,7 @@ fn heat_plan(map: &Heatmap) -> Result<HeatPlan<'_>, PlotError> {
     check_range("x", map.x_range)?;
     check_range("y", map.y_range)?;
     let v = match map.value_range {
+        _ if map.categories.len() >= 2 => (0.0, (map.categories.len() - 1) as f64),
         Some(r) => r,
         None => match finite_bounds(map.values.iter().flatten().copied()) {
             Some(b) if b.0 == b.1 => padded_range(b, 0.05),
@@ -1130,6 +1199,9 @@ fn draw_heatmap<DB: DrawingBackend>(
         )))
         .map_err(de)?;
 
+    if m.categories.len() >= 2 {
+        return draw_categories(&right, &fonts, m, v);
+    }
     // Colour bar: same vertical layout as the map so both line up.
     let mut bar = ChartBuilder::on(&right)
         .margin_top(fonts.px(10.0))
@@ -1166,6 +1238,49 @@ fn draw_heatmap<DB: DrawingBackend>(
         BLACK.stroke_width(1),
     )))
     .map_err(de)?;
+    Ok(())
+}
+
+/// The legend of a categorical heatmap: one swatch per category, top to bottom, named.
+fn draw_categories<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    fonts: &Fonts,
+    m: &Heatmap,
+    v: (f64, f64),
+) -> Result<(), String> {
+    let line = (2.0 * fonts.legend) as i32;
+    let swatch = fonts.px(18.0) as i32;
+    let x0 = fonts.px(20.0) as i32;
+    let mut y = fonts.px(60.0) as i32;
+    if !m.value_label.is_empty() {
+        area.draw(&Text::new(
+            m.value_label.clone(),
+            (x0, y),
+            font(fonts.label),
+        ))
+        .map_err(de)?;
+        y += line;
+    }
+    for (k, name) in m.categories.iter().enumerate() {
+        let t = (k as f64 - v.0) / (v.1 - v.0);
+        area.draw(&Rectangle::new(
+            [(x0, y), (x0 + swatch, y + swatch)],
+            rgb(colormap(t)).filled(),
+        ))
+        .map_err(de)?;
+        area.draw(&Rectangle::new(
+            [(x0, y), (x0 + swatch, y + swatch)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(de)?;
+        area.draw(&Text::new(
+            name.clone(),
+            (x0 + swatch + fonts.px(8.0) as i32, y + swatch / 4),
+            font(fonts.legend),
+        ))
+        .map_err(de)?;
+        y += line;
+    }
     Ok(())
 }
 

@@ -7,8 +7,13 @@
 //! The search works in normalised coordinates `u` in `[0, 1]^d` mapped to each knob's range
 //! `lo + u (hi - lo)`; a sample outside the box is clamped and pays a penalty of its squared
 //! distance to the box, so CMA-ES is pulled back without a discontinuity.
+//!
+//! [`checkpoint`] keeps a long job's completed work on disk (a fingerprinted record file)
+//! so a rerun after a kill continues where it stopped.
 
 #![warn(missing_docs)]
+
+pub mod checkpoint;
 
 use cmaes::{CMAESOptions, ParallelObjectiveFunction};
 use nalgebra::DVector;
@@ -153,7 +158,9 @@ where
         || !(options.sigma > 0.0 && options.sigma < 1.0)
     {
         return Err(SearchError::Options(format!(
-            "{options:?}; accepted: population >= 4, generations >= 1, 0 < sigma < 1"
+            "population = {}, generations = {}, sigma = {}; accepted: population >= 4, \
+             generations >= 1, 0 < sigma < 1",
+            options.population, options.generations, options.sigma
         )));
     }
     let u0: Vec<f64> = knobs

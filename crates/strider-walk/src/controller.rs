@@ -140,6 +140,7 @@ impl WalkingController {
         Ok(match sim.advance_with(t_end, self, observer)? {
             SimEnd::Reached => WalkEvent::Reached,
             SimEnd::Fell(f) => WalkEvent::Fell(f),
+            SimEnd::NumericalFailure(f) => WalkEvent::NumericalFailure(f),
             SimEnd::Interrupted => WalkEvent::Interrupted,
             SimEnd::Stopped { event: EV_PASS } => WalkEvent::Pass,
             SimEnd::Stopped { .. } => match self.last_touchdown {

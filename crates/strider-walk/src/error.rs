@@ -11,7 +11,7 @@ pub enum WalkError {
     /// not parse.
     #[error("gait family: {0}")]
     Family(String),
-    /// A file could not be read.
+    /// An input file (a gait family) could not be read: bad input.
     #[error("{path}: {message}")]
     Io {
         /// The file.
@@ -25,6 +25,9 @@ pub enum WalkError {
     /// The parameter search refused its knobs or options.
     #[error(transparent)]
     Search(#[from] strider_search::SearchError),
+    /// A long job's checkpoint file is another run's, or cannot be written.
+    #[error(transparent)]
+    Checkpoint(#[from] strider_search::checkpoint::CheckpointError),
 }
 
 impl WalkError {
@@ -32,9 +35,12 @@ impl WalkError {
     /// fit or parse) rather than a failure of the machinery.
     pub fn is_bad_input(&self) -> bool {
         match self {
-            WalkError::Params(_) | WalkError::Family(_) | WalkError::Search(_) => true,
-            WalkError::Io { .. } => false,
+            WalkError::Params(_)
+            | WalkError::Family(_)
+            | WalkError::Search(_)
+            | WalkError::Io { .. } => true,
             WalkError::Biped(_) => true,
+            WalkError::Checkpoint(e) => e.is_bad_input(),
         }
     }
 }

@@ -56,6 +56,8 @@ pub enum WalkEvent {
     Reached,
     /// The biped fell.
     Fell(FallReport),
+    /// The integrator failed (not a fall).
+    NumericalFailure(strider_biped::NumericalFailure),
     /// The observer asked to stop.
     Interrupted,
 }

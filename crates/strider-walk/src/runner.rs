@@ -11,8 +11,8 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::{Sample, SimStats};
 use strider_biped::{
-    torso_orientation, Biped, FallReason, FallReport, Joint, Mode, Side, Simulation,
-    SimulationOptions, NQ, NY,
+    torso_orientation, Biped, FallReason, FallReport, Joint, Mode, NumericalFailure, Side,
+    Simulation, SimulationOptions, NQ, NY,
 };
 
 use crate::controller::{Phase, WalkingController};
@@ -105,6 +105,53 @@ pub struct RunOptions {
     pub aligner_ramp: Option<AlignerRamp>,
 }
 
+impl RunOptions {
+    /// Longest `max_step_time` accepted (s).
+    pub const MAX_STEP_TIME: f64 = 60.0;
+
+    /// Checks the sizes (steps, the longest step, the projected trajectory rows), the
+    /// start and the push; the error names the bad value and its range.
+    pub fn validate(&self) -> Result<(), WalkError> {
+        use strider_numerics::limits;
+        let lim = |e: limits::LimitError| WalkError::Params(e.to_string());
+        limits::steps("run.steps", self.steps, 1).map_err(lim)?;
+        limits::within(
+            "run.max_step_time",
+            self.max_step_time,
+            f64::MIN_POSITIVE,
+            Self::MAX_STEP_TIME,
+            " s",
+        )
+        .map_err(lim)?;
+        self.simulation.validate()?;
+        // The walk ends after `steps` steps of at most `max_step_time` each.
+        limits::sample_dt(
+            "simulation.sample_dt",
+            self.simulation.sample_dt,
+            self.steps as f64 * self.max_step_time,
+        )
+        .map_err(lim)?;
+        if !(self.v0.is_finite() && self.v0 >= 0.0) {
+            return Err(WalkError::Params(format!(
+                "v0 = {}; accepted: >= 0 m/s",
+                self.v0
+            )));
+        }
+        if let Some(p) = &self.disturbances.push {
+            p.validate()?;
+            if p.step >= self.steps {
+                return Err(WalkError::Params(format!(
+                    "disturbances.push.step = {}; accepted: 0 ..= {} (a step of the {}-step walk)",
+                    p.step,
+                    self.steps - 1,
+                    self.steps
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A step-by-step change of the aligner's gains (see [`RunOptions::aligner_ramp`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -191,6 +238,10 @@ pub struct WalkResult {
     pub steps_taken: usize,
     /// `None`, or why and when it fell.
     pub fell: Option<FallReport>,
+    /// `None`, or why and when the integration failed (not a fall: the walk ended because
+    /// the integrator could not go on).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numerical_failure: Option<NumericalFailure>,
     /// Metrics of every step.
     pub steps: Vec<StepMetrics>,
     /// Controller transitions in order.
@@ -240,6 +291,26 @@ impl WalkResult {
     /// The torso's yaw at the end of the walk (rad, ZYX Euler angles).
     pub fn final_heading(&self) -> f64 {
         torso_orientation(&self.final_state).euler_angles().2
+    }
+
+    /// The heading of travel (rad, from +x toward +y): the direction of the torso's
+    /// displacement from touchdown `skip` to the last touchdown of the same stance side (so
+    /// the side-to-side sway of a step cancels). Not the torso's yaw
+    /// ([`WalkResult::final_heading`]): a walker can face one way and drift another. `None`
+    /// with fewer than three touchdowns after `skip`.
+    pub fn travel_heading(&self, skip: usize) -> Option<f64> {
+        let n = self.footfalls.len();
+        let from = skip.min(n.saturating_sub(3));
+        if n < from + 3 {
+            return None;
+        }
+        let last = if (n - 1 - from) % 2 == 0 {
+            n - 1
+        } else {
+            n - 2
+        };
+        let (a, b) = (self.footfalls[from].torso, self.footfalls[last].torso);
+        Some((b[1] - a[1]).atan2(b[0] - a[0]))
     }
 
     /// Averages over the steps after the first `skip`.
@@ -390,15 +461,7 @@ where
     O: FnMut(&Sample) -> ControlFlow<()>,
 {
     params.validate()?;
-    if !(options.v0.is_finite() && options.v0 >= 0.0) {
-        return Err(WalkError::Params(format!(
-            "v0 = {}; accepted: >= 0 m/s",
-            options.v0
-        )));
-    }
-    if let Some(p) = &options.disturbances.push {
-        p.validate()?;
-    }
+    options.validate()?;
     if options.v_ramp.is_some() && params.speed.is_none() {
         return Err(WalkError::Params(
             "v_ramp needs speed control (params.speed) on".into(),
@@ -444,6 +507,7 @@ where
     let mut steps = Vec::new();
     let mut footfalls = Vec::new();
     let mut fell = None;
+    let mut numerical_failure = None;
     let mut t_start = 0.0;
     let mut torso_x0 = sim.y[0];
     let mut ankle_prev = sim.feet()[Side::Right.index()]
@@ -537,6 +601,10 @@ where
                 fell = Some(f);
                 break;
             }
+            WalkEvent::NumericalFailure(f) => {
+                numerical_failure = Some(f);
+                break;
+            }
             WalkEvent::Reached => {
                 fell = Some(FallReport {
                     reason: FallReason::Stalled {
@@ -611,6 +679,7 @@ where
     Ok(WalkResult {
         steps_taken: steps.len(),
         fell,
+        numerical_failure,
         steps,
         transitions: std::mem::take(&mut ctrl.transitions),
         placements: std::mem::take(&mut ctrl.placements),

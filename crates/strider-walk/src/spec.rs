@@ -252,10 +252,11 @@ impl WalkSpec {
         self.run.v_ramp = Some((v0, v1));
     }
 
-    /// Checks the spec (beyond what the walk itself checks): the controller parameters,
-    /// and that sideways placement comes with 3D walking.
+    /// Checks the spec before any work starts: the controller parameters, the run's sizes
+    /// ([`RunOptions::validate`]), and that sideways placement comes with 3D walking.
     pub fn validate(&self) -> Result<(), WalkError> {
         self.params.validate()?;
+        self.run.validate()?;
         let sideways = match &self.placement {
             FootPlacement::Rule { rule } => *rule != Placement::Fixed,
             FootPlacement::Lqr { .. } => true,
@@ -326,8 +327,11 @@ pub struct LqrSummary {
     pub family: FamilySource,
     /// Where the walk started.
     pub start: StartKind,
-    /// The torso's yaw at the end (rad).
+    /// The torso's yaw at the end (rad): where it faces.
     pub final_heading: f64,
+    /// The heading of travel after the start-up (rad; [`WalkResult::travel_heading`]):
+    /// where it goes. `null` for a walk too short to tell.
+    pub travel_heading: Option<f64>,
     /// Decisions taken.
     pub decisions: usize,
 }
@@ -342,6 +346,9 @@ pub struct WalkOverview {
     pub steps_taken: usize,
     /// `None`, or why and when it fell.
     pub fell: Option<FallReport>,
+    /// Absent, or why and when the integration failed (not a fall).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numerical_failure: Option<strider_biped::NumericalFailure>,
     /// Simulated time (s).
     pub duration: f64,
     /// The means (and extremes) over the steps after the start-up.
@@ -361,6 +368,7 @@ impl WalkOverview {
             mode,
             steps_taken: result.steps_taken,
             fell: result.fell.clone(),
+            numerical_failure: result.numerical_failure.clone(),
             duration: result.duration,
             gait: result.summary(result.steps.len().min(4)),
             integrator: result.stats,
@@ -369,6 +377,7 @@ impl WalkOverview {
                 family: l.family.clone(),
                 start: l.start,
                 final_heading: result.final_heading(),
+                travel_heading: result.travel_heading(result.steps.len().min(4)),
                 decisions: l.decisions.len(),
             }),
         }

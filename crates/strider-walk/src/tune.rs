@@ -214,13 +214,40 @@ pub struct TuneReport {
     pub history: Vec<strider_search::Generation>,
 }
 
+/// Progress of [`tune_2d_resumable`]: walks taken by this run, walks a checkpoint already
+/// held (not retaken), and all the search's walks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TuneProgress {
+    /// Walks this run has taken.
+    pub done: usize,
+    /// Walks whose costs came from the checkpoint.
+    pub resumed: usize,
+    /// All walks of the search ([`TuneSpec::walks`]).
+    pub total: usize,
+}
+
 /// Runs the search `spec` describes; `walk_done` is called (from any thread) after each
 /// walk with the number done so far.
 pub fn tune_2d(
     spec: &TuneSpec,
     walk_done: &(dyn Fn(usize) + Sync),
 ) -> Result<TuneReport, crate::WalkError> {
+    tune_2d_resumable(spec, None, &|p| walk_done(p.done))
+}
+
+/// [`tune_2d`] with a checkpoint: after every generation the costs of its candidates are
+/// appended to `checkpoint` (a file fingerprinted with the spec, the knobs and the crate
+/// version). A rerun with the same file replays the completed generations from it without
+/// walking (CMA-ES is deterministic in its seed, and so are the seeded walks) and continues:
+/// the result is bit for bit that of an uninterrupted run. `progress` is called once at the
+/// start and after each walk.
+pub fn tune_2d_resumable(
+    spec: &TuneSpec,
+    checkpoint: Option<&std::path::Path>,
+    progress: &(dyn Fn(TuneProgress) + Sync),
+) -> Result<TuneReport, crate::WalkError> {
     use std::sync::atomic::{AtomicUsize, Ordering};
+    use strider_search::checkpoint::{f64_hex, hex_f64, Checkpoint};
     spec.validate()?;
     let biped = Biped::new(spec.model.clone())?;
     let base = WalkParams::two_d();
@@ -230,7 +257,38 @@ pub fn tune_2d(
     };
     options.simulation.sample_dt = f64::INFINITY;
     let knobs = knobs_2d();
+    let fingerprint = format!(
+        "strider-walk {} tune_2d {}",
+        env!("CARGO_PKG_VERSION"),
+        serde_json::to_string(&(spec, &knobs)).unwrap_or_default()
+    );
+    let (mut ckpt, records) = match checkpoint {
+        Some(p) => {
+            let (c, r) = Checkpoint::open(p, &fingerprint)?;
+            (Some(c), r)
+        }
+        None => (None, Vec::new()),
+    };
+    // A record: the candidate's knob values and its cost, as exact bits.
+    let known: std::collections::HashMap<Vec<u64>, f64> = records
+        .iter()
+        .filter_map(|r| {
+            let (x, c) = r.split_once(';')?;
+            let x: Option<Vec<u64>> = x.split(',').map(|v| hex_f64(v).map(f64::to_bits)).collect();
+            Some((x?, hex_f64(c)?))
+        })
+        .collect();
+    let seeds = spec.seeds as usize;
+    let total = spec.walks();
+    let resumed = (known.len() * seeds).min(total);
+    progress(TuneProgress {
+        done: 0,
+        resumed,
+        total,
+    });
     let done = AtomicUsize::new(0);
+    let pending = std::sync::Mutex::new(Vec::<String>::new());
+    let mut write_error = None;
     let opts = strider_search::SearchOptions {
         population: spec.population,
         generations: spec.generations,
@@ -241,6 +299,10 @@ pub fn tune_2d(
         &knobs,
         &opts,
         |x| {
+            let key: Vec<u64> = x.iter().map(|v| v.to_bits()).collect();
+            if let Some(&c) = known.get(&key) {
+                return c;
+            }
             let (p, o) = apply(&knobs, x, &base, &options);
             let mut c = 0.0;
             for k in 0..spec.seeds {
@@ -253,12 +315,34 @@ pub fn tune_2d(
                     ..o
                 };
                 c += try_walk(&biped, &p, &o).map_or(0.0, |r| cost_2d(&r, spec.steps));
-                walk_done(done.fetch_add(1, Ordering::Relaxed) + 1);
+                progress(TuneProgress {
+                    done: done.fetch_add(1, Ordering::Relaxed) + 1,
+                    resumed,
+                    total,
+                });
             }
-            c / spec.seeds as f64
+            let c = c / spec.seeds as f64;
+            let x: Vec<String> = x.iter().map(|&v| f64_hex(v)).collect();
+            let record = format!("{};{}", x.join(","), f64_hex(c));
+            pending
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(record);
+            c
         },
-        |_| {},
+        |_| {
+            // A generation is complete: its costs go to disk before the next starts.
+            let records = std::mem::take(&mut *pending.lock().unwrap_or_else(|e| e.into_inner()));
+            if let (Some(c), None) = (ckpt.as_mut(), &write_error) {
+                if let Err(e) = c.append(&records) {
+                    write_error = Some(e);
+                }
+            }
+        },
     )?;
+    if let Some(e) = write_error {
+        return Err(e.into());
+    }
     let (params, best_options) = apply(&knobs, &result.best, &base, &options);
     let values: Vec<(String, f64)> = result
         .knobs

@@ -109,8 +109,9 @@ pub fn parse_range(s: &str) -> Result<Vec<f64>, String> {
             let a: f64 = parts[0].trim().parse().map_err(|e| format!("{s:?}: {e}"))?;
             let b: f64 = parts[1].trim().parse().map_err(|e| format!("{s:?}: {e}"))?;
             let n: usize = parts[2].trim().parse().map_err(|e| format!("{s:?}: {e}"))?;
-            if n == 0 {
-                return Err(format!("{s:?}: count must be >= 1"));
+            let max = strider_numerics::limits::MAX_CELLS;
+            if n == 0 || n > max {
+                return Err(format!("{s:?}: COUNT = {n}; accepted: 1 ..= {max}"));
             }
             if n == 1 {
                 return Ok(vec![a]);
@@ -269,10 +270,13 @@ impl ConfigArg {
     pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
         match &self.config {
             Some(p) => {
-                let text = std::fs::read_to_string(p)
-                    .with_context(|| format!("reading {}", p.display()))?;
-                Ok(strider_biped::BipedConfig::from_toml(&text)
-                    .with_context(|| p.display().to_string())?)
+                let text = crate::output::read_input(p)?;
+                let c = strider_biped::BipedConfig::from_toml(&text)
+                    .with_context(|| p.display().to_string())?;
+                for w in c.warnings() {
+                    crate::output::warn(&format!("{}: {w}", p.display()));
+                }
+                Ok(c)
             }
             None => Ok(strider_biped::BipedConfig::default()),
         }

@@ -2,7 +2,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
 use clap::{Args, Subcommand, ValueEnum};
 use strider_biped::export::Format;
 use strider_biped::scenarios::{run_scenario, Scenario, Summary};
@@ -10,7 +9,7 @@ use strider_biped::{Biped, SimulationOptions, BODY_NAMES, JOINT_NAMES};
 
 use crate::args::ConfigArg;
 use crate::files::maybe_trajectory;
-use crate::output::{print_json, usage, write_json, write_text};
+use crate::output::{check_numerical, print_json, usage, write_json, write_text};
 
 #[derive(Subcommand, Debug)]
 pub enum BipedCommand {
@@ -181,7 +180,7 @@ fn print_model(biped: &Biped) {
 }
 
 fn read_state(p: &Path) -> anyhow::Result<StateFile> {
-    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    let text = crate::output::read_input(p)?;
     let parsed: Result<StateFile, String> = if p.extension().is_some_and(|e| e == "toml") {
         toml::from_str(&text).map_err(|e| e.to_string())
     } else {
@@ -223,14 +222,9 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         ScenarioArg::Stand => Scenario::Stand,
         ScenarioArg::PassiveFall => Scenario::PassiveFall,
     };
-    if !(a.sample_dt.is_finite() && a.sample_dt > 0.0) {
-        return Err(usage(format!(
-            "--sample-dt = {}; accepted: finite and > 0 s",
-            a.sample_dt
-        )));
-    }
     let duration = a.duration.unwrap_or(scenario.default_duration());
     let settings = SimulationOptions::default().with_sample_dt(a.sample_dt);
+    settings.validate_for(duration)?;
     let config_text = biped.config.to_toml();
     let summary: Summary = maybe_trajectory(
         a.out.as_deref(),
@@ -242,10 +236,11 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
         write_text(&dir.join("config.toml"), &config_text)?;
     }
     if a.json {
-        return print_json(&summary);
+        print_json(&summary)?;
+    } else {
+        print_simulation(&summary, a.out.as_deref());
     }
-    print_simulation(&summary, a.out.as_deref());
-    Ok(())
+    check_numerical(summary.numerical_failure.as_ref())
 }
 
 fn print_simulation(summary: &Summary, out: Option<&Path>) {
@@ -255,6 +250,9 @@ fn print_simulation(summary: &Summary, out: Option<&Path>) {
     );
     if let Some(f) = &summary.fell {
         println!("  fell at {:.4} s: {}", f.t, f.reason);
+    }
+    if let Some(f) = &summary.numerical_failure {
+        println!("  {f}");
     }
     println!(
         "  penetration  left {:.4} mm, right {:.4} mm",

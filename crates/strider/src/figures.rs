@@ -49,7 +49,7 @@ pub fn trace_figures(out: &Path, traces: &[Trace], title: &str) -> anyhow::Resul
     let mut ch = Chart::new(
         format!("step-to-step convergence: {title}"),
         "step k",
-        "max |x_(k+1) - x_k|",
+        "max_i |x_(k+1) - x_k|_i (rad and rad/s)",
     );
     ch.log_y = true;
     line_chart(&out.join("convergence"), &ch, &conv)?;
@@ -58,10 +58,22 @@ pub fn trace_figures(out: &Path, traces: &[Trace], title: &str) -> anyhow::Resul
 
 /// The closed-loop spectral radius along the family.
 pub fn eigen_figure(stem: &Path, curves: &[EigenCurve]) -> anyhow::Result<()> {
-    let series: Vec<Series> = curves
+    let mut series: Vec<Series> = curves
         .iter()
         .map(|c| Series::new(c.name.clone(), c.points.clone(), Style::LineMarkers))
         .collect();
+    // The stability limit rho = 1 across the speeds shown.
+    let xs = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0));
+    let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    if lo < hi {
+        series.push(Series::new(
+            "rho = 1",
+            vec![(lo, 1.0), (hi, 1.0)],
+            Style::Dashed,
+        ));
+    }
     let mut ch = Chart::new(
         "closed-loop spectral radius along the family (neutral 1s left out; < 1 is stable)",
         "speed (m/s)",
@@ -72,11 +84,14 @@ pub fn eigen_figure(stem: &Path, curves: &[EigenCurve]) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The three outcomes of a walk in a map, by class value 0, 1, 2.
+const OUTCOMES: [&str; 3] = ["fell", "walks", "settles"];
+
 /// A stability-region map as a heatmap `dir/region_<controller>.{png,svg}`.
 pub fn region_figure(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
     let name = &r.controller;
     let mut hm = Heatmap::new(
-        format!("stability region: {name} (0 fell, 1 walks, 2 settles)"),
+        format!("stability region: {name}"),
         "d phi_hip_dot (rad/s)",
         "d phi_splay_dot (rad/s)",
         r.spec.dh,
@@ -84,7 +99,7 @@ pub fn region_figure(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
         r.classes(),
     );
     hm.value_label = "outcome".into();
-    hm.value_range = Some((0.0, 2.0));
+    hm.categories = OUTCOMES.map(String::from).to_vec();
     strider_plot::heatmap(&dir.join(format!("region_{name}")), &hm)?;
     Ok(())
 }
@@ -110,15 +125,15 @@ pub fn range_figure(
         })
         .collect();
     let mut hm = Heatmap::new(
-        format!("range of cycles: {name} (grey: no cycle; 0 fell, 1 walks, 2 settles)"),
+        format!("range of cycles: {name} (grey: no cycle)"),
         "phi_hip_dot* (rad/s)",
         "u2 (rad)",
         (hip_rates[0], *hip_rates.last().expect("non-empty")),
         (u2s[0], *u2s.last().expect("non-empty")),
         values,
     );
-    hm.value_range = Some((0.0, 2.0));
     hm.value_label = "outcome".into();
+    hm.categories = OUTCOMES.map(String::from).to_vec();
     strider_plot::heatmap(&dir.join(format!("family_{name}")), &hm)?;
     Ok(())
 }

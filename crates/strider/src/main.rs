@@ -4,8 +4,11 @@
 //! `walk`, `demo`); the shared flag parsers (`args`), file writers (`files`), figures
 //! (`figures`) and output, progress and exit-code helpers (`output`).
 //!
-//! Exit codes: 0 success; 2 bad input, or no such limit cycle or gait (the message says
-//! which value and why); 1 any other failure (I/O, ...).
+//! Exit codes (mapped in one place, `output::exit_code`): 0 success; 2 bad input (a value
+//! out of its stated range, an unreadable or corrupt input file), or no such limit cycle or
+//! gait (the message says which value and why); 1 a run that ended in a numerical failure
+//! (its results are still written, with `numerical_failure` in the JSON), or any other
+//! failure (I/O, ...). A fall is an outcome: exit 0.
 
 mod args;
 mod biped;
@@ -53,7 +56,7 @@ enum Command {
 
 fn main() {
     let argv: Vec<String> = std::env::args().collect();
-    let cli = Cli::parse_from(&argv);
+    let cli = parse(&argv).unwrap_or_else(|e| e.exit());
     if let Err(e) = run(cli, &argv) {
         eprintln!("error: {e:#}");
         std::process::exit(output::exit_code(&e));
@@ -71,12 +74,80 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Biped(c) => biped::run(c),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;
-            let cli = Cli::try_parse_from(&argv)
-                .map_err(|e| output::usage(format!("{}: {e}", file.display())))?;
+            let cli = parse(&argv)
+                .map_err(|e| output::InputError(format!("{}: {}", file.display(), e.render())))?;
             if matches!(cli.command, Command::Replay { .. }) {
                 return Err(output::usage("a saved configuration cannot replay another"));
             }
             run(cli, &argv)
         }
     }
+}
+
+/// Parses `argv`, letting a value that starts with `-` and a digit or `.` (`--aligner
+/// -100,13`, `--noise -1`) reach its option, which then checks its range: clap alone takes
+/// `-1` for an unknown short flag. Such values are joined to their option (`--noise=-1`)
+/// when the option takes a value in some subcommand and is a flag in none.
+fn parse(argv: &[String]) -> Result<Cli, clap::Error> {
+    use clap::CommandFactory;
+    let mut valued = std::collections::BTreeSet::new();
+    let mut flags = std::collections::BTreeSet::new();
+    fn walk(
+        c: &clap::Command,
+        valued: &mut std::collections::BTreeSet<String>,
+        flags: &mut std::collections::BTreeSet<String>,
+    ) {
+        for a in c.get_arguments() {
+            if let Some(l) = a.get_long() {
+                if a.get_action().takes_values() {
+                    valued.insert(format!("--{l}"));
+                } else {
+                    flags.insert(format!("--{l}"));
+                }
+            }
+        }
+        for s in c.get_subcommands() {
+            walk(s, valued, flags);
+        }
+    }
+    walk(&Cli::command(), &mut valued, &mut flags);
+    let negative = |s: &str| {
+        s.strip_prefix('-')
+            .and_then(|r| r.chars().next())
+            .is_some_and(|c| c.is_ascii_digit() || c == '.')
+    };
+    let mut joined = Vec::with_capacity(argv.len());
+    let mut i = 0;
+    while i < argv.len() {
+        let a = &argv[i];
+        match argv.get(i + 1) {
+            Some(next) if valued.contains(a) && !flags.contains(a) && negative(next) => {
+                joined.push(format!("{a}={next}"));
+                i += 2;
+            }
+            _ => {
+                joined.push(a.clone());
+                i += 1;
+            }
+        }
+    }
+    Cli::try_parse_from(&joined).map_err(|e| {
+        // A negative count reaches an unsigned option: name the option and its range.
+        use clap::error::{ContextKind, ContextValue, ErrorKind};
+        if e.kind() == ErrorKind::ValueValidation && e.to_string().contains("invalid digit") {
+            if let (Some(ContextValue::String(arg)), Some(ContextValue::String(v))) = (
+                e.get(ContextKind::InvalidArg),
+                e.get(ContextKind::InvalidValue),
+            ) {
+                if v.starts_with('-') {
+                    return clap::Error::raw(
+                        ErrorKind::ValueValidation,
+                        format!("{arg} = {v}; accepted: a whole number >= 0\n"),
+                    )
+                    .with_cmd(&Cli::command());
+                }
+            }
+        }
+        e
+    })
 }

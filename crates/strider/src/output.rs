@@ -6,12 +6,21 @@ use std::path::Path;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// 2 for bad input or a cycle or gait that does not exist, 1 otherwise.
+/// The one place errors become exit codes: 2 for bad input (a value out of range, an
+/// unreadable or corrupt input file) or a cycle or gait that does not exist; 1 otherwise,
+/// including a run that ended in a numerical failure ([`NumericalFailureExit`]).
 pub fn exit_code(e: &anyhow::Error) -> i32 {
     for cause in e.chain() {
+        if cause.downcast_ref::<NumericalFailureExit>().is_some() {
+            return 1;
+        }
         let bad_input = cause
             .downcast_ref::<strider_simple::SimpleError>()
             .is_some()
+            || cause
+                .downcast_ref::<strider_numerics::limits::LimitError>()
+                .is_some()
+            || cause.downcast_ref::<InputError>().is_some()
             || cause
                 .downcast_ref::<strider_simplest::SimplestError>()
                 .is_some()
@@ -43,6 +52,47 @@ impl std::fmt::Display for UsageError {
     }
 }
 impl std::error::Error for UsageError {}
+
+/// An input file that cannot be read or parsed (exit 2).
+#[derive(Debug)]
+pub struct InputError(pub String);
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for InputError {}
+
+/// The text of input file `path`; an unreadable file is bad input.
+pub fn read_input(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| InputError(format!("reading {}: {e}", path.display())).into())
+}
+
+/// A run whose integration failed (its results are written and printed first): exit 1.
+#[derive(Debug)]
+pub struct NumericalFailureExit(pub String);
+
+impl std::fmt::Display for NumericalFailureExit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for NumericalFailureExit {}
+
+/// `Err(NumericalFailureExit)` if the run ended in `failure`.
+pub fn check_numerical(failure: Option<&strider_biped::NumericalFailure>) -> anyhow::Result<()> {
+    match failure {
+        Some(f) => Err(NumericalFailureExit(f.to_string()).into()),
+        None => Ok(()),
+    }
+}
+
+/// Prints a library warning on stderr.
+pub fn warn(message: &str) {
+    eprintln!("warning: {message}");
+}
 
 /// A [`UsageError`] as an `anyhow` error.
 pub fn usage(message: impl Into<String>) -> anyhow::Error {
@@ -98,6 +148,22 @@ pub fn bar(total: usize, msg: &str) -> ProgressBar {
     pb
 }
 
+/// A bar over `total` items of which `resumed` a checkpoint already held: it starts there,
+/// its rate and ETA count only this run's work, and stderr says the run resumed.
+pub fn resumed_bar(total: usize, resumed: usize, msg: &str, checkpoint: &Path) -> ProgressBar {
+    let pb = bar(total, msg);
+    if resumed > 0 {
+        eprintln!(
+            "resuming from {}: {resumed} of {total} {msg} already done",
+            checkpoint.display()
+        );
+        pb.set_position(resumed as u64);
+        pb.reset_eta();
+        pb.reset_elapsed();
+    }
+    pb
+}
+
 /// A spinner for a job of unknown length (over a second).
 pub fn spinner(msg: &str) -> ProgressBar {
     let pb = ProgressBar::new_spinner();
@@ -114,9 +180,10 @@ pub fn follow(pb: &ProgressBar) -> impl Fn(usize, usize) -> bool + Sync + '_ {
     }
 }
 
-/// One progress bar per labelled stage of a long job: a new label starts a new bar.
+/// One progress bar over the labelled stages of a long job: each new stage adds its items
+/// to the bar's length and names itself in the message, so a terminal shows a single line.
 pub struct Stages {
-    current: std::sync::Mutex<Option<(String, ProgressBar)>>,
+    current: std::sync::Mutex<Option<(String, u64, ProgressBar)>>,
 }
 
 impl Stages {
@@ -130,21 +197,21 @@ impl Stages {
     /// `done` of `total` of stage `label`.
     pub fn update(&self, label: &str, done: usize, total: usize) {
         let mut cur = self.current.lock().unwrap_or_else(|e| e.into_inner());
-        if cur.as_ref().is_none_or(|(l, _)| l != label) {
-            if let Some((_, pb)) = cur.take() {
-                pb.finish_and_clear();
-            }
-            *cur = Some((label.to_string(), bar(total, label)));
+        let (l, base, pb) = cur.get_or_insert_with(|| (String::new(), 0, bar(0, label)));
+        if l != label {
+            // The previous stage is complete: its items count as done.
+            *base = pb.length().unwrap_or(0);
+            pb.inc_length(total as u64);
+            *l = label.to_string();
+            pb.set_message(label.to_string());
         }
-        if let Some((_, pb)) = cur.as_ref() {
-            pb.set_position(done as u64);
-        }
+        pb.set_position(*base + done as u64);
     }
 
-    /// Clears the last bar.
+    /// Clears the bar.
     pub fn finish(&self) {
         let mut cur = self.current.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, pb)) = cur.take() {
+        if let Some((_, _, pb)) = cur.take() {
             pb.finish_and_clear();
         }
     }
@@ -180,10 +247,25 @@ pub fn save_config(path: &Path, argv: &[String]) -> anyhow::Result<()> {
 
 /// Reads a configuration written by [`save_config`] back into an argument vector.
 pub fn load_config(path: &Path) -> anyhow::Result<Vec<String>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let v: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let text = read_input(path)?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| InputError(format!("parsing {}: {e}", path.display())))?;
+    if v.get("program").and_then(|p| p.as_str()) != Some("strider") {
+        return Err(InputError(format!(
+            "{}: not a strider configuration (no \"program\": \"strider\")",
+            path.display()
+        ))
+        .into());
+    }
+    match v.get("version").and_then(|p| p.as_str()) {
+        Some(ver) if ver == env!("CARGO_PKG_VERSION") => {}
+        other => warn(&format!(
+            "{} was written by strider {}, this is {}: the replay may differ",
+            path.display(),
+            other.unwrap_or("(unknown version)"),
+            env!("CARGO_PKG_VERSION")
+        )),
+    }
     let args = v
         .get("args")
         .and_then(|a| a.as_array())

@@ -381,7 +381,7 @@ fn run_family(a: &FamilyArgs) -> anyhow::Result<()> {
         (None, None) => return Err(usage("give --hip-rate or --speed (VALUE or FROM:TO:COUNT)")),
     };
     let w = SimpleWalker::new(a.leg_length, a.gravity, SimpleWalker::default().mass)?;
-    let rows = family_grid(&w, &a.hip.0, &a.splay.0, &specs);
+    let rows = family_grid(&w, &a.hip.0, &a.splay.0, &specs)?;
     let header = "u1,u2,hip_rate,phi_splay_dot,step_time,step_length,step_width,speed,pushoff_rate,energy_loss,min_leg_force,max_leg_force,lambda_re,lambda_im,residual,error";
     let mut lines = vec![header.to_string()];
     let mut json_rows = Vec::new();
@@ -543,6 +543,7 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
         ds: (-range.1, range.1),
         steps: a.steps,
     };
+    spec.validate()?;
     let r = region(&w, &c, &ctrl, &spec, &a.out)?;
     println!(
         "{}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,png,svg}}",

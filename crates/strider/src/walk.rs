@@ -9,7 +9,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::AlignerParams;
 use strider_gait::{FamilyProgress, FamilySpec, PeriodicGaitSpec};
-use strider_walk::tune::{tune_2d, TuneReport, TuneSpec};
+use strider_walk::tune::{tune_2d_resumable, TuneReport, TuneSpec};
 use strider_walk::{
     read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
     GaitFamily, RunOptions, SectionEvent, Start, StartKind, StepLqrTable, TorsoPush, WalkMode,
@@ -19,7 +19,10 @@ use strider_walk::{
 use crate::args::{finite_pair, number_list, ConfigArg};
 use crate::figures::{walk_figures, Recorder};
 use crate::files::{maybe_trajectory, write_decisions, write_steps};
-use crate::output::{bar, create_dir, print_json, sorted, spinner, usage, write_json, write_text};
+use crate::output::{
+    bar, check_numerical, create_dir, print_json, resumed_bar, sorted, spinner, usage, write_json,
+    write_text,
+};
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum ModeArg {
@@ -181,7 +184,8 @@ pub struct GaitArgs {
     #[arg(long, default_value_t = FamilySpec::default().pieces)]
     pieces: usize,
     /// 3D: folder for family.json (usable with `walk --controller lqr --family`),
-    /// levels.csv and summary.json.
+    /// levels.csv, summary.json and checkpoint.txt (each finished level: a rerun into the
+    /// same folder continues an interrupted computation, with the same result).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Print JSON.
@@ -215,7 +219,9 @@ pub struct TuneArgs {
     /// Seed of the search (and base of the walks' seeds).
     #[arg(long, default_value_t = TuneSpec::default().seed)]
     seed: u64,
-    /// Folder for walk.toml (the best parameters, usable with --walk-config) and history.csv.
+    /// Folder for walk.toml (the best parameters, usable with --walk-config), history.csv,
+    /// and checkpoint.txt (every generation's costs: a rerun into the same folder continues
+    /// an interrupted search, with the same result).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Print JSON.
@@ -241,8 +247,7 @@ fn walk_config(
     let Some(path) = file else {
         return Ok((strider_walk::WalkParams::for_mode(mode), None));
     };
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::output::read_input(path)?;
     Ok(read_walk_config(mode, &text, &path.display().to_string())?)
 }
 
@@ -352,6 +357,7 @@ impl WalkArgs {
 
 pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
     let spec = a.spec()?;
+    spec.validate()?;
     let mut rec = Recorder::new();
     let bar = spinner("walking");
     let report = maybe_trajectory(
@@ -364,10 +370,11 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         write_walk_folder(dir, &spec, &report, &rec)?;
     }
     if a.json {
-        return print_json(&sorted(&report.summary)?);
+        print_json(&sorted(&report.summary)?)?;
+    } else {
+        print_walk(&report, a.out.as_deref());
     }
-    print_walk(&report, a.out.as_deref());
-    Ok(())
+    check_numerical(report.result.numerical_failure.as_ref())
 }
 
 /// A walk's folder: steps.csv, summary.json, config.toml, walk.toml (with `[step_lqr]`
@@ -395,11 +402,18 @@ fn write_walk_folder(
     Ok(())
 }
 
+/// The heading of travel after the start-up, for printing.
+fn travel(r: &strider_walk::WalkResult) -> String {
+    r.travel_heading(r.steps.len().min(4))
+        .map_or("n/a".to_string(), |h| format!("{h:.3} rad"))
+}
+
 fn print_walk(r: &WalkReport, out: Option<&Path>) {
     let (res, g) = (&r.result, &r.summary.gait);
     let lqr = r.lqr.as_ref().map_or(String::new(), |l| {
         format!(
-            " under the step LQR (family {}, from the {}; final heading {:.3} rad)",
+            " under the step LQR (family {}, from the {}; final heading {:.3} rad (torso yaw), \
+             heading of travel {})",
             l.family,
             match l.start {
                 StartKind::Push => "push start".to_string(),
@@ -408,12 +422,16 @@ fn print_walk(r: &WalkReport, out: Option<&Path>) {
                     r.params.aligner.kp, r.params.aligner.kd
                 ),
             },
-            res.final_heading()
+            res.final_heading(),
+            travel(&r.result)
         )
     });
     let fell = res.fell.as_ref().map_or(String::new(), |f| {
         format!(", fell at {:.3} s: {}", f.t, f.reason)
-    });
+    }) + &res
+        .numerical_failure
+        .as_ref()
+        .map_or(String::new(), |f| format!(", ended by a {f}"));
     let dim = if r.summary.mode == WalkMode::TwoD {
         "2D"
     } else {
@@ -519,23 +537,51 @@ fn gait_family_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     let spec = a.family_spec()?;
     spec.validate()?;
     let n = spec.levels.len();
-    let gaits = bar(n, "gait family");
-    gaits.set_message(format!("kp {}", spec.levels[0].kp));
-    let orbits = bar(n, "orbits");
+    // With --out each level is checkpointed there; a rerun into the folder continues.
+    let checkpoint = match &a.out {
+        Some(dir) => {
+            create_dir(dir)?;
+            Some(dir.join("checkpoint.txt"))
+        }
+        None => None,
+    };
+    // One bar over every unit of work: the gaits, then (with pieces > 1) the orbits.
+    let units = if spec.pieces > 1 { 2 * n } else { n };
+    let mut pb = bar(units, "gait family");
+    pb.set_message(format!("gait kp {}", spec.levels[0].kp));
+    pb.enable_steady_tick(std::time::Duration::from_millis(500));
     let t0 = std::time::Instant::now();
     let mut seconds = Vec::new();
-    let family = strider_gait::compute_family(&spec, |p| match p {
-        FamilyProgress::Gait(_) => {
-            seconds.push(t0.elapsed().as_secs_f64());
-            gaits.inc(1);
-            if let Some(next) = spec.levels.get(seconds.len()) {
-                gaits.set_message(format!("kp {}", next.kp));
+    let (mut gaits_done, mut orbits_done) = (0, 0);
+    let family = strider_gait::compute_family_resumable(&spec, checkpoint.as_deref(), |p| {
+        match p {
+            FamilyProgress::Gait(_) => {
+                seconds.push(t0.elapsed().as_secs_f64());
+                gaits_done += 1;
+            }
+            FamilyProgress::Orbit(_) => orbits_done += 1,
+            FamilyProgress::Resumed { gaits, orbits } => {
+                pb.finish_and_clear();
+                pb = resumed_bar(
+                    units,
+                    gaits + orbits,
+                    "gait family",
+                    checkpoint.as_deref().unwrap_or(Path::new("")),
+                );
+                seconds = vec![0.0; gaits];
+                (gaits_done, orbits_done) = (gaits, orbits);
             }
         }
-        FamilyProgress::Orbit(_) => orbits.inc(1),
+        pb.set_position((gaits_done + orbits_done) as u64);
+        pb.set_message(
+            match (spec.levels.get(gaits_done), spec.levels.get(orbits_done)) {
+                (Some(l), _) => format!("gait kp {}", l.kp),
+                (None, Some(l)) => format!("orbit kp {}", l.kp),
+                _ => "done".into(),
+            },
+        );
     })?;
-    gaits.finish_and_clear();
-    orbits.finish_and_clear();
+    pb.finish_and_clear();
     let summary = sorted(&family.summary())?;
     if let Some(dir) = &a.out {
         write_family_folder(dir, &family, &summary)?;
@@ -633,9 +679,29 @@ pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
         ..Default::default()
     };
     spec.validate()?;
-    let pb = bar(spec.walks(), "walks");
-    let r = tune_2d(&spec, &|done| pb.set_position(done as u64))?;
-    pb.finish_and_clear();
+    // With --out the search checkpoints each generation there; a rerun continues.
+    let checkpoint = match &a.out {
+        Some(dir) => {
+            create_dir(dir)?;
+            Some(dir.join("checkpoint.txt"))
+        }
+        None => None,
+    };
+    let pb = std::sync::OnceLock::new();
+    let r = tune_2d_resumable(&spec, checkpoint.as_deref(), &|p| {
+        let pb = pb.get_or_init(|| {
+            resumed_bar(
+                p.total,
+                p.resumed,
+                "walks",
+                checkpoint.as_deref().unwrap_or(Path::new("")),
+            )
+        });
+        pb.set_position((p.resumed + p.done) as u64);
+    })?;
+    if let Some(pb) = pb.get() {
+        pb.finish_and_clear();
+    }
     let json = sorted(&r)?;
     if let Some(dir) = &a.out {
         write_tune_folder(dir, &r, &json)?;
@@ -711,12 +777,13 @@ pub fn demo_walks(out: &Path) -> anyhow::Result<()> {
     );
     let g = r0.result.summary(4);
     println!(
-        "8-DOF biped, 3D, aligner off, step-to-step LQR: {} steps{}, step time {:.3} s, speed {:.3} m/s, final heading {:.3} rad",
+        "8-DOF biped, 3D, aligner off, step-to-step LQR: {} steps{}, step time {:.3} s, speed {:.3} m/s, final heading {:.3} rad (torso yaw), heading of travel {}",
         r0.result.steps_taken,
         fell(r0),
         g.step_time,
         g.speed,
-        r0.result.final_heading()
+        r0.result.final_heading(),
+        travel(&r0.result)
     );
     println!(
         "wrote {0}/biped_2d/, {0}/biped_3d/ and {0}/biped_3d_lqr/ (trajectory, steps, figures)",

@@ -198,7 +198,87 @@ impl GaitFamily {
                 "JSON: no gaits; accepted: at least one".into(),
             ));
         }
+        f.check_dimensions()?;
         Ok(f)
+    }
+
+    /// Checks every matrix and vector of the family against its section's dimension (a
+    /// hand-edited file must not index out of range or zip a gain silently short): `x*`
+    /// and the gait state, `A` (n x n), `B` (n x 2), `K` (2 x n), finite entries, orbits
+    /// with `pieces` sections; the error names the gait, the field and the expected shape.
+    pub fn check_dimensions(&self) -> Result<(), WalkError> {
+        let bad = |m: String| Err(WalkError::Family(format!("JSON: {m}")));
+        let shape = |name: &str, rows: &[Vec<f64>], r: usize, c: usize| -> Result<(), WalkError> {
+            if rows.len() != r || rows.iter().any(|row| row.len() != c) {
+                return bad(format!(
+                    "{name} is {} x {:?}; accepted: {r} x {c}",
+                    rows.len(),
+                    rows.iter()
+                        .map(|row| row.len())
+                        .collect::<std::collections::BTreeSet<_>>()
+                ));
+            }
+            if rows.iter().flatten().any(|v| !v.is_finite()) {
+                return bad(format!("{name} has a non-finite entry; accepted: finite"));
+            }
+            Ok(())
+        };
+        let vector = |name: &str, v: &[f64], n: usize| -> Result<(), WalkError> {
+            if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+                return bad(format!(
+                    "{name} has {} entries; accepted: {n} finite numbers",
+                    v.len()
+                ));
+            }
+            Ok(())
+        };
+        if self.levels.len() != self.gaits.len() {
+            return bad(format!(
+                "{} levels but {} gaits; accepted: one gait per level",
+                self.levels.len(),
+                self.gaits.len()
+            ));
+        }
+        for (i, g) in self.gaits.iter().enumerate() {
+            let n = g.section.dim();
+            vector(&format!("gaits[{i}].x_star"), &g.x_star, n)?;
+            vector(
+                &format!("gaits[{i}].state.y"),
+                &g.state.y,
+                strider_biped::NY,
+            )?;
+            shape(&format!("gaits[{i}].a"), &g.a, n, n)?;
+            shape(&format!("gaits[{i}].b"), &g.b, n, 2)?;
+            shape(&format!("gaits[{i}].gain"), &g.gain, 2, n)?;
+        }
+        if !self.orbits.is_empty() {
+            if self.orbits.len() != self.gaits.len() {
+                return bad(format!(
+                    "{} orbits for {} gaits; accepted: none or one per gait",
+                    self.orbits.len(),
+                    self.gaits.len()
+                ));
+            }
+            for (i, o) in self.orbits.iter().enumerate() {
+                let n = o.section.dim();
+                if o.sections.len() != self.pieces || self.pieces == 0 {
+                    return bad(format!(
+                        "orbits[{i}] has {} sections, pieces = {}; accepted: pieces >= 1 sections",
+                        o.sections.len(),
+                        self.pieces
+                    ));
+                }
+                for (k, sec) in o.sections.iter().enumerate() {
+                    let at = format!("orbits[{i}].sections[{k}]");
+                    vector(&format!("{at}.x_star"), &sec.x_star, n)?;
+                    vector(&format!("{at}.state.y"), &sec.state.y, strider_biped::NY)?;
+                    shape(&format!("{at}.a"), &sec.a, n, n)?;
+                    shape(&format!("{at}.b"), &sec.b, n, 2)?;
+                    shape(&format!("{at}.gain"), &sec.gain, 2, n)?;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Refuses a family computed for another model or other controller parameters than

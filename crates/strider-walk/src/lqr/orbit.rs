@@ -101,6 +101,13 @@ pub fn periodic_lqr(
     section: Section,
     weights: &LqrWeights,
 ) -> Result<(Vec<DMatrix<f64>>, DMatrix<f64>), WalkError> {
+    if a.is_empty() || a.len() != b.len() {
+        return Err(WalkError::Params(format!(
+            "periodic LQR: {} A and {} B matrices; accepted: as many of each, at least one",
+            a.len(),
+            b.len()
+        )));
+    }
     let dim = a.first().map_or(0, |m| m.nrows());
     let (q, r) = weight_matrices(dim, section, weights)?;
     let p =
@@ -210,5 +217,21 @@ impl StepPolicy for OrbitPolicy {
 
     fn at_time(&mut self, k: usize, sim: &Simulation, ctrl: &mut WalkingController) {
         self.decide(k + 1, sim, ctrl);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn periodic_lqr_refuses_no_pieces_and_mismatched_shapes() {
+        let w = LqrWeights::orbit_tuned();
+        let e = periodic_lqr(&[], &[], Section::World, &w).unwrap_err();
+        assert!(e.to_string().contains("at least one"), "{e}");
+        let n = Section::World.dim();
+        let a = vec![DMatrix::<f64>::identity(n, n)];
+        let b = vec![DMatrix::<f64>::zeros(n - 1, 2)];
+        assert!(periodic_lqr(&a, &b, Section::World, &w).is_err());
     }
 }
