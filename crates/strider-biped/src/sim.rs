@@ -4,8 +4,10 @@
 //! The discrete state ([`Mode`]) only changes at located events or between calls, so every
 //! integration segment is smooth apart from the floor's kinks, which are events too.
 //!
-//! Integration: RODAS4 with the analytic Jacobian ([`crate::jacobian`]) and the stage
-//! systems solved on the 14 velocities ([`crate::jacobian::ShiftedSolver`]). In walking the
+//! Integration: the options' method ([`MethodChoice`]: RODAS4, or Radau5 at
+//! tight tolerances, where RODAS4 loses its order on the stiff holds and contacts) with
+//! the analytic Jacobian ([`crate::jacobian`]) and the stage systems solved on the 14
+//! velocities ([`crate::jacobian::ShiftedSolver`], real and complex shifts). In walking the
 //! step size is set by accuracy, not stability: the stiff joint holds and knee locks
 //! (kp 1e4), the aligner and the stance foot's friction ring down after every controller
 //! event and are resolved to `atol` in the velocities. The W-method ROS34PW2 reuses its
@@ -16,7 +18,7 @@
 
 use std::ops::ControlFlow;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 pub use strider_stiff::Crossing;
 use strider_stiff::{integrate, IntegrationFailure, Method, Options, StiffSystem, Stop};
 
@@ -26,6 +28,7 @@ use crate::model::{Biped, Joint, Side, NQ, NV};
 use crate::submodels::Mode;
 pub use crate::supervisor::{FootReport, NoSupervisor, Probe, Supervisor};
 use crate::{BipedError, Workspace};
+use strider_contact::{rigid as rigid_floor, ContactMode};
 
 pub use crate::layout::NY;
 
@@ -33,7 +36,9 @@ pub use crate::layout::NY;
 const EV_FOOT: usize = 0; // + side: lowest point height above the floor
 const EV_KNEE: usize = 2; // + side: knee angle while a lock waits to engage
 const EV_FALL: usize = 4; // torso centre height above the fall threshold
-const N_EVENTS: usize = 5;
+const EV_LIFT: usize = 5; // + side: rigid/hybrid normal force of a foot in contact
+const EV_SLIP: usize = 7; // + side: rigid stick: cone margin; rigid slide: slip along its start
+const N_EVENTS: usize = 9;
 
 /// How the integrator gets the Jacobian `∂f/∂y` of the biped's right-hand side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -56,6 +61,8 @@ struct BipedOde<'a> {
     mode: &'a Mode,
     fall_height: f64,
     sup: &'a dyn Supervisor,
+    /// Rigid and hybrid floors: the feet's contact modes (`None`: compliant floor).
+    contacts: Option<&'a [ContactMode; 2]>,
     /// The first evaluation that failed inside the integrator's callbacks (which cannot
     /// return errors); the segment's result is that error.
     error: Option<BipedError>,
@@ -67,6 +74,16 @@ impl StiffSystem for BipedOde<'_> {
     }
 
     fn rhs(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) {
+        if let Some(contacts) = self.contacts {
+            return self.biped.rhs_constrained(
+                self.ws,
+                self.mode,
+                contacts,
+                y.as_slice(),
+                dy.as_mut_slice(),
+                Some((self.sup, t)),
+            );
+        }
         self.biped.rhs(
             self.ws,
             self.mode,
@@ -136,17 +153,39 @@ impl StiffSystem for BipedOde<'_> {
         }
     }
 
+    fn factor_shifted_complex(&mut self, c: Complex<f64>, jac: &DMatrix<f64>) -> Option<bool> {
+        // Radau5's complex block, the same structured elimination.
+        self.jw
+            .as_deref_mut()
+            .filter(|jw| jw.valid)
+            .map(|jw| jw.solver_complex.factor(c, jac))
+    }
+
+    fn solve_shifted_complex(&mut self, b: &mut [Complex<f64>]) -> bool {
+        match self.jw.as_deref() {
+            Some(jw) => jw.solver_complex.solve(b),
+            None => false,
+        }
+    }
+
     fn n_events(&self) -> usize {
         N_EVENTS + self.sup.n_events()
     }
 
     fn events(&mut self, t: f64, y: &DVector<f64>, out: &mut [f64]) {
         let (q, v) = y.as_slice().split_at(NQ);
-        // Events need the kinematics and the floor's reports, not the accelerations.
-        let feet = match self
-            .biped
-            .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t)))
-        {
+        // Events need the kinematics and the floor's reports, not the accelerations (but a
+        // rigid or hybrid floor's forces are the constraint solve's).
+        let ok = match self.contacts {
+            Some(c) => {
+                self.biped
+                    .evaluate_constrained(self.ws, self.mode, c, q, v, Some((self.sup, t)))
+            }
+            None => self
+                .biped
+                .prepare_forces(self.ws, self.mode, q, v, Some((self.sup, t))),
+        };
+        let feet = match ok {
             Ok(()) => self.ws.feet,
             Err(e) => {
                 self.error.get_or_insert(e);
@@ -167,10 +206,38 @@ impl StiffSystem for BipedOde<'_> {
         for side in Side::BOTH {
             let s = side.index();
             let sw = self.mode.floors[s];
+            let in_contact = self.contacts.is_some_and(|c| c[s].in_contact());
+            // A constrained floor's foot in flight may start at h = 0 up to rounding (it
+            // just lifted off): the touchdown is located half the touch tolerance below, so
+            // a foot that never rose still makes its crossing.
+            let offset = if self.contacts.is_some() && sw.active {
+                0.5 * crate::constrained::TOUCH_HEIGHT
+            } else {
+                0.0
+            };
             out[EV_FOOT + s] = match feet[s].contact {
-                Some(c) if sw.active || sw.armed => -c.penetration,
+                Some(c) if (sw.active || sw.armed) && !in_contact => offset - c.penetration,
                 _ => 1.0,
             };
+            out[EV_LIFT + s] = 1.0;
+            out[EV_SLIP + s] = 1.0;
+            if let Some(contacts) = self.contacts {
+                let rep = &self.ws.constraints;
+                let p = &self.biped.config.floor;
+                if contacts[s].in_contact() {
+                    out[EV_LIFT + s] = rep.lambda[s][0];
+                }
+                match contacts[s] {
+                    ContactMode::Stick => {
+                        out[EV_SLIP + s] = rigid_floor::cone_margin(p, rep.lambda[s].as_slice())
+                    }
+                    ContactMode::Slide { direction } => {
+                        out[EV_SLIP + s] =
+                            crate::constrained::slide_event(rep.u[s].as_slice(), &direction);
+                    }
+                    _ => {}
+                }
+            }
             let lock = self.mode.knee_locks[s];
             out[EV_KNEE + s] = if lock.locked && !lock.engaged {
                 q[Biped::q_index(Joint::Knee.of(side))]
@@ -289,6 +356,13 @@ pub struct SimStats {
     pub jacobians: usize,
     /// Integration segments (restarts after events).
     pub segments: usize,
+    /// Rigid and hybrid floors: contact-space constraint solves (right-hand sides,
+    /// events and samples with a foot in contact).
+    pub constraint_solves: u64,
+    /// Rigid and hybrid floors: impacts applied at touchdowns.
+    pub impacts: usize,
+    /// Rigid and hybrid floors: largest |h| (m) removed by the projection at an event.
+    pub max_projection: f64,
 }
 
 /// One output sample: the state and what the floor and joints do at that instant.
@@ -310,13 +384,55 @@ pub struct Sample {
     pub aligner_torque: nalgebra::Vector3<f64>,
 }
 
+/// The stiff integrator's method (`SimulationOptions::method`, CLI `--method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MethodChoice {
+    /// Chosen by the tolerance, as measured on the biped's scenarios and walks
+    /// (`docs/decisions.md`, "Stiff integration at tight tolerances"): RODAS4 for
+    /// `rtol` above [`MethodChoice::RADAU5_BELOW`], Radau5 at and below it.
+    #[default]
+    Auto,
+    /// RODAS4 (order 4, Jacobian at every step).
+    Rodas4,
+    /// The W-method ROS34PW2 (order 3, Jacobian reused across steps).
+    Ros34pw2,
+    /// Radau IIA (order 5, simplified Newton, Jacobian reused while Newton converges fast).
+    Radau5,
+}
+
+impl MethodChoice {
+    /// `Auto` picks Radau5 for `rtol` at or below this.
+    pub const RADAU5_BELOW: f64 = 1e-7;
+
+    /// The method used at relative tolerance `rtol`.
+    pub fn resolve(self, rtol: f64) -> Method {
+        match self {
+            MethodChoice::Auto if rtol <= Self::RADAU5_BELOW => Method::Radau5,
+            MethodChoice::Auto | MethodChoice::Rodas4 => Method::Rodas4,
+            MethodChoice::Ros34pw2 => Method::Ros34pw2,
+            MethodChoice::Radau5 => Method::Radau5,
+        }
+    }
+}
+
+impl From<Method> for MethodChoice {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::Rodas4 => MethodChoice::Rodas4,
+            Method::Ros34pw2 => MethodChoice::Ros34pw2,
+            Method::Radau5 => MethodChoice::Radau5,
+        }
+    }
+}
+
 /// How a biped is simulated: the integrator, its tolerances and the output sampling. One
 /// validated struct, apart from the model, so changing a tolerance rebuilds nothing.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationOptions {
-    /// The integration method (see the module docs for why RODAS4).
-    pub method: Method,
+    /// The integration method (default: chosen by `rtol`, see [`MethodChoice::Auto`]).
+    pub method: MethodChoice,
     /// How the integrator gets the Jacobian.
     pub jacobian: JacobianKind,
     /// Relative tolerance, `0 < rtol < 1`.
@@ -331,20 +447,23 @@ pub struct SimulationOptions {
     /// A segment after an event starts with the step size the integrator would have tried
     /// next (`true`) or with a fresh initial-step estimate.
     pub restart_with_h_next: bool,
+    /// Fixed-step integration with this step (s), for measuring a method's observed
+    /// order; `None` (the default): adaptive. The tolerances then only scale Radau5's
+    /// Newton test.
+    pub fixed_step: Option<f64>,
 }
 
 impl Default for SimulationOptions {
     fn default() -> Self {
         SimulationOptions {
-            // With the exact analytic Jacobian the classical method takes far fewer steps
-            // than the W-method (whose reused Jacobian goes stale at contact changes).
-            method: Method::Rodas4,
+            method: MethodChoice::Auto,
             jacobian: JacobianKind::Analytic,
             rtol: 1e-6,
             atol: 1e-8,
             max_step: 0.01,
             sample_dt: 1e-3,
             restart_with_h_next: true,
+            fixed_step: None,
         }
     }
 }
@@ -382,6 +501,11 @@ impl SimulationOptions {
         }
         strider_numerics::limits::sample_dt("simulation.sample_dt", self.sample_dt, 0.0)
             .map_err(|e| BipedError::Config(e.to_string()))?;
+        if let Some(h) = self.fixed_step {
+            if !(h.is_finite() && h > 0.0 && h <= self.max_step) {
+                return bad("fixed_step", h, "finite, > 0 and <= max_step");
+            }
+        }
         Ok(())
     }
 
@@ -420,6 +544,9 @@ pub struct Simulation {
     obs_ws: Workspace,
     next_sample: f64,
     touching: [bool; 2],
+    /// Rigid and hybrid floors: each foot's contact mode, left then right (always
+    /// [`ContactMode::Flight`] on the compliant floor).
+    pub contacts: [ContactMode; 2],
 }
 
 /// The integrator gave up: a numerical breakdown (step size below its floor, a non-finite
@@ -466,10 +593,11 @@ pub enum SimEnd {
 /// The stiff integrator's options for `settings`.
 fn integrator_options(settings: &SimulationOptions) -> Options {
     Options {
-        method: settings.method,
+        method: settings.method.resolve(settings.rtol),
         rtol: settings.rtol,
         atol: settings.atol,
         max_step: settings.max_step,
+        fixed_step: settings.fixed_step,
         ..Options::default()
     }
 }
@@ -556,6 +684,7 @@ impl Simulation {
             obs_ws,
             next_sample: 0.0,
             touching: [false; 2],
+            contacts: [ContactMode::Flight; 2],
         };
         sim.settle_switches();
         // Feet already in the floor at the start are not touchdowns.
@@ -575,6 +704,12 @@ impl Simulation {
     /// The integration and sampling settings in use.
     pub fn options(&self) -> &SimulationOptions {
         &self.settings
+    }
+
+    /// The integration method in use (the options' [`MethodChoice`] resolved at their
+    /// `rtol`).
+    pub fn method(&self) -> Method {
+        self.options.method
     }
 
     /// Uses `settings` for the following segments (validated first).
@@ -601,7 +736,123 @@ impl Simulation {
     /// Floor reports now.
     pub fn feet(&mut self) -> [FootReport; 2] {
         let (q, v) = self.y.as_slice().split_at(NQ);
+        if self.biped.config.floor.model.is_constrained() {
+            let r = self.biped.evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                None,
+            );
+            return match r {
+                Ok(()) => self.ws.feet,
+                Err(_) => [FootReport::default(); 2],
+            };
+        }
         self.biped.feet_now(&mut self.ws, &self.mode, q, v)
+    }
+
+    /// Rigid and hybrid floors: the constraint report now (forces, row velocities,
+    /// heights), after [`Simulation::feet`].
+    pub fn constraints(&mut self) -> crate::supervisor::ConstraintReport {
+        let _ = self.feet();
+        self.ws.constraints
+    }
+
+    /// Hands the supervisor its event `index` at time `t` (the floor's forces evaluated by
+    /// the floor model in use), then settles the switches its mode change asks for.
+    fn fire_supervisor_event(
+        &mut self,
+        sup: &mut dyn Supervisor,
+        index: usize,
+        t: f64,
+    ) -> Result<ControlFlow<()>, BipedError> {
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        if self.biped.config.floor.model.is_constrained() {
+            self.biped.evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                Some((&*sup, t)),
+            )?;
+        } else {
+            self.biped
+                .evaluate_controlled(&mut self.ws, &self.mode, q, v, Some((&*sup, t)))?;
+        }
+        let probe = Probe {
+            biped: &self.biped,
+            t,
+            q: self.ws.q_normalised(),
+            v,
+            data: &self.ws.data,
+            feet: &self.ws.feet,
+        };
+        let flow = sup.on_event(index, &probe, &mut self.mode);
+        self.settle_switches();
+        Ok(flow)
+    }
+
+    /// A supervisor's event functions now, on a rigid or hybrid floor with a supervisor
+    /// that has events (`None` otherwise).
+    fn supervisor_events(&mut self, sup: &dyn Supervisor, t: f64) -> Option<Vec<f64>> {
+        if !self.biped.config.floor.model.is_constrained() || sup.n_events() == 0 {
+            return None;
+        }
+        let (q, v) = self.y.as_slice().split_at(NQ);
+        self.biped
+            .evaluate_constrained(
+                &mut self.ws,
+                &self.mode,
+                &self.contacts,
+                q,
+                v,
+                Some((sup, t)),
+            )
+            .ok()?;
+        let probe = Probe {
+            biped: &self.biped,
+            t,
+            q: self.ws.q_normalised(),
+            v,
+            data: &self.ws.data,
+            feet: &self.ws.feet,
+        };
+        let mut out = vec![0.0; sup.n_events()];
+        sup.events(&probe, &mut out);
+        Some(out)
+    }
+
+    /// Floor-model dispatch at an event on a rigid or hybrid floor: projection, impacts
+    /// and the choice of contact modes ([`crate::constrained::settle_contacts`]). A
+    /// failure (a singular contact set) leaves the modes as they were; the next segment
+    /// then reports the trouble as a numerical failure.
+    fn settle_constrained(&mut self) {
+        // A foot resting on a constrained floor sits at h = 0 up to rounding: an armed
+        // switch-on completes within the touch tolerance (instead of waiting for a
+        // penetration of 1e-17 m to change sign).
+        let feet = self.feet();
+        for side in Side::BOTH {
+            if let Some(c) = feet[side.index()].contact {
+                let t = self.t;
+                let sw = &mut self.mode.floors[side.index()];
+                if sw.update(c.penetration - crate::constrained::TOUCH_HEIGHT) {
+                    self.events.push(SimEvent::FloorOn { side, t });
+                }
+            }
+        }
+        if let Ok(s) = crate::constrained::settle_contacts(
+            &self.biped,
+            &mut self.ws,
+            &self.mode,
+            &mut self.contacts,
+            &mut self.y,
+        ) {
+            self.stats.impacts += s.impacts;
+            self.stats.max_projection = self.stats.max_projection.max(s.projected);
+        }
     }
 
     /// Mechanical energy now.
@@ -617,10 +868,18 @@ impl Simulation {
     /// this compares every foot rather than trusting the event's index), completes armed
     /// floor switches and engages knee locks that are due.
     fn settle_switches(&mut self) {
+        let constrained = self.biped.config.floor.model.is_constrained();
+        if constrained {
+            self.settle_constrained();
+        }
         let feet = self.feet();
         for side in Side::BOTH {
             let s = side.index();
-            let touching = feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0);
+            let touching = if constrained {
+                self.contacts[s].in_contact()
+            } else {
+                feet[s].floor_on && feet[s].contact.is_some_and(|c| c.penetration > 0.0)
+            };
             if touching != self.touching[s] {
                 self.touching[s] = touching;
                 let t = self.t;
@@ -677,6 +936,10 @@ impl Simulation {
             }
             // The supervisor or the mode may have changed since the last segment.
             self.jac_ws.reset_supervisor_pattern();
+            if self.biped.config.floor.model.is_constrained() {
+                // A floor switched on or off between calls changes the constraints.
+                self.settle_switches();
+            }
             let integration = {
                 let biped = &self.biped;
                 let mode = self.mode;
@@ -685,16 +948,21 @@ impl Simulation {
                 let dt = self.settings.sample_dt;
                 let mut sample_error = None;
                 let sup_ref: &dyn Supervisor = &*sup;
+                let constrained = biped.config.floor.model.is_constrained();
+                let contacts = self.contacts;
                 let mut ode = BipedOde {
                     biped,
                     ws: &mut self.ws,
+                    // The analytic Jacobian is the compliant floor's; a constrained floor's
+                    // is differenced.
                     jw: match self.settings.jacobian {
-                        JacobianKind::Analytic => Some(&mut self.jac_ws),
-                        JacobianKind::FiniteDifference => None,
+                        JacobianKind::Analytic if !constrained => Some(&mut self.jac_ws),
+                        _ => None,
                     },
                     mode: &mode,
                     fall_height: self.fall_height,
                     sup: sup_ref,
+                    contacts: constrained.then_some(&contacts),
                     error: None,
                 };
                 let mut buf = DVector::zeros(NY);
@@ -709,10 +977,21 @@ impl Simulation {
                         }
                         step.eval(ts.min(step.t1()), &mut buf);
                         let (q, v) = buf.as_slice().split_at(NQ);
-                        // A sample reports forces and torques, not accelerations: no ABA.
-                        if let Err(e) =
+                        // A sample reports forces and torques, not accelerations: no ABA (but
+                        // a constrained floor's forces need the solve).
+                        let evaluated = if constrained {
+                            biped.evaluate_constrained(
+                                obs_ws,
+                                &mode,
+                                &contacts,
+                                q,
+                                v,
+                                Some((sup_ref, ts)),
+                            )
+                        } else {
                             biped.prepare_forces(obs_ws, &mode, q, v, Some((sup_ref, ts)))
-                        {
+                        };
+                        if let Err(e) = evaluated {
                             sample_error = Some(e);
                             return ControlFlow::Break(());
                         }
@@ -745,6 +1024,8 @@ impl Simulation {
             self.stats.rhs_evaluations += st.rhs_evals;
             self.stats.jacobians += st.jac_evals;
             self.stats.segments += 1;
+            self.stats.constraint_solves =
+                self.ws.constraint_solves + self.obs_ws.constraint_solves;
             match integration.stop {
                 Stop::End { t, y } => {
                     self.t = t;
@@ -783,25 +1064,7 @@ impl Simulation {
                         }
                         i if i >= N_EVENTS => {
                             self.settle_switches();
-                            let (q, v) = self.y.as_slice().split_at(NQ);
-                            self.biped.evaluate_controlled(
-                                &mut self.ws,
-                                &self.mode,
-                                q,
-                                v,
-                                Some((&*sup, t)),
-                            )?;
-                            let probe = Probe {
-                                biped: &self.biped,
-                                t,
-                                q: self.ws.q_normalised(),
-                                v,
-                                data: &self.ws.data,
-                                feet: &self.ws.feet,
-                            };
-                            let flow = sup.on_event(i - N_EVENTS, &probe, &mut self.mode);
-                            self.settle_switches();
-                            if flow.is_break() {
+                            if self.fire_supervisor_event(sup, i - N_EVENTS, t)?.is_break() {
                                 return Ok(SimEnd::Stopped {
                                     event: i - N_EVENTS,
                                 });
@@ -811,7 +1074,23 @@ impl Simulation {
                         _ => {}
                     }
                     let _ = direction;
+                    // Floor-model dispatch: an impact makes the contact forces jump, which
+                    // a supervisor's events (say, a touchdown by normal force) cannot see
+                    // by sign changes within a segment; fire those that jumped.
+                    let before = self.supervisor_events(&*sup, t);
                     self.settle_switches();
+                    if let Some(before) = before {
+                        let after = self.supervisor_events(&*sup, t).unwrap_or_default();
+                        let jumped = (0..before.len().min(after.len())).find(|&i| {
+                            (before[i] < 0.0) != (after[i] < 0.0)
+                                && sup.event_direction(i).accepts(before[i], after[i])
+                        });
+                        if let Some(i) = jumped {
+                            if self.fire_supervisor_event(sup, i, t)?.is_break() {
+                                return Ok(SimEnd::Stopped { event: i });
+                            }
+                        }
+                    }
                 }
             }
         }

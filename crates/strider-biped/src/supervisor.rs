@@ -4,6 +4,7 @@
 
 use std::ops::ControlFlow;
 
+use nalgebra::Vector4;
 use strider_contact::{ContactForce, ContactPoint};
 pub use strider_stiff::Crossing;
 
@@ -110,3 +111,17 @@ pub trait Supervisor {
 /// The supervisor that does nothing.
 pub struct NoSupervisor;
 impl Supervisor for NoSupervisor {}
+
+/// A rigid or hybrid floor's contact rows (normal, x, y, spin; see [`crate::constrained`])
+/// at the last evaluation, per foot (left, right).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConstraintReport {
+    /// Contact force rows `λ` (N, N, N, N m); zero in flight.
+    pub lambda: [Vector4<f64>; 2],
+    /// Row velocities `u`.
+    pub u: [Vector4<f64>; 2],
+    /// Support-point heights (m).
+    pub h: [f64; 2],
+    /// Contact-space accelerations of the rows after the solve.
+    pub acc: [Vector4<f64>; 2],
+}

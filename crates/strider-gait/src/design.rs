@@ -4,7 +4,7 @@
 //! data types of [`strider_walk::lqr`], whose policies walk with them.
 
 use serde::{Deserialize, Serialize};
-use strider_biped::{AlignerParams, Biped, BipedConfig, SimulationOptions};
+use strider_biped::{AlignerParams, Biped, BipedConfig, MethodChoice, SimulationOptions};
 use strider_numerics::sorted_eigenvalues;
 use strider_walk::lqr::law::to_rows;
 use strider_walk::lqr::weights::default_orbit_splay;
@@ -195,6 +195,8 @@ pub struct FamilySpec {
     pub at: SectionEvent,
     /// Relative tolerance of the step-map integrations (`atol = rtol / 100`).
     pub rtol: f64,
+    /// The step-map integrations' method (default: chosen by `rtol`).
+    pub method: MethodChoice,
     /// Central-difference step of the Jacobians (map coordinates, rad for the splays).
     pub eps: f64,
     /// Newton's tolerance on the residual.
@@ -221,6 +223,7 @@ impl Default for FamilySpec {
             levels: default_levels(),
             at: o.gait.at,
             rtol: GaitFamily::DEFAULT_RTOL,
+            method: MethodChoice::Auto,
             eps: o.gait.eps,
             tol: o.gait.tol,
             weights: o.weights,
@@ -369,7 +372,10 @@ pub fn compute_family_resumable(
             }
         }
     };
-    let simulation = SimulationOptions::default().with_rtol(spec.rtol);
+    let simulation = SimulationOptions {
+        method: spec.method,
+        ..SimulationOptions::default().with_rtol(spec.rtol)
+    };
     let biped = Biped::new(spec.model.clone())?;
     let mut opts = spec.options();
     opts.gait.simulation = simulation;
@@ -386,6 +392,7 @@ pub fn compute_family_resumable(
         levels: spec.levels.clone(),
         rtol: spec.rtol,
         atol: simulation.atol,
+        method: spec.method,
         eps: opts.gait.eps,
         tol: opts.gait.tol,
         at: opts.gait.at,

@@ -11,8 +11,8 @@ use rand_distr::{Distribution, Normal};
 use serde::{Deserialize, Serialize};
 use strider_biped::sim::{Sample, SimStats};
 use strider_biped::{
-    torso_orientation, Biped, FallReason, FallReport, Joint, Mode, NumericalFailure, Side,
-    Simulation, SimulationOptions, NQ, NY,
+    torso_orientation, AlignerParams, Biped, FallReason, FallReport, Joint, Mode, NumericalFailure,
+    Side, Simulation, SimulationOptions, NQ, NY,
 };
 
 use crate::controller::{Phase, WalkingController};
@@ -165,9 +165,23 @@ pub struct AlignerRamp {
 }
 
 impl AlignerRamp {
+    /// The gains during step `step_index` (0-based) of a walk whose controller starts at
+    /// `start`: linear from `start` to `(kp, kd)` over `steps` steps, then constant.
+    pub fn gains_at(&self, start: AlignerParams, step_index: usize) -> AlignerParams {
+        let f = if self.steps == 0 {
+            1.0
+        } else {
+            (step_index as f64 / self.steps as f64).min(1.0)
+        };
+        AlignerParams {
+            kp: start.kp + (self.kp - start.kp) * f,
+            kd: start.kd + (self.kd - start.kd) * f,
+        }
+    }
+
     /// The aligner's gains a ramp starts from unless told (N m/rad, N m s/rad): stiffer
     /// than the thesis' 2D setting, so the push start settles before the ramp weakens it.
-    pub const DEFAULT_START: strider_biped::AlignerParams = strider_biped::AlignerParams {
+    pub const DEFAULT_START: AlignerParams = AlignerParams {
         kp: 500.0,
         kd: 50.0,
     };
@@ -219,6 +233,9 @@ pub struct StepMetrics {
     pub floor_dissipation: f64,
     /// Largest stance-foot penetration (m).
     pub penetration: f64,
+    /// Distance the loaded stance foot's support point slipped over the floor during the
+    /// step: its slip speed integrated over the output samples (m).
+    pub slip: f64,
     /// Largest height difference between the two hip joints (torso roll) (m).
     pub hip_drop: f64,
     /// Torso world y at the step's touchdown (m).
@@ -283,6 +300,8 @@ pub struct GaitSummary {
     pub floor_dissipation: f64,
     /// Largest stance penetration (m).
     pub penetration: f64,
+    /// Mean stance-foot slip per step (m).
+    pub slip: f64,
     /// Largest hip drop (m).
     pub hip_drop: f64,
 }
@@ -334,6 +353,7 @@ impl WalkResult {
             specific_resistance: mean(&|m| m.specific_resistance),
             floor_dissipation: mean(&|m| m.floor_dissipation),
             penetration: max(&|m| m.penetration),
+            slip: mean(&|m| m.slip),
             hip_drop: max(&|m| m.hip_drop),
         }
     }
@@ -386,6 +406,7 @@ struct Accumulator {
     floor_work: f64,
     clearance: f64,
     penetration: f64,
+    slip: f64,
     hip_drop: f64,
 }
 
@@ -410,11 +431,17 @@ impl Accumulator {
             .iter()
             .filter_map(|f| f.contact.map(|c| f.force.force().dot(&c.velocity)))
             .sum();
+        let stance_foot = &s.feet[stance.index()];
+        let slip_speed = match stance_foot.contact {
+            Some(c) if stance_foot.force.normal > 0.0 => c.slip_velocity().norm(),
+            _ => 0.0,
+        };
         if let Some(t0) = self.last_t {
             let dt = s.t - t0;
             self.abs_work += p_abs * dt;
             self.pos_work += p_pos * dt;
             self.floor_work += floor_p * dt;
+            self.slip += slip_speed * dt;
         }
         self.last_t = Some(s.t);
         self.peak = self.peak.max(p_abs);
@@ -530,16 +557,7 @@ where
             }
         }
         if let Some(r) = options.aligner_ramp {
-            let f = if r.steps == 0 {
-                1.0
-            } else {
-                (step_index as f64 / r.steps as f64).min(1.0)
-            };
-            let gains = strider_biped::AlignerParams {
-                kp: params.aligner.kp + (r.kp - params.aligner.kp) * f,
-                kd: params.aligner.kd + (r.kd - params.aligner.kd) * f,
-            };
-            ctrl.set_aligner(gains, &mut sim.mode);
+            ctrl.set_aligner(r.gains_at(params.aligner, step_index), &mut sim.mode);
         }
         if let Some(p) = policy.as_deref_mut() {
             p.at_touchdown(&sim, &mut ctrl);
@@ -650,6 +668,7 @@ where
             },
             floor_dissipation: -acc.floor_work,
             penetration: acc.penetration,
+            slip: acc.slip,
             hip_drop: acc.hip_drop,
             torso_y: y_td.0,
             torso_vy: y_td.1,

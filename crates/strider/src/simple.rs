@@ -13,6 +13,7 @@ use strider_control::study::{
 use strider_control::sweep::{sweep_stride_options, RegionSpec};
 use strider_control::{Design, Disturbances, Push};
 use strider_simple::{LimitCycle, SimpleWalker, SpeedSpec};
+use strider_view::{simple_fall, SimpleRecorder};
 
 use crate::args::{
     parse_pair, parse_poles, parse_values, ControlArgs, CycleArgs, Pair, Poles, Values,
@@ -305,9 +306,11 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     let mut files = a.out.as_deref().map(WalkFiles::create).transpose()?;
     // Both callbacks write to the files, never at the same time: share them through a RefCell.
     let files_cell = std::cell::RefCell::new(files.as_mut());
+    let view = std::cell::RefCell::new(a.out.as_ref().map(|_| SimpleRecorder::new(&spec.walker)));
     let mut io_err: Option<std::io::Error> = None;
     let walker = spec.walker;
     let mut on_step = |r: &strider_control::StepInfo| {
+        view.borrow_mut().iter_mut().for_each(|v| v.control_step(r));
         if let Some(f) = files_cell.borrow_mut().as_mut() {
             if let Err(e) = f.step(&step_record(&walker, r)) {
                 io_err.get_or_insert(e);
@@ -316,6 +319,9 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     };
     let mut traj_err: Option<std::io::Error> = None;
     let mut obs = |t: f64, hip: [f64; 3], x: &[f64; 4]| {
+        view.borrow_mut()
+            .iter_mut()
+            .for_each(|v| v.sample(t, hip, x));
         if let Some(f) = files_cell.borrow_mut().as_mut() {
             if let Err(e) = f.sample(t, hip, x) {
                 traj_err.get_or_insert(e);
@@ -333,6 +339,9 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
                 "design": w.design.as_ref().map(design_json)}),
         )?;
         f.finish().context("writing walk output")?;
+    }
+    if let (Some(d), Some(v)) = (&a.out, view.into_inner()) {
+        strider_view::write_simple_walk(d, v, simple_fall(&w.outcome), &w.controller, true)?;
     }
     print_walk(a, &w)
 }
@@ -367,7 +376,7 @@ fn print_walk(a: &WalkArgs, w: &ControlledWalk) -> anyhow::Result<()> {
     );
     if let Some(d) = &a.out {
         println!(
-            "wrote {}/steps.csv, trajectory.csv, config.json",
+            "wrote {}/viewer.html, walk.gif, steps.csv, trajectory.csv, config.json",
             d.display()
         );
     }
