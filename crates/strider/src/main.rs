@@ -47,7 +47,7 @@ enum Command {
     Simplest(simplest::SimplestCommand),
     /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
     #[command(subcommand)]
-    Biped(biped::BipedCommand),
+    Biped(Box<biped::BipedCommand>),
     /// Print where a run's viewer.html is, or serve its folder on 127.0.0.1 (--serve).
     View(view::ViewArgs),
     /// Run again the command saved with --save-config.
@@ -74,7 +74,7 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
         Command::Demo(a) => demo::run(&a),
         Command::Simple(c) => simple::run(c),
         Command::Simplest(c) => simplest::run(c),
-        Command::Biped(c) => biped::run(c),
+        Command::Biped(c) => biped::run(*c),
         Command::View(a) => view::run(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;

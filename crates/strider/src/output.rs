@@ -258,7 +258,7 @@ pub fn load_config(path: &Path) -> anyhow::Result<Vec<String>> {
         .into());
     }
     match v.get("version").and_then(|p| p.as_str()) {
-        Some(ver) if ver == env!("CARGO_PKG_VERSION") => {}
+        Some(env!("CARGO_PKG_VERSION")) => {}
         other => warn(&format!(
             "{} was written by strider {}, this is {}: the replay may differ",
             path.display(),
