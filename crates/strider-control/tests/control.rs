@@ -2,7 +2,10 @@
 
 use strider_control::sweep::{self, RegionSpec};
 use strider_control::*;
-use strider_simple::{find_cycle, midstance, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec};
+use strider_simple::{
+    find_cycle, invariant_gradient, midstance, CycleOptions, LimitCycle, SimpleWalker, SpeedSpec,
+};
+use strider_sweep::SweepError;
 
 fn cycle(u: [f64; 2], hd: f64) -> LimitCycle {
     find_cycle(
@@ -48,7 +51,12 @@ fn pole_placement_puts_the_controllable_poles_where_asked() {
         vec![(0.2, 0.1), (0.2, -0.1), (-0.1, 0.0)],
         vec![(0.5, 0.0), (0.0, 0.0), (-0.4, 0.0)],
     ] {
-        let d = design_poles(&c, &poles, Some(&w)).unwrap();
+        let d = design_poles(
+            &c,
+            &poles,
+            Some(invariant_gradient(&w, &c.x_star, &c.u_star)),
+        )
+        .unwrap();
         assert_eq!(d.controllable_dim, 3);
         assert_poles(&d, &c, &poles);
         // The energy is the uncontrollable mode, detected and explained.
@@ -59,7 +67,12 @@ fn pole_placement_puts_the_controllable_poles_where_asked() {
         assert!(u.pbh_sigma_min < 1e-8);
     }
     // Four poles cannot be placed: a clear error naming the count.
-    let e = design_poles(&c, &[(0.1, 0.0); 4], Some(&w)).unwrap_err();
+    let e = design_poles(
+        &c,
+        &[(0.1, 0.0); 4],
+        Some(invariant_gradient(&w, &c.x_star, &c.u_star)),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("number of poles"), "{e}");
 }
 
@@ -299,7 +312,12 @@ fn closed_loop_linearization_of_the_controllers() {
     let w = SimpleWalker::default();
     let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
     let c0 = default_cycle();
-    let d = design_poles(&c0, &[(0.1, 0.0), (0.0, 0.0), (-0.1, 0.0)], Some(&w)).unwrap();
+    let d = design_poles(
+        &c0,
+        &[(0.1, 0.0), (0.0, 0.0), (-0.1, 0.0)],
+        Some(invariant_gradient(&w, &c0.x_star, &c0.u_star)),
+    )
+    .unwrap();
     let mut fb = StateFeedback::from_design(&d);
     let j = closed_loop_jacobian(&w, &c0.x_star, &mut fb, &tight, 1e-5).unwrap();
     let exact = c0.a - c0.b * d.k;
@@ -399,6 +417,9 @@ fn a_results_file_of_another_run_is_not_reused() {
     // ... another one is refused.
     let e = sweep::stability_region(&w, &c, &ctrl, &spec(0.2), Some(&csv), &sweep::no_progress)
         .unwrap_err();
-    assert!(matches!(e, ControlError::StaleResults { .. }), "{e}");
+    assert!(
+        matches!(e, ControlError::Sweep(SweepError::StaleResults { .. })),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -21,7 +21,9 @@ pub mod step_map;
 pub use design::{
     compute_family, compute_family_resumable, FamilyOptions, FamilyProgress, FamilySpec,
 };
-pub use finder::{find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec};
+pub use finder::{
+    find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec, PeriodicGaitSummary,
+};
 pub use step_map::{StepMap, SubMapEnd, SubMapResult};
 
 /// Errors of gait analysis, typed where a caller may branch on them.

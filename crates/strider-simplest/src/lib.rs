@@ -193,7 +193,7 @@ impl SimplestWalker {
 impl HybridModel<4, 0> for SimplestWalker {
     type Fall = SimplestFall;
 
-    fn flow<T: Real>(&self, x: &[T; 4]) -> [T; 4] {
+    fn flow<T: Real>(&self, x: &[T; 4], _u: &[T; 0]) -> [T; 4] {
         let (theta, theta_dot, phi, phi_dot) = (x[0], x[1], x[2], x[3]);
         let s = (theta - self.slope).sin();
         let c = (theta - self.slope).cos();
@@ -238,7 +238,7 @@ impl HybridModel<4, 0> for SimplestWalker {
         3
     }
 
-    fn fall_events(&self, x: &[f64; 4], out: &mut [f64]) {
+    fn fall_events(&self, x: &[f64; 4], _u: &[f64; 0], out: &mut [f64]) {
         // theta_dot can only rise through 0 while theta_ddot = sin(theta - gamma) > 0, i.e.
         // before mid-stance: that is the backward fall.
         out[0] = x[1];
@@ -272,6 +272,43 @@ pub struct SimplestGait {
     pub residual: f64,
     /// Newton iterations used.
     pub iterations: usize,
+}
+
+impl SimplestGait {
+    /// The gait on `slope` as `strider simplest cycle --json` prints it (and the Python
+    /// binding's `SimplestGait.to_dict` returns).
+    pub fn report(&self, slope: f64) -> SimplestGaitReport<'_> {
+        SimplestGaitReport {
+            slope,
+            x_star: self.x_star,
+            step_time: self.step_time,
+            eigenvalues: &self.eigenvalues,
+            a: &self.a,
+            residual: self.residual,
+            state_order: ["theta", "theta_dot", "phi", "phi_dot"],
+        }
+    }
+}
+
+/// See [`SimplestGait::report`]: the gait with its slope and the names of the state's
+/// entries; `A` row-major, eigenvalues as `[re, im]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SimplestGaitReport<'a> {
+    /// The slope gamma (rad).
+    pub slope: f64,
+    /// The fixed point.
+    pub x_star: [f64; 4],
+    /// Step period (dimensionless).
+    pub step_time: f64,
+    /// Eigenvalues of `A`.
+    pub eigenvalues: &'a [(f64, f64)],
+    /// The stride map's Jacobian.
+    #[serde(rename = "A")]
+    pub a: &'a [[f64; 4]; 4],
+    /// `max_i |S(x*)_i - x*_i|`.
+    pub residual: f64,
+    /// What the state's entries are.
+    pub state_order: [&'static str; 4],
 }
 
 /// The integration options of the published check: the stride to `rtol = 1e-12`,

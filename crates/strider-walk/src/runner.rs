@@ -246,6 +246,53 @@ pub struct StepMetrics {
     pub v_ref: Option<f64>,
     /// Aligner stiffness during the step (N m/rad).
     pub aligner_kp: f64,
+    /// Stance-foot slip episodes in the step: the slip speed of the stance foot, while it
+    /// carries at least [`crate::LOADED_TOUCHDOWN`] of the weight, rising above
+    /// [`SLIP_SPEED`] (counted on the output samples; a landing's first skid does not
+    /// count).
+    pub slips: usize,
+    /// Time in the step with both feet's normal forces zero (s; on the output samples): a
+    /// flight the gait should not have.
+    pub unloaded_time: f64,
+}
+
+/// The stance foot's slip speed that counts as a slip (m/s): above the friction law's
+/// creep of a loaded foot (millimetres a second) and well below walking speed.
+pub const SLIP_SPEED: f64 = 0.05;
+
+/// How a walker fell, from the torso's horizontal velocity at the fall in its heading
+/// frame: sideways if the lateral part is the larger, else forward or backward.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FallDirection {
+    /// Along the torso's y axis.
+    Sideways,
+    /// Along its heading.
+    Forward,
+    /// Against its heading.
+    Backward,
+}
+
+impl FallDirection {
+    /// The direction of a fall with the torso's world velocity `v` and heading (yaw) `yaw`.
+    pub fn of(v: Vector3<f64>, yaw: f64) -> Self {
+        let forward = yaw.cos() * v.x + yaw.sin() * v.y;
+        let lateral = -yaw.sin() * v.x + yaw.cos() * v.y;
+        if lateral.abs() > forward.abs() {
+            FallDirection::Sideways
+        } else if forward >= 0.0 {
+            FallDirection::Forward
+        } else {
+            FallDirection::Backward
+        }
+    }
+
+    /// The direction of the fall that ends in state `y = [q; v]`.
+    pub fn of_state(y: &[f64]) -> Self {
+        let r = torso_orientation(y);
+        let v = r * Vector3::new(y[NQ], y[NQ + 1], y[NQ + 2]);
+        FallDirection::of(v, r.euler_angles().2)
+    }
 }
 
 /// A walk's outcome.
@@ -259,6 +306,10 @@ pub struct WalkResult {
     /// the integrator could not go on).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub numerical_failure: Option<NumericalFailure>,
+    /// Which way it fell, if it did.
+    pub fell_direction: Option<FallDirection>,
+    /// Stance-foot slip episodes over the walk (the steps' and the unfinished step's).
+    pub slips: usize,
     /// Metrics of every step.
     pub steps: Vec<StepMetrics>,
     /// Controller transitions in order.
@@ -361,24 +412,24 @@ impl WalkResult {
 
 /// The push start, at the instant state 1 begins: the right foot has just touched down
 /// ahead with its ankle at the stance setpoint (so it lands on its heel, tilted with the
-/// leg), the left foot is behind with its ankle at the swing setpoint; the torso is
-/// upright and moves forward at `v0` with the stance leg rotating about its foot.
+/// leg), the left foot is behind with its ankle at the swing setpoint, both splays at
+/// their setpoint; the torso is upright and moves forward at `v0` with the stance leg
+/// rotating about its foot.
+///
+/// The stance foot's lowest point sits at the static penetration of the whole weight and
+/// its material point does not move (vertical torso velocity and stance hip rate solved
+/// for it), whatever the splay, hip, knee and ankle setpoints and the geometry: a start
+/// above the floor would drop the walker, one below it would throw it up.
 pub fn start_state(
     biped: &Biped,
     params: &WalkParams,
     v0: f64,
     half_angle: f64,
-) -> (Vec<f64>, Vec<f64>) {
+) -> Result<(Vec<f64>, Vec<f64>), WalkError> {
     let c = &biped.config;
-    let legs = c.upper_leg_length + c.lower_leg_length;
     let d = c.floor.static_penetration(c.total_mass() * c.gravity);
-    let mut q = biped.standing_q(d).as_slice().to_vec();
-    // The stance foot is pitched by -half_angle + stance ankle; its centre sits at the
-    // support distance of the tilted ellipsoid above the floor.
-    let [a, _, cz] = c.foot.semi_axes;
-    let tilt = -half_angle + params.stance_ankle;
-    let centre = (a * a * tilt.sin().powi(2) + cz * cz * tilt.cos().powi(2)).sqrt();
-    q[2] = centre - d + legs * half_angle.cos();
+    let mut q = biped.standing_q(0.0).as_slice().to_vec();
+    q[2] = 0.0;
     let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
     set(&mut q, Side::Right, Joint::Hip, -half_angle);
     set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
@@ -388,12 +439,35 @@ pub fn start_state(
     // would throw the torso sideways.
     set(&mut q, Side::Left, Joint::Splay, params.splay);
     set(&mut q, Side::Right, Joint::Splay, params.splay);
-    let mut v = vec![0.0; strider_biped::NV];
+    let zero = vec![0.0; strider_biped::NV];
+    let low = biped.foot_contact(&q, &zero, Side::Right)?.point;
+    q[2] = c.floor_shape.height_at(low.x, low.y) - low.z - d;
+    // The contact point's velocity is linear in v: solve for the torso's vz and the stance
+    // hip's rate that keep it still in x and z given the forward speed v0.
+    let hip = Biped::v_index(Joint::Hip.of(Side::Right));
+    let velocity = |vz: f64, rate: f64| -> Result<Vector3<f64>, WalkError> {
+        let mut v = zero.clone();
+        v[0] = v0;
+        v[2] = vz;
+        v[hip] = rate;
+        Ok(biped.foot_contact(&q, &v, Side::Right)?.velocity)
+    };
+    let base = velocity(0.0, 0.0)?;
+    let dz = velocity(1.0, 0.0)? - base;
+    let dr = velocity(0.0, 1.0)? - base;
+    let det = dz.x * dr.z - dr.x * dz.z;
+    if det.abs() < 1e-9 {
+        return Err(WalkError::Params(format!(
+            "start_angle = {half_angle}: the stance leg cannot carry the push start there              (its foot cannot be held still); accepted: a leg that is not horizontal"
+        )));
+    }
+    let vz = (-base.x * dr.z + dr.x * base.z) / det;
+    let rate = (-dz.x * base.z + base.x * dz.z) / det;
+    let mut v = zero;
     v[0] = v0;
-    v[2] = v0 * half_angle.tan();
-    let rate = v0 / (legs * half_angle.cos());
-    v[Biped::v_index(Joint::Hip.of(Side::Right))] = rate;
-    (q, v)
+    v[2] = vz;
+    v[hip] = rate;
+    Ok((q, v))
 }
 
 /// Accumulates a step's metrics from the output samples.
@@ -408,12 +482,18 @@ struct Accumulator {
     penetration: f64,
     slip: f64,
     hip_drop: f64,
+    slips: usize,
+    slipping: bool,
+    unloaded_time: f64,
+    /// The normal force above which the stance foot counts as loaded (N).
+    loaded: f64,
 }
 
 impl Accumulator {
-    fn new() -> Self {
+    fn new(loaded: f64) -> Self {
         Accumulator {
             clearance: f64::INFINITY,
+            loaded,
             ..Default::default()
         }
     }
@@ -431,6 +511,7 @@ impl Accumulator {
             .iter()
             .filter_map(|f| f.contact.map(|c| f.force.force().dot(&c.velocity)))
             .sum();
+        let unloaded = s.feet.iter().all(|f| f.force.normal <= 0.0);
         let stance_foot = &s.feet[stance.index()];
         let slip_speed = match stance_foot.contact {
             Some(c) if stance_foot.force.normal > 0.0 => c.slip_velocity().norm(),
@@ -441,8 +522,16 @@ impl Accumulator {
             self.abs_work += p_abs * dt;
             self.pos_work += p_pos * dt;
             self.floor_work += floor_p * dt;
+            if unloaded {
+                self.unloaded_time += dt;
+            }
             self.slip += slip_speed * dt;
         }
+        let slip = stance_foot.force.normal >= self.loaded && slip_speed > SLIP_SPEED;
+        if slip && !self.slipping {
+            self.slips += 1;
+        }
+        self.slipping = slip;
         self.last_t = Some(s.t);
         self.peak = self.peak.max(p_abs);
         let swing = stance.other();
@@ -501,7 +590,7 @@ where
     let mut ctrl = WalkingController::new(*params, Phase::One, 0.0, rule);
     let mut sim = match start {
         None => {
-            let (q, v) = start_state(biped, params, options.v0, options.start_angle);
+            let (q, v) = start_state(biped, params, options.v0, options.start_angle)?;
             Simulation::new(biped.clone(), &q, &v, Mode::default(), &options.simulation)?
         }
         Some((s, at)) => {
@@ -543,6 +632,7 @@ where
     let mut last_step_time = 0.65;
     let mut pushed = false;
     let mut y_td = (sim.y[1], 0.0);
+    let mut slips = 0;
     while steps.len() < options.steps {
         let stance = ctrl.phase.stance();
         let step_index = steps.len();
@@ -563,7 +653,7 @@ where
             p.at_touchdown(&sim, &mut ctrl);
             ctrl.apply_to(&mut sim)?;
         }
-        let mut acc = Accumulator::new();
+        let mut acc = Accumulator::new(crate::LOADED_TOUCHDOWN * m_g);
         let deadline = t_start + options.max_step_time;
         let mut outcome;
         let mut next_decision = 0;
@@ -613,6 +703,7 @@ where
             }
             break;
         }
+        slips += acc.slips;
         let td = match outcome {
             WalkEvent::Touchdown(td) => td,
             WalkEvent::Fell(f) => {
@@ -674,6 +765,8 @@ where
             torso_vy: y_td.1,
             v_ref: ctrl.params.speed.map(|s| s.v_ref),
             aligner_kp: ctrl.params.aligner.kp,
+            slips: acc.slips,
+            unloaded_time: acc.unloaded_time,
         });
         y_td = (td.torso[1], td.torso_velocity[1]);
         last_step_time = step_time;
@@ -697,8 +790,12 @@ where
     }
     Ok(WalkResult {
         steps_taken: steps.len(),
+        fell_direction: fell
+            .as_ref()
+            .map(|_| FallDirection::of_state(sim.y.as_slice())),
         fell,
         numerical_failure,
+        slips,
         steps,
         transitions: std::mem::take(&mut ctrl.transitions),
         placements: std::mem::take(&mut ctrl.placements),

@@ -19,8 +19,8 @@ use strider_biped::{AlignerParams, Biped, BipedConfig, FallReport};
 use crate::lqr::{GaitFamily, LqrPolicy};
 use crate::params::{SpeedControl, WalkMode, WalkParams};
 use crate::placement::Placement;
-use crate::policy::PlacementHook;
-use crate::runner::{walk_with, AlignerRamp, GaitSummary, RunOptions, WalkResult};
+use crate::policy::{PlacementHook, StepPolicy};
+use crate::runner::{walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, WalkResult};
 use crate::section::{GaitState, SectionEvent};
 use crate::WalkError;
 
@@ -336,6 +336,16 @@ pub struct LqrSummary {
     pub decisions: usize,
 }
 
+/// A fall as the walk's overview reports it: why and when, and which way.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WalkFall {
+    /// Why and when.
+    #[serde(flatten)]
+    pub report: FallReport,
+    /// Which way (from the torso's horizontal velocity in its heading frame).
+    pub direction: FallDirection,
+}
+
 /// A walk in a few numbers: the outcome and the means over the steps after the start-up
 /// (the first `min(steps, 4)` skipped).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -344,11 +354,16 @@ pub struct WalkOverview {
     pub mode: WalkMode,
     /// Completed steps.
     pub steps_taken: usize,
-    /// `None`, or why and when it fell.
-    pub fell: Option<FallReport>,
+    /// `None`, or why, when and which way it fell.
+    pub fell: Option<WalkFall>,
     /// Absent, or why and when the integration failed (not a fall).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub numerical_failure: Option<strider_biped::NumericalFailure>,
+    /// Stance-foot slip episodes over the whole walk (slip speed above
+    /// [`crate::runner::SLIP_SPEED`]).
+    pub slips: usize,
+    /// Slips per completed step over the whole walk.
+    pub slips_per_step: f64,
     /// Simulated time (s).
     pub duration: f64,
     /// The means (and extremes) over the steps after the start-up.
@@ -367,8 +382,13 @@ impl WalkOverview {
         WalkOverview {
             mode,
             steps_taken: result.steps_taken,
-            fell: result.fell.clone(),
+            fell: result.fell.clone().map(|report| WalkFall {
+                report,
+                direction: result.fell_direction.unwrap_or(FallDirection::Forward),
+            }),
             numerical_failure: result.numerical_failure.clone(),
+            slips: result.slips,
+            slips_per_step: result.slips as f64 / result.steps_taken.max(1) as f64,
             duration: result.duration,
             gait: result.summary(result.steps.len().min(4)),
             integrator: result.stats,
@@ -447,6 +467,45 @@ where
     })
 }
 
+/// [`run_walk`] with the feet placed (and the controller's setpoints and parameters
+/// revised) by a step-to-step controller of the caller's own, e.g. one written in Python:
+/// `policy` is called at the start of every step and at the times it asks for. The spec's
+/// placement must be the rule `fixed` (no rule of its own) and its start the push start or
+/// a given state.
+pub fn run_walk_with_policy<O>(
+    spec: &WalkSpec,
+    policy: &mut dyn StepPolicy,
+    observer: O,
+) -> Result<WalkReport, WalkError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    spec.validate()?;
+    if spec.placement != FootPlacement::default() {
+        return Err(WalkError::Params(
+            "a walk under a step policy of its own: placement must be the rule fixed (the policy places the feet)".into(),
+        ));
+    }
+    let start = match &spec.start {
+        Start::State { state, at } => Some((&**state, *at)),
+        Start::Auto | Start::Push => None,
+        Start::FamilyGait => {
+            return Err(WalkError::Params(
+                "start = family_gait: needs the LQR foot placement (its family)".into(),
+            ))
+        }
+    };
+    let biped = Biped::new(spec.model.clone())?;
+    let hook = PlacementHook::Policy(policy);
+    let result = walk_with(&biped, &spec.params, &spec.run, start, hook, observer)?;
+    Ok(WalkReport {
+        summary: WalkOverview::of(&result, spec.params.mode, None),
+        result,
+        lqr: None,
+        params: spec.params,
+    })
+}
+
 /// The start of an LQR walk and its kind.
 fn lqr_start(
     spec: &WalkSpec,
@@ -494,6 +553,16 @@ pub fn read_walk_config(
     text: &str,
     name: &str,
 ) -> Result<(WalkParams, Option<StepLqrTable>), WalkError> {
+    read_walk_config_over(&WalkParams::for_mode(mode), text, name)
+}
+
+/// As [`read_walk_config`], over `base` (a preset's parameters) instead of a mode's
+/// defaults.
+pub fn read_walk_config_over(
+    base: &WalkParams,
+    text: &str,
+    name: &str,
+) -> Result<(WalkParams, Option<StepLqrTable>), WalkError> {
     let bad = |e: &dyn std::fmt::Display| WalkError::Params(format!("{name}: {e}"));
     let mut user: toml::Table = toml::from_str(text).map_err(|e| bad(&e))?;
     let lqr = match user.remove("step_lqr") {
@@ -503,28 +572,13 @@ pub fn read_walk_config(
                 .map_err(|e| bad(&format!("[step_lqr]: {e}")))?,
         ),
     };
-    let toml::Value::Table(mut table) =
-        toml::Value::try_from(WalkParams::for_mode(mode)).map_err(|e| bad(&e))?
-    else {
+    let toml::Value::Table(mut table) = toml::Value::try_from(base).map_err(|e| bad(&e))? else {
         return Err(bad(&"the defaults are not a table"));
     };
-    merge_tables(&mut table, user);
+    strider_biped::config::merge_tables(&mut table, user);
     let p: WalkParams = toml::Value::Table(table).try_into().map_err(|e| bad(&e))?;
     p.validate()?;
     Ok((p, lqr))
-}
-
-/// Writes `user` over `base`, table by table (a sub-table in `user` changes only the keys
-/// it names).
-fn merge_tables(base: &mut toml::Table, user: toml::Table) {
-    for (k, v) in user {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(u)) => merge_tables(b, u),
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
 }
 
 /// The walk configuration file of `params` (and the `[step_lqr]` table of an LQR walk), as

@@ -254,6 +254,7 @@ impl ControlArgs {
             gain: self.gain,
             model_gravity: self.model_gravity,
             model_leg_length: self.model_leg_length,
+            ..Default::default()
         }
     }
 }
@@ -278,17 +279,26 @@ fn parse_floor(s: &str) -> Result<strider_contact::FloorModel, String> {
 impl ConfigArg {
     /// The model configuration of `--config` (the defaults without it), with `--floor`.
     pub fn config(&self) -> anyhow::Result<strider_biped::BipedConfig> {
+        self.config_over(&strider_biped::BipedConfig::default())
+    }
+
+    /// The model configuration of `--config` read over `base` (a preset's model; `base`
+    /// itself without it), with `--floor`.
+    pub fn config_over(
+        &self,
+        base: &strider_biped::BipedConfig,
+    ) -> anyhow::Result<strider_biped::BipedConfig> {
         let mut config = match &self.config {
             Some(p) => {
                 let text = crate::output::read_input(p)?;
-                let c = strider_biped::BipedConfig::from_toml(&text)
+                let c = strider_biped::BipedConfig::from_toml_over(base, &text)
                     .with_context(|| p.display().to_string())?;
                 for w in c.warnings() {
                     crate::output::warn(&format!("{}: {w}", p.display()));
                 }
                 c
             }
-            None => strider_biped::BipedConfig::default(),
+            None => base.clone(),
         };
         if let Some(m) = self.floor {
             config.floor.model = m;
@@ -360,6 +370,11 @@ pub struct IntegrationArgs {
     /// simulation options' (1e-6).
     #[arg(long)]
     pub rtol: Option<f64>,
+    /// The velocities' absolute tolerance as a multiple of the positions' (1 ..= 1e4);
+    /// default 1. 100 weighs a velocity by its effect over one longest step (10 ms) and
+    /// halves a walk's cost at rtol 1e-8 (docs/decisions.md).
+    #[arg(long)]
+    pub velocity_atol_scale: Option<f64>,
 }
 
 impl IntegrationArgs {
@@ -370,6 +385,9 @@ impl IntegrationArgs {
         }
         if let Some(rtol) = self.rtol {
             *settings = settings.with_rtol(rtol);
+        }
+        if let Some(scale) = self.velocity_atol_scale {
+            settings.velocity_atol_scale = scale;
         }
     }
 }

@@ -9,8 +9,8 @@ use strider_control::study::{demo_study, DemoSpec, DemoStudy};
 use strider_simple::WalkEnd;
 
 use crate::files::WalkFiles;
-use crate::output::{create_dir, write_json};
-use crate::simple::{cycle_json, design_json, print_cycle};
+use crate::output::{create_dir, sorted, write_json};
+use crate::simple::print_cycle;
 
 /// `strider demo`.
 #[derive(Args, Debug)]
@@ -56,7 +56,7 @@ fn open_loop(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
         w.leg_length, w.gravity, w.mass
     );
     print_cycle(c);
-    write_json(&a.out.join("cycle.json"), &cycle_json(c))?;
+    write_json(&a.out.join("cycle.json"), &sorted(c)?)?;
     write_json(
         &a.out.join("config.json"),
         &serde_json::json!({"command": "demo", "walker": w, "u": d.spec.u,
@@ -116,7 +116,7 @@ fn controlled(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
     strider_view::write_recorded_walk(&pushed, &d.spec.walker, &d.animation, &label, true)?;
     println!("wrote {0}/{{viewer.html, walk.gif}}", pushed.display());
     crate::figures::eigen_figure(&a.out.join("eigen_vs_speed"), &d.eigen)?;
-    crate::simple::write_region(&a.out, &d.region)?;
+    crate::simple::write_region(&a.out, &d.region, None)?;
     let s = &d.spec;
     let curves: Vec<(String, &strider_control::study::NoiseLevel)> =
         d.survival.iter().map(|(n, l)| (n.clone(), l)).collect();
@@ -134,7 +134,7 @@ fn controlled(a: &DemoArgs, d: &DemoStudy) -> anyhow::Result<()> {
         &serde_json::json!({
             "push": d.push,
             "walks": d.traces.iter().map(|t| serde_json::json!({"controller": t.name, "outcome": t.outcome, "midstance_splay_rate": t.mids})).collect::<Vec<_>>(),
-            "designs": d.designs.iter().map(design_json).collect::<Vec<_>>(),
+            "designs": d.designs,
             "region_settled_fraction": d.region.fraction,
         }),
     )?;

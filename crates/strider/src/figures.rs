@@ -6,13 +6,19 @@ use std::path::Path;
 
 use strider_biped::sim::Sample;
 use strider_biped::JOINT_NAMES;
+use strider_control::stand::StandStudy;
 use strider_control::study::{CompareReport, CompareRow, EigenCurve, RegionReport, Trace};
+use strider_control::turn::TurnReport;
 use strider_plot::{line_chart, Chart, Heatmap, Series, Style};
-use strider_simple::LimitCycle;
+use strider_simple::{CycleSummary, LimitCycle, VaryRow};
 use strider_walk::WalkResult;
 
 /// Hip path from above and the step-to-step convergence (log y) of several traces.
-pub fn trace_figures(out: &Path, traces: &[Trace], title: &str) -> anyhow::Result<()> {
+pub fn trace_figures<const N: usize>(
+    out: &Path,
+    traces: &[Trace<N>],
+    title: &str,
+) -> anyhow::Result<()> {
     let mut series = Vec::new();
     for t in traces {
         series.push(Series::new(
@@ -85,11 +91,13 @@ pub fn eigen_figure(stem: &Path, curves: &[EigenCurve]) -> anyhow::Result<()> {
 /// The three outcomes of a walk in a map, by class value 0, 1, 2.
 const OUTCOMES: [&str; 3] = ["fell", "walks", "settles"];
 
-/// A stability-region map as a heatmap `dir/region_<controller>.{png,svg}`.
-pub fn region_figure(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
+/// A stability-region map as a heatmap `dir/region_<controller>.{png,svg}`; `model` (if
+/// given) names the variant in the title.
+pub fn region_figure(dir: &Path, r: &RegionReport, model: Option<&str>) -> anyhow::Result<()> {
     let name = &r.controller;
+    let of = model.map_or(String::new(), |m| format!(", {m}"));
     let mut hm = Heatmap::new(
-        format!("stability region: {name}"),
+        format!("stability region{of}: {name}"),
         "d phi_hip_dot (rad/s)",
         "d phi_splay_dot (rad/s)",
         r.spec.dh,
@@ -108,8 +116,10 @@ pub fn range_figure(
     row: &CompareRow,
     hip_rates: &[f64],
     u2s: &[f64],
+    model: Option<&str>,
 ) -> anyhow::Result<()> {
     let name = &row.controller;
+    let of = model.map_or(String::new(), |m| format!(", {m}"));
     let values: Vec<Vec<f64>> = (0..u2s.len())
         .map(|iw| {
             (0..hip_rates.len())
@@ -123,7 +133,7 @@ pub fn range_figure(
         })
         .collect();
     let mut hm = Heatmap::new(
-        format!("range of cycles: {name} (grey: no cycle)"),
+        format!("range of cycles{of}: {name} (grey: no cycle)"),
         "phi_hip_dot* (rad/s)",
         "u2 (rad)",
         (hip_rates[0], *hip_rates.last().expect("non-empty")),
@@ -160,51 +170,89 @@ pub fn survival_figure(
     Ok(())
 }
 
-/// The comparison's figures: every controller's region and range maps, pushes vs phase,
-/// noise robustness, survival, the spectral radius along the family, and the traces.
-pub fn compare_figures(out: &Path, r: &CompareReport) -> anyhow::Result<()> {
+/// The comparison's figures: every controller's range map, pushes vs phase,
+/// noise robustness, survival, the spectral radius along the family, and the traces. The
+/// titles name the variant (all but the point walker's).
+pub fn compare_figures<const N: usize, const M: usize>(
+    out: &Path,
+    r: &CompareReport<N, M>,
+) -> anyhow::Result<()> {
+    // The region maps are drawn with their JSON (the CLI's `write_region`).
     let s = &r.spec;
-    let mut push_series = Vec::new();
-    let mut noise_series = Vec::new();
-    let mut survival = Vec::new();
+    let model = (r.model != "point").then_some(r.model.as_str());
+    let of = model.map_or(String::new(), |m| format!(", {m}"));
     for row in &r.rows {
-        region_figure(out, &row.region)?;
-        region_figure(&out.join("mismatch"), &row.region_mismatch)?;
-        range_figure(out, row, &s.range_hip_rates, &s.range_u2)?;
+        range_figure(out, row, &s.range_hip_rates, &s.range_u2, model)?;
+    }
+    push_figure(out, r, &of)?;
+    noise_figures(out, r, &of)?;
+    eigen_figure(&out.join("eigen_vs_speed"), &r.eigen)?;
+    trace_figures(
+        out,
+        &r.traces,
+        &format!(
+            "d phi_splay_dot = {} rad/s at the start{of}",
+            s.trace_perturb
+        ),
+    )
+}
+
+/// `out/push_vs_phase`: the largest push survived, both directions, per controller.
+fn push_figure<const N: usize, const M: usize>(
+    out: &Path,
+    r: &CompareReport<N, M>,
+    of: &str,
+) -> anyhow::Result<()> {
+    let mut series = Vec::new();
+    for row in &r.rows {
         let name = &row.controller;
-        push_series.push(Series::new(
+        series.push(Series::new(
             format!("{name} outward"),
             row.push_outward.clone(),
             Style::LineMarkers,
         ));
-        push_series.push(Series::new(
+        series.push(Series::new(
             format!("{name} inward"),
             row.push_inward.clone(),
             Style::Dashed,
         ));
-        noise_series.push(Series::new(
-            name.clone(),
-            row.noise.iter().map(|l| (l.sigma, l.mean_steps)).collect(),
-            Style::LineMarkers,
-        ));
-        if let Some(level) = row.noise_at(s.survival_sigma) {
-            survival.push((name.clone(), level));
-        }
     }
     let mut ch = Chart::new(
         format!(
-            "largest sideways push survived ({} steps after)",
-            s.push_steps
+            "largest sideways push survived ({} steps after){of}",
+            r.spec.push_steps
         ),
         "phase of the step",
         "push dv (m/s)",
     );
     ch.size = (1100, 650);
-    line_chart(&out.join("push_vs_phase"), &ch, &push_series)?;
+    line_chart(&out.join("push_vs_phase"), &ch, &series)?;
+    Ok(())
+}
+
+/// `out/noise` (mean steps to fall vs sigma) and `out/survival` (at the spec's sigma).
+fn noise_figures<const N: usize, const M: usize>(
+    out: &Path,
+    r: &CompareReport<N, M>,
+    of: &str,
+) -> anyhow::Result<()> {
+    let s = &r.spec;
+    let mut series = Vec::new();
+    let mut survival = Vec::new();
+    for row in &r.rows {
+        series.push(Series::new(
+            row.controller.clone(),
+            row.noise.iter().map(|l| (l.sigma, l.mean_steps)).collect(),
+            Style::LineMarkers,
+        ));
+        if let Some(level) = row.noise_at(s.survival_sigma) {
+            survival.push((row.controller.clone(), level));
+        }
+    }
     survival_figure(
         &out.join("survival"),
         format!(
-            "survival at noise sigma = {} ({} seeded runs)",
+            "survival at noise sigma = {} ({} seeded runs){of}",
             s.survival_sigma, s.noise_runs
         ),
         &survival,
@@ -212,19 +260,113 @@ pub fn compare_figures(out: &Path, r: &CompareReport) -> anyhow::Result<()> {
     )?;
     let ch = Chart::new(
         format!(
-            "noise robustness ({} runs, max {} steps)",
+            "noise robustness ({} runs, max {} steps){of}",
             s.noise_runs, s.noise_steps
         ),
         "noise sigma (rad/s on rates, rad on placement)",
         "mean steps to fall",
     );
-    line_chart(&out.join("noise"), &ch, &noise_series)?;
-    eigen_figure(&out.join("eigen_vs_speed"), &r.eigen)?;
-    trace_figures(
-        out,
-        &r.traces,
-        &format!("d phi_splay_dot = {} rad/s at the start", s.trace_perturb),
-    )
+    line_chart(&out.join("noise"), &ch, &series)?;
+    Ok(())
+}
+
+/// A parameter sweep's figures `dir/vary_lambda` (lateral eigenvalue and speed) and
+/// `dir/vary_midstance` (the mid-stance splay rate), NaN where a value has no cycle.
+pub fn vary_figures(dir: &Path, model: &str, param: &str, rows: &[VaryRow]) -> anyhow::Result<()> {
+    let pts = |f: &dyn Fn(&CycleSummary) -> f64| -> Vec<(f64, f64)> {
+        rows.iter()
+            .map(|r| (r.value, r.cycle.as_ref().map_or(f64::NAN, f)))
+            .collect()
+    };
+    let ch = Chart::new(
+        format!("{model}: lateral eigenvalue and speed vs {param}"),
+        param,
+        "lambda (real part) / speed (m/s)",
+    );
+    line_chart(
+        &dir.join("vary_lambda"),
+        &ch,
+        &[
+            Series::new("lambda", pts(&|c| c.lambda[0]), Style::LineMarkers),
+            Series::new("speed (m/s)", pts(&|c| c.speed), Style::Dashed),
+        ],
+    )?;
+    let ch = Chart::new(
+        format!("{model}: mid-stance phi_splay_dot vs {param}"),
+        param,
+        "phi_splay_dot at mid-stance (rad/s)",
+    );
+    line_chart(
+        &dir.join("vary_midstance"),
+        &ch,
+        &[Series::new(
+            "mid-stance phi_splay_dot",
+            pts(&|c| c.midstance_splay_rate),
+            Style::LineMarkers,
+        )],
+    )?;
+    Ok(())
+}
+
+/// A controlled turn from above: the hip path and the footprints (equal axes).
+pub fn turn_figure(stem: &Path, r: &TurnReport) -> anyhow::Result<()> {
+    let feet: Vec<(f64, f64)> = r
+        .steps
+        .iter()
+        .map(|s| (s.stance_foot[0], s.stance_foot[1]))
+        .collect();
+    let mut ch = Chart::new(
+        format!(
+            "a {:.0} degree turn in {} steps ({})",
+            r.spec.angle.to_degrees(),
+            r.spec.turn_steps,
+            r.controller
+        ),
+        "x (m)",
+        "y (m)",
+    );
+    ch.equal_aspect = true;
+    ch.size = (900, 900);
+    line_chart(
+        stem,
+        &ch,
+        &[
+            Series::new(
+                "hip",
+                r.hip_path.iter().map(|p| (p[0], p[1])).collect(),
+                Style::Line,
+            ),
+            Series::new("footprints", feet, Style::Markers),
+        ],
+    )?;
+    Ok(())
+}
+
+/// Standing over one foot after the capture step: hip speed and leg tilt (log y).
+pub fn stand_figure(stem: &Path, r: &StandStudy) -> anyhow::Result<()> {
+    let s = &r.slow_down;
+    let mut ch = Chart::new(
+        format!(
+            "standing over one foot after the capture step ({} slowing steps at push-off x {})",
+            s.slow_steps.len(),
+            s.spec.push_off_factor
+        ),
+        "time since the capture impact (s)",
+        "hip speed (m/s) / leg tilt (rad)",
+    );
+    ch.log_y = true;
+    let curve = |f: &dyn Fn(&strider_control::stand::StandSample) -> f64| {
+        s.standing.iter().map(|p| (p.t, f(p).max(1e-12))).collect()
+    };
+    line_chart(
+        stem,
+        &ch,
+        &[
+            Series::new("hip speed", curve(&|p| p.speed), Style::Line),
+            Series::new("leg tilt", curve(&|p| p.tilt), Style::Dashed),
+        ],
+    )?;
+    Ok(())
 }
 
 /// The limit cycle in its two phase planes, one step from impact to impact.

@@ -1,7 +1,8 @@
 //! `strider`: the command-line front end. Every command parses its flags into a library
 //! spec, makes one library call and renders the result (tables, JSON, CSV, figures). Only
 //! this crate prints. Modules: one per command group (`simple`, `simplest`, `biped`,
-//! `walk`, `demo`); the shared flag parsers (`args`), file writers (`files`), figures
+//! `walk`, `region`, `demo`, `view`, and `sweeps`: shards and `merge`); the shared flag
+//! parsers (`args`), file writers (`files`), figures
 //! (`figures`) and output, progress and exit-code helpers (`output`).
 //!
 //! Exit codes (mapped in one place, `output::exit_code`): 0 success; 2 bad input (a value
@@ -16,8 +17,11 @@ mod demo;
 mod figures;
 mod files;
 mod output;
+mod region;
 mod simple;
 mod simplest;
+mod sweeps;
+mod variants;
 mod view;
 mod walk;
 
@@ -41,13 +45,16 @@ enum Command {
     Demo(demo::DemoArgs),
     /// The very simple 3D walker (thesis ch. 3).
     #[command(subcommand)]
-    Simple(simple::SimpleCommand),
+    Simple(Box<simple::SimpleCommand>),
     /// Garcia et al.'s simplest walking model (1998), the hybrid layer's published check.
     #[command(subcommand)]
     Simplest(simplest::SimplestCommand),
     /// The 8-DOF biped (thesis ch. 2): model, exports, dynamics, simulation.
     #[command(subcommand)]
     Biped(Box<biped::BipedCommand>),
+    /// Merge the shard folders of one map (`--shard K/N` of `simple region` or `biped
+    /// region`) into the folder a single machine's run would have written, byte for byte.
+    Merge(sweeps::MergeArgs),
     /// Print where a run's viewer.html is, or serve its folder on 127.0.0.1 (--serve).
     View(view::ViewArgs),
     /// Run again the command saved with --save-config.
@@ -72,9 +79,10 @@ fn run(cli: Cli, argv: &[String]) -> anyhow::Result<()> {
     }
     match cli.command {
         Command::Demo(a) => demo::run(&a),
-        Command::Simple(c) => simple::run(c),
+        Command::Simple(c) => simple::run(*c),
         Command::Simplest(c) => simplest::run(c),
         Command::Biped(c) => biped::run(*c),
+        Command::Merge(a) => sweeps::merge_cmd(&a),
         Command::View(a) => view::run(&a),
         Command::Replay { file } => {
             let argv = output::load_config(&file)?;

@@ -33,6 +33,12 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
                 .downcast_ref::<strider_walk::WalkError>()
                 .is_some_and(|e| e.is_bad_input())
             || cause
+                .downcast_ref::<strider_sweep::SweepError>()
+                .is_some_and(|e| e.is_bad_input())
+            || cause
+                .downcast_ref::<strider_robustness::RobustnessError>()
+                .is_some_and(|e| e.is_bad_input())
+            || cause
                 .downcast_ref::<strider_gait::GaitError>()
                 .is_some_and(|e| e.is_bad_input());
         if bad_input {
@@ -126,11 +132,6 @@ pub fn write_text(path: &Path, text: impl AsRef<[u8]>) -> anyhow::Result<()> {
 /// Creates folder `dir` (and its parents).
 pub fn create_dir(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))
-}
-
-/// `[re, im]` pairs for JSON.
-pub fn complex_pairs(ev: &[(f64, f64)]) -> Vec<[f64; 2]> {
-    ev.iter().map(|&(r, i)| [r, i]).collect()
 }
 
 /// A progress bar over `total` items (hidden when stderr is not a terminal, as
@@ -279,4 +280,22 @@ pub fn load_config(path: &Path) -> anyhow::Result<Vec<String>> {
         );
     }
     Ok(argv)
+}
+
+/// The cycle as the JSON object other tools read (any variant's: `A` is N x N): the
+/// library's own serialisation, so the CLI and the Python binding print the same object.
+pub fn cycle_json<const N: usize, const M: usize>(
+    c: &strider_simple::LimitCycle<N, M>,
+) -> serde_json::Value {
+    serde_json::to_value(c).expect("a limit cycle serialises")
+}
+
+/// The JSON of a design (any variant's: `K` is 2 x N), the library's serialisation.
+pub fn design_json<const N: usize>(d: &strider_control::Design<N>) -> serde_json::Value {
+    serde_json::to_value(d).expect("a design serialises")
+}
+
+/// Complex numbers `(re, im)` as `[re, im]` pairs, for JSON.
+pub fn complex_pairs(v: &[(f64, f64)]) -> Vec<[f64; 2]> {
+    v.iter().map(|&(re, im)| [re, im]).collect()
 }

@@ -6,13 +6,13 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Args, Subcommand};
 use strider_control::study::{
-    compare, controlled_walk, cycle_of, family_grid, region_map, step_record, CompareReport,
-    CompareSpec, ControlledWalk, ControlledWalkSpec, ControllerKind, ControllerSpec, DemoSpec,
-    RegionReport, REGION_HALF_WIDTHS,
+    compare, controlled_walk, cycle_of, family_grid, region_manifest, region_map_in,
+    region_report_of_manifest, step_record, CompareReport, CompareSpec, ControlledWalk,
+    ControlledWalkSpec, ControllerKind, ControllerSpec, DemoSpec, RegionReport, REGION_HALF_WIDTHS,
 };
 use strider_control::sweep::{sweep_stride_options, RegionSpec};
 use strider_control::{Design, Disturbances, Push};
-use strider_simple::{LimitCycle, SimpleWalker, SpeedSpec};
+use strider_simple::{with_walker, LimitCycle, SimpleWalker, SpeedSpec};
 use strider_view::{simple_fall, SimpleRecorder};
 
 use crate::args::{
@@ -20,16 +20,19 @@ use crate::args::{
 };
 use crate::files::WalkFiles;
 use crate::output::{
-    bar, complex_pairs, follow, print_json, usage, write_json, write_text, Stages,
+    bar, cycle_json, design_json, follow, print_json, sorted, usage, write_json, write_text, Stages,
 };
 
 /// Subcommands for the very simple walker.
 #[derive(Subcommand, Debug)]
 pub enum SimpleCommand {
-    /// Find the limit cycle x* = S(x*, u*) and its exact linearization.
+    /// Find the limit cycle x* = S(x*, u*) and its exact linearization (of the point walker
+    /// or, with --model, of a thesis §4.2 variant).
     Cycle {
         #[command(flatten)]
         cycle: CycleArgs,
+        #[command(flatten)]
+        model: crate::variants::ModelArgs,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -44,6 +47,12 @@ pub enum SimpleCommand {
     Region(Box<RegionArgs>),
     /// Compare all controllers (regions, pushes, range of cycles, noise) and write report.md.
     Compare(CompareArgs),
+    /// Turn by a commanded angle (yaw by foot placement), or list circle gaits.
+    Turn(Box<crate::variants::TurnArgs>),
+    /// The slowest gait and a controlled slow-down to standing still.
+    Stand(crate::variants::StandArgs),
+    /// One model parameter swept (--model NAME --param NAME --values FROM:TO:COUNT).
+    Vary(Box<crate::variants::VaryArgs>),
 }
 
 /// `strider simple walk`.
@@ -168,6 +177,8 @@ pub struct RegionArgs {
     /// Output folder (region_<controller>.csv is appended to as cells finish: rerun to resume).
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub sweep: crate::sweeps::SweepArgs,
 }
 
 /// `strider simple compare`.
@@ -176,63 +187,44 @@ pub struct CompareArgs {
     /// Output folder.
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
-    /// Grid points per axis of the stability-region maps.
-    #[arg(long, default_value_t = CompareSpec::default().region.grid)]
-    pub grid: usize,
-    /// Seeded runs per noise level.
-    #[arg(long, default_value_t = CompareSpec::default().noise_runs)]
-    pub runs: usize,
+    /// Grid points per axis of the stability-region maps [61 for the point walker, 31 for
+    /// the variants].
+    #[arg(long)]
+    pub grid: Option<usize>,
+    /// Seeded runs per noise level [40 for the point walker, 20 for the variants].
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Aim the symmetry controllers at the reference cycle's mid-stance phi_splay_dot
+    /// instead of 0 (for variants whose cycles are not symmetric).
+    #[arg(long)]
+    pub symmetry_at_reference: bool,
+    #[command(flatten)]
+    pub model: crate::variants::ModelArgs,
 }
 
 /// Runs a `simple` subcommand.
 pub fn run(cmd: SimpleCommand) -> anyhow::Result<()> {
     match cmd {
-        SimpleCommand::Cycle { cycle, json } => run_cycle(&cycle, json),
+        SimpleCommand::Cycle { cycle, model, json } => match model.model {
+            None => {
+                // Variant flags without --model are an error (they do not apply to it).
+                model
+                    .spec()
+                    .check_applies()
+                    .map_err(crate::variants::flag_error)?;
+                run_cycle(&cycle, json)
+            }
+            Some(_) => crate::variants::run_cycle(&cycle, &model, json),
+        },
         SimpleCommand::Walk(a) => run_walk(&a),
         SimpleCommand::Family(a) => run_family(&a),
         SimpleCommand::Design(a) => run_design(&a),
         SimpleCommand::Region(a) => run_region(&a),
         SimpleCommand::Compare(a) => run_compare(&a),
+        SimpleCommand::Turn(a) => crate::variants::run_turn(&a),
+        SimpleCommand::Stand(a) => crate::variants::run_stand(&a),
+        SimpleCommand::Vary(a) => crate::variants::run_vary(&a),
     }
-}
-
-/// The cycle as the JSON object other tools read.
-pub fn cycle_json(c: &LimitCycle) -> serde_json::Value {
-    serde_json::json!({
-        "x_star": c.x_star,
-        "u_star": c.u_star,
-        "step_time": c.step_time,
-        "step_length": c.step_length,
-        "step_width": c.step_width,
-        "speed": c.speed,
-        "pushoff_rate": c.pushoff_rate,
-        "energy_loss": c.energy_loss,
-        "energy": c.energy,
-        "min_leg_force": c.min_leg_force,
-        "max_leg_force": c.max_leg_force,
-        "midstance_splay_rate": c.midstance_splay_rate,
-        "A": LimitCycle::rows(&c.a),
-        "B": LimitCycle::rows(&c.b),
-        "eigenvalues": complex_pairs(&c.eig),
-        "lambda": [c.lambda.0, c.lambda.1],
-        "residual": c.residual,
-    })
-}
-
-/// The JSON of a design.
-pub fn design_json(d: &Design) -> serde_json::Value {
-    serde_json::json!({
-        "method": d.method,
-        "K": LimitCycle::rows(&d.k),
-        "x_star": d.x_star,
-        "u_star": d.u_star,
-        "controllable_dim": d.controllable_dim,
-        "ctrb_singular_values": d.ctrb_singular_values,
-        "placed": d.placed,
-        "closed_loop_eigenvalues": d.closed_loop_eigenvalues,
-        "uncontrollable": d.uncontrollable,
-        "input_direction": d.input_direction,
-    })
 }
 
 /// Prints a cycle as a short human-readable summary.
@@ -271,7 +263,7 @@ pub fn print_cycle(c: &LimitCycle) {
 fn run_cycle(cycle: &CycleArgs, json: bool) -> anyhow::Result<()> {
     let c = cycle_of(&cycle.walker(), cycle.u(), cycle.spec())?;
     if json {
-        print_json(&cycle_json(&c))?;
+        print_json(&sorted(&c)?)?;
     } else {
         print_cycle(&c);
     }
@@ -335,8 +327,8 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
     if let (Some(d), Some(f)) = (&a.out, files) {
         write_json(
             &d.join("config.json"),
-            &serde_json::json!({"command": "simple walk", "args": a, "cycle": cycle_json(&w.cycle),
-                "design": w.design.as_ref().map(design_json)}),
+            &serde_json::json!({"command": "simple walk", "args": a, "cycle": w.cycle,
+                "design": w.design}),
         )?;
         f.finish().context("writing walk output")?;
     }
@@ -349,15 +341,7 @@ fn run_walk(a: &WalkArgs) -> anyhow::Result<()> {
 fn print_walk(a: &WalkArgs, w: &ControlledWalk) -> anyhow::Result<()> {
     let o = &w.outcome;
     if a.json {
-        return print_json(&serde_json::json!({
-            "steps_taken": o.steps_taken,
-            "fell": o.fell,
-            "final_state": o.final_state,
-            "time": o.time,
-            "midstance_splay_rate": w.midstance_splay_rate,
-            "controller": w.controller,
-            "design": w.design.as_ref().map(design_json),
-        }));
+        return print_json(&sorted(&w.summary())?);
     }
     println!(
         "walked {} of {} steps in {:.3} s ({} controller)",
@@ -440,7 +424,7 @@ fn family_row(
                 c.lambda.1,
                 c.residual
             ),
-            cycle_json(c),
+            serde_json::json!(c),
         ),
         Err(e) => {
             let (hd, v) = match spec {
@@ -474,7 +458,7 @@ fn run_design(a: &DesignArgs) -> anyhow::Result<()> {
     };
     let d = spec.design(&w, &c)?;
     if a.json {
-        return print_json(&design_json(&d));
+        return print_json(&sorted(&d)?);
     }
     println!(
         "{} design about x* = {:?}, u* = {:?}",
@@ -504,9 +488,10 @@ fn run_design(a: &DesignArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes a region map's JSON and figure next to its CSV.
-pub fn write_region(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
-    crate::figures::region_figure(dir, r)?;
+/// Writes a region map's JSON and figure next to its CSV (`model` names a variant in the
+/// figure's title).
+pub fn write_region(dir: &Path, r: &RegionReport, model: Option<&str>) -> anyhow::Result<()> {
+    crate::figures::region_figure(dir, r, model)?;
     write_json(
         &dir.join(format!("region_{}.json", r.controller)),
         &serde_json::json!({"controller": r.controller, "spec": r.spec, "settled_fraction": r.fraction,
@@ -516,25 +501,8 @@ pub fn write_region(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
     )
 }
 
-/// A region map of `ctrl` with its progress bar, CSV, JSON and figure in `dir`.
-pub fn region(
-    w: &strider_simple::SimpleWalker,
-    c: &LimitCycle,
-    ctrl: &strider_control::AnyController,
-    spec: &RegionSpec,
-    dir: &Path,
-) -> anyhow::Result<RegionReport> {
-    use strider_control::Controller;
-    crate::output::create_dir(dir)?;
-    let csv = dir.join(format!("region_{}.csv", ctrl.name()));
-    let pb = bar(spec.grid * spec.grid, &format!("region {}", ctrl.name()));
-    let r = region_map(w, c, ctrl, spec, Some(&csv), &follow(&pb))?;
-    pb.finish_and_clear();
-    write_region(dir, &r)?;
-    Ok(r)
-}
-
 fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
+    use strider_control::Controller;
     let w = a.cycle.walker().validated()?;
     let c = cycle_of(&w, a.cycle.u(), a.cycle.spec())?;
     let (ctrl, _) = a.control.spec().build(&w, &c)?;
@@ -553,10 +521,30 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
         steps: a.steps,
     };
     spec.validate()?;
-    let r = region(&w, &c, &ctrl, &spec, &a.out)?;
+    let shard = a.sweep.shard;
+    let manifest = region_manifest(&w, &c, &ctrl, &spec, shard)?;
+    let r = a.sweep.install(|| {
+        let pb = bar(
+            shard.len(manifest.cells),
+            &format!("region {}", ctrl.name()),
+        );
+        let r = region_map_in(&w, &c, &ctrl, &spec, shard, &a.out, &follow(&pb));
+        pb.finish_and_clear();
+        Ok(r?)
+    })?;
+    write_region_results(&a.out, &r)?;
+    a.sweep.install(|| {
+        crate::sweeps::write_timing(
+            &a.out,
+            &manifest,
+            r.seconds,
+            serde_json::json!({"strides": r.strides}),
+        )
+    })?;
     println!(
-        "{}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,png,svg}}",
+        "{}{}: {} of {} cells settle ({:.1}%), {:.2} s, {} plant strides ({:.0}/s); wrote {}/region_{}.{{csv,json,png,svg}}",
         r.controller,
+        if shard.is_whole() { String::new() } else { format!(" shard {shard}") },
         r.settled(),
         r.cells.len(),
         100.0 * r.fraction,
@@ -569,34 +557,78 @@ fn run_region(a: &RegionArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A region folder's results beside its rows: the JSON (without wall time, which goes
+/// to the timing file) and the figure, functions of the cells alone, so a merge of
+/// shards writes the same bytes as one machine's run.
+fn write_region_results(dir: &Path, r: &RegionReport) -> anyhow::Result<()> {
+    crate::figures::region_figure(dir, r, None)?;
+    write_json(
+        &dir.join(format!("region_{}.json", r.controller)),
+        &serde_json::json!({"controller": r.controller, "spec": r.spec,
+            "settled_fraction": r.fraction, "cells": r.cells.len(), "strides": r.strides,
+            "stride_tolerance": sweep_stride_options().tol}),
+    )
+}
+
+/// Merges stability-region shard folders into `out`: returns (cells, shards).
+pub fn merge_region(
+    parts: &[(strider_sweep::Manifest, PathBuf)],
+    out: &Path,
+) -> anyhow::Result<(usize, usize)> {
+    let merged = strider_sweep::merge::<strider_control::sweep::RegionCell>(parts)?;
+    merged.manifest.write_finished(out, &merged.rows)?;
+    let r = region_report_of_manifest(&merged.manifest, merged.rows)?;
+    write_region_results(out, &r)?;
+    Ok((r.cells.len(), parts.len()))
+}
+
 fn run_compare(a: &CompareArgs) -> anyhow::Result<()> {
     let out = &a.out;
     crate::output::create_dir(out)?;
-    let mut spec = CompareSpec::default();
-    spec.region.grid = a.grid;
-    spec.noise_runs = a.runs;
-    let stages = Stages::new();
-    let r = compare(&spec, Some(out), &|label, done, total| {
-        stages.update(label, done, total)
-    })?;
-    stages.finish();
-    crate::figures::compare_figures(out, &r)?;
-    for row in &r.rows {
-        write_region(out, &row.region)?;
-        write_region(&out.join("mismatch"), &row.region_mismatch)?;
+    let model = a.model.spec();
+    let mut spec = CompareSpec::for_model(model.model);
+    if let Some(g) = a.grid {
+        spec.region.grid = g;
     }
-    write_json(&out.join("compare.json"), &compare_json(&r))?;
-    let rp = out.join("report.md");
-    write_text(&rp, compare_markdown(&r))?;
+    if let Some(r) = a.runs {
+        spec.noise_runs = r;
+    }
+    spec.symmetry_at_reference = a.symmetry_at_reference;
+    let m = model
+        .build(&SimpleWalker::default())
+        .map_err(crate::variants::flag_error)?;
+    let stages = Stages::new();
+    let progress = |label: &str, done: usize, total: usize| stages.update(label, done, total);
+    with_walker!(&m, w => {
+        let r = compare(w, &spec, Some(out), &progress)?;
+        stages.finish();
+        write_compare(out, &r)?;
+    });
     println!(
         "wrote {} (and CSV, JSON, PNG, SVG next to it)",
-        rp.display()
+        out.join("report.md").display()
     );
     Ok(())
 }
 
-/// The comparison as JSON: the cycle, one row per controller, the designs.
-fn compare_json(r: &CompareReport) -> serde_json::Value {
+/// The comparison's figures, region JSON, `compare.json` and `report.md` in `out`.
+fn write_compare<const N: usize, const M: usize>(
+    out: &Path,
+    r: &CompareReport<N, M>,
+) -> anyhow::Result<()> {
+    crate::figures::compare_figures(out, r)?;
+    let model = (r.model != "point").then_some(r.model.as_str());
+    for row in &r.rows {
+        write_region(out, &row.region, model)?;
+        write_region(&out.join("mismatch"), &row.region_mismatch, model)?;
+    }
+    write_json(&out.join("compare.json"), &compare_json(r))?;
+    write_text(&out.join("report.md"), compare_markdown(r))
+}
+
+/// The comparison as JSON: the model, the cycle, one row per controller, the designs, the
+/// mid-stance symmetry of the family.
+fn compare_json<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> serde_json::Value {
     let rows: Vec<serde_json::Value> = r
         .rows
         .iter()
@@ -619,64 +651,48 @@ fn compare_json(r: &CompareReport) -> serde_json::Value {
             })
         })
         .collect();
-    serde_json::json!({"cycle": cycle_json(&r.cycle), "rows": rows,
-        "designs": r.designs.iter().map(design_json).collect::<Vec<_>>()})
+    let designs: Vec<serde_json::Value> = r
+        .designs
+        .iter()
+        .map(|d| {
+            let mut v = design_json(d);
+            v["gain_norm"] = serde_json::json!(d.gain_norm());
+            v["placement_error"] = serde_json::json!(d.placement_error());
+            v
+        })
+        .collect();
+    serde_json::json!({"model": r.model, "parameters": r.parameters, "cycle": cycle_json(&r.cycle),
+        "rows": rows, "designs": designs, "symmetry": r.symmetry,
+        "symmetry_at_reference": r.spec.symmetry_at_reference})
 }
 
 /// The noise levels of the report's table, by value.
 const REPORT_SIGMAS: [f64; 3] = [0.005, 0.01, 0.02];
 
-/// `report.md`: the setup, one table row per controller, the designs, the figures.
-fn compare_markdown(r: &CompareReport) -> String {
+/// `report.md`: the model and cycle, the setup, one table row per controller, the
+/// mid-stance symmetry of the family, the designs, the figures.
+fn compare_markdown<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> String {
     let (s, c) = (&r.spec, &r.cycle);
-    let mut md = String::from("# Controller comparison: the very simple 3D walker\n\n");
+    let mut md = if r.model == "point" {
+        String::from("# Controller comparison: the very simple 3D walker\n\n")
+    } else {
+        format!(
+            "# Controller comparison: the {} variant of the very simple 3D walker\n\n",
+            r.model
+        )
+    };
+    let modulus = c.lambda.0.hypot(c.lambda.1);
     md.push_str(&format!(
-        "Cycle u* = ({}, {}) rad, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step width {:.3} m, open-loop lambda = {:.3} (laterally unstable).\n\n",
-        s.u[0], s.u[1], s.hip_rate, c.speed, c.step_width, c.lambda.0
+        "Parameters: `{}`\n\nCycle u* = ({}, {}) rad, phi_hip_dot* = {} rad/s: speed {:.3} m/s, step width {:.3} m, open-loop lambda = {:.3} ({}).\n\n",
+        r.parameters, s.u[0], s.u[1], s.hip_rate, c.speed, c.step_width, c.lambda.0,
+        if modulus > 1.0 { "laterally unstable" } else { "stable" }
     ));
     md.push_str(&compare_setup(s));
-    let sigma_cols: Vec<String> = REPORT_SIGMAS
-        .iter()
-        .enumerate()
-        .map(|(i, x)| {
-            if i == 0 {
-                format!("mean steps sigma={x}")
-            } else {
-                format!("sigma={x}")
-            }
-        })
-        .collect();
-    md.push_str(&format!("| controller | region settled | region, mismatch | push out (worst..best) m/s | push in (worst..best) m/s | range settled / cycles | {} |\n|---|---|---|---|---|---|{}\n", sigma_cols.join(" | "), "---|".repeat(REPORT_SIGMAS.len())));
-    for row in &r.rows {
-        let [ow, ob, iw, ib] = row.push_extremes();
-        let (exist, settled) = row.range_counts();
-        let means: Vec<String> = REPORT_SIGMAS
-            .iter()
-            .map(|&x| {
-                row.noise_at(x)
-                    .map_or("n/a".into(), |l| format!("{:.1}", l.mean_steps))
-            })
-            .collect();
-        md.push_str(&format!(
-            "| {} | {:.1}% | {:.1}% | {ow:.3}..{ob:.3} | {iw:.3}..{ib:.3} | {settled}/{exist} | {} |\n",
-            row.controller,
-            100.0 * row.region.fraction,
-            100.0 * row.region_mismatch.fraction,
-            means.join(" | ")
-        ));
-    }
+    md.push_str(&compare_table(r));
+    md.push_str(&symmetry_section(r));
     md.push_str("\n## Designs\n\n");
     for d in &r.designs {
-        let ev: Vec<String> = d
-            .closed_loop_eigenvalues
-            .iter()
-            .map(|e| format!("{:.4}{:+.4}i", e[0], e[1]))
-            .collect();
-        md.push_str(&format!(
-            "- {}: closed-loop eigenvalues {} (the 1 is the energy, uncontrollable)\n",
-            d.method,
-            ev.join(", ")
-        ));
+        md.push_str(&design_line(d));
     }
     md.push_str("\n## Figures\n\n");
     for row in &r.rows {
@@ -696,6 +712,92 @@ fn compare_markdown(r: &CompareReport) -> String {
         md.push_str(&format!("![{f}]({f}.png)\n"));
     }
     md
+}
+
+/// The report's table: one row per controller.
+fn compare_table<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> String {
+    let sigma_cols: Vec<String> = REPORT_SIGMAS
+        .iter()
+        .enumerate()
+        .map(|(i, x)| {
+            if i == 0 {
+                format!("mean steps sigma={x}")
+            } else {
+                format!("sigma={x}")
+            }
+        })
+        .collect();
+    let mut md = format!("| controller | region settled | region, mismatch | push out (worst..best) m/s | push in (worst..best) m/s | range settled / cycles | {} |\n|---|---|---|---|---|---|{}\n", sigma_cols.join(" | "), "---|".repeat(REPORT_SIGMAS.len()));
+    for row in &r.rows {
+        let [ow, ob, iw, ib] = row.push_extremes();
+        let (exist, settled) = row.range_counts();
+        let means: Vec<String> = REPORT_SIGMAS
+            .iter()
+            .map(|&x| {
+                row.noise_at(x)
+                    .map_or("n/a".into(), |l| format!("{:.1}", l.mean_steps))
+            })
+            .collect();
+        md.push_str(&format!(
+            "| {} | {:.1}% | {:.1}% | {ow:.3}..{ob:.3} | {iw:.3}..{ib:.3} | {settled}/{exist} | {} |\n",
+            row.controller,
+            100.0 * row.region.fraction,
+            100.0 * row.region_mismatch.fraction,
+            means.join(" | ")
+        ));
+    }
+    md
+}
+
+/// Whether the symmetry the symmetry controllers build on holds on the range of cycles.
+fn symmetry_section<const N: usize, const M: usize>(r: &CompareReport<N, M>) -> String {
+    let sym = &r.symmetry;
+    let aim = if r.spec.symmetry_at_reference {
+        format!(
+            " The symmetry controllers aim at the reference cycle's mid-stance rate, {:.3e} rad/s.",
+            r.cycle.midstance_splay_rate
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "\n## Mid-stance symmetry\n\nOver the {} cycles of the range, the largest |phi_splay_dot| at mid-stance is {:.2e} rad/s ({:.2e} of the cycle's post-impact splay rate): {}.{aim}\n",
+        sym.cycles,
+        sym.max_midstance_splay_rate,
+        sym.max_relative,
+        if sym.symmetric {
+            "every cycle is symmetric at mid-stance, as the symmetry controllers assume"
+        } else {
+            "the cycles are not symmetric at mid-stance, so a controller aiming at phi_splay_dot = 0 there steers off every cycle"
+        }
+    )
+}
+
+/// One design in the report: its size, gain, poles and what it cannot move.
+fn design_line<const N: usize>(d: &Design<N>) -> String {
+    let ev: Vec<String> = d
+        .closed_loop_eigenvalues
+        .iter()
+        .map(|e| format!("{:.4}{:+.4}i", e[0], e[1]))
+        .collect();
+    let fixed: Vec<String> = d
+        .uncontrollable
+        .iter()
+        .map(|u| format!("{:.4}{:+.4}i ({})", u.eigenvalue[0], u.eigenvalue[1], u.why))
+        .collect();
+    format!(
+        "- {} (controllable dimension {} of {N}, |K| = {:.3}{}): closed-loop eigenvalues {}; left in place: {}\n",
+        d.method,
+        d.controllable_dim,
+        d.gain_norm(),
+        if d.method == "pole" {
+            format!(", placement error {:.1e}", d.placement_error())
+        } else {
+            String::new()
+        },
+        ev.join(", "),
+        if fixed.is_empty() { "none".to_string() } else { fixed.join("; ") }
+    )
 }
 
 /// The report's list of what was run.

@@ -12,9 +12,9 @@ use strider_gait::{FamilyProgress, FamilySpec, PeriodicGaitSpec};
 use strider_view::BipedRecorder;
 use strider_walk::tune::{tune_2d_resumable, TuneReport, TuneSpec};
 use strider_walk::{
-    read_walk_config, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
-    GaitFamily, RunOptions, SectionEvent, Start, StartKind, StepLqrTable, TorsoPush, WalkMode,
-    WalkReport, WalkSpec,
+    read_walk_config_over, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
+    GaitFamily, Preset, RunOptions, SectionEvent, Start, StartKind, StepLqrTable, TorsoPush,
+    WalkMode, WalkReport, WalkSpec,
 };
 
 use crate::args::{finite_pair, number_list, ConfigArg, IntegrationArgs, MethodArg};
@@ -31,6 +31,31 @@ pub enum ModeArg {
     TwoD,
     #[value(name = "3d")]
     ThreeD,
+}
+
+/// The thesis' own experiments (`strider_walk::Preset`).
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
+pub enum PresetArg {
+    /// §2.5.1: Table 2.2 as written (stance ankle 0), aligner 1500/100.
+    #[value(name = "thesis-2d")]
+    Thesis2d,
+    /// §2.6: heel walking (feet straight up), splay -0.2, splay joints at ±0.20 m,
+    /// aligner 100/13.
+    #[value(name = "thesis-3d")]
+    Thesis3d,
+    /// thesis-3d with the splay joints at ±0.25 m.
+    #[value(name = "thesis-3d-outer")]
+    Thesis3dOuter,
+}
+
+impl PresetArg {
+    pub fn preset(self) -> Preset {
+        match self {
+            PresetArg::Thesis2d => Preset::Thesis2d,
+            PresetArg::Thesis3d => Preset::Thesis3d,
+            PresetArg::Thesis3dOuter => Preset::Thesis3dOuter,
+        }
+    }
 }
 
 impl ModeArg {
@@ -87,9 +112,13 @@ pub struct WalkArgs {
     config: ConfigArg,
     #[command(flatten)]
     integration: IntegrationArgs,
-    /// 2D (aligner holds the torso, splays held) or 3D.
-    #[arg(long, value_enum, default_value = "2d")]
-    mode: ModeArg,
+    /// 2D (aligner holds the torso, splays held) or 3D [default: 2d, or the preset's].
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// A thesis experiment's model and walk parameters; --config, --walk-config and the
+    /// other flags override its values.
+    #[arg(long, value_enum, conflicts_with = "mode")]
+    preset: Option<PresetArg>,
     /// Sideways foot placement (3D).
     #[arg(long, value_enum, default_value = "none")]
     controller: ControllerArg,
@@ -202,6 +231,10 @@ pub struct GaitArgs {
 pub struct TuneArgs {
     #[command(flatten)]
     config: ConfigArg,
+    /// Search what a preset leaves unstated (thesis-2d: ankle gains, speed controller,
+    /// touchdown load, start-up; the stance ankle stays at Table 2.2's 0), over its model.
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
     /// Which gait's unstated parameters to search (2D: ankle gains, stance ankle, speed
     /// controller, touchdown detection, start-up).
     #[arg(long, value_enum, default_value = "2d")]
@@ -249,11 +282,23 @@ fn walk_config(
     mode: WalkMode,
     file: &Option<PathBuf>,
 ) -> anyhow::Result<(strider_walk::WalkParams, Option<StepLqrTable>)> {
+    walk_config_over(&strider_walk::WalkParams::for_mode(mode), file)
+}
+
+/// `--walk-config` read over `base` (a preset's or a mode's parameters).
+fn walk_config_over(
+    base: &strider_walk::WalkParams,
+    file: &Option<PathBuf>,
+) -> anyhow::Result<(strider_walk::WalkParams, Option<StepLqrTable>)> {
     let Some(path) = file else {
-        return Ok((strider_walk::WalkParams::for_mode(mode), None));
+        return Ok((*base, None));
     };
     let text = crate::output::read_input(path)?;
-    Ok(read_walk_config(mode, &text, &path.display().to_string())?)
+    Ok(read_walk_config_over(
+        base,
+        &text,
+        &path.display().to_string(),
+    )?)
 }
 
 fn aligner(name: &str, s: &str) -> anyhow::Result<AlignerParams> {
@@ -264,7 +309,11 @@ fn aligner(name: &str, s: &str) -> anyhow::Result<AlignerParams> {
 impl WalkArgs {
     /// The walk these flags describe.
     fn spec(&self) -> anyhow::Result<WalkSpec> {
-        let (params, table) = walk_config(self.mode.mode(), &self.walk_config)?;
+        let mut spec = match self.preset {
+            Some(p) => p.preset().spec(),
+            None => WalkSpec::new(self.mode.unwrap_or(ModeArg::TwoD).mode()),
+        };
+        let (params, table) = walk_config_over(&spec.params, &self.walk_config)?;
         let lqr = self.controller == ControllerArg::Lqr;
         if !lqr && (self.family.is_some() || self.start.is_some()) {
             return Err(usage("--family and --start are for --controller lqr"));
@@ -274,8 +323,7 @@ impl WalkArgs {
                 "--walk-config has a [step_lqr] table (a walk under the step LQR): add --controller lqr",
             ));
         }
-        let mut spec = WalkSpec::new(self.mode.mode());
-        spec.model = self.config.config()?;
+        spec.model = self.config.config_over(&spec.model)?;
         spec.params = params;
         spec.placement = self.controller.name().placement();
         if let FootPlacement::Lqr { family, .. } = &mut spec.placement {
@@ -504,13 +552,7 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     let g = strider_gait::find_periodic_gait(&spec)?;
     bar.finish_and_clear();
     if a.json {
-        return print_json(&serde_json::json!({
-            "residual": g.residual,
-            "iterations": g.iterations,
-            "step_time": g.step_time,
-            "multipliers": g.multipliers,
-            "state": g.state.y,
-        }));
+        return print_json(&sorted(&g.summary())?);
     }
     println!(
         "periodic 2D gait: step time {:.6} s, residual {:.2e} after {} Newton iterations",
@@ -686,8 +728,16 @@ pub fn tune_cmd(a: &TuneArgs) -> anyhow::Result<()> {
             "tune searches the 2D gait's unstated parameters; use --mode 2d",
         ));
     }
+    let preset = a.preset.map(PresetArg::preset);
+    if preset.is_some_and(|p| p.mode() != WalkMode::TwoD) {
+        return Err(usage(
+            "tune searches a 2D gait's unstated parameters; accepted: --preset thesis-2d",
+        ));
+    }
+    let base = preset.map_or_else(strider_biped::BipedConfig::default, Preset::model);
     let spec = TuneSpec {
-        model: a.config.config()?,
+        model: a.config.config_over(&base)?,
+        preset,
         generations: a.generations,
         population: a.population,
         seeds: a.seeds,
