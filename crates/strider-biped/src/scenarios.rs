@@ -212,6 +212,10 @@ pub struct Summary {
     pub slip_distance: f64,
     /// `null`, or why and when the biped fell.
     pub fell: Option<FallReport>,
+    /// Absent, or why and when the integration failed (not a fall; see
+    /// [`crate::NumericalFailure`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numerical_failure: Option<crate::NumericalFailure>,
     /// Located events (touchdowns, lift-offs, knee locks, floor switch-ons).
     pub events: Vec<SimEvent>,
 }
@@ -228,11 +232,9 @@ pub fn run_scenario<O>(
 where
     O: FnMut(&Sample) -> ControlFlow<()>,
 {
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(BipedError::State(format!(
-            "duration = {duration} s; accepted: finite and > 0"
-        )));
-    }
+    strider_numerics::limits::duration("duration", duration)
+        .map_err(|e| BipedError::State(e.to_string()))?;
+    settings.validate_for(duration)?;
     let (q, v, mode) = biped.scenario(scenario);
     let floor = biped.config.floor.model;
     let sample_dt = settings.sample_dt;
@@ -286,8 +288,12 @@ where
         max_drift,
         foot_travel,
         slip_distance,
-        fell: match outcome {
-            SimEnd::Fell(f) => Some(f),
+        fell: match &outcome {
+            SimEnd::Fell(f) => Some(f.clone()),
+            _ => None,
+        },
+        numerical_failure: match outcome {
+            SimEnd::NumericalFailure(f) => Some(f),
             _ => None,
         },
         events: sim.events.clone(),

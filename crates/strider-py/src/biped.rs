@@ -333,13 +333,15 @@ impl Supervisor for Held {
 }
 
 /// The result of :meth:`Simulation.advance`: ``t`` (s) where it stopped, ``fall`` (a
-/// :class:`Fall` if the biped fell, else None), ``reached`` (True if it got to the end
-/// time) and ``samples`` (with ``record=True``: a dict of arrays ``t``, ``q`` (n, 15),
+/// :class:`Fall` if the biped fell, else None), ``numerical_failure`` (a :class:`Fall`
+/// tagged ``numerical`` if the integrator failed, else None), ``reached`` (True if it got
+/// to the end time) and ``samples`` (with ``record=True``: a dict of arrays ``t``, ``q`` (n, 15),
 /// ``v`` (n, 14), ``normal_force`` (n, 2), ``joint_torques`` (n, 8); else None).
 #[pyclass(module = "strider._strider", frozen, get_all)]
 pub struct SimOutcome {
     t: f64,
     fall: Option<Fall>,
+    numerical_failure: Option<Fall>,
     reached: bool,
     samples: Option<Py<PyDict>>,
 }
@@ -687,6 +689,10 @@ impl Simulation {
             reached: matches!(outcome, SimEnd::Reached),
             fall: match &outcome {
                 SimEnd::Fell(f) => Some(Fall::biped(f, None)),
+                _ => None,
+            },
+            numerical_failure: match &outcome {
+                SimEnd::NumericalFailure(f) => Some(Fall::biped_numerical(f, None)),
                 _ => None,
             },
             samples,

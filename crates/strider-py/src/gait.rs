@@ -276,6 +276,12 @@ fn report_dict<'py>(
         "fall",
         r.fell.as_ref().map(|f| Fall::biped(f, Some(r.steps_taken))),
     )?;
+    d.set_item(
+        "numerical_failure",
+        r.numerical_failure
+            .as_ref()
+            .map(|f| Fall::biped_numerical(f, Some(r.steps_taken))),
+    )?;
     d.set_item("final_state", PyArray1::from_slice(py, &r.final_state))?;
     d.set_item("footfalls", to_py(py, &r.footfalls)?)?;
     d.set_item(
@@ -524,6 +530,7 @@ fn compute_gait_family<'py>(
         let (kind, kp) = match p {
             strider_gait::FamilyProgress::Gait(g) => ("gait", g.aligner.kp),
             strider_gait::FamilyProgress::Orbit(o) => ("orbit", o.aligner.kp),
+            strider_gait::FamilyProgress::Resumed { .. } => return,
         };
         if let Err(e) = f.call1((kind, kp)) {
             error = Some(e);

@@ -6,8 +6,9 @@ use pyo3::prelude::*;
 ///
 /// `reason` is a stable snake_case tag: for the simple walker `hip_at_ground`,
 /// `splay_limit`, `leg_pull`, `walking_backward`, `slip`, `impact_pull`, `no_impact`,
-/// `numerical`; for the biped `torso_low`, `integration_stopped`, `stalled`,
-/// `no_touchdown`, `torso_tilted`. `description` says it in words;
+/// `numerical`; for the biped `torso_low`, `stalled`, `no_touchdown`, `torso_tilted`
+/// (a biped's numerical failure is not a fall: it is its own outcome,
+/// ``numerical_failure``, a :class:`Fall`-shaped record tagged `numerical`). `description` says it in words;
 /// `t` is the time of the fall (s; since the start of the step for a stride, of the walk or
 /// simulation otherwise); `step` the step it fell in (walks only); `x` the state then
 /// (simple walker only).
@@ -60,7 +61,7 @@ impl Fall {
     }
 
     /// A fall of the biped: `reason` a stable tag of the library's [`FallReason`]
-    /// (`torso_low`, `integration_stopped`, `stalled`, `no_touchdown`, `torso_tilted`),
+    /// (`torso_low`, `stalled`, `no_touchdown`, `torso_tilted`),
     /// `description` its sentence (what the CLI's JSON says in `fell.reason`).
     ///
     /// [`FallReason`]: strider_biped::FallReason
@@ -68,13 +69,24 @@ impl Fall {
         use strider_biped::FallReason as R;
         let tag = match f.reason {
             R::TorsoLow { .. } => "torso_low",
-            R::IntegrationStopped(_) => "integration_stopped",
             R::Stalled { .. } => "stalled",
             R::NoTouchdown => "no_touchdown",
             R::TorsoTilted { .. } => "torso_tilted",
         };
         Fall {
             reason: tag.to_string(),
+            description: f.reason.to_string(),
+            t: f.t,
+            step,
+            x: None,
+        }
+    }
+
+    /// A numerical failure of the biped's integration (not a fall, but reported in the
+    /// same shape): `reason` `numerical`, `description` what failed.
+    pub fn biped_numerical(f: &strider_biped::NumericalFailure, step: Option<usize>) -> Self {
+        Fall {
+            reason: "numerical".to_string(),
             description: f.reason.to_string(),
             t: f.t,
             step,

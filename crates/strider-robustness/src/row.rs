@@ -175,6 +175,13 @@ impl Row {
                 let (d, tilt) = FallDirection::of_state(&r.final_state);
                 self.tilt = tilt;
                 match &r.fell {
+                    None if r.numerical_failure.is_some() => {
+                        let nf = r.numerical_failure.as_ref().expect("checked");
+                        self.fall_time = Some(nf.t);
+                        self.outcome = Outcome::Numerical;
+                        self.fall_reason = "integration".into();
+                        self.fall_direction = FallDirection::None;
+                    }
                     None => self.outcome = Outcome::Walked,
                     Some(FallReport { reason, t }) => {
                         self.fall_time = Some(*t);
@@ -183,9 +190,6 @@ impl Row {
                             FallReason::TorsoTilted { .. } => (Outcome::Fell, "torso_tilted", true),
                             FallReason::Stalled { .. } => (Outcome::Fell, "stalled", false),
                             FallReason::NoTouchdown => (Outcome::Fell, "no_touchdown", false),
-                            FallReason::IntegrationStopped(_) => {
-                                (Outcome::Numerical, "integration", false)
-                            }
                         };
                         self.outcome = outcome;
                         self.fall_reason = word.into();

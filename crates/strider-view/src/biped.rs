@@ -229,7 +229,12 @@ impl BipedRecorder {
             result
                 .fell
                 .as_ref()
-                .map_or(String::new(), |f| format!(", fell at {:.2} s", f.t))
+                .map(|f| format!(", fell at {:.2} s", f.t))
+                .or_else(|| result
+                    .numerical_failure
+                    .as_ref()
+                    .map(|f| format!(", numerical failure at {:.2} s", f.t)))
+                .unwrap_or_default()
         );
         m.info = vec![
             ("mode".into(), mode.into()),
@@ -268,7 +273,12 @@ impl BipedRecorder {
             summary
                 .fell
                 .as_ref()
-                .map_or(String::new(), |f| format!(", fell at {:.2} s", f.t))
+                .map(|f| format!(", fell at {:.2} s", f.t))
+                .or_else(|| summary
+                    .numerical_failure
+                    .as_ref()
+                    .map(|f| format!(", numerical failure at {:.2} s", f.t)))
+                .unwrap_or_default()
         );
         m.info = vec![("hip width".into(), format!("{hip_width:.3} m"))];
         Ok((scene, m))

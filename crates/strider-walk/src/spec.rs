@@ -252,10 +252,11 @@ impl WalkSpec {
         self.run.v_ramp = Some((v0, v1));
     }
 
-    /// Checks the spec (beyond what the walk itself checks): the controller parameters,
-    /// and that sideways placement comes with 3D walking.
+    /// Checks the spec before any work starts: the controller parameters, the run's sizes
+    /// ([`RunOptions::validate`]), and that sideways placement comes with 3D walking.
     pub fn validate(&self) -> Result<(), WalkError> {
         self.params.validate()?;
+        self.run.validate()?;
         let sideways = match &self.placement {
             FootPlacement::Rule { rule } => *rule != Placement::Fixed,
             FootPlacement::Lqr { .. } => true,
@@ -326,8 +327,11 @@ pub struct LqrSummary {
     pub family: FamilySource,
     /// Where the walk started.
     pub start: StartKind,
-    /// The torso's yaw at the end (rad).
+    /// The torso's yaw at the end (rad): where it faces.
     pub final_heading: f64,
+    /// The heading of travel after the start-up (rad; [`WalkResult::travel_heading`]):
+    /// where it goes. `null` for a walk too short to tell.
+    pub travel_heading: Option<f64>,
     /// Decisions taken.
     pub decisions: usize,
 }
@@ -352,6 +356,9 @@ pub struct WalkOverview {
     pub steps_taken: usize,
     /// `None`, or why, when and which way it fell.
     pub fell: Option<WalkFall>,
+    /// Absent, or why and when the integration failed (not a fall).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub numerical_failure: Option<strider_biped::NumericalFailure>,
     /// Stance-foot slip episodes over the whole walk (slip speed above
     /// [`crate::runner::SLIP_SPEED`]).
     pub slips: usize,
@@ -379,6 +386,7 @@ impl WalkOverview {
                 report,
                 direction: result.fell_direction.unwrap_or(FallDirection::Forward),
             }),
+            numerical_failure: result.numerical_failure.clone(),
             slips: result.slips,
             slips_per_step: result.slips as f64 / result.steps_taken.max(1) as f64,
             duration: result.duration,
@@ -389,6 +397,7 @@ impl WalkOverview {
                 family: l.family.clone(),
                 start: l.start,
                 final_heading: result.final_heading(),
+                travel_heading: result.travel_heading(result.steps.len().min(4)),
                 decisions: l.decisions.len(),
             }),
         }
