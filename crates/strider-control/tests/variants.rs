@@ -267,3 +267,41 @@ fn the_linear_symmetry_rule_cannot_hold_the_torso() {
     let j = closed_loop_jacobian(&p, &straight().x_star, &mut s, &tight, 1e-5).unwrap();
     assert!(spectral_radius_off_family(&j).0 < 0.6);
 }
+
+/// The passive kneed walker (`--model kneed`) in closed loop: the LQR designed on its exact
+/// `A`, `B` (11 states, saltation at the knee strike and the heel strike) contracts the
+/// controlled stride map measured independently by central differences (spectral radius off
+/// the family < 1, and the two agree), and its cycles are not symmetric at mid-stance (so the
+/// symmetry rule has no cycle to aim at).
+#[test]
+fn the_lqr_holds_the_passive_kneed_walker() {
+    use strider_control::study::{symmetry_check, ControllerKind, ControllerSpec};
+    let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
+    let w = KneedWalker::default();
+    let c = find_cycle(
+        &w,
+        [-0.3, 0.05],
+        SpeedSpec::HipRate(1.2),
+        &CycleOptions::default(),
+    )
+    .unwrap();
+    assert!(c.lambda.0 < -1.0, "open loop {:?}", c.lambda);
+    let (mut ctrl, design) = ControllerSpec::of(ControllerKind::Lqr)
+        .build(&w, &c)
+        .unwrap();
+    let designed = design
+        .unwrap()
+        .closed_loop_eigenvalues
+        .iter()
+        .map(|e| e[0].hypot(e[1]))
+        .filter(|&r| (r - 1.0).abs() > 1e-4)
+        .fold(0.0, f64::max);
+    let j = closed_loop_jacobian(&w, &c.x_star, &mut ctrl, &tight, 1e-5).unwrap();
+    let (rho, neutral) = spectral_radius_off_family(&j);
+    eprintln!("kneed LQR: closed-loop rho {rho:.6} (design {designed:.6}), {neutral} neutral");
+    assert!(rho < 1.0 && neutral == 1, "rho {rho}, neutral {neutral}");
+    assert!((rho - designed).abs() < 1e-4, "{rho} vs {designed}");
+    let sym = symmetry_check(&w, -0.3, &[1.2, 1.4], &[0.05]);
+    eprintln!("kneed symmetry: {sym:?}");
+    assert!(sym.cycles == 2 && !sym.symmetric, "{sym:?}");
+}

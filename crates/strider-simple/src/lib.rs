@@ -34,7 +34,7 @@ pub use model::{
     advance_disarmed, energy_gradient_of, invariant_gradient, midstance_of, ImpactEnergy, Walker,
 };
 pub use slow::{capture_step, slowest_gait, Capture, SlowestGait};
-pub use torso::Torso;
+pub use torso::{Torso, TorsoRule, BISECT_REACH};
 pub use turning::{circle_gait, CircleGait, TurningWalker};
 pub use variant::{
     cycle_summary, vary, AnyWalker, CycleSummary, ModelKind, ModelParam, ModelSpec, VaryRow,

@@ -29,6 +29,18 @@
 //!   `(r_hip, theta)` with mass matrix `M5`, each impulse `P` along `n` changes the
 //!   velocities by `M5^-1 [n; 0] P`; the heel strike's makes the new leg's extension rate
 //!   zero, the push-off's is the positive root of `E(x+) = E0` (quadratic in `P`).
+//! - **Bisecting-angle rule** ([`TorsoRule::Bisect`], the classic rule of Wisse's walkers):
+//!   the same PD, but about the bisector of the two legs instead of the vertical,
+//!   `tau = -K_p (theta - theta*) - K_d (theta_dot - theta*_dot)`, `theta*` the mean of the
+//!   stance leg's and the swing leg's angles in each plane (pitch, roll). The point walker's
+//!   swing leg is massless and only its placement matters, so the rule needs its path: it
+//!   mirrors the stance leg up to mid-stance (`a = (-h, s)`, the old stance leg's angles at a
+//!   symmetric impact) and then moves to the placement as the massive-feet swing law's last
+//!   blend, `a = (-h, s) + (u - (-h, s)) psi(h / (-reach u1))` with `reach =`
+//!   [`BISECT_REACH`]. Then `theta* = ((u1 + h) psi / 2, (s - u2) psi / 2)`: **before
+//!   mid-stance the bisector is the vertical** (the rule is the upright PD there, so the flow
+//!   before mid-stance still ignores `u`), and after it the torso follows the legs' bisector,
+//!   which is upright again at a symmetric impact.
 //! - Limit: `m_t -> 0` gives today's walker for the first four components (the torso's
 //!   motion feeds back with weight `m_t`).
 #![allow(clippy::needless_range_loop)] // small fixed-size matrices read best with indices
@@ -36,9 +48,34 @@
 use strider_hybrid::{Direction, HybridModel, Real};
 
 use crate::error::{check, SimpleError};
-use crate::kin::{add, dot, leg_frame, mirror, scale, solve_spd, V3};
+use crate::kin::{add, dot, leg_frame, mirror, scale, smooth_step, solve_spd, V3};
 use crate::model::{ImpactEnergy, Walker};
 use crate::walker::{PushOff, SimpleFall, SimpleWalker};
+
+/// What the hip torque holds the torso to (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorsoRule {
+    /// Upright: the PD acts on the torso's pitch and roll from the vertical.
+    #[default]
+    Pd,
+    /// Bisecting angle: the PD acts on the torso's angles from the bisector of the two legs.
+    Bisect,
+}
+
+impl TorsoRule {
+    /// The name (`pd`, `bisect`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TorsoRule::Pd => "pd",
+            TorsoRule::Bisect => "bisect",
+        }
+    }
+}
+
+/// Fraction of `|u1|` past mid-stance at which the bisecting rule's (massless) swing leg
+/// arrives at the placement (the massive-feet walker's default reach).
+pub const BISECT_REACH: f64 = 0.8;
 
 /// The very simple walker with a torso. See the module docs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -63,6 +100,9 @@ pub struct Torso {
     pub push_off: PushOff,
     /// Height (m) of the floor under the swing foot relative to the stance foot.
     pub floor_offset: f64,
+    /// What the hip torque holds the torso to.
+    #[serde(default)]
+    pub rule: TorsoRule,
 }
 
 impl Default for Torso {
@@ -78,6 +118,7 @@ impl Default for Torso {
             upright_damping: 1.0,
             push_off: PushOff::Balanced,
             floor_offset: 0.0,
+            rule: TorsoRule::Pd,
         }
     }
 }
@@ -145,15 +186,44 @@ impl Torso {
         self.torso_mass * (self.torso_gyration.powi(2) + self.torso_height.powi(2))
     }
 
-    /// The upright torque on `(theta_p, theta_r)` (N m).
-    fn torque<T: Real>(&self, x: &[T; 9]) -> [T; 2] {
+    /// The torso's target `(theta_p*, theta_p*_dot, theta_r*, theta_r*_dot)` (rad, rad/s) at
+    /// `x` in a step with input `u`: the vertical for the PD, the legs' bisector for the
+    /// bisecting rule (see the module docs).
+    pub fn target<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 4] {
+        let z = T::cst(0.0);
+        if self.rule == TorsoRule::Pd || x[0].re() <= 0.0 {
+            return [z; 4];
+        }
+        let reach = if -u[0].re() * BISECT_REACH > 1e-3 {
+            -(u[0] * BISECT_REACH)
+        } else {
+            T::cst(1e-3)
+        };
+        // psi(h / reach) and its derivative in h.
+        let [p, dp, _] = smooth_step(x[0] / reach);
+        let dp = dp / reach;
+        let (h, hd, s, sd) = (x[0], x[1], x[2], x[3]);
+        [
+            (u[0] + h) * p * 0.5,
+            (hd * p + (u[0] + h) * dp * hd) * 0.5,
+            (s - u[1]) * p * 0.5,
+            (sd * p + (s - u[1]) * dp * hd) * 0.5,
+        ]
+    }
+
+    /// The hip torque on `(theta_p, theta_r)` (N m).
+    fn torque<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 2] {
         let ih = self.hip_inertia();
         let w = self.upright_frequency;
         let (kp, kd) = (ih * w * w, 2.0 * self.upright_damping * ih * w);
-        [-(x[4] * kp) - x[5] * kd, -(x[6] * kp) - x[7] * kd]
+        let r = self.target(x, u);
+        [
+            -((x[4] - r[0]) * kp) - (x[5] - r[1]) * kd,
+            -((x[6] - r[2]) * kp) - (x[7] - r[3]) * kd,
+        ]
     }
 
-    fn accelerations<T: Real>(&self, x: &[T; 9]) -> [T; 4] {
+    fn accelerations<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 4] {
         let k = self.kin(x);
         let (m, mt, g) = (self.mass, self.torso_mass, self.gravity);
         let z = T::cst(0.0);
@@ -169,7 +239,7 @@ impl Torso {
         a[3][3] = a[3][3] + rot;
         let ch = [k.c_hip[0], k.c_hip[1], k.c_hip[2] + g];
         let cc = [k.c_c[0], k.c_c[1], k.c_c[2] + g];
-        let tau = self.torque(x);
+        let tau = self.torque(x, u);
         let q = [-tau[0], -tau[1], tau[0], tau[1]];
         let b: [T; 4] =
             std::array::from_fn(|i| q[i] - dot(&jh[i], &ch) * m - dot(&k.j_c[i], &cc) * mt);
@@ -288,10 +358,10 @@ impl Torso {
         )
     }
 
-    /// The ground reaction on the stance foot (N).
-    pub fn ground_reaction(&self, x: &[f64; 9]) -> [f64; 3] {
+    /// The ground reaction on the stance foot (N) at `x` in a step with input `u`.
+    pub fn ground_reaction(&self, x: &[f64; 9], u: &[f64; 2]) -> [f64; 3] {
         let k = self.kin(x);
-        let qdd = self.accelerations(x);
+        let qdd = self.accelerations(x, u);
         let mut f = [0.0; 3];
         for i in 0..3 {
             let a_h = k.j_hip[0][i] * qdd[0] + k.j_hip[1][i] * qdd[1] + k.c_hip[i];
@@ -306,9 +376,14 @@ impl Torso {
 impl HybridModel<9, 2> for Torso {
     type Fall = SimpleFall;
 
-    fn flow<T: Real>(&self, x: &[T; 9], _u: &[T; 2]) -> [T; 9] {
-        let a = self.accelerations(x);
+    fn flow<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 9] {
+        let a = self.accelerations(x, u);
         [x[1], a[0], x[3], a[1], x[5], a[2], x[7], a[3], T::cst(0.0)]
+    }
+
+    fn flow_uses_input(&self) -> bool {
+        // After mid-stance the bisector follows the swing leg toward the placement.
+        self.rule == TorsoRule::Bisect
     }
 
     fn guard<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> T {
@@ -331,9 +406,9 @@ impl HybridModel<9, 2> for Torso {
         5
     }
 
-    fn fall_events(&self, x: &[f64; 9], _u: &[f64; 2], out: &mut [f64]) {
+    fn fall_events(&self, x: &[f64; 9], u: &[f64; 2], out: &mut [f64]) {
         let wt = (self.mass + self.torso_mass) * self.gravity;
-        crate::walker::contact_fall_values(x, self.ground_reaction(x), wt, None, out);
+        crate::walker::contact_fall_values(x, self.ground_reaction(x, u), wt, None, out);
         out[4] = TORSO_LIMIT - x[4].hypot(x[6]);
     }
 
@@ -426,8 +501,8 @@ impl Walker<9, 2> for Torso {
             energy_lost: k1 - k2,
         }
     }
-    fn leg_force(&self, x: &[f64; 9], _u: &[f64; 2]) -> f64 {
-        dot(&self.ground_reaction(x), &leg_frame(x[0], x[2]).e)
+    fn leg_force(&self, x: &[f64; 9], u: &[f64; 2]) -> f64 {
+        dot(&self.ground_reaction(x, u), &leg_frame(x[0], x[2]).e)
     }
     fn hip_position(&self, x: &[f64; 9]) -> [f64; 3] {
         scale(&leg_frame(x[0], x[2]).e, self.leg_length)

@@ -10,7 +10,7 @@ use crate::error::SimpleError;
 use crate::knee::KneedWalker;
 use crate::massive_feet::{MassiveFeet, DEFAULT_FOOT_MASS_RATIO};
 use crate::model::Walker;
-use crate::torso::Torso;
+use crate::torso::{Torso, TorsoRule};
 use crate::walker::SimpleWalker;
 
 /// Which variant of the very simple walker.
@@ -164,6 +164,8 @@ pub struct ModelSpec {
     pub upright_frequency: Option<f64>,
     /// Damping ratio of the upright PD [1] (torso).
     pub upright_damping: Option<f64>,
+    /// What the hip torque holds the torso to [the vertical: `pd`] (torso).
+    pub torso_rule: Option<TorsoRule>,
 }
 
 /// A built variant: one type for whichever model a spec names. [`with_walker!`] runs code on
@@ -243,6 +245,12 @@ impl ModelSpec {
                 });
             }
         }
+        if self.torso_rule.is_some() && self.model != ModelKind::Torso {
+            return Err(SimpleError::NotApplicable {
+                name: "torso-rule",
+                model: self.model.name(),
+            });
+        }
         Ok(())
     }
 
@@ -306,6 +314,7 @@ impl ModelSpec {
                     torso_gyration: self.torso_gyration.unwrap_or(d.torso_gyration),
                     upright_frequency: self.upright_frequency.unwrap_or(d.upright_frequency),
                     upright_damping: self.upright_damping.unwrap_or(d.upright_damping),
+                    rule: self.torso_rule.unwrap_or(d.rule),
                     ..d
                 })
             }

@@ -3,7 +3,7 @@
 //! mass, foot radius, knee flexion, torso mass -> 0) to 1e-8, energy bookkeeping and the
 //! mid-stance symmetry where it holds and where it breaks.
 
-use strider_hybrid::{finite_difference_jacobians, linearize, StrideOptions};
+use strider_hybrid::{finite_difference_jacobians, linearize, HybridModel, StrideOptions};
 use strider_simple::*;
 
 const U: [f64; 2] = [-0.3, 0.05];
@@ -418,5 +418,69 @@ fn locked_and_stiff_knee_tend_to_the_massive_feet_walker() {
     assert!(
         g < 1e-8 && jg < 1e-8,
         "m_f -> 0: gap {g:e}, Jacobian gap {jg:e}"
+    );
+}
+
+fn bisect() -> Torso {
+    Torso {
+        rule: TorsoRule::Bisect,
+        ..Default::default()
+    }
+}
+
+/// The bisecting-angle rule: the cycle to 1e-11, its exact Jacobians (the flow now depends on
+/// the placement after mid-stance, so `B` carries the input sensitivity) against central
+/// differences to 1e-7; before mid-stance it is the upright PD (the same flow), after it the
+/// torso leans with the legs' bisector, which is upright again at the impact.
+#[test]
+fn bisecting_torso_cycle_and_exact_jacobians() {
+    let w = bisect();
+    let c = check_cycle(&w);
+    let pd = cycle(&Torso::default(), U);
+    eprintln!(
+        "bisect torso: lambda {:?}, speed {:.4}, step time {:.4}, mid-stance phi_splay_dot {:+.2e}, \
+         residual {:e}; PD: lambda {:?}, mid-stance {:+.2e}",
+        c.lambda, c.speed, c.step_time, c.midstance_splay_rate, c.residual, pd.lambda,
+        pd.midstance_splay_rate
+    );
+    // The same flow as the PD before mid-stance, another one after it.
+    let mut x = c.x_star;
+    x[0] = -0.1;
+    assert_eq!(w.flow(&x, &U), Torso::default().flow(&x, &U));
+    x[0] = 0.1;
+    let (fb, fp) = (w.flow(&x, &U), Torso::default().flow(&x, &U));
+    assert!((fb[5] - fp[5]).abs() > 1e-3, "{fb:?} vs {fp:?}");
+    // The target is the legs' bisector: upright at a symmetric impact (h = -u1, s = u2).
+    let mut xi = c.x_star;
+    xi[0] = -U[0];
+    xi[2] = U[1];
+    let t = w.target(&xi, &U);
+    assert!(t[0].abs() < 1e-15 && t[2].abs() < 1e-15, "{t:?}");
+    // A different cycle from the PD's, and still not symmetric at mid-stance: the damping
+    // before mid-stance is the PD's, which breaks time reversal.
+    assert!((c.lambda.0 - pd.lambda.0).abs() > 1e-4);
+    assert!(
+        c.midstance_splay_rate.abs() > 1e-3,
+        "{:e}",
+        c.midstance_splay_rate
+    );
+}
+
+/// The massless-torso limit of the bisecting rule is today's walker to 1e-8 (its torque
+/// scales with the torso's inertia, like the PD's). The bisector's smooth step has large
+/// higher derivatives (as the massive-feet swing law's), which enter the Jacobian times
+/// `m_t`: at `m_t = 1e-9` the Jacobian blocks differ by 1.4e-8, so it is taken at 1e-10.
+#[test]
+fn massless_bisecting_torso_is_todays_walker() {
+    let (xm, xs) = around();
+    let w = Torso {
+        torso_mass: 1e-10,
+        ..bisect()
+    };
+    let (gap, jgap) = limit_gap(&w, &xm, &xs);
+    eprintln!("bisect m_t -> 0: gap {gap:e}, Jacobian gap {jgap:e}");
+    assert!(
+        gap < 1e-8 && jgap < 1e-8,
+        "gap {gap:e}, Jacobian gap {jgap:e}"
     );
 }

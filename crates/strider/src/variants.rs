@@ -13,7 +13,7 @@ use strider_control::turn::{
 };
 use strider_simple::{
     vary, with_walker, CycleOptions, LimitCycle, ModelKind, ModelParam, ModelSpec, SimpleError,
-    VaryRow, VarySpec, Walker, MAX_VARY_VALUES,
+    TorsoRule, VaryRow, VarySpec, Walker, MAX_VARY_VALUES,
 };
 
 use crate::args::{parse_list, parse_values, CycleArgs, Values};
@@ -93,6 +93,29 @@ pub struct ModelArgs {
     /// Damping ratio of the upright PD [1] (torso).
     #[arg(long, allow_hyphen_values = true)]
     pub upright_damping: Option<f64>,
+    /// What the hip torque holds the torso to: pd (the vertical) or bisect (the bisector of
+    /// the two legs, Wisse's rule) [pd] (torso).
+    #[arg(long, value_enum)]
+    pub torso_rule: Option<TorsoRuleArg>,
+}
+
+/// What the hip torque holds the torso to (the library's [`TorsoRule`]).
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorsoRuleArg {
+    /// The vertical (upright PD).
+    Pd,
+    /// The bisector of the two legs (the classic bisecting-angle rule).
+    Bisect,
+}
+
+impl TorsoRuleArg {
+    fn rule(self) -> TorsoRule {
+        match self {
+            TorsoRuleArg::Pd => TorsoRule::Pd,
+            TorsoRuleArg::Bisect => TorsoRule::Bisect,
+        }
+    }
 }
 
 impl ModelArgs {
@@ -112,6 +135,7 @@ impl ModelArgs {
             torso_gyration: self.torso_gyration,
             upright_frequency: self.upright_frequency,
             upright_damping: self.upright_damping,
+            torso_rule: self.torso_rule.map(TorsoRuleArg::rule),
         }
     }
 }
