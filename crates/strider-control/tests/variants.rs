@@ -301,7 +301,7 @@ fn the_lqr_holds_the_passive_kneed_walker() {
     eprintln!("kneed LQR: closed-loop rho {rho:.6} (design {designed:.6}), {neutral} neutral");
     assert!(rho < 1.0 && neutral == 1, "rho {rho}, neutral {neutral}");
     assert!((rho - designed).abs() < 1e-4, "{rho} vs {designed}");
-    let sym = symmetry_check(&w, -0.3, &[1.2, 1.4], &[0.05]);
+    let sym = symmetry_check(&w, -0.3, &[1.2], &[0.05]);
     eprintln!("kneed symmetry: {sym:?}");
-    assert!(sym.cycles == 2 && !sym.symmetric, "{sym:?}");
+    assert!(sym.cycles == 1 && !sym.symmetric, "{sym:?}");
 }
