@@ -44,22 +44,15 @@ use crate::walker::{PushOff, SimpleFall, SimpleWalker};
 /// The very simple walker on rolling torus feet. See the module docs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ArcFeet {
-    /// Hip to the lowest sole point with the leg vertical, `l` (m).
-    pub leg_length: f64,
-    /// Gravitational acceleration `g` (m/s^2).
-    pub gravity: f64,
-    /// Hip mass `m` (kg).
-    pub mass: f64,
+    /// The parameters it shares with the point walker (leg length `l` (m; for rolling feet
+    /// hip to the lowest sole point with the leg vertical), gravity `g` (m/s^2), hip mass `m`
+    /// (kg), push-off, friction, floor offset): the point walker it reduces to.
+    #[serde(flatten)]
+    pub point: SimpleWalker,
     /// Sole radius in the sagittal plane `r_x` (m), `r_y <= r_x < l`.
     pub radius_x: f64,
     /// Sole radius in the lateral plane `r_y` (m), `0 <= r_y <= r_x`.
     pub radius_y: f64,
-    /// Energy injection at impact.
-    pub push_off: PushOff,
-    /// Coulomb friction coefficient of the stance sole (`None`: no slip check).
-    pub friction: Option<f64>,
-    /// Height (m) of the floor under the swing foot relative to the stance foot.
-    pub floor_offset: f64,
 }
 
 impl Default for ArcFeet {
@@ -84,19 +77,14 @@ impl ArcFeet {
     /// the issue), on the default 1 m leg.
     pub fn thesis_biped() -> Self {
         ArcFeet {
-            leg_length: 1.0,
-            gravity: 9.81,
-            mass: 1.0,
+            point: SimpleWalker::default(),
             radius_x: 0.15 * 0.15 / 0.05,
             radius_y: 0.075 * 0.075 / 0.05,
-            push_off: PushOff::Balanced,
-            friction: None,
-            floor_offset: 0.0,
         }
     }
 
     fn geometry<T: Real>(&self, h: T, s: T) -> Geometry<T> {
-        let (l, rx, ry) = (self.leg_length, self.radius_x, self.radius_y);
+        let (l, rx, ry) = (self.point.leg_length, self.radius_x, self.radius_y);
         let rt = rx - ry;
         let (sh, ch) = h.sin_cos();
         let (ss, cs) = s.sin_cos();
@@ -155,7 +143,7 @@ impl ArcFeet {
 
     /// Hip height above the lowest sole point for leg angles `(h, s)` (m).
     pub fn hip_height<T: Real>(&self, h: T, s: T) -> T {
-        let (l, rx, ry) = (self.leg_length, self.radius_x, self.radius_y);
+        let (l, rx, ry) = (self.point.leg_length, self.radius_x, self.radius_y);
         let (sh, ch) = h.sin_cos();
         let cs = s.cos();
         cs * ch * (l - rx) + (sh * sh + cs * cs * ch * ch).sqrt() * (rx - ry) + ry
@@ -174,7 +162,7 @@ impl ArcFeet {
         let c = add(&cross(&omega_dot_q, &geo.rho), &cross(&omega, &rho_dot));
         (
             PointMass {
-                m: self.mass,
+                m: self.point.mass,
                 j: [g0, g1],
                 c,
             },
@@ -193,10 +181,10 @@ impl ArcFeet {
         let e_new = unit(&mirror(&g_new.rho));
         let a = dot(&e_old, &e_new);
         let b = dot(&v, &e_new);
-        let l_dot_minus = match self.push_off {
+        let l_dot_minus = match self.point.push_off {
             PushOff::Balanced => -b / (a + 1.0),
             PushOff::Rate(r) => T::cst(r),
-            PushOff::Impulse(p) => T::cst(p / self.mass),
+            PushOff::Impulse(p) => T::cst(p / self.point.mass),
             PushOff::Scaled(k) => -b / (a + 1.0) * k,
         };
         let v_pre = add(&v, &scale(&e_old, l_dot_minus));
@@ -222,8 +210,8 @@ impl ArcFeet {
 
     fn ground_reaction(&self, x: &[f64; 6]) -> [f64; 3] {
         let (pm, _, _) = self.point_mass(x);
-        let qdd = accelerations(&[pm], self.gravity, [0.0, 0.0]);
-        ground_force(&[pm], self.gravity, qdd)
+        let qdd = accelerations(&[pm], self.point.gravity, [0.0, 0.0]);
+        ground_force(&[pm], self.point.gravity, qdd)
     }
 }
 
@@ -232,14 +220,14 @@ impl HybridModel<6, 2> for ArcFeet {
 
     fn flow<T: Real>(&self, x: &[T; 6], _u: &[T; 2]) -> [T; 6] {
         let (pm, _, rho_dot) = self.point_mass(x);
-        let qdd = accelerations(&[pm], self.gravity, [T::cst(0.0), T::cst(0.0)]);
+        let qdd = accelerations(&[pm], self.point.gravity, [T::cst(0.0), T::cst(0.0)]);
         let v = add(&scale(&pm.j[0], x[1]), &scale(&pm.j[1], x[3]));
         let c_dot = sub(&v, &rho_dot);
         [x[1], qdd[0], x[3], qdd[1], c_dot[0], c_dot[1]]
     }
 
     fn guard<T: Real>(&self, x: &[T; 6], u: &[T; 2]) -> T {
-        self.hip_height(x[0], x[2]) - self.hip_height(u[0], u[1]) - self.floor_offset
+        self.hip_height(x[0], x[2]) - self.hip_height(u[0], u[1]) - self.point.floor_offset
     }
 
     fn guard_direction(&self) -> Direction {
@@ -257,12 +245,18 @@ impl HybridModel<6, 2> for ArcFeet {
     }
 
     fn fall_event_count(&self) -> usize {
-        crate::walker::fall_count(self.friction)
+        crate::walker::fall_count(self.point.friction)
     }
 
     fn fall_events(&self, x: &[f64; 6], _u: &[f64; 2], out: &mut [f64]) {
-        let wt = self.mass * self.gravity;
-        crate::walker::contact_fall_values(x, self.ground_reaction(x), wt, self.friction, out);
+        let wt = self.point.mass * self.point.gravity;
+        crate::walker::contact_fall_values(
+            x,
+            self.ground_reaction(x),
+            wt,
+            self.point.friction,
+            out,
+        );
     }
 
     fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
@@ -287,11 +281,11 @@ impl Walker<6, 2> for ArcFeet {
     fn input_names(&self) -> [&'static str; 2] {
         ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
     }
-    fn leg_length(&self) -> f64 {
-        self.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        &self.point
     }
-    fn gravity(&self) -> f64 {
-        self.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        &mut self.point
     }
     fn validated(self) -> Result<Self, SimpleError> {
         self.point_limit().validated()?;
@@ -304,7 +298,7 @@ impl Walker<6, 2> for ArcFeet {
         check(
             "sagittal foot radius",
             self.radius_x,
-            |v| v >= self.radius_y && v < self.leg_length,
+            |v| v >= self.radius_y && v < self.point.leg_length,
             "a finite radius with r_y <= r_x < leg length (m)",
         )?;
         Ok(self)
@@ -312,17 +306,17 @@ impl Walker<6, 2> for ArcFeet {
     fn energy<T: Real>(&self, x: &[T; 6], _u: &[T; 2]) -> T {
         let (pm, geo, _) = self.point_mass(x);
         let v = add(&scale(&pm.j[0], x[1]), &scale(&pm.j[1], x[3]));
-        dot(&v, &v) * (0.5 * self.mass) + geo.rho[2] * (self.mass * self.gravity)
+        dot(&v, &v) * (0.5 * self.point.mass) + geo.rho[2] * (self.point.mass * self.point.gravity)
     }
     fn has_family(&self) -> bool {
-        matches!(self.push_off, PushOff::Balanced)
+        matches!(self.point.push_off, PushOff::Balanced)
     }
     fn impact_energy(&self, x_minus: &[f64; 6], u: &[f64; 2]) -> ImpactEnergy {
         let d = self.impact(x_minus, u);
         ImpactEnergy {
             pushoff_rate: d.l_dot_minus,
-            energy_added: 0.5 * self.mass * d.l_dot_minus * d.l_dot_minus,
-            energy_lost: 0.5 * self.mass * d.l_dot_plus * d.l_dot_plus,
+            energy_added: 0.5 * self.point.mass * d.l_dot_minus * d.l_dot_minus,
+            energy_lost: 0.5 * self.point.mass * d.l_dot_plus * d.l_dot_plus,
         }
     }
     fn leg_force(&self, x: &[f64; 6], _u: &[f64; 2]) -> f64 {
@@ -354,36 +348,8 @@ impl Walker<6, 2> for ArcFeet {
         y[3] += dq[1];
         y
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        ArcFeet {
-            floor_offset: dz,
-            ..*self
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        ArcFeet {
-            gravity: g,
-            ..*self
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        ArcFeet {
-            leg_length: l,
-            ..*self
-        }
-    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        crate::walker::point_of(
-            self.leg_length,
-            self.gravity,
-            self.mass,
-            self.push_off,
-            self.friction,
-            self.floor_offset,
-        )
     }
     fn homotopy(&self, t: f64) -> Self {
         ArcFeet {

@@ -147,7 +147,7 @@ impl KneedWalker {
     }
 
     fn free<T: Real>(&self, x: &[T; 11], u: &[T; 2]) -> Free<T> {
-        let l = self.legs.leg_length;
+        let l = self.legs.point.leg_length;
         let (h, hd, s, sd, k, kd) = (x[0], x[1], x[2], x[3], x[KNEE], x[KNEE_RATE]);
         let z = T::cst(0.0);
         let f = leg_frame(h, s);
@@ -178,7 +178,11 @@ impl KneedWalker {
         let c_foot = add(&c_hip, &[along.rel[0].dd, along.rel[1].dd, along.rel[2].dd]);
         let v_hip = add(&scale(&j_hip[0], hd), &scale(&j_hip[1], sd));
         let v_foot = add(&v_hip, &col(&along));
-        let (m, mf, g) = (self.legs.mass, self.legs.foot_mass, self.legs.gravity);
+        let (m, mf, g) = (
+            self.legs.point.mass,
+            self.legs.foot_mass,
+            self.legs.point.gravity,
+        );
         let mut mass = [[z; 3]; 3];
         let mut force = [z, z, -(k * self.knee_stiffness)];
         for (mi, j, c) in [(m, &j_hip, &c_hip), (mf, &j_foot, &c_foot)] {
@@ -209,7 +213,11 @@ impl KneedWalker {
             return self.legs.energy_at(&first7(x), u);
         }
         let fr = self.free(x, u);
-        let (m, mf, g) = (self.legs.mass, self.legs.foot_mass, self.legs.gravity);
+        let (m, mf, g) = (
+            self.legs.point.mass,
+            self.legs.foot_mass,
+            self.legs.point.gravity,
+        );
         dot(&fr.v_hip, &fr.v_hip) * (0.5 * m)
             + dot(&fr.v_foot, &fr.v_foot) * (0.5 * mf)
             + fr.z_hip * (m * g)
@@ -224,9 +232,9 @@ impl KneedWalker {
         }
         let fr = self.free(x, u);
         let qdd = solve_spd(&fr.mass, &fr.force);
-        let g = self.legs.gravity;
+        let g = self.legs.point.gravity;
         let mut out = [0.0; 3];
-        for (i, mi) in [self.legs.mass, self.legs.foot_mass]
+        for (i, mi) in [self.legs.point.mass, self.legs.foot_mass]
             .into_iter()
             .enumerate()
         {
@@ -321,7 +329,7 @@ impl HybridModel<11, 2> for KneedWalker {
             self.legs.guard(&first7(x), u)
         } else {
             // Disarmed while the knee is free; the integration restarts at the lock.
-            T::cst(self.legs.leg_length)
+            T::cst(self.legs.point.leg_length)
         }
     }
 
@@ -341,28 +349,28 @@ impl HybridModel<11, 2> for KneedWalker {
     /// has locked (once the thigh has arrived; scuffing before is ignored as for the
     /// straight leg): [`SimpleFall::EarlyLanding`].
     fn fall_event_count(&self) -> usize {
-        crate::walker::fall_count(self.legs.friction) + 1
+        crate::walker::fall_count(self.legs.point.friction) + 1
     }
 
     fn fall_events(&self, x: &[f64; 11], u: &[f64; 2], out: &mut [f64]) {
-        let wt = (self.legs.mass + self.legs.foot_mass) * self.legs.gravity;
+        let wt = (self.legs.point.mass + self.legs.foot_mass) * self.legs.point.gravity;
         let f = self.ground_reaction(x, u);
-        crate::walker::contact_fall_values(&first7(x), f, wt, self.legs.friction, out);
-        let n = crate::walker::fall_count(self.legs.friction);
+        crate::walker::contact_fall_values(&first7(x), f, wt, self.legs.point.friction, out);
+        let n = crate::walker::fall_count(self.legs.point.friction);
         out[n] = if KneeMode::of(x[MODE]) == KneeMode::Locked {
             1.0
         } else {
-            let l = self.legs.leg_length;
+            let l = self.legs.point.leg_length;
             let sw = self
                 .legs
                 .swing_along(&first7(x), u, Jet2::var(x[0]), Some(Jet2::of(x[KNEE])));
             let z_foot = leg_frame(x[0], x[2]).e[2] * l + sw.rel[2].v;
-            z_foot - self.legs.floor_offset + (1.0 - sw.progress) * l
+            z_foot - self.legs.point.floor_offset + (1.0 - sw.progress) * l
         };
     }
 
     fn fall_event(&self, i: usize) -> (Direction, SimpleFall) {
-        if i == crate::walker::fall_count(self.legs.friction) {
+        if i == crate::walker::fall_count(self.legs.point.friction) {
             (Direction::Falling, SimpleFall::EarlyLanding)
         } else {
             crate::walker::point_fall_event(i)
@@ -431,11 +439,11 @@ impl Walker<11, 2> for KneedWalker {
     fn input_names(&self) -> [&'static str; 2] {
         ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
     }
-    fn leg_length(&self) -> f64 {
-        self.legs.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        &self.legs.point
     }
-    fn gravity(&self) -> f64 {
-        self.legs.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        &mut self.legs.point
     }
     fn validated(self) -> Result<Self, SimpleError> {
         let legs = self.legs.validated()?;
@@ -457,7 +465,7 @@ impl Walker<11, 2> for KneedWalker {
         self.energy_at(x, u)
     }
     fn has_family(&self) -> bool {
-        matches!(self.legs.push_off, PushOff::Balanced)
+        matches!(self.legs.point.push_off, PushOff::Balanced)
     }
     fn family_invariant<T: Real>(&self, x: &[T; 11], u: &[T; 2]) -> T {
         // What the knee took comes back at the push-off.
@@ -492,7 +500,7 @@ impl Walker<11, 2> for KneedWalker {
         // An impulse m dv e_y on the hip: M dq_dot = J_hip^T (m dv e_y).
         let fr = self.free(x, u);
         let j = &fr.j[0];
-        let p = self.legs.mass * dv;
+        let p = self.legs.point.mass * dv;
         let dq = solve_spd(&fr.mass, &[p * j[0][1], p * j[1][1], p * j[2][1]]);
         let mut y = *x;
         y[1] += dq[0];
@@ -500,29 +508,8 @@ impl Walker<11, 2> for KneedWalker {
         y[KNEE_RATE] += dq[2];
         y
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        KneedWalker {
-            legs: self.legs.with_floor_offset(dz),
-            ..*self
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        KneedWalker {
-            legs: self.legs.with_gravity(g),
-            ..*self
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        KneedWalker {
-            legs: self.legs.with_leg_length(l),
-            ..*self
-        }
-    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        self.legs.point_limit()
     }
     fn homotopy(&self, t: f64) -> Self {
         KneedWalker {

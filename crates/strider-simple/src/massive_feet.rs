@@ -75,12 +75,11 @@ use crate::walker::{PushOff, SimpleFall, SimpleWalker};
 /// The very simple walker with point-mass feet. See the module docs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MassiveFeet {
-    /// Leg length `l` (m).
-    pub leg_length: f64,
-    /// Gravitational acceleration `g` (m/s^2).
-    pub gravity: f64,
-    /// Hip mass `m` (kg).
-    pub mass: f64,
+    /// The parameters it shares with the point walker (leg length `l` (m; for rolling feet
+    /// hip to the lowest sole point with the leg vertical), gravity `g` (m/s^2), hip mass `m`
+    /// (kg), push-off, friction, floor offset): the point walker it reduces to.
+    #[serde(flatten)]
+    pub point: SimpleWalker,
     /// Mass of each foot `m_f` (kg).
     pub foot_mass: f64,
     /// Fraction of `|u1|` past mid-stance at which the swing leg reaches the placement.
@@ -90,12 +89,6 @@ pub struct MassiveFeet {
     /// Peak swing-knee flexion (rad): 0 is a stiff (straight) swing leg, the massive-feet
     /// model; > 0 the kneed walker ([`MassiveFeet::kneed`]).
     pub knee_flexion: f64,
-    /// Energy injection at impact.
-    pub push_off: PushOff,
-    /// Coulomb friction coefficient of the stance foot (`None`: no slip check).
-    pub friction: Option<f64>,
-    /// Height (m) of the floor under the swing foot relative to the stance foot.
-    pub floor_offset: f64,
 }
 
 /// The default foot-to-hip mass ratio. Garcia et al.'s simplest walker is the limit
@@ -106,16 +99,11 @@ pub const DEFAULT_FOOT_MASS_RATIO: f64 = 0.05;
 impl Default for MassiveFeet {
     fn default() -> Self {
         MassiveFeet {
-            leg_length: 1.0,
-            gravity: 9.81,
-            mass: 1.0,
+            point: SimpleWalker::default(),
             foot_mass: DEFAULT_FOOT_MASS_RATIO,
             reach: 0.8,
             thigh_fraction: 0.5,
             knee_flexion: 0.0,
-            push_off: PushOff::Balanced,
-            friction: None,
-            floor_offset: 0.0,
         }
     }
 }
@@ -167,12 +155,12 @@ impl MassiveFeet {
         opts: &strider_hybrid::StrideOptions,
     ) -> Option<f64> {
         let (_, xm) = crate::model::midstance_of(self, x0, u, opts).ok()?;
-        Some(self.kin(&xm, u).z_swing - self.floor_offset)
+        Some(self.kin(&xm, u).z_swing - self.point.floor_offset)
     }
 
     /// Foot-to-hip mass ratio `mu = m_f / m`.
     pub fn mass_ratio(&self) -> f64 {
-        self.foot_mass / self.mass
+        self.foot_mass / self.point.mass
     }
 
     /// The swing law `a(h)` (and the knee's `kappa(h)`), see the module docs.
@@ -218,8 +206,8 @@ impl MassiveFeet {
         let (s1, c1) = a1.sin_cos();
         let (s2, c2) = a2.sin_cos();
         let (sk, ck) = kappa.sin_cos();
-        let lt = Jet2::cst(self.leg_length * self.thigh_fraction);
-        let ls = Jet2::cst(self.leg_length * (1.0 - self.thigh_fraction));
+        let lt = Jet2::cst(self.point.leg_length * self.thigh_fraction);
+        let ls = Jet2::cst(self.point.leg_length * (1.0 - self.thigh_fraction));
         // Thigh d(a) = (-c2 s1, -s2, -c2 c1); shank = mirror(-R_y(a1) R_x(a2) (sin k, 0, cos k)).
         let thigh = [c2.mul(s1).neg(), s2.neg(), c2.mul(c1).neg()];
         let shank = [
@@ -236,7 +224,7 @@ impl MassiveFeet {
     }
 
     fn kin<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> Kin<T> {
-        let l = self.leg_length;
+        let l = self.point.leg_length;
         let (h, hd, s, sd) = (x[0], x[1], x[2], x[3]);
         let f = leg_frame(h, s);
         let j_hip = [scale(&f.e_h, T::cst(l)), scale(&f.e_s, T::cst(l))];
@@ -259,7 +247,7 @@ impl MassiveFeet {
         Kin {
             masses: [
                 PointMass {
-                    m: self.mass,
+                    m: self.point.mass,
                     j: j_hip,
                     c: c_hip,
                 },
@@ -280,18 +268,18 @@ impl MassiveFeet {
     /// The energy (J) of the state with input `u` (see the module docs).
     pub fn energy_at<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> T {
         let k = self.kin(x, u);
-        let g = self.gravity;
-        (dot(&k.v_hip, &k.v_hip) * (0.5 * self.mass)
+        let g = self.point.gravity;
+        (dot(&k.v_hip, &k.v_hip) * (0.5 * self.point.mass)
             + dot(&k.v_swing, &k.v_swing) * (0.5 * self.foot_mass))
-            + k.z_hip * (self.mass * g)
+            + k.z_hip * (self.point.mass * g)
             + k.z_swing * (self.foot_mass * g)
     }
 
     /// The ground reaction on the stance foot (N) at `x` with input `u`.
     pub fn ground_reaction(&self, x: &[f64; 7], u: &[f64; 2]) -> [f64; 3] {
         let k = self.kin(x, u);
-        let qdd = accelerations(&k.masses, self.gravity, [0.0, 0.0]);
-        ground_force(&k.masses, self.gravity, qdd)
+        let qdd = accelerations(&k.masses, self.point.gravity, [0.0, 0.0]);
+        ground_force(&k.masses, self.point.gravity, qdd)
     }
 
     /// The impact in detail: push-off rate, heel-strike rate and the post-impact state.
@@ -317,7 +305,7 @@ impl MassiveFeet {
         u: &[T; 2],
         extra: T,
     ) -> (crate::walker::ImpactDetail<T>, [T; 3]) {
-        let l = self.leg_length;
+        let l = self.point.leg_length;
         let mu = self.mass_ratio();
         let k = self.kin(x, u);
         let a_land = k.swing.a;
@@ -329,28 +317,28 @@ impl MassiveFeet {
         let a = dot(&e_old, &e_new);
         let b = dot(&v, &e_new);
         let vv = dot(&v, &v);
-        let ke_before = vv * (0.5 * self.mass) + dot(&vf, &vf) * (0.5 * self.foot_mass);
-        let l_dot_minus = match self.push_off {
+        let ke_before = vv * (0.5 * self.point.mass) + dot(&vf, &vf) * (0.5 * self.foot_mass);
+        let l_dot_minus = match self.point.push_off {
             PushOff::Balanced | PushOff::Scaled(_) => {
                 // |P (v + ldot e_old)|^2 = gamma + 2 beta ldot + alpha ldot^2 = c2, the root that
                 // pushes, in the form without cancellation.
                 let alpha = -(a * a) + 1.0;
                 let beta = dot(&v, &e_old) - a * b;
                 let gamma = vv - b * b;
-                let c2 = (vv + dot(&vf, &vf) * mu + extra * (2.0 / self.mass)) * (1.0 + mu);
+                let c2 = (vv + dot(&vf, &vf) * mu + extra * (2.0 / self.point.mass)) * (1.0 + mu);
                 let disc = beta * beta + alpha * (c2 - gamma);
-                let k = match self.push_off {
+                let k = match self.point.push_off {
                     PushOff::Scaled(k) => k,
                     _ => 1.0,
                 };
                 (c2 - gamma) / (beta + disc.sqrt()) * k
             }
             PushOff::Rate(r) => T::cst(r),
-            PushOff::Impulse(p) => T::cst(p / (self.mass + self.foot_mass)),
+            PushOff::Impulse(p) => T::cst(p / (self.point.mass + self.foot_mass)),
         };
         let v_pre = add(&v, &scale(&e_old, l_dot_minus));
         let vf_pre = add(&vf, &scale(&e_old, l_dot_minus));
-        let ke_pushed = dot(&v_pre, &v_pre) * (0.5 * self.mass)
+        let ke_pushed = dot(&v_pre, &v_pre) * (0.5 * self.point.mass)
             + dot(&vf_pre, &vf_pre) * (0.5 * self.foot_mass);
         let l_dot_plus = dot(&v_pre, &e_new);
         let v_post = scale(
@@ -358,7 +346,7 @@ impl MassiveFeet {
             T::cst(1.0 / (1.0 + mu)),
         );
         // Hip and lifted foot move together after the strike.
-        let ke_after = dot(&v_post, &v_post) * (0.5 * (self.mass + self.foot_mass));
+        let ke_after = dot(&v_post, &v_post) * (0.5 * (self.point.mass + self.foot_mass));
         let w = mirror(&v_post);
         let f = leg_frame(a_land[0], a_land[1]);
         let hd = dot(&w, &f.e_h) / (dot(&f.e_h, &f.e_h) * l);
@@ -374,8 +362,14 @@ impl MassiveFeet {
     }
 
     fn fall_values(&self, x: &[f64; 7], u: &[f64; 2], out: &mut [f64]) {
-        let wt = (self.mass + self.foot_mass) * self.gravity;
-        crate::walker::contact_fall_values(x, self.ground_reaction(x, u), wt, self.friction, out);
+        let wt = (self.point.mass + self.foot_mass) * self.point.gravity;
+        crate::walker::contact_fall_values(
+            x,
+            self.ground_reaction(x, u),
+            wt,
+            self.point.friction,
+            out,
+        );
     }
 }
 
@@ -384,7 +378,7 @@ impl HybridModel<7, 2> for MassiveFeet {
 
     fn flow<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> [T; 7] {
         let k = self.kin(x, u);
-        let qdd = accelerations(&k.masses, self.gravity, [T::cst(0.0), T::cst(0.0)]);
+        let qdd = accelerations(&k.masses, self.point.gravity, [T::cst(0.0), T::cst(0.0)]);
         let z = T::cst(0.0);
         [x[1], qdd[0], x[3], qdd[1], z, z, z]
     }
@@ -396,7 +390,7 @@ impl HybridModel<7, 2> for MassiveFeet {
     fn guard<T: Real>(&self, x: &[T; 7], u: &[T; 2]) -> T {
         let k = self.kin(x, u);
         // Armed once the swing leg has arrived (scuffing before that is ignored).
-        k.z_swing - self.floor_offset + (-k.swing.progress + 1.0) * self.leg_length
+        k.z_swing - self.point.floor_offset + (-k.swing.progress + 1.0) * self.point.leg_length
     }
 
     fn guard_direction(&self) -> Direction {
@@ -417,7 +411,7 @@ impl HybridModel<7, 2> for MassiveFeet {
     }
 
     fn fall_event_count(&self) -> usize {
-        crate::walker::fall_count(self.friction)
+        crate::walker::fall_count(self.point.friction)
     }
 
     fn fall_events(&self, x: &[f64; 7], u: &[f64; 2], out: &mut [f64]) {
@@ -447,11 +441,11 @@ impl Walker<7, 2> for MassiveFeet {
     fn input_names(&self) -> [&'static str; 2] {
         ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
     }
-    fn leg_length(&self) -> f64 {
-        self.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        &self.point
     }
-    fn gravity(&self) -> f64 {
-        self.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        &mut self.point
     }
     fn validated(self) -> Result<Self, SimpleError> {
         self.point_limit().validated()?;
@@ -485,7 +479,7 @@ impl Walker<7, 2> for MassiveFeet {
         self.energy_at(x, u)
     }
     fn has_family(&self) -> bool {
-        matches!(self.push_off, PushOff::Balanced)
+        matches!(self.point.push_off, PushOff::Balanced)
     }
     fn impact_energy(&self, x_minus: &[f64; 7], u: &[f64; 2]) -> ImpactEnergy {
         let (d, [ke0, ke1, ke2]) = self.impact_full(x_minus, u);
@@ -499,13 +493,13 @@ impl Walker<7, 2> for MassiveFeet {
         dot(&self.ground_reaction(x, u), &leg_frame(x[0], x[2]).e)
     }
     fn hip_position(&self, x: &[f64; 7]) -> [f64; 3] {
-        scale(&leg_frame(x[0], x[2]).e, self.leg_length)
+        scale(&leg_frame(x[0], x[2]).e, self.point.leg_length)
     }
     fn next_foot(&self, x_minus: &[f64; 7], u: &[f64; 2]) -> [f64; 3] {
         let a = self.swing(x_minus, u).a;
         add(
             &self.hip_position(x_minus),
-            &scale(&swing_dir(a[0], a[1]), self.leg_length),
+            &scale(&swing_dir(a[0], a[1]), self.point.leg_length),
         )
     }
     fn push(&self, x: &[f64; 7], u: &[f64; 2], dv: f64) -> [f64; 7] {
@@ -520,43 +514,18 @@ impl Walker<7, 2> for MassiveFeet {
         let hip = &k.masses[0];
         let dq = solve_spd(
             &[[mm(0, 0), mm(0, 1)], [mm(0, 1), mm(1, 1)]],
-            &[self.mass * dv * hip.j[0][1], self.mass * dv * hip.j[1][1]],
+            &[
+                self.point.mass * dv * hip.j[0][1],
+                self.point.mass * dv * hip.j[1][1],
+            ],
         );
         let mut y = *x;
         y[1] += dq[0];
         y[3] += dq[1];
         y
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        MassiveFeet {
-            floor_offset: dz,
-            ..*self
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        MassiveFeet {
-            gravity: g,
-            ..*self
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        MassiveFeet {
-            leg_length: l,
-            ..*self
-        }
-    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        crate::walker::point_of(
-            self.leg_length,
-            self.gravity,
-            self.mass,
-            self.push_off,
-            self.friction,
-            self.floor_offset,
-        )
     }
     fn homotopy(&self, t: f64) -> Self {
         MassiveFeet {

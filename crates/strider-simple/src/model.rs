@@ -54,11 +54,23 @@ pub trait Walker<const N: usize, const M: usize>:
     /// Names of the input components.
     fn input_names(&self) -> [&'static str; M];
 
+    /// The parameters every variant shares with the point walker (leg length, gravity, hip
+    /// mass, push-off, friction, floor offset), embedded in each variant: the point walker it
+    /// reduces to in its limit ([`Self::point_limit`]).
+    fn point_params(&self) -> &SimpleWalker;
+
+    /// The shared parameters, to change one ([`Self::with_gravity`], ...).
+    fn point_params_mut(&mut self) -> &mut SimpleWalker;
+
     /// Leg length `l` (m): with [`Self::gravity`] the pendulum time scale `sqrt(l / g)`.
-    fn leg_length(&self) -> f64;
+    fn leg_length(&self) -> f64 {
+        self.point_params().leg_length
+    }
 
     /// Gravitational acceleration `g` (m/s^2).
-    fn gravity(&self) -> f64;
+    fn gravity(&self) -> f64 {
+        self.point_params().gravity
+    }
 
     /// Checks every parameter; returns the model unchanged when all are valid.
     fn validated(self) -> Result<Self, SimpleError>;
@@ -111,21 +123,35 @@ pub trait Walker<const N: usize, const M: usize>:
 
     /// The same model with the floor under the next foot `dz` (m) higher than under the
     /// stance foot.
-    fn with_floor_offset(&self, dz: f64) -> Self;
+    fn with_floor_offset(&self, dz: f64) -> Self {
+        let mut w = self.clone();
+        w.point_params_mut().floor_offset = dz;
+        w
+    }
 
     /// The same model under gravity `g` (a controller's mismatched model).
-    fn with_gravity(&self, g: f64) -> Self;
+    fn with_gravity(&self, g: f64) -> Self {
+        let mut w = self.clone();
+        w.point_params_mut().gravity = g;
+        w
+    }
 
     /// The same model with leg length `l` (m; a controller's mismatched model).
-    fn with_leg_length(&self, l: f64) -> Self;
+    fn with_leg_length(&self, l: f64) -> Self {
+        let mut w = self.clone();
+        w.point_params_mut().leg_length = l;
+        w
+    }
 
     /// The full input from a foot placement and a yaw command (ignored by models without a
     /// yaw input).
     fn input(&self, placement: [f64; 2], yaw: f64) -> [f64; M];
 
     /// The point walker this model reduces to in its limit (`m_f -> 0`, `r -> 0`, stiff
-    /// knee, massless torso).
-    fn point_limit(&self) -> SimpleWalker;
+    /// knee, massless torso): its shared parameters.
+    fn point_limit(&self) -> SimpleWalker {
+        *self.point_params()
+    }
 
     /// The model a fraction `t` of the way from its point limit (`t = 0`) to itself (`t = 1`).
     fn homotopy(&self, t: f64) -> Self;
@@ -336,11 +362,11 @@ impl Walker<4, 2> for SimpleWalker {
     fn input_names(&self) -> [&'static str; 2] {
         ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
     }
-    fn leg_length(&self) -> f64 {
-        self.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        self
     }
-    fn gravity(&self) -> f64 {
-        self.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        self
     }
     fn validated(self) -> Result<Self, SimpleError> {
         SimpleWalker::validated(self)
@@ -387,29 +413,8 @@ impl Walker<4, 2> for SimpleWalker {
         y[3] -= dv * x[2].cos() / self.leg_length;
         y
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        SimpleWalker {
-            floor_offset: dz,
-            ..*self
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        SimpleWalker {
-            gravity: g,
-            ..*self
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        SimpleWalker {
-            leg_length: l,
-            ..*self
-        }
-    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        *self
     }
     fn homotopy(&self, _t: f64) -> Self {
         *self

@@ -80,12 +80,11 @@ pub const BISECT_REACH: f64 = 0.8;
 /// The very simple walker with a torso. See the module docs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Torso {
-    /// Leg length `l` (m).
-    pub leg_length: f64,
-    /// Gravitational acceleration `g` (m/s^2).
-    pub gravity: f64,
-    /// Hip mass `m` (kg).
-    pub mass: f64,
+    /// The parameters it shares with the point walker (leg length `l` (m; for rolling feet
+    /// hip to the lowest sole point with the leg vertical), gravity `g` (m/s^2), hip mass `m`
+    /// (kg), push-off, friction, floor offset): the point walker it reduces to.
+    #[serde(flatten)]
+    pub point: SimpleWalker,
     /// Torso mass `m_t` (kg).
     pub torso_mass: f64,
     /// Height of the torso's centre of mass above the hip `d` (m).
@@ -96,10 +95,6 @@ pub struct Torso {
     pub upright_frequency: f64,
     /// Damping ratio of the upright PD `zeta`.
     pub upright_damping: f64,
-    /// Energy injection at impact.
-    pub push_off: PushOff,
-    /// Height (m) of the floor under the swing foot relative to the stance foot.
-    pub floor_offset: f64,
     /// What the hip torque holds the torso to.
     #[serde(default)]
     pub rule: TorsoRule,
@@ -108,16 +103,12 @@ pub struct Torso {
 impl Default for Torso {
     fn default() -> Self {
         Torso {
-            leg_length: 1.0,
-            gravity: 9.81,
-            mass: 1.0,
+            point: SimpleWalker::default(),
             torso_mass: 1.0,
             torso_height: 0.3,
             torso_gyration: 0.15,
             upright_frequency: 8.0,
             upright_damping: 1.0,
-            push_off: PushOff::Balanced,
-            floor_offset: 0.0,
             rule: TorsoRule::Pd,
         }
     }
@@ -141,7 +132,7 @@ struct Kin<T> {
 
 impl Torso {
     fn kin<T: Real>(&self, x: &[T; 9]) -> Kin<T> {
-        let (l, d) = (self.leg_length, self.torso_height);
+        let (l, d) = (self.point.leg_length, self.torso_height);
         let (hd, sd, pd, rd) = (x[1], x[3], x[5], x[7]);
         let f = leg_frame(x[0], x[2]);
         let n = leg_frame(x[4], x[6]);
@@ -225,7 +216,7 @@ impl Torso {
 
     fn accelerations<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 4] {
         let k = self.kin(x);
-        let (m, mt, g) = (self.mass, self.torso_mass, self.gravity);
+        let (m, mt, g) = (self.point.mass, self.torso_mass, self.point.gravity);
         let z = T::cst(0.0);
         let mut a = [[z; 4]; 4];
         let jh = [k.j_hip[0], k.j_hip[1], [z; 3], [z; 3]];
@@ -249,7 +240,7 @@ impl Torso {
     /// Mechanical energy (J): hip, torso translation and rotation, gravity.
     pub fn energy_of<T: Real>(&self, x: &[T; 9]) -> T {
         let k = self.kin(x);
-        let (m, mt, g) = (self.mass, self.torso_mass, self.gravity);
+        let (m, mt, g) = (self.point.mass, self.torso_mass, self.point.gravity);
         let rot = mt * self.torso_gyration.powi(2);
         dot(&k.v_hip, &k.v_hip) * (0.5 * m)
             + dot(&k.v_c, &k.v_c) * (0.5 * mt)
@@ -261,7 +252,7 @@ impl Torso {
     /// The free-coordinate mass matrix `M5` of `(r_hip, theta_p, theta_r)` and the velocity.
     fn free<T: Real>(&self, x: &[T; 9]) -> ([[T; 5]; 5], [T; 5]) {
         let k = self.kin(x);
-        let (m, mt) = (self.mass, self.torso_mass);
+        let (m, mt) = (self.point.mass, self.torso_mass);
         let z = T::cst(0.0);
         let mut a = [[z; 5]; 5];
         let rot = mt * self.torso_gyration.powi(2);
@@ -284,7 +275,7 @@ impl Torso {
     /// The impact: push-off impulse, heel-strike impulse, the post-impact state, and the
     /// extension rates of the old and the new leg (push-off `l_dot-`, heel strike `l_dot+`).
     fn impact_full<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> ([T; 9], T, T, [T; 3]) {
-        let l = self.leg_length;
+        let l = self.point.leg_length;
         let (a5, xi) = self.free(x);
         let z = T::cst(0.0);
         let e_old = leg_frame(x[0], x[2]).e;
@@ -317,7 +308,7 @@ impl Torso {
         let s1 = strike(&m_old);
         let ko = dot5(&b_old, &m_old);
         let k_before = quad(&xi);
-        let p_imp = match self.push_off {
+        let p_imp = match self.point.push_off {
             PushOff::Balanced | PushOff::Scaled(_) => {
                 // E(x+) = E0: KE(P) = K0 + K1 P + K2 P^2 after the strike; positions keep.
                 let pe = self.energy_of(x) - k_before;
@@ -332,7 +323,7 @@ impl Torso {
                 }
                 let disc = k1 * k1 - k2 * (k0 - target) * 4.0;
                 // The root that pushes, without cancellation.
-                let k = match self.push_off {
+                let k = match self.point.push_off {
                     PushOff::Scaled(k) => k,
                     _ => 1.0,
                 };
@@ -366,8 +357,8 @@ impl Torso {
         for i in 0..3 {
             let a_h = k.j_hip[0][i] * qdd[0] + k.j_hip[1][i] * qdd[1] + k.c_hip[i];
             let a_c = (0..4).map(|j| k.j_c[j][i] * qdd[j]).sum::<f64>() + k.c_c[i];
-            let gz = if i == 2 { self.gravity } else { 0.0 };
-            f[i] = self.mass * (a_h + gz) + self.torso_mass * (a_c + gz);
+            let gz = if i == 2 { self.point.gravity } else { 0.0 };
+            f[i] = self.point.mass * (a_h + gz) + self.torso_mass * (a_c + gz);
         }
         f
     }
@@ -387,7 +378,8 @@ impl HybridModel<9, 2> for Torso {
     }
 
     fn guard<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> T {
-        (x[2].cos() * x[0].cos() - u[1].cos() * u[0].cos()) * self.leg_length - self.floor_offset
+        (x[2].cos() * x[0].cos() - u[1].cos() * u[0].cos()) * self.point.leg_length
+            - self.point.floor_offset
     }
 
     fn reset<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 9] {
@@ -407,7 +399,7 @@ impl HybridModel<9, 2> for Torso {
     }
 
     fn fall_events(&self, x: &[f64; 9], u: &[f64; 2], out: &mut [f64]) {
-        let wt = (self.mass + self.torso_mass) * self.gravity;
+        let wt = (self.point.mass + self.torso_mass) * self.point.gravity;
         crate::walker::contact_fall_values(x, self.ground_reaction(x, u), wt, None, out);
         out[4] = TORSO_LIMIT - x[4].hypot(x[6]);
     }
@@ -441,14 +433,21 @@ impl Walker<9, 2> for Torso {
     fn input_names(&self) -> [&'static str; 2] {
         ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
     }
-    fn leg_length(&self) -> f64 {
-        self.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        &self.point
     }
-    fn gravity(&self) -> f64 {
-        self.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        &mut self.point
     }
     fn validated(self) -> Result<Self, SimpleError> {
         self.point_limit().validated()?;
+        if self.point.friction.is_some() {
+            // The stance foot's contact force is not checked against a cone here.
+            return Err(SimpleError::NotApplicable {
+                name: "friction",
+                model: "torso",
+            });
+        }
         check(
             "torso mass",
             self.torso_mass,
@@ -475,7 +474,7 @@ impl Walker<9, 2> for Torso {
         )?;
         // The PD must beat gravity on the inverted torso: w^2 > g d / (k^2 + d^2).
         let k2 = self.torso_gyration.powi(2) + self.torso_height.powi(2);
-        let w_min = (self.gravity * self.torso_height / k2).sqrt();
+        let w_min = (self.point.gravity * self.torso_height / k2).sqrt();
         check(
             "upright frequency",
             self.upright_frequency,
@@ -488,7 +487,7 @@ impl Walker<9, 2> for Torso {
         self.energy_of(x)
     }
     fn has_family(&self) -> bool {
-        matches!(self.push_off, PushOff::Balanced)
+        matches!(self.point.push_off, PushOff::Balanced)
     }
     fn family_invariant<T: Real>(&self, x: &[T; 9], _u: &[T; 2]) -> T {
         x[8]
@@ -505,11 +504,11 @@ impl Walker<9, 2> for Torso {
         dot(&self.ground_reaction(x, u), &leg_frame(x[0], x[2]).e)
     }
     fn hip_position(&self, x: &[f64; 9]) -> [f64; 3] {
-        scale(&leg_frame(x[0], x[2]).e, self.leg_length)
+        scale(&leg_frame(x[0], x[2]).e, self.point.leg_length)
     }
     fn next_foot(&self, x_minus: &[f64; 9], u: &[f64; 2]) -> [f64; 3] {
         let p = self.hip_position(x_minus);
-        let l = self.leg_length;
+        let l = self.point.leg_length;
         let e_new = [u[1].cos() * u[0].sin(), u[1].sin(), u[1].cos() * u[0].cos()];
         std::array::from_fn(|i| p[i] - l * e_new[i])
     }
@@ -521,14 +520,14 @@ impl Walker<9, 2> for Torso {
         let mut a = [[z; 4]; 4];
         for i in 0..4 {
             for j in 0..4 {
-                a[i][j] =
-                    self.mass * dot(&jh[i], &jh[j]) + self.torso_mass * dot(&k.j_c[i], &k.j_c[j]);
+                a[i][j] = self.point.mass * dot(&jh[i], &jh[j])
+                    + self.torso_mass * dot(&k.j_c[i], &k.j_c[j]);
             }
         }
         let rot = self.torso_mass * self.torso_gyration.powi(2);
         a[2][2] += rot;
         a[3][3] += rot;
-        let b: [f64; 4] = std::array::from_fn(|i| self.mass * dv * jh[i][1]);
+        let b: [f64; 4] = std::array::from_fn(|i| self.point.mass * dv * jh[i][1]);
         let dq = solve_spd(&a, &b);
         let mut y = *x;
         y[1] += dq[0];
@@ -537,36 +536,8 @@ impl Walker<9, 2> for Torso {
         y[7] += dq[3];
         y
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        Torso {
-            floor_offset: dz,
-            ..*self
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        Torso {
-            gravity: g,
-            ..*self
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        Torso {
-            leg_length: l,
-            ..*self
-        }
-    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        crate::walker::point_of(
-            self.leg_length,
-            self.gravity,
-            self.mass,
-            self.push_off,
-            None,
-            self.floor_offset,
-        )
     }
     fn homotopy(&self, t: f64) -> Self {
         // A torso of exactly zero mass has no dynamics: the limit keeps a vanishing one.
@@ -587,8 +558,8 @@ impl Walker<9, 2> for Torso {
         [false, !f, false, true, true, true, true, true, f]
     }
     fn cycle_extras(&self, x_star: &[f64; 9], _u: &[f64; 2]) -> Vec<(String, f64)> {
-        let (m, mt, d) = (self.mass, self.torso_mass, self.torso_height);
-        let l = self.leg_length;
+        let (m, mt, d) = (self.point.mass, self.torso_mass, self.torso_height);
+        let l = self.point.leg_length;
         vec![
             ("torso mass m_t (kg)".into(), mt),
             ("torso height d (m)".into(), d),

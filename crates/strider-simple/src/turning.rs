@@ -99,11 +99,11 @@ impl Walker<4, 3> for TurningWalker {
             "yaw of the new stance frame (rad)",
         ]
     }
-    fn leg_length(&self) -> f64 {
-        self.walker.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        &self.walker
     }
-    fn gravity(&self) -> f64 {
-        self.walker.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        &mut self.walker
     }
     fn validated(self) -> Result<Self, SimpleError> {
         Ok(TurningWalker {
@@ -147,26 +147,8 @@ impl Walker<4, 3> for TurningWalker {
     fn push(&self, x: &[f64; 4], u: &[f64; 3], dv: f64) -> [f64; 4] {
         Walker::push(&self.walker, x, &Self::placement(u), dv)
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        TurningWalker {
-            walker: self.walker.with_floor_offset(dz),
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        TurningWalker {
-            walker: self.walker.with_gravity(g),
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        TurningWalker {
-            walker: self.walker.with_leg_length(l),
-        }
-    }
     fn input(&self, placement: [f64; 2], yaw: f64) -> [f64; 3] {
         [placement[0], placement[1], yaw]
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        self.walker
     }
     fn homotopy(&self, _t: f64) -> Self {
         *self

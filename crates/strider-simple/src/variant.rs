@@ -262,11 +262,7 @@ impl ModelSpec {
         self.check_applies()?;
         let b = base;
         let massive = |d: MassiveFeet| MassiveFeet {
-            leg_length: b.leg_length,
-            gravity: b.gravity,
-            mass: b.mass,
-            push_off: b.push_off,
-            friction: b.friction,
+            point: *b,
             foot_mass: self.foot_mass.unwrap_or(DEFAULT_FOOT_MASS_RATIO * b.mass),
             reach: self.reach.unwrap_or(d.reach),
             knee_flexion: self.knee_flexion.unwrap_or(d.knee_flexion),
@@ -286,11 +282,7 @@ impl ModelSpec {
             ModelKind::ArcFeet => {
                 let d = ArcFeet::thesis_biped();
                 AnyWalker::Arc(ArcFeet {
-                    leg_length: b.leg_length,
-                    gravity: b.gravity,
-                    mass: b.mass,
-                    push_off: b.push_off,
-                    friction: b.friction,
+                    point: *b,
                     radius_x: self.radius_x.unwrap_or(d.radius_x),
                     radius_y: self.radius_y.unwrap_or(d.radius_y),
                     ..d
@@ -305,10 +297,7 @@ impl ModelSpec {
                 }
                 let d = Torso::default();
                 AnyWalker::Torso(Torso {
-                    leg_length: b.leg_length,
-                    gravity: b.gravity,
-                    mass: b.mass,
-                    push_off: b.push_off,
+                    point: *b,
                     torso_mass: self.torso_mass.unwrap_or(d.torso_mass),
                     torso_height: self.torso_height.unwrap_or(d.torso_height),
                     torso_gyration: self.torso_gyration.unwrap_or(d.torso_gyration),

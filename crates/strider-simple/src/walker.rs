@@ -317,25 +317,6 @@ impl SimpleWalker {
     }
 }
 
-/// The point walker a variant reduces to: its shared parameters.
-pub(crate) fn point_of(
-    leg_length: f64,
-    gravity: f64,
-    mass: f64,
-    push_off: PushOff,
-    friction: Option<f64>,
-    floor_offset: f64,
-) -> SimpleWalker {
-    SimpleWalker {
-        leg_length,
-        gravity,
-        mass,
-        push_off,
-        friction,
-        floor_offset,
-    }
-}
-
 /// How many fall events a walker with this friction declares (the friction cone is the 5th).
 pub(crate) fn fall_count(friction: Option<f64>) -> usize {
     if friction.is_some() {
