@@ -6,14 +6,19 @@ use strider_control::turn::{controlled_turn, TurnSpec};
 use strider_control::*;
 use strider_simple::*;
 
-fn straight() -> LimitCycle {
+/// The reference cycle (`u* = (-0.3, 0.05)`, `phi_hip_dot* = 1.2`) of a variant.
+fn reference<W: Walker<N, 2>, const N: usize>(w: &W) -> LimitCycle<N, 2> {
     find_cycle(
-        &SimpleWalker::default(),
+        w,
         [-0.3, 0.05],
         SpeedSpec::HipRate(1.2),
         &CycleOptions::default(),
     )
     .unwrap()
+}
+
+fn straight() -> LimitCycle {
+    reference(&SimpleWalker::default())
 }
 
 /// The walker turns its direction of travel by the commanded 90 degrees and walks on straight:
@@ -249,13 +254,7 @@ fn the_linear_symmetry_rule_cannot_hold_the_torso() {
         .0
     };
     let w = Torso::default();
-    let c = find_cycle(
-        &w,
-        [-0.3, 0.05],
-        SpeedSpec::HipRate(1.2),
-        &CycleOptions::default(),
-    )
-    .unwrap();
+    let c = reference(&w);
     for gain in [1.0, 2.5, 3.5, 5.0] {
         for target in [0.0, c.midstance_splay_rate] {
             let r = rho(&w, &c, gain, target);
@@ -278,13 +277,7 @@ fn the_lqr_holds_the_passive_kneed_walker() {
     use strider_control::study::{symmetry_check, ControllerKind, ControllerSpec};
     let tight = strider_hybrid::StrideOptions::with_tolerances(1e-12, 1e-14);
     let w = KneedWalker::default();
-    let c = find_cycle(
-        &w,
-        [-0.3, 0.05],
-        SpeedSpec::HipRate(1.2),
-        &CycleOptions::default(),
-    )
-    .unwrap();
+    let c = reference(&w);
     assert!(c.lambda.0 < -1.0, "open loop {:?}", c.lambda);
     let (mut ctrl, design) = ControllerSpec::of(ControllerKind::Lqr)
         .build(&w, &c)

@@ -269,17 +269,13 @@ impl Walker<6, 2> for ArcFeet {
         "arc-feet"
     }
     fn state_names(&self) -> [&'static str; 6] {
-        [
-            "phi_hip (rad)",
-            "phi_hip_dot (rad/s)",
-            "phi_splay (rad)",
-            "phi_splay_dot (rad/s)",
+        crate::model::leg_states_then(&[
             "contact travel x since the step's start (m)",
             "contact travel y since the step's start (m)",
-        ]
+        ])
     }
     fn input_names(&self) -> [&'static str; 2] {
-        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+        crate::model::PLACEMENT_NAMES
     }
     fn point_params(&self) -> &SimpleWalker {
         &self.point

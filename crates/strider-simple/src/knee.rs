@@ -422,11 +422,7 @@ impl Walker<11, 2> for KneedWalker {
         "kneed"
     }
     fn state_names(&self) -> [&'static str; 11] {
-        [
-            "phi_hip (rad)",
-            "phi_hip_dot (rad/s)",
-            "phi_splay (rad)",
-            "phi_splay_dot (rad/s)",
+        crate::model::leg_states_then(&[
             "swing phi_hip at lift-off (rad)",
             "swing phi_splay at lift-off (rad)",
             "phi_hip at the step's start (rad)",
@@ -434,10 +430,10 @@ impl Walker<11, 2> for KneedWalker {
             "swing knee rate (rad/s)",
             "swing knee mode (0 free, 1 locked, 2 at its stop)",
             "energy taken by the knee strike (J)",
-        ]
+        ])
     }
     fn input_names(&self) -> [&'static str; 2] {
-        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+        crate::model::PLACEMENT_NAMES
     }
     fn point_params(&self) -> &SimpleWalker {
         &self.legs.point

@@ -428,18 +428,14 @@ impl Walker<7, 2> for MassiveFeet {
         "massive-feet"
     }
     fn state_names(&self) -> [&'static str; 7] {
-        [
-            "phi_hip (rad)",
-            "phi_hip_dot (rad/s)",
-            "phi_splay (rad)",
-            "phi_splay_dot (rad/s)",
+        crate::model::leg_states_then(&[
             "swing phi_hip at lift-off (rad)",
             "swing phi_splay at lift-off (rad)",
             "phi_hip at the step's start (rad)",
-        ]
+        ])
     }
     fn input_names(&self) -> [&'static str; 2] {
-        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+        crate::model::PLACEMENT_NAMES
     }
     fn point_params(&self) -> &SimpleWalker {
         &self.point

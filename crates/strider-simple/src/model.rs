@@ -202,6 +202,29 @@ pub trait Walker<const N: usize, const M: usize>:
     }
 }
 
+/// Names of the stance leg's four states every variant starts with.
+pub const LEG_STATE_NAMES: [&str; 4] = [
+    "phi_hip (rad)",
+    "phi_hip_dot (rad/s)",
+    "phi_splay (rad)",
+    "phi_splay_dot (rad/s)",
+];
+
+/// Names of the foot placement inputs.
+pub const PLACEMENT_NAMES: [&str; 2] = ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"];
+
+/// The state names of a variant: [`LEG_STATE_NAMES`], then its own (`N - 4` of them).
+pub(crate) fn leg_states_then<const N: usize>(own: &[&'static str]) -> [&'static str; N] {
+    debug_assert_eq!(own.len() + 4, N);
+    std::array::from_fn(|i| {
+        if i < 4 {
+            LEG_STATE_NAMES[i]
+        } else {
+            own[i - 4]
+        }
+    })
+}
+
 /// The stance phase until mid-stance (`phi_hip` rising through 0) of any walker: its guard is
 /// `phi_hip`, its reset the identity.
 struct MidStance<'a, W>(&'a W);
@@ -352,15 +375,10 @@ impl Walker<4, 2> for SimpleWalker {
         "point"
     }
     fn state_names(&self) -> [&'static str; 4] {
-        [
-            "phi_hip (rad)",
-            "phi_hip_dot (rad/s)",
-            "phi_splay (rad)",
-            "phi_splay_dot (rad/s)",
-        ]
+        LEG_STATE_NAMES
     }
     fn input_names(&self) -> [&'static str; 2] {
-        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+        PLACEMENT_NAMES
     }
     fn point_params(&self) -> &SimpleWalker {
         self

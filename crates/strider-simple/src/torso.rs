@@ -418,20 +418,16 @@ impl Walker<9, 2> for Torso {
         "torso"
     }
     fn state_names(&self) -> [&'static str; 9] {
-        [
-            "phi_hip (rad)",
-            "phi_hip_dot (rad/s)",
-            "phi_splay (rad)",
-            "phi_splay_dot (rad/s)",
+        crate::model::leg_states_then(&[
             "torso pitch theta_p (rad)",
             "torso pitch rate (rad/s)",
             "torso roll theta_r (rad)",
             "torso roll rate (rad/s)",
             "energy at the step's start E0 (J)",
-        ]
+        ])
     }
     fn input_names(&self) -> [&'static str; 2] {
-        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+        crate::model::PLACEMENT_NAMES
     }
     fn point_params(&self) -> &SimpleWalker {
         &self.point

@@ -267,7 +267,6 @@ impl ModelSpec {
             reach: self.reach.unwrap_or(d.reach),
             knee_flexion: self.knee_flexion.unwrap_or(d.knee_flexion),
             thigh_fraction: self.thigh_fraction.unwrap_or(d.thigh_fraction),
-            ..d
         };
         let m = match self.model {
             ModelKind::Point => AnyWalker::Point(*b),
@@ -285,16 +284,10 @@ impl ModelSpec {
                     point: *b,
                     radius_x: self.radius_x.unwrap_or(d.radius_x),
                     radius_y: self.radius_y.unwrap_or(d.radius_y),
-                    ..d
                 })
             }
             ModelKind::Torso => {
-                if b.friction.is_some() {
-                    return Err(SimpleError::NotApplicable {
-                        name: "friction",
-                        model: "torso",
-                    });
-                }
+                // A friction coefficient is refused by the torso's validation.
                 let d = Torso::default();
                 AnyWalker::Torso(Torso {
                     point: *b,
@@ -304,7 +297,6 @@ impl ModelSpec {
                     upright_frequency: self.upright_frequency.unwrap_or(d.upright_frequency),
                     upright_damping: self.upright_damping.unwrap_or(d.upright_damping),
                     rule: self.torso_rule.unwrap_or(d.rule),
-                    ..d
                 })
             }
         };
