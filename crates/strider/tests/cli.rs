@@ -290,6 +290,24 @@ fn variant_cycles_share_the_json_keys() {
     let (code, _, err) = strider(&args);
     assert_eq!(code, 2);
     assert!(err.contains("--radius-x") && err.contains("torso"), "{err}");
+    // The bisecting torso rule is a different cycle of the same shape; the rule is the
+    // torso's flag only.
+    let mut args = vec!["simple", "cycle"];
+    args.extend(CYCLE);
+    args.extend(["--model", "torso", "--torso-rule", "bisect", "--json"]);
+    let v = json(&args);
+    assert_eq!(v["A"].as_array().unwrap().len(), 9);
+    assert!(v["residual"].as_f64().unwrap() < 1e-11);
+    assert!(v["parameters"].as_str().unwrap().contains("Bisect"), "{v}");
+    let mut args = vec!["simple", "cycle"];
+    args.extend(CYCLE);
+    args.extend(["--model", "arc-feet", "--torso-rule", "bisect"]);
+    let (code, _, err) = strider(&args);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--torso-rule") && err.contains("arc-feet"),
+        "{err}"
+    );
 }
 
 /// `simple turn` turns the travel by the commanded angle; `simple stand` comes to rest.
