@@ -29,6 +29,18 @@
 //!   `(r_hip, theta)` with mass matrix `M5`, each impulse `P` along `n` changes the
 //!   velocities by `M5^-1 [n; 0] P`; the heel strike's makes the new leg's extension rate
 //!   zero, the push-off's is the positive root of `E(x+) = E0` (quadratic in `P`).
+//! - **Bisecting-angle rule** ([`TorsoRule::Bisect`], the classic rule of Wisse's walkers):
+//!   the same PD, but about the bisector of the two legs instead of the vertical,
+//!   `tau = -K_p (theta - theta*) - K_d (theta_dot - theta*_dot)`, `theta*` the mean of the
+//!   stance leg's and the swing leg's angles in each plane (pitch, roll). The point walker's
+//!   swing leg is massless and only its placement matters, so the rule needs its path: it
+//!   mirrors the stance leg up to mid-stance (`a = (-h, s)`, the old stance leg's angles at a
+//!   symmetric impact) and then moves to the placement as the massive-feet swing law's last
+//!   blend, `a = (-h, s) + (u - (-h, s)) psi(h / (-reach u1))` with `reach =`
+//!   [`BISECT_REACH`]. Then `theta* = ((u1 + h) psi / 2, (s - u2) psi / 2)`: **before
+//!   mid-stance the bisector is the vertical** (the rule is the upright PD there, so the flow
+//!   before mid-stance still ignores `u`), and after it the torso follows the legs' bisector,
+//!   which is upright again at a symmetric impact.
 //! - Limit: `m_t -> 0` gives today's walker for the first four components (the torso's
 //!   motion feeds back with weight `m_t`).
 #![allow(clippy::needless_range_loop)] // small fixed-size matrices read best with indices
@@ -36,19 +48,43 @@
 use strider_hybrid::{Direction, HybridModel, Real};
 
 use crate::error::{check, SimpleError};
-use crate::kin::{add, dot, leg_frame, mirror, scale, solve_spd, V3};
+use crate::kin::{add, dot, leg_frame, mirror, scale, smooth_step, solve_spd, V3};
 use crate::model::{ImpactEnergy, Walker};
 use crate::walker::{PushOff, SimpleFall, SimpleWalker};
+
+/// What the hip torque holds the torso to (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TorsoRule {
+    /// Upright: the PD acts on the torso's pitch and roll from the vertical.
+    #[default]
+    Pd,
+    /// Bisecting angle: the PD acts on the torso's angles from the bisector of the two legs.
+    Bisect,
+}
+
+impl TorsoRule {
+    /// The name (`pd`, `bisect`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TorsoRule::Pd => "pd",
+            TorsoRule::Bisect => "bisect",
+        }
+    }
+}
+
+/// Fraction of `|u1|` past mid-stance at which the bisecting rule's (massless) swing leg
+/// arrives at the placement (the massive-feet walker's default reach).
+pub const BISECT_REACH: f64 = 0.8;
 
 /// The very simple walker with a torso. See the module docs.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Torso {
-    /// Leg length `l` (m).
-    pub leg_length: f64,
-    /// Gravitational acceleration `g` (m/s^2).
-    pub gravity: f64,
-    /// Hip mass `m` (kg).
-    pub mass: f64,
+    /// The parameters it shares with the point walker (leg length `l` (m; for rolling feet
+    /// hip to the lowest sole point with the leg vertical), gravity `g` (m/s^2), hip mass `m`
+    /// (kg), push-off, friction, floor offset): the point walker it reduces to.
+    #[serde(flatten)]
+    pub point: SimpleWalker,
     /// Torso mass `m_t` (kg).
     pub torso_mass: f64,
     /// Height of the torso's centre of mass above the hip `d` (m).
@@ -59,25 +95,21 @@ pub struct Torso {
     pub upright_frequency: f64,
     /// Damping ratio of the upright PD `zeta`.
     pub upright_damping: f64,
-    /// Energy injection at impact.
-    pub push_off: PushOff,
-    /// Height (m) of the floor under the swing foot relative to the stance foot.
-    pub floor_offset: f64,
+    /// What the hip torque holds the torso to.
+    #[serde(default)]
+    pub rule: TorsoRule,
 }
 
 impl Default for Torso {
     fn default() -> Self {
         Torso {
-            leg_length: 1.0,
-            gravity: 9.81,
-            mass: 1.0,
+            point: SimpleWalker::default(),
             torso_mass: 1.0,
             torso_height: 0.3,
             torso_gyration: 0.15,
             upright_frequency: 8.0,
             upright_damping: 1.0,
-            push_off: PushOff::Balanced,
-            floor_offset: 0.0,
+            rule: TorsoRule::Pd,
         }
     }
 }
@@ -100,7 +132,7 @@ struct Kin<T> {
 
 impl Torso {
     fn kin<T: Real>(&self, x: &[T; 9]) -> Kin<T> {
-        let (l, d) = (self.leg_length, self.torso_height);
+        let (l, d) = (self.point.leg_length, self.torso_height);
         let (hd, sd, pd, rd) = (x[1], x[3], x[5], x[7]);
         let f = leg_frame(x[0], x[2]);
         let n = leg_frame(x[4], x[6]);
@@ -145,17 +177,46 @@ impl Torso {
         self.torso_mass * (self.torso_gyration.powi(2) + self.torso_height.powi(2))
     }
 
-    /// The upright torque on `(theta_p, theta_r)` (N m).
-    fn torque<T: Real>(&self, x: &[T; 9]) -> [T; 2] {
+    /// The torso's target `(theta_p*, theta_p*_dot, theta_r*, theta_r*_dot)` (rad, rad/s) at
+    /// `x` in a step with input `u`: the vertical for the PD, the legs' bisector for the
+    /// bisecting rule (see the module docs).
+    pub fn target<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 4] {
+        let z = T::cst(0.0);
+        if self.rule == TorsoRule::Pd || x[0].re() <= 0.0 {
+            return [z; 4];
+        }
+        let reach = if -u[0].re() * BISECT_REACH > 1e-3 {
+            -(u[0] * BISECT_REACH)
+        } else {
+            T::cst(1e-3)
+        };
+        // psi(h / reach) and its derivative in h.
+        let [p, dp, _] = smooth_step(x[0] / reach);
+        let dp = dp / reach;
+        let (h, hd, s, sd) = (x[0], x[1], x[2], x[3]);
+        [
+            (u[0] + h) * p * 0.5,
+            (hd * p + (u[0] + h) * dp * hd) * 0.5,
+            (s - u[1]) * p * 0.5,
+            (sd * p + (s - u[1]) * dp * hd) * 0.5,
+        ]
+    }
+
+    /// The hip torque on `(theta_p, theta_r)` (N m).
+    fn torque<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 2] {
         let ih = self.hip_inertia();
         let w = self.upright_frequency;
         let (kp, kd) = (ih * w * w, 2.0 * self.upright_damping * ih * w);
-        [-(x[4] * kp) - x[5] * kd, -(x[6] * kp) - x[7] * kd]
+        let r = self.target(x, u);
+        [
+            -((x[4] - r[0]) * kp) - (x[5] - r[1]) * kd,
+            -((x[6] - r[2]) * kp) - (x[7] - r[3]) * kd,
+        ]
     }
 
-    fn accelerations<T: Real>(&self, x: &[T; 9]) -> [T; 4] {
+    fn accelerations<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 4] {
         let k = self.kin(x);
-        let (m, mt, g) = (self.mass, self.torso_mass, self.gravity);
+        let (m, mt, g) = (self.point.mass, self.torso_mass, self.point.gravity);
         let z = T::cst(0.0);
         let mut a = [[z; 4]; 4];
         let jh = [k.j_hip[0], k.j_hip[1], [z; 3], [z; 3]];
@@ -169,7 +230,7 @@ impl Torso {
         a[3][3] = a[3][3] + rot;
         let ch = [k.c_hip[0], k.c_hip[1], k.c_hip[2] + g];
         let cc = [k.c_c[0], k.c_c[1], k.c_c[2] + g];
-        let tau = self.torque(x);
+        let tau = self.torque(x, u);
         let q = [-tau[0], -tau[1], tau[0], tau[1]];
         let b: [T; 4] =
             std::array::from_fn(|i| q[i] - dot(&jh[i], &ch) * m - dot(&k.j_c[i], &cc) * mt);
@@ -179,7 +240,7 @@ impl Torso {
     /// Mechanical energy (J): hip, torso translation and rotation, gravity.
     pub fn energy_of<T: Real>(&self, x: &[T; 9]) -> T {
         let k = self.kin(x);
-        let (m, mt, g) = (self.mass, self.torso_mass, self.gravity);
+        let (m, mt, g) = (self.point.mass, self.torso_mass, self.point.gravity);
         let rot = mt * self.torso_gyration.powi(2);
         dot(&k.v_hip, &k.v_hip) * (0.5 * m)
             + dot(&k.v_c, &k.v_c) * (0.5 * mt)
@@ -191,7 +252,7 @@ impl Torso {
     /// The free-coordinate mass matrix `M5` of `(r_hip, theta_p, theta_r)` and the velocity.
     fn free<T: Real>(&self, x: &[T; 9]) -> ([[T; 5]; 5], [T; 5]) {
         let k = self.kin(x);
-        let (m, mt) = (self.mass, self.torso_mass);
+        let (m, mt) = (self.point.mass, self.torso_mass);
         let z = T::cst(0.0);
         let mut a = [[z; 5]; 5];
         let rot = mt * self.torso_gyration.powi(2);
@@ -214,7 +275,7 @@ impl Torso {
     /// The impact: push-off impulse, heel-strike impulse, the post-impact state, and the
     /// extension rates of the old and the new leg (push-off `l_dot-`, heel strike `l_dot+`).
     fn impact_full<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> ([T; 9], T, T, [T; 3]) {
-        let l = self.leg_length;
+        let l = self.point.leg_length;
         let (a5, xi) = self.free(x);
         let z = T::cst(0.0);
         let e_old = leg_frame(x[0], x[2]).e;
@@ -247,7 +308,7 @@ impl Torso {
         let s1 = strike(&m_old);
         let ko = dot5(&b_old, &m_old);
         let k_before = quad(&xi);
-        let p_imp = match self.push_off {
+        let p_imp = match self.point.push_off {
             PushOff::Balanced | PushOff::Scaled(_) => {
                 // E(x+) = E0: KE(P) = K0 + K1 P + K2 P^2 after the strike; positions keep.
                 let pe = self.energy_of(x) - k_before;
@@ -262,7 +323,7 @@ impl Torso {
                 }
                 let disc = k1 * k1 - k2 * (k0 - target) * 4.0;
                 // The root that pushes, without cancellation.
-                let k = match self.push_off {
+                let k = match self.point.push_off {
                     PushOff::Scaled(k) => k,
                     _ => 1.0,
                 };
@@ -288,16 +349,16 @@ impl Torso {
         )
     }
 
-    /// The ground reaction on the stance foot (N).
-    pub fn ground_reaction(&self, x: &[f64; 9]) -> [f64; 3] {
+    /// The ground reaction on the stance foot (N) at `x` in a step with input `u`.
+    pub fn ground_reaction(&self, x: &[f64; 9], u: &[f64; 2]) -> [f64; 3] {
         let k = self.kin(x);
-        let qdd = self.accelerations(x);
+        let qdd = self.accelerations(x, u);
         let mut f = [0.0; 3];
         for i in 0..3 {
             let a_h = k.j_hip[0][i] * qdd[0] + k.j_hip[1][i] * qdd[1] + k.c_hip[i];
             let a_c = (0..4).map(|j| k.j_c[j][i] * qdd[j]).sum::<f64>() + k.c_c[i];
-            let gz = if i == 2 { self.gravity } else { 0.0 };
-            f[i] = self.mass * (a_h + gz) + self.torso_mass * (a_c + gz);
+            let gz = if i == 2 { self.point.gravity } else { 0.0 };
+            f[i] = self.point.mass * (a_h + gz) + self.torso_mass * (a_c + gz);
         }
         f
     }
@@ -306,13 +367,19 @@ impl Torso {
 impl HybridModel<9, 2> for Torso {
     type Fall = SimpleFall;
 
-    fn flow<T: Real>(&self, x: &[T; 9], _u: &[T; 2]) -> [T; 9] {
-        let a = self.accelerations(x);
+    fn flow<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 9] {
+        let a = self.accelerations(x, u);
         [x[1], a[0], x[3], a[1], x[5], a[2], x[7], a[3], T::cst(0.0)]
     }
 
+    fn flow_uses_input(&self) -> bool {
+        // After mid-stance the bisector follows the swing leg toward the placement.
+        self.rule == TorsoRule::Bisect
+    }
+
     fn guard<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> T {
-        (x[2].cos() * x[0].cos() - u[1].cos() * u[0].cos()) * self.leg_length - self.floor_offset
+        (x[2].cos() * x[0].cos() - u[1].cos() * u[0].cos()) * self.point.leg_length
+            - self.point.floor_offset
     }
 
     fn reset<T: Real>(&self, x: &[T; 9], u: &[T; 2]) -> [T; 9] {
@@ -331,9 +398,9 @@ impl HybridModel<9, 2> for Torso {
         5
     }
 
-    fn fall_events(&self, x: &[f64; 9], _u: &[f64; 2], out: &mut [f64]) {
-        let wt = (self.mass + self.torso_mass) * self.gravity;
-        crate::walker::contact_fall_values(x, self.ground_reaction(x), wt, None, out);
+    fn fall_events(&self, x: &[f64; 9], u: &[f64; 2], out: &mut [f64]) {
+        let wt = (self.point.mass + self.torso_mass) * self.point.gravity;
+        crate::walker::contact_fall_values(x, self.ground_reaction(x, u), wt, None, out);
         out[4] = TORSO_LIMIT - x[4].hypot(x[6]);
     }
 
@@ -351,29 +418,32 @@ impl Walker<9, 2> for Torso {
         "torso"
     }
     fn state_names(&self) -> [&'static str; 9] {
-        [
-            "phi_hip (rad)",
-            "phi_hip_dot (rad/s)",
-            "phi_splay (rad)",
-            "phi_splay_dot (rad/s)",
+        crate::model::leg_states_then(&[
             "torso pitch theta_p (rad)",
             "torso pitch rate (rad/s)",
             "torso roll theta_r (rad)",
             "torso roll rate (rad/s)",
             "energy at the step's start E0 (J)",
-        ]
+        ])
     }
     fn input_names(&self) -> [&'static str; 2] {
-        ["u1 (swing phi_hip, rad)", "u2 (swing phi_splay, rad)"]
+        crate::model::PLACEMENT_NAMES
     }
-    fn leg_length(&self) -> f64 {
-        self.leg_length
+    fn point_params(&self) -> &SimpleWalker {
+        &self.point
     }
-    fn gravity(&self) -> f64 {
-        self.gravity
+    fn point_params_mut(&mut self) -> &mut SimpleWalker {
+        &mut self.point
     }
     fn validated(self) -> Result<Self, SimpleError> {
         self.point_limit().validated()?;
+        if self.point.friction.is_some() {
+            // The stance foot's contact force is not checked against a cone here.
+            return Err(SimpleError::NotApplicable {
+                name: "friction",
+                model: "torso",
+            });
+        }
         check(
             "torso mass",
             self.torso_mass,
@@ -400,7 +470,7 @@ impl Walker<9, 2> for Torso {
         )?;
         // The PD must beat gravity on the inverted torso: w^2 > g d / (k^2 + d^2).
         let k2 = self.torso_gyration.powi(2) + self.torso_height.powi(2);
-        let w_min = (self.gravity * self.torso_height / k2).sqrt();
+        let w_min = (self.point.gravity * self.torso_height / k2).sqrt();
         check(
             "upright frequency",
             self.upright_frequency,
@@ -413,7 +483,7 @@ impl Walker<9, 2> for Torso {
         self.energy_of(x)
     }
     fn has_family(&self) -> bool {
-        matches!(self.push_off, PushOff::Balanced)
+        matches!(self.point.push_off, PushOff::Balanced)
     }
     fn family_invariant<T: Real>(&self, x: &[T; 9], _u: &[T; 2]) -> T {
         x[8]
@@ -426,15 +496,15 @@ impl Walker<9, 2> for Torso {
             energy_lost: k1 - k2,
         }
     }
-    fn leg_force(&self, x: &[f64; 9], _u: &[f64; 2]) -> f64 {
-        dot(&self.ground_reaction(x), &leg_frame(x[0], x[2]).e)
+    fn leg_force(&self, x: &[f64; 9], u: &[f64; 2]) -> f64 {
+        dot(&self.ground_reaction(x, u), &leg_frame(x[0], x[2]).e)
     }
     fn hip_position(&self, x: &[f64; 9]) -> [f64; 3] {
-        scale(&leg_frame(x[0], x[2]).e, self.leg_length)
+        scale(&leg_frame(x[0], x[2]).e, self.point.leg_length)
     }
     fn next_foot(&self, x_minus: &[f64; 9], u: &[f64; 2]) -> [f64; 3] {
         let p = self.hip_position(x_minus);
-        let l = self.leg_length;
+        let l = self.point.leg_length;
         let e_new = [u[1].cos() * u[0].sin(), u[1].sin(), u[1].cos() * u[0].cos()];
         std::array::from_fn(|i| p[i] - l * e_new[i])
     }
@@ -446,14 +516,14 @@ impl Walker<9, 2> for Torso {
         let mut a = [[z; 4]; 4];
         for i in 0..4 {
             for j in 0..4 {
-                a[i][j] =
-                    self.mass * dot(&jh[i], &jh[j]) + self.torso_mass * dot(&k.j_c[i], &k.j_c[j]);
+                a[i][j] = self.point.mass * dot(&jh[i], &jh[j])
+                    + self.torso_mass * dot(&k.j_c[i], &k.j_c[j]);
             }
         }
         let rot = self.torso_mass * self.torso_gyration.powi(2);
         a[2][2] += rot;
         a[3][3] += rot;
-        let b: [f64; 4] = std::array::from_fn(|i| self.mass * dv * jh[i][1]);
+        let b: [f64; 4] = std::array::from_fn(|i| self.point.mass * dv * jh[i][1]);
         let dq = solve_spd(&a, &b);
         let mut y = *x;
         y[1] += dq[0];
@@ -462,36 +532,8 @@ impl Walker<9, 2> for Torso {
         y[7] += dq[3];
         y
     }
-    fn with_floor_offset(&self, dz: f64) -> Self {
-        Torso {
-            floor_offset: dz,
-            ..*self
-        }
-    }
-    fn with_gravity(&self, g: f64) -> Self {
-        Torso {
-            gravity: g,
-            ..*self
-        }
-    }
-    fn with_leg_length(&self, l: f64) -> Self {
-        Torso {
-            leg_length: l,
-            ..*self
-        }
-    }
     fn input(&self, placement: [f64; 2], _yaw: f64) -> [f64; 2] {
         placement
-    }
-    fn point_limit(&self) -> SimpleWalker {
-        crate::walker::point_of(
-            self.leg_length,
-            self.gravity,
-            self.mass,
-            self.push_off,
-            None,
-            self.floor_offset,
-        )
     }
     fn homotopy(&self, t: f64) -> Self {
         // A torso of exactly zero mass has no dynamics: the limit keeps a vanishing one.
@@ -512,8 +554,8 @@ impl Walker<9, 2> for Torso {
         [false, !f, false, true, true, true, true, true, f]
     }
     fn cycle_extras(&self, x_star: &[f64; 9], _u: &[f64; 2]) -> Vec<(String, f64)> {
-        let (m, mt, d) = (self.mass, self.torso_mass, self.torso_height);
-        let l = self.leg_length;
+        let (m, mt, d) = (self.point.mass, self.torso_mass, self.torso_height);
+        let l = self.point.leg_length;
         vec![
             ("torso mass m_t (kg)".into(), mt),
             ("torso height d (m)".into(), d),

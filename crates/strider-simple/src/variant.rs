@@ -10,7 +10,7 @@ use crate::error::SimpleError;
 use crate::knee::KneedWalker;
 use crate::massive_feet::{MassiveFeet, DEFAULT_FOOT_MASS_RATIO};
 use crate::model::Walker;
-use crate::torso::Torso;
+use crate::torso::{Torso, TorsoRule};
 use crate::walker::SimpleWalker;
 
 /// Which variant of the very simple walker.
@@ -164,6 +164,8 @@ pub struct ModelSpec {
     pub upright_frequency: Option<f64>,
     /// Damping ratio of the upright PD [1] (torso).
     pub upright_damping: Option<f64>,
+    /// What the hip torque holds the torso to [the vertical: `pd`] (torso).
+    pub torso_rule: Option<TorsoRule>,
 }
 
 /// A built variant: one type for whichever model a spec names. [`with_walker!`] runs code on
@@ -243,6 +245,12 @@ impl ModelSpec {
                 });
             }
         }
+        if self.torso_rule.is_some() && self.model != ModelKind::Torso {
+            return Err(SimpleError::NotApplicable {
+                name: "torso-rule",
+                model: self.model.name(),
+            });
+        }
         Ok(())
     }
 
@@ -254,16 +262,11 @@ impl ModelSpec {
         self.check_applies()?;
         let b = base;
         let massive = |d: MassiveFeet| MassiveFeet {
-            leg_length: b.leg_length,
-            gravity: b.gravity,
-            mass: b.mass,
-            push_off: b.push_off,
-            friction: b.friction,
+            point: *b,
             foot_mass: self.foot_mass.unwrap_or(DEFAULT_FOOT_MASS_RATIO * b.mass),
             reach: self.reach.unwrap_or(d.reach),
             knee_flexion: self.knee_flexion.unwrap_or(d.knee_flexion),
             thigh_fraction: self.thigh_fraction.unwrap_or(d.thigh_fraction),
-            ..d
         };
         let m = match self.model {
             ModelKind::Point => AnyWalker::Point(*b),
@@ -278,35 +281,22 @@ impl ModelSpec {
             ModelKind::ArcFeet => {
                 let d = ArcFeet::thesis_biped();
                 AnyWalker::Arc(ArcFeet {
-                    leg_length: b.leg_length,
-                    gravity: b.gravity,
-                    mass: b.mass,
-                    push_off: b.push_off,
-                    friction: b.friction,
+                    point: *b,
                     radius_x: self.radius_x.unwrap_or(d.radius_x),
                     radius_y: self.radius_y.unwrap_or(d.radius_y),
-                    ..d
                 })
             }
             ModelKind::Torso => {
-                if b.friction.is_some() {
-                    return Err(SimpleError::NotApplicable {
-                        name: "friction",
-                        model: "torso",
-                    });
-                }
+                // A friction coefficient is refused by the torso's validation.
                 let d = Torso::default();
                 AnyWalker::Torso(Torso {
-                    leg_length: b.leg_length,
-                    gravity: b.gravity,
-                    mass: b.mass,
-                    push_off: b.push_off,
+                    point: *b,
                     torso_mass: self.torso_mass.unwrap_or(d.torso_mass),
                     torso_height: self.torso_height.unwrap_or(d.torso_height),
                     torso_gyration: self.torso_gyration.unwrap_or(d.torso_gyration),
                     upright_frequency: self.upright_frequency.unwrap_or(d.upright_frequency),
                     upright_damping: self.upright_damping.unwrap_or(d.upright_damping),
-                    ..d
+                    rule: self.torso_rule.unwrap_or(d.rule),
                 })
             }
         };
