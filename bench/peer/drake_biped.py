@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Drake's continuous MultibodyPlant on Strider's exported biped (`drop`, `slide`,
-`passive-fall`) against Strider at matched accuracy (each against its own tight reference).
+`stand-held`, `passive-fall`) against Strider at matched accuracy (each against its own tight reference).
 
     bench/peer/.venv/bin/pip install drake scipy numpy
     cargo build --release -p strider-research --bin integrator_study
@@ -20,7 +20,11 @@ Error: max-norm of the end state against Drake's own `radau3` at accuracy 1e-10 
 differ, so each side is measured against itself). Strider's side: `integrator_study probe CASE
 METHOD RTOL state` timed (best of 5), its error against its Radau5 rtol 1e-12 reference (from `serve`).
 `stand` needs the ankles' pitch balance and the aligner, which are not Drake systems here, and
-the walks need the controller: not compared.
+the walks need the controller: not compared; `stand-held` (standing still at rest penetration,
+every joint held, 0.5 s) is the stand that both sides can run. Drake's own joint-actuator PD
+(`JointActuator.set_controller_gains`) would be the natural hold, but pydrake 1.51 refuses it
+on a continuous plant ("PD control is currently only supported for a discrete time plant"),
+so the holds stay a `PidController` in the diagram (no Python per evaluation either way).
 
 Model differences left: Drake's friction is Coulomb/Stribeck regularised by the stiction
 tolerance, without Strider's viscous (mu_v = 0.05) and torsional terms or its Stribeck drop

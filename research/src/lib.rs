@@ -222,3 +222,29 @@ pub fn print_noise_runs(sigmas: &[f64], seeds: u64, runs: impl Fn(f64, u64) -> u
         println!("noise {sigma}: steps {res:?}");
     }
 }
+
+/// Issue 14's two walks: `"walk-3d"` (`strider biped walk --mode 3d --steps N`, aligner
+/// 100/13) and `"walk-lqr-off"` (`--controller lqr --aligner 0,0`), `steps` steps
+/// integrated as `simulation` says (its `sample_dt` replaced by the walk's default).
+pub fn issue14_walk(
+    name: &str,
+    steps: usize,
+    simulation: SimulationOptions,
+) -> anyhow::Result<strider_walk::WalkSpec> {
+    use strider_walk::{ControllerName, WalkMode, WalkSpec};
+    let mut spec = WalkSpec::new(WalkMode::ThreeD);
+    match name {
+        "walk-3d" => {}
+        "walk-lqr-off" => {
+            spec.params.aligner = AlignerParams::OFF;
+            spec.placement = ControllerName::Lqr.placement();
+        }
+        _ => anyhow::bail!("unknown walk {name}; accepted: walk-3d, walk-lqr-off"),
+    }
+    spec.run.steps = steps;
+    spec.run.simulation = SimulationOptions {
+        sample_dt: spec.run.simulation.sample_dt,
+        ..simulation
+    };
+    Ok(spec)
+}

@@ -29,6 +29,7 @@ pub mod layout;
 pub mod model;
 pub mod output;
 pub mod scenarios;
+pub mod segments;
 pub mod sim;
 pub mod submodels;
 pub mod supervisor;

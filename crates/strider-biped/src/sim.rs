@@ -53,19 +53,19 @@ pub enum JacobianKind {
 }
 
 /// The biped as a [`StiffSystem`] under a fixed mode.
-struct BipedOde<'a> {
-    biped: &'a Biped,
-    ws: &'a mut Workspace,
+pub(crate) struct BipedOde<'a> {
+    pub(crate) biped: &'a Biped,
+    pub(crate) ws: &'a mut Workspace,
     /// `None`: finite differences.
-    jw: Option<&'a mut JacobianWorkspace>,
-    mode: &'a Mode,
-    fall_height: f64,
-    sup: &'a dyn Supervisor,
+    pub(crate) jw: Option<&'a mut JacobianWorkspace>,
+    pub(crate) mode: &'a Mode,
+    pub(crate) fall_height: f64,
+    pub(crate) sup: &'a dyn Supervisor,
     /// Rigid and hybrid floors: the feet's contact modes (`None`: compliant floor).
-    contacts: Option<&'a [ContactMode; 2]>,
+    pub(crate) contacts: Option<&'a [ContactMode; 2]>,
     /// The first evaluation that failed inside the integrator's callbacks (which cannot
     /// return errors); the segment's result is that error.
-    error: Option<BipedError>,
+    pub(crate) error: Option<BipedError>,
 }
 
 impl StiffSystem for BipedOde<'_> {
@@ -606,7 +606,7 @@ pub enum SimEnd {
 }
 
 /// The stiff integrator's options for `settings`.
-fn integrator_options(settings: &SimulationOptions) -> Options {
+pub(crate) fn integrator_options(settings: &SimulationOptions) -> Options {
     Options {
         method: settings.method.resolve(settings.rtol),
         rtol: settings.rtol,
@@ -1041,6 +1041,25 @@ impl Simulation {
                 }
                 integration
             };
+            // A research tool may be watching the segments (`crate::segments`); the
+            // supervisor and the mode are still those the segment was integrated under.
+            crate::segments::notify(&crate::segments::Segment {
+                biped: &self.biped,
+                mode: &self.mode,
+                sup: &*sup,
+                contacts: self
+                    .biped
+                    .config
+                    .floor
+                    .model
+                    .is_constrained()
+                    .then_some(&self.contacts),
+                t0: self.t,
+                y0: self.y.as_slice(),
+                t1: integration.t(),
+                y1: integration.y().as_slice(),
+                stats: integration.stats,
+            });
             self.h_next = Some(integration.h_next).filter(|h| *h > 0.0 && h.is_finite());
             let st = integration.stats;
             self.stats.steps += st.steps;

@@ -571,6 +571,11 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
             }
             if !accepted {
                 self.stats.rejected += 1;
+                if opt.fixed_step.is_some() {
+                    // Only a non-finite f(y_new) gets here at a fixed step, which cannot
+                    // shrink: retrying would repeat it forever.
+                    return fail(self, IntegrationFailure::NonFiniteStages { t, h }, t, h);
+                }
                 h = if first && err.is_finite() && err >= 1.0 {
                     0.1 * h
                 } else {

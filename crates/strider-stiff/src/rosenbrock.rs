@@ -308,6 +308,11 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             }
             if !accepted {
                 self.stats.rejected += 1;
+                if self.opt.fixed_step.is_some() {
+                    // A fixed step cannot shrink: retrying it would repeat the same stage
+                    // values forever.
+                    return fail(self, IntegrationFailure::NonFiniteStages { t, h }, t, h);
+                }
                 let fac = match err {
                     Some(e) if e.is_finite() && e > 1.0 => {
                         nonfinite_streak = 0;

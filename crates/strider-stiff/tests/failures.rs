@@ -129,6 +129,41 @@ fn non_finite_rhs_past_a_time_stops_with_the_reason() {
 }
 
 #[test]
+fn non_finite_rhs_at_a_fixed_step_stops_instead_of_retrying_it() {
+    // A fixed step cannot shrink, so a non-finite stage must end the run (it used to retry
+    // the same step forever).
+    for method in Method::ALL {
+        let start = Instant::now();
+        let mut s = Blowup {
+            nan_after: 0.45,
+            ..sys()
+        };
+        let y0 = DVector::from_element(1, 0.1);
+        let opts = Options {
+            method,
+            fixed_step: Some(0.1),
+            ..Options::default()
+        };
+        let res = integrate(&mut s, 0.0, &y0, 1.0, &opts, no_observer).unwrap();
+        let Stop::Failure { reason, t, y } = &res.stop else {
+            panic!("{method:?}: {:?}", res.stop)
+        };
+        assert!(
+            matches!(
+                reason,
+                IntegrationFailure::NonFiniteStages { .. }
+                    | IntegrationFailure::NewtonFailed { .. }
+            ),
+            "{method:?}: {reason:?}"
+        );
+        assert!((*t - 0.4).abs() < 1e-12, "{method:?} stopped at {t}");
+        assert!(y[0].is_finite());
+        assert_eq!(res.stats.steps, 4, "{method:?}");
+        assert!(start.elapsed().as_secs_f64() < 1.0);
+    }
+}
+
+#[test]
 fn non_finite_jacobian_stops_at_once() {
     let mut s = Blowup {
         nan_jacobian: true,

@@ -2,10 +2,11 @@
 //!
 //!     cargo run --release -p strider-research --bin integrator_study -- OUT_DIR [--quick]
 //!
-//! For each case (`stand`, `stand-rocking`, `slide`, `passive-fall`, `drop`, a 2D and a 3D
-//! walk), each method (RODAS4, ROS34PW2, Radau5) and Jacobian (analytic; finite
-//! differences for the scenarios) and rtol 1e-4 … 1e-10 (atol = rtol / 100): the state
-//! error at the end against a Radau5 reference at rtol 1e-12 (cross-checked against
+//! For each case (`stand`, `stand-rocking`, `slide`, `stand-held` (every joint held:
+//! Drake's `stand`), `passive-fall`, `drop`, a 2D and a 3D walk), each method (RODAS4,
+//! ROS34PW2, Radau5) and Jacobian (analytic; finite differences for the scenarios) and
+//! rtol 1e-4 … 1e-10 (atol = rtol / 100): the state error at the end against a Radau5
+//! reference at rtol 1e-12 (cross-checked against
 //! rtol 1e-11), wall time, steps, RHS evaluations and Jacobians. Then the observed order:
 //! fixed-step runs over a smooth stretch of each scenario, error against the reference
 //! at h = T/8 … T/1024. Writes `OUT/wp.json`, `OUT/order.json` and the figures
@@ -13,7 +14,7 @@
 //!
 //! Cases with events: `drop` (touchdowns), `passive-fall` (lift-offs as it folds) and the
 //! walks (every controller transition and contact change restarts the integration);
-//! without: `stand`, `stand-rocking`, `slide`.
+//! without: `stand`, `stand-rocking`, `slide`, `stand-held`.
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -36,6 +37,9 @@ enum Case {
     Stand,
     StandRocking,
     Slide,
+    /// Standing still with every joint held (Drake's counterpart of `stand`: no ankle
+    /// balance, no aligner, which a Drake diagram would need a Python system for).
+    StandHeld,
     PassiveFall,
     Drop,
     Walk2d,
@@ -43,10 +47,11 @@ enum Case {
 }
 
 impl Case {
-    const ALL: [Case; 7] = [
+    const ALL: [Case; 8] = [
         Case::Stand,
         Case::StandRocking,
         Case::Slide,
+        Case::StandHeld,
         Case::PassiveFall,
         Case::Drop,
         Case::Walk2d,
@@ -57,6 +62,7 @@ impl Case {
             Case::Stand => "stand",
             Case::StandRocking => "stand-rocking",
             Case::Slide => "slide",
+            Case::StandHeld => "stand-held",
             Case::PassiveFall => "passive-fall",
             Case::Drop => "drop",
             Case::Walk2d => "walk-2d",
@@ -72,6 +78,7 @@ impl Case {
             Case::Stand => 2.0,
             Case::StandRocking => 1.0,
             Case::Slide => 0.3,
+            Case::StandHeld => 0.5,
             Case::PassiveFall => 1.1,
             Case::Drop => 0.6,
             _ => f64::NAN,
@@ -87,12 +94,13 @@ fn scenario_sim(case: Case, biped: Biped, settings: &SimulationOptions) -> Simul
         Case::StandRocking => (Scenario::Stand, Some((NQ + 4, 0.5))),
         // Every joint held, standing at rest penetration, sliding forward at 0.5 m/s.
         Case::Slide => (Scenario::Drop, Some((NQ, 0.5))),
+        Case::StandHeld => (Scenario::Drop, None),
         Case::PassiveFall => (Scenario::PassiveFall, None),
         Case::Drop => (Scenario::Drop, None),
         _ => unreachable!("walks are not scenarios"),
     };
     let (mut q, v, mode) = biped.scenario(sc);
-    if case == Case::Slide {
+    if matches!(case, Case::Slide | Case::StandHeld) {
         // Lower the held, upright biped onto the floor at its rest penetration.
         let d = biped
             .config

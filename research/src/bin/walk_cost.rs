@@ -16,22 +16,9 @@
 use std::ops::ControlFlow;
 use std::time::Instant;
 
-use strider_biped::{AlignerParams, MethodChoice, SimulationOptions};
-use strider_walk::{run_walk, ControllerName, StepMetrics, WalkMode, WalkReport, WalkSpec};
-
-fn walk(name: &str, steps: usize, simulation: SimulationOptions) -> WalkSpec {
-    let mut spec = WalkSpec::new(WalkMode::ThreeD);
-    if name == "walk-lqr-off" {
-        spec.params.aligner = AlignerParams::OFF;
-        spec.placement = ControllerName::Lqr.placement();
-    }
-    spec.run.steps = steps;
-    spec.run.simulation = SimulationOptions {
-        sample_dt: spec.run.simulation.sample_dt,
-        ..simulation
-    };
-    spec
-}
+use strider_biped::{MethodChoice, SimulationOptions};
+use strider_research::issue14_walk as walk;
+use strider_walk::{run_walk, StepMetrics, WalkReport};
 
 fn options(method: MethodChoice, rtol: f64, velocity_atol_scale: f64) -> SimulationOptions {
     SimulationOptions {
@@ -101,7 +88,7 @@ fn main() -> anyhow::Result<()> {
     ];
     for name in ["walk-3d", "walk-lqr-off"] {
         let reference = run_walk(
-            &walk(name, steps, options(MethodChoice::Radau5, 1e-11, 1.0)),
+            &walk(name, steps, options(MethodChoice::Radau5, 1e-11, 1.0))?,
             |_| ControlFlow::Continue(()),
         )?;
         let mut walls = vec![Vec::new(); variants.len()];
@@ -109,7 +96,7 @@ fn main() -> anyhow::Result<()> {
         for _ in 0..repeats {
             reports.clear();
             for (i, (_, sim)) in variants.iter().enumerate() {
-                let spec = walk(name, steps, *sim);
+                let spec = walk(name, steps, *sim)?;
                 let t0 = Instant::now();
                 let r = run_walk(&spec, |_| ControlFlow::Continue(()))?;
                 walls[i].push(t0.elapsed().as_secs_f64());
