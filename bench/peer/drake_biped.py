@@ -5,7 +5,7 @@
     bench/peer/.venv/bin/pip install drake scipy numpy
     cargo build --release -p strider-research --bin integrator_study
     bench/peer/.venv/bin/python bench/peer/drake_biped.py [--cases drop,slide,passive-fall]
-                                                          [--accuracies 1e-3,...] [--json OUT]
+        [--accuracies 1e-3,...] [--integrators runge_kutta3,radau3] [--limit 600] [--json OUT]
 
 Drake side: the URDF of `strider biped model --export urdf`, an ellipsoid collision geometry
 per foot (semi-axes 0.15, 0.075, 0.05 m) and a half-space floor, point contact with
@@ -20,8 +20,9 @@ Error: max-norm of the end state against Drake's own `radau3` at accuracy 1e-10 
 differ, so each side is measured against itself). Strider's side: `integrator_study probe CASE
 METHOD RTOL state` timed (best of 5), its error against its Radau5 rtol 1e-12 reference (from `serve`).
 `stand` needs the ankles' pitch balance and the aligner, which are not Drake systems here, and
-the walks need the controller: not compared; `stand-held` (standing still at rest penetration,
-every joint held, 0.5 s) is the stand that both sides can run. Drake's own joint-actuator PD
+the walks need the controller: not compared; `stand-held` (standing at rest penetration, every joint
+held, the torso pitched to 0.5 rad/s so that it rocks on the soles with friction near stick,
+0.5 s) is the stand that both sides can run. Drake's own joint-actuator PD
 (`JointActuator.set_controller_gains`) would be the natural hold, but pydrake 1.51 refuses it
 on a continuous plant ("PD control is currently only supported for a discrete time plant"),
 so the holds stay a `PidController` in the diagram (no Python per evaluation either way).
@@ -114,7 +115,9 @@ def set_state(plant, pc, y0, joint_names):
         j.set_angular_rate(pc, y0[15 + 6 + i])
 
 
-def drake_run(built, integrator, accuracy, y0, joint_names, duration):
+def drake_run(built, integrator, accuracy, y0, joint_names, duration, limit=None):
+    """Drake's run; with `limit` (s of wall time) it advances in 0.05 s chunks and gives up
+    past the limit (returns `None` for the state)."""
     diagram, plant, target_source, held = built
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
@@ -129,7 +132,16 @@ def drake_run(built, integrator, accuracy, y0, joint_names, duration):
     integ.set_target_accuracy(accuracy)
     sim.Initialize()
     t0 = time.perf_counter()
-    sim.AdvanceTo(duration)
+    if limit is None:
+        sim.AdvanceTo(duration)
+    else:
+        t = 0.0
+        while t < duration:
+            t = min(duration, t + 0.05)
+            sim.AdvanceTo(t)
+            if time.perf_counter() - t0 > limit and t < duration:
+                wall = time.perf_counter() - t0
+                return wall, None, integ.get_num_steps_taken(), integ.get_num_derivative_evaluations()
     wall = time.perf_counter() - t0
     x = plant.GetPositionsAndVelocities(pc).copy()
     return wall, x, integ.get_num_steps_taken(), integ.get_num_derivative_evaluations()
@@ -170,6 +182,9 @@ def main():
                     help="Drake's target accuracies")
     ap.add_argument("--reference", default="radau3",
                     help="Drake integrator of the accuracy-1e-10 reference")
+    ap.add_argument("--integrators", default="runge_kutta3,radau3")
+    ap.add_argument("--limit", type=float, default=600.0,
+                    help="wall-time limit per Drake run (s); slower runs are abandoned")
     ap.add_argument("--json")
     a = ap.parse_args()
     for exe in (CLI, STUDY):
@@ -191,9 +206,16 @@ def main():
         _, ref, _, _ = drake_run(built, a.reference, 1e-10, y0, names, duration)
         print(f"\n{case} ({duration} s): Drake {a.reference} 1e-10 reference")
         drake_rows = []
-        for integrator in ("runge_kutta3", "radau3"):
+        for integrator in a.integrators.split(","):
             for acc in (float(x) for x in a.accuracies.split(",")):
-                wall, x, steps, nfev = drake_run(built, integrator, acc, y0, names, duration)
+                wall, x, steps, nfev = drake_run(built, integrator, acc, y0, names, duration,
+                                                 a.limit)
+                if x is None:
+                    print(f"drake {integrator:>12} accuracy {acc:.0e}: abandoned after "
+                          f"{wall:.0f} s ({steps} steps)", flush=True)
+                    drake_rows.append({"integrator": integrator, "accuracy": acc,
+                                       "wall": wall, "abandoned": True, "steps": steps})
+                    break
                 err = float(np.max(np.abs(x - ref)))
                 drake_rows.append({"integrator": integrator, "accuracy": acc, "wall": wall,
                                    "error": err, "steps": steps, "derivative_evaluations": nfev})
@@ -204,7 +226,7 @@ def main():
             print(f"strider {method:>6} rtol {rtol:.0e}: error {err:.2e}, {wall:.4f} s")
         print("at matched accuracy (Strider's cheapest run at least as accurate):")
         out = []
-        for r in drake_rows:
+        for r in (r for r in drake_rows if not r.get("abandoned")):
             ok = [s for s in strider if s[3] <= r["error"]]
             if not ok:
                 print(f"  {r['integrator']:>12} {r['accuracy']:.0e}: error {r['error']:.1e}: "

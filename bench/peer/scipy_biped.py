@@ -68,7 +68,9 @@ def strider(case, method, rtol):
     # "...: X s wall for T s simulated, SimStats { steps: S, rejected: R,
     #  rhs_evaluations: F, jacobians: J, segments: G }, completed true"
     fields = out.split("SimStats {")[1].split("}")[0]
-    stats = {k.strip(): int(v) for k, v in (p.split(":") for p in fields.split(","))}
+    # Counters are integers; newer fields (max_projection) are floats.
+    stats = {k.strip(): (int(v) if v.strip().isdigit() else float(v))
+             for k, v in (p.split(":") for p in fields.split(","))}
     sim = float(out.split("wall for ")[1].split(" s simulated")[0])
     return stats, sim
 

@@ -171,10 +171,29 @@ impl SegmentSystem<'_, '_> {
     /// (method, tolerances, step limits, `fixed_step`), from a fresh initial step and
     /// without events (the segment's end is its recorded end time).
     pub fn integrate(&mut self, settings: &SimulationOptions) -> Result<Integration, BipedError> {
+        let (t0, t1, y0) = (self.segment.t0, self.segment.t1, self.segment.y0);
+        self.integrate_span(t0, y0, t1, settings)
+    }
+
+    /// Like [`SegmentSystem::integrate`], over a stretch `[t0, t1]` of the segment from
+    /// `y0` (e.g. past the transient that follows the event which began it).
+    pub fn integrate_span(
+        &mut self,
+        t0: f64,
+        y0: &[f64],
+        t1: f64,
+        settings: &SimulationOptions,
+    ) -> Result<Integration, BipedError> {
         settings.validate()?;
+        let (a, b) = (self.segment.t0, self.segment.t1);
+        if !(a <= t0 && t0 <= t1 && t1 <= b) {
+            return Err(BipedError::State(format!(
+                "stretch [{t0}, {t1}] s; accepted: inside the segment [{a}, {b}] s"
+            )));
+        }
+        check_len(y0.len(), NY)?;
         let options = integrator_options(settings);
-        let (t0, t1) = (self.segment.t0, self.segment.t1);
-        let y0 = DVector::from_column_slice(self.segment.y0);
+        let y0 = DVector::from_column_slice(y0);
         self.jw.reset_supervisor_pattern();
         let mut ode = NoEvents(self.ode(settings.jacobian));
         let out = integrate(&mut ode, t0, &y0, t1, &options, |_| {

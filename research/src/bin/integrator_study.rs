@@ -2,12 +2,12 @@
 //!
 //!     cargo run --release -p strider-research --bin integrator_study -- OUT_DIR [--quick]
 //!
-//! For each case (`stand`, `stand-rocking`, `slide`, `stand-held` (every joint held:
-//! Drake's `stand`), `passive-fall`, `drop`, a 2D and a 3D walk), each method (RODAS4,
-//! ROS34PW2, Radau5) and Jacobian (analytic; finite differences for the scenarios) and
-//! rtol 1e-4 … 1e-10 (atol = rtol / 100): the state error at the end against a Radau5
-//! reference at rtol 1e-12 (cross-checked against
-//! rtol 1e-11), wall time, steps, RHS evaluations and Jacobians. Then the observed order:
+//! For each case (`stand`, `stand-rocking`, `slide`, `stand-held` (every joint held,
+//! rocking: Drake's `stand`), `passive-fall`, `drop`, a 2D and a 3D walk), each method
+//! (RODAS4, ROS34PW2, Radau5) and Jacobian (analytic; finite differences for the
+//! scenarios) and rtol 1e-4 … 1e-10 (atol = rtol / 100): the state error at the end against
+//! a Radau5 reference at rtol 1e-12 (cross-checked against rtol 1e-11), wall time, steps,
+//! RHS evaluations and Jacobians. Then the observed order:
 //! fixed-step runs over a smooth stretch of each scenario, error against the reference
 //! at h = T/8 … T/1024. Writes `OUT/wp.json`, `OUT/order.json` and the figures
 //! `OUT/wp_<case>.png|svg`, `OUT/order.png|svg`; prints the tables.
@@ -37,8 +37,9 @@ enum Case {
     Stand,
     StandRocking,
     Slide,
-    /// Standing still with every joint held (Drake's counterpart of `stand`: no ankle
-    /// balance, no aligner, which a Drake diagram would need a Python system for).
+    /// Standing with every joint held, the torso pitched to 0.5 rad/s: rocking on the soles
+    /// with friction near stick (Drake's counterpart of `stand` and `stand-rocking`: no
+    /// ankle balance, no aligner, which a Drake diagram would need a Python system for).
     StandHeld,
     PassiveFall,
     Drop,
@@ -94,7 +95,7 @@ fn scenario_sim(case: Case, biped: Biped, settings: &SimulationOptions) -> Simul
         Case::StandRocking => (Scenario::Stand, Some((NQ + 4, 0.5))),
         // Every joint held, standing at rest penetration, sliding forward at 0.5 m/s.
         Case::Slide => (Scenario::Drop, Some((NQ, 0.5))),
-        Case::StandHeld => (Scenario::Drop, None),
+        Case::StandHeld => (Scenario::Drop, Some((NQ + 4, 0.5))),
         Case::PassiveFall => (Scenario::PassiveFall, None),
         Case::Drop => (Scenario::Drop, None),
         _ => unreachable!("walks are not scenarios"),

@@ -20,7 +20,8 @@
 //! events and warm restarts: steps and segments per simulated second).
 //!
 //! `order`: the observed order of every method on the two longest segments after the
-//! first second: fixed-step error at the segment's end against the rtol 1e-12 reference,
+//! first second, over their last 60 % (past the transient that follows the event that
+//! began them): fixed-step error at the segment's end against the rtol 1e-12 reference,
 //! h from the largest step (0.01 s) down by 2^9. Prints the table and writes JSON to stdout's
 //! last line.
 use std::cell::RefCell;
@@ -61,11 +62,26 @@ fn integrate(
     rtol: f64,
     fixed_step: Option<f64>,
 ) -> anyhow::Result<Option<(strider_stiff::Stats, Vec<f64>)>> {
+    integrate_span(seg, (seg.t0, seg.y0, seg.t1), method, rtol, fixed_step)
+}
+
+/// [`integrate`] over the stretch `(t_a, y_a, t_b)` of `seg`.
+fn integrate_span(
+    seg: &Segment<'_>,
+    (t_a, y_a, t_b): (f64, &[f64], f64),
+    method: Method,
+    rtol: f64,
+    fixed_step: Option<f64>,
+) -> anyhow::Result<Option<(strider_stiff::Stats, Vec<f64>)>> {
     let mut s = settings(method, rtol);
     s.fixed_step = fixed_step;
-    let out = seg.system().integrate(&s)?;
+    let out = seg.system().integrate_span(t_a, y_a, t_b, &s)?;
     Ok(match out.stop {
         Stop::End { ref y, .. } => Some((out.stats, y.as_slice().to_vec())),
+        Stop::Failure { reason, .. } => {
+            eprintln!("{method:?} rtol {rtol:e} fixed step {fixed_step:?}: {reason}");
+            None
+        }
         _ => None,
     })
 }
@@ -265,8 +281,27 @@ fn order(walk: &str, spec: strider_walk::WalkSpec) -> anyhow::Result<()> {
             if !chosen.contains(&seg.t0) {
                 return;
             }
-            let span = seg.duration();
-            let reference = match integrate(seg, Method::Radau5, REFERENCE_RTOL, None) {
+            // Past the transient after the event that began the segment (there Newton
+            // needs h ~ 1e-6 s at a fixed step): its last 60 %.
+            let t_a = seg.t0 + 0.4 * seg.duration();
+            let span = seg.t1 - t_a;
+            let y_a = match integrate_span(
+                seg,
+                (seg.t0, seg.y0, t_a),
+                Method::Radau5,
+                REFERENCE_RTOL,
+                None,
+            ) {
+                Ok(Some((_, y))) => y,
+                _ => return,
+            };
+            let reference = match integrate_span(
+                seg,
+                (t_a, &y_a, seg.t1),
+                Method::Radau5,
+                REFERENCE_RTOL,
+                None,
+            ) {
                 Ok(Some((_, y))) => y,
                 _ => return,
             };
@@ -275,7 +310,8 @@ fn order(walk: &str, spec: strider_walk::WalkSpec) -> anyhow::Result<()> {
                 let mut pts = Vec::new();
                 for k in k0..=k0 + 9 {
                     let h = span / 2f64.powi(k);
-                    let err = match integrate(seg, method, 1e-8, Some(h)) {
+                    let err = match integrate_span(seg, (t_a, &y_a, seg.t1), method, 1e-8, Some(h))
+                    {
                         Ok(Some((_, y))) => max_diff(&y, &reference),
                         _ => f64::NAN,
                     };
@@ -283,7 +319,7 @@ fn order(walk: &str, spec: strider_walk::WalkSpec) -> anyhow::Result<()> {
                 }
                 let orders: Vec<f64> = pts.windows(2).map(|w| (w[0].1 / w[1].1).log2()).collect();
                 println!(
-                    "{walk_name} segment t0 {:.4} s, {:.4} s long, {:>8}: errors {:?}\n    observed orders {:.2?}",
+                    "{walk_name} segment from {:.4} s, stretch from {t_a:.4} s, {:.4} s long, {:>8}: errors {:?}\n    observed orders {:.2?}",
                     seg.t0,
                     span,
                     method.name(),
