@@ -29,10 +29,8 @@ use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 use crate::events::EventState;
 use crate::linalg::DenseLu;
 use crate::options::Options;
-use crate::outcome::{
-    first_non_finite, report_step, Dense, Integration, IntegrationFailure, Stats, StepView, Stop,
-};
-use crate::step::{begin, bound_step, initial_step, jacobian_at, weighted_rms};
+use crate::outcome::{first_non_finite, Dense, Integration, IntegrationFailure, Stats, StepView};
+use crate::step::{drive, initial_step, jacobian_at, weighted_rms, OneStep, Parts, StepTry};
 use crate::system::StiffSystem;
 use crate::tableau::DenseKind;
 
@@ -171,6 +169,16 @@ pub(crate) struct Radau5<'s, S: StiffSystem + ?Sized> {
     /// Contraction rate of the last Newton solve.
     theta: f64,
     newton_tol: f64,
+    /// No step accepted yet (a failed first step shrinks by 10).
+    first: bool,
+    /// The last try was rejected.
+    rejected: bool,
+    /// The next step wants a fresh Jacobian (unless the current one is fresh).
+    need_jac: bool,
+    /// Step size and error of the last accepted step (Gustafsson's predictive controller).
+    prev_acc: Option<(f64, f64)>,
+    /// Newton failures in a row at a fixed step.
+    newton_fails_fixed: usize,
 }
 
 impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
@@ -217,6 +225,11 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
             faccon: 1.0,
             theta: opt.jacobian_reuse_rate.abs(),
             newton_tol,
+            first: true,
+            rejected: false,
+            need_jac: true,
+            prev_acc: None,
+            newton_fails_fixed: 0,
         }
     }
 
@@ -451,7 +464,7 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
     }
 
     pub(crate) fn run<O>(
-        mut self,
+        self,
         t0: f64,
         y0: &DVector<f64>,
         t_end: f64,
@@ -460,201 +473,164 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
     where
         O: FnMut(&StepView<'_>) -> ControlFlow<()>,
     {
-        let mut t = t0;
-        if let Some(done) = begin(
-            &mut *self.sys,
-            &mut self.dense,
-            &mut self.events,
-            &mut self.stats,
-            (t0, y0),
-            t_end,
-        ) {
-            return done;
+        drive(self, t0, y0, t_end, observer)
+    }
+}
+
+impl<S: StiffSystem + ?Sized> OneStep for Radau5<'_, S> {
+    type Sys = S;
+
+    fn parts(&mut self) -> Parts<'_, S> {
+        Parts {
+            sys: &mut *self.sys,
+            opt: self.opt,
+            dense: &mut self.dense,
+            events: &mut self.events,
+            stats: &mut self.stats,
         }
-        let fail = |s: Self, reason: IntegrationFailure, t: f64, h: f64| Integration {
-            stop: Stop::Failure {
-                reason,
-                t,
-                y: s.dense.y1.clone(),
-            },
-            stats: s.stats,
-            h_next: h,
-        };
-        let opt = self.opt;
-        let mut h = match opt.fixed_step {
+    }
+
+    fn first_step(&mut self, t0: f64, t_end: f64) -> f64 {
+        match self.opt.fixed_step {
             Some(hf) => hf,
             None => {
                 let (y, f) = (self.dense.y1.clone(), self.dense.f1.clone());
                 initial_step(
                     &mut *self.sys,
-                    opt,
+                    self.opt,
                     &self.atol,
                     &mut self.stats,
-                    (t, &y, &f),
+                    (t0, &y, &f),
                     t_end,
                     4.0,
                 )
             }
-        };
+        }
+    }
+
+    fn try_step(&mut self, t: f64, h: f64, t_new: f64, h_min: f64) -> StepTry {
+        let opt = self.opt;
         // 1/8 ≤ h_new/h ≤ 5 in Hairer's code; here the shared options' bounds.
         let (quot_min, quot_max) = (1.0 / opt.max_factor, 1.0 / opt.min_factor);
         let nmax = opt.newton_max_iter as f64;
-        let mut first = true;
-        let mut rejected = false;
-        let mut need_jac = true;
-        let mut prev_acc: Option<(f64, f64)> = None;
-        let mut newton_fails_fixed = 0usize;
-        loop {
-            let (last, h_min) = match bound_step(opt, self.stats.steps, t, &mut h, t_end) {
-                Ok(b) => b,
-                Err(reason) => return fail(self, reason, t, h),
-            };
-            if !self.have_jac || (need_jac && !self.jac_fresh) {
-                if let Err(reason) = self.form_jacobian(t) {
-                    return fail(self, reason, t, h);
-                }
+        if !self.have_jac || (self.need_jac && !self.jac_fresh) {
+            if let Err(reason) = self.form_jacobian(t) {
+                return StepTry::Fail(reason);
             }
-            if (!self.lu_ok || self.lu_h != h) && !self.factorize(h) {
-                self.stats.rejected += 1;
-                rejected = true;
-                h *= 0.5;
-                need_jac = true;
-                if h < h_min {
-                    return fail(self, IntegrationFailure::SingularMatrix { t, h }, t, h);
-                }
-                continue;
-            }
-            let nit = match self.newton(t, h) {
-                Newton::Converged(nit) => nit,
-                outcome => {
-                    if opt.fixed_step.is_some() {
-                        // Fixed step: retry once with a fresh Jacobian, then give up.
-                        newton_fails_fixed += 1;
-                        if self.jac_fresh || newton_fails_fixed > 1 {
-                            return fail(self, IntegrationFailure::NewtonFailed { t, h }, t, h);
-                        }
-                        need_jac = true;
-                        continue;
-                    }
-                    self.stats.rejected += 1;
-                    rejected = true;
-                    need_jac = true;
-                    h *= match outcome {
-                        Newton::Slow(fac) => fac,
-                        _ => 0.5,
-                    };
-                    if h < h_min {
-                        return fail(self, IntegrationFailure::NonFiniteStages { t, h }, t, h);
-                    }
-                    continue;
-                }
-            };
-            newton_fails_fixed = 0;
-            let t_new = if last { t_end } else { t + h };
-            self.ynew.copy_from(&self.dense.y1);
-            self.ynew += &self.z[2];
-            let err = self.estimate(t, h, first || rejected);
-            let safety = opt.safety * (1.0 + 2.0 * nmax) / (nit as f64 + 2.0 * nmax);
-            let safety = safety.min(opt.safety);
-            let mut quot = (err.powf(0.25) / safety).clamp(quot_min, quot_max);
-            let mut h_new = h / quot;
-            let mut accepted = err < 1.0 || opt.fixed_step.is_some();
-            if accepted {
-                let mut fnew = std::mem::take(&mut self.fnew);
-                self.stats.rhs_evals += 1;
-                self.sys.rhs(t_new, &self.ynew, &mut fnew);
-                self.fnew = fnew;
-                accepted = first_non_finite(&self.fnew).is_none();
-                if !accepted {
-                    h_new = 0.25 * h;
-                }
-            }
-            if !accepted {
-                self.stats.rejected += 1;
-                if opt.fixed_step.is_some() {
-                    // Only a non-finite f(y_new) gets here at a fixed step, which cannot
-                    // shrink: retrying would repeat it forever.
-                    return fail(self, IntegrationFailure::NonFiniteStages { t, h }, t, h);
-                }
-                h = if first && err.is_finite() && err >= 1.0 {
-                    0.1 * h
-                } else {
-                    h_new
-                };
-                rejected = true;
-                need_jac = true;
-                if h < h_min {
-                    return fail(
-                        self,
-                        IntegrationFailure::StepSizeUnderflow { t, h, h_min },
-                        t,
-                        h,
-                    );
-                }
-                continue;
-            }
-            first = false;
-            self.stats.steps += 1;
-            if opt.predictive {
-                if let Some((h_acc, err_acc)) = prev_acc {
-                    let fac_g = ((h_acc / h) * (err * err / err_acc).powf(0.25) / opt.safety)
-                        .clamp(quot_min, quot_max);
-                    quot = quot.max(fac_g);
-                    h_new = h / quot;
-                }
-                prev_acc = Some((h, err.max(1e-2)));
-            }
-            // Dense output of [t, t_new]: the collocation polynomial.
-            std::mem::swap(&mut self.dense.y0, &mut self.dense.y1);
-            std::mem::swap(&mut self.dense.f0, &mut self.dense.f1);
-            std::mem::swap(&mut self.dense.y1, &mut self.ynew);
-            std::mem::swap(&mut self.dense.f1, &mut self.fnew);
-            self.dense.t0 = t;
-            self.dense.h = t_new - t;
-            let p = &self.co.p;
-            for j in 0..self.n {
-                let (z0, z1, z2) = (self.z[0][j], self.z[1][j], self.z[2][j]);
-                self.dense.q1[j] = p[(0, 0)] * z0 + p[(1, 0)] * z1 + p[(2, 0)] * z2;
-                self.dense.q2[j] = p[(0, 1)] * z0 + p[(1, 1)] * z1 + p[(2, 1)] * z2;
-                self.dense.q3[j] = p[(0, 2)] * z0 + p[(1, 2)] * z1 + p[(2, 2)] * z2;
-            }
-            self.have_poly = true;
-            self.jac_fresh = false;
-            if rejected {
-                h_new = h_new.min(h);
-            }
-            rejected = false;
-            // Keep the Jacobian while Newton contracts fast, and the factors too while
-            // the step size would change only a little.
-            let keep_jac = self.theta <= opt.jacobian_reuse_rate;
-            let ratio = h_new / h;
-            if keep_jac && (1.0..=opt.hold_ratio).contains(&ratio) {
-                h_new = h;
-            }
-            need_jac = !keep_jac;
-            let h_used = h;
-            h = h_new;
-            let event = self.events.check(
-                &mut *self.sys,
-                &self.dense,
-                t,
-                t_new,
-                opt.event_tol,
-                &mut self.stats,
-            );
-            if let Some(stop) = report_step(observer, &self.dense, event, t_new, last) {
-                let h_next = match &stop {
-                    Stop::Event { t: te, .. } => h.min(h_used.max(te - t)),
-                    _ => h,
-                };
-                return Integration {
-                    stop,
-                    stats: self.stats,
-                    h_next,
-                };
-            }
-            t = t_new;
         }
+        if (!self.lu_ok || self.lu_h != h) && !self.factorize(h) {
+            self.stats.rejected += 1;
+            self.rejected = true;
+            self.need_jac = true;
+            let h = 0.5 * h;
+            if h < h_min {
+                return StepTry::Fail(IntegrationFailure::SingularMatrix { t, h });
+            }
+            return StepTry::Retry { h };
+        }
+        let nit = match self.newton(t, h) {
+            Newton::Converged(nit) => nit,
+            outcome => {
+                if opt.fixed_step.is_some() {
+                    // Fixed step: retry once with a fresh Jacobian, then give up.
+                    self.newton_fails_fixed += 1;
+                    if self.jac_fresh || self.newton_fails_fixed > 1 {
+                        return StepTry::Fail(IntegrationFailure::NewtonFailed { t, h });
+                    }
+                    self.need_jac = true;
+                    return StepTry::Retry { h };
+                }
+                self.stats.rejected += 1;
+                self.rejected = true;
+                self.need_jac = true;
+                let h = h * match outcome {
+                    Newton::Slow(fac) => fac,
+                    _ => 0.5,
+                };
+                if h < h_min {
+                    return StepTry::Fail(IntegrationFailure::NonFiniteStages { t, h });
+                }
+                return StepTry::Retry { h };
+            }
+        };
+        self.newton_fails_fixed = 0;
+        self.ynew.copy_from(&self.dense.y1);
+        self.ynew += &self.z[2];
+        let err = self.estimate(t, h, self.first || self.rejected);
+        let safety = opt.safety * (1.0 + 2.0 * nmax) / (nit as f64 + 2.0 * nmax);
+        let safety = safety.min(opt.safety);
+        let mut quot = (err.powf(0.25) / safety).clamp(quot_min, quot_max);
+        let mut h_new = h / quot;
+        let mut accepted = err < 1.0 || opt.fixed_step.is_some();
+        if accepted {
+            let mut fnew = std::mem::take(&mut self.fnew);
+            self.stats.rhs_evals += 1;
+            self.sys.rhs(t_new, &self.ynew, &mut fnew);
+            self.fnew = fnew;
+            accepted = first_non_finite(&self.fnew).is_none();
+            if !accepted {
+                h_new = 0.25 * h;
+            }
+        }
+        if !accepted {
+            self.stats.rejected += 1;
+            if opt.fixed_step.is_some() {
+                // Only a non-finite f(y_new) gets here at a fixed step, which cannot
+                // shrink: retrying would repeat it forever.
+                return StepTry::Fail(IntegrationFailure::NonFiniteStages { t, h });
+            }
+            let h = if self.first && err.is_finite() && err >= 1.0 {
+                0.1 * h
+            } else {
+                h_new
+            };
+            self.rejected = true;
+            self.need_jac = true;
+            if h < h_min {
+                return StepTry::Fail(IntegrationFailure::StepSizeUnderflow { t, h, h_min });
+            }
+            return StepTry::Retry { h };
+        }
+        self.first = false;
+        self.stats.steps += 1;
+        if opt.predictive {
+            if let Some((h_acc, err_acc)) = self.prev_acc {
+                let fac_g = ((h_acc / h) * (err * err / err_acc).powf(0.25) / opt.safety)
+                    .clamp(quot_min, quot_max);
+                quot = quot.max(fac_g);
+                h_new = h / quot;
+            }
+            self.prev_acc = Some((h, err.max(1e-2)));
+        }
+        // Dense output of [t, t_new]: the collocation polynomial.
+        std::mem::swap(&mut self.dense.y0, &mut self.dense.y1);
+        std::mem::swap(&mut self.dense.f0, &mut self.dense.f1);
+        std::mem::swap(&mut self.dense.y1, &mut self.ynew);
+        std::mem::swap(&mut self.dense.f1, &mut self.fnew);
+        self.dense.t0 = t;
+        self.dense.h = t_new - t;
+        let p = &self.co.p;
+        for j in 0..self.n {
+            let (z0, z1, z2) = (self.z[0][j], self.z[1][j], self.z[2][j]);
+            self.dense.q1[j] = p[(0, 0)] * z0 + p[(1, 0)] * z1 + p[(2, 0)] * z2;
+            self.dense.q2[j] = p[(0, 1)] * z0 + p[(1, 1)] * z1 + p[(2, 1)] * z2;
+            self.dense.q3[j] = p[(0, 2)] * z0 + p[(1, 2)] * z1 + p[(2, 2)] * z2;
+        }
+        self.have_poly = true;
+        self.jac_fresh = false;
+        if self.rejected {
+            h_new = h_new.min(h);
+        }
+        self.rejected = false;
+        // Keep the Jacobian while Newton contracts fast, and the factors too while
+        // the step size would change only a little.
+        let keep_jac = self.theta <= opt.jacobian_reuse_rate;
+        let ratio = h_new / h;
+        if keep_jac && (1.0..=opt.hold_ratio).contains(&ratio) {
+            h_new = h;
+        }
+        self.need_jac = !keep_jac;
+        StepTry::Accepted { h_next: h_new }
     }
 }
 

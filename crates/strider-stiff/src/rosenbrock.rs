@@ -8,10 +8,8 @@ use nalgebra::{DMatrix, DVector};
 use crate::events::EventState;
 use crate::linalg::DenseLu;
 use crate::options::Options;
-use crate::outcome::{
-    first_non_finite, report_step, Dense, Integration, IntegrationFailure, Stats, StepView, Stop,
-};
-use crate::step::{begin, bound_step, initial_step, jacobian_at, weighted_rms};
+use crate::outcome::{first_non_finite, Dense, Integration, IntegrationFailure, Stats, StepView};
+use crate::step::{drive, initial_step, jacobian_at, weighted_rms, OneStep, Parts, StepTry};
 use crate::system::StiffSystem;
 use crate::tableau::{DenseKind, Tableau};
 
@@ -50,6 +48,10 @@ pub(crate) struct Driver<'s, S: StiffSystem + ?Sized> {
     err: DVector<f64>,
     dense: Dense,
     events: EventState,
+    /// The last try was rejected (no step-size growth right after a rejection).
+    last_rejected: bool,
+    /// Rejections in a row for non-finite stages.
+    nonfinite_streak: usize,
 }
 
 impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
@@ -84,6 +86,8 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             fnew: z(),
             err: z(),
             events: EventState::new(ne, n),
+            last_rejected: false,
+            nonfinite_streak: 0,
         }
     }
 
@@ -228,7 +232,7 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     }
 
     pub(crate) fn run<O>(
-        mut self,
+        self,
         t0: f64,
         y0: &DVector<f64>,
         t_end: f64,
@@ -237,168 +241,135 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
     where
         O: FnMut(&StepView<'_>) -> ControlFlow<()>,
     {
-        // The current state lives in dense.y1 / dense.f1 (end of the last step).
-        let mut t = t0;
-        if let Some(done) = begin(
-            &mut *self.sys,
-            &mut self.dense,
-            &mut self.events,
-            &mut self.stats,
-            (t0, y0),
-            t_end,
-        ) {
-            return done;
+        drive(self, t0, y0, t_end, observer)
+    }
+}
+
+impl<S: StiffSystem + ?Sized> OneStep for Driver<'_, S> {
+    type Sys = S;
+
+    fn parts(&mut self) -> Parts<'_, S> {
+        Parts {
+            sys: &mut *self.sys,
+            opt: self.opt,
+            dense: &mut self.dense,
+            events: &mut self.events,
+            stats: &mut self.stats,
         }
-        let fail = |s: Self, reason: IntegrationFailure, t: f64, h: f64| Integration {
-            stop: Stop::Failure {
-                reason,
-                t,
-                y: s.dense.y1.clone(),
-            },
-            stats: s.stats,
-            h_next: h,
+    }
+
+    fn first_step(&mut self, t0: f64, t_end: f64) -> f64 {
+        self.initial_step(t0, t_end)
+    }
+
+    fn try_step(&mut self, t: f64, h: f64, t_new: f64, h_min: f64) -> StepTry {
+        // Jacobian policy.
+        let need_jac = match (self.w_method, self.jac_age) {
+            (_, None) => true,
+            (false, Some(_)) => !self.jac_fresh,
+            (true, Some(age)) => {
+                age >= self.opt.jacobian_max_age || (self.last_rejected && !self.jac_fresh)
+            }
         };
-        let mut h = self.initial_step(t0, t_end);
-        let mut last_rejected = false;
-        let mut nonfinite_streak = 0usize;
-        loop {
-            let (last, h_min) = match bound_step(self.opt, self.stats.steps, t, &mut h, t_end) {
-                Ok(b) => b,
-                Err(reason) => return fail(self, reason, t, h),
-            };
-            // Jacobian policy.
-            let need_jac = match (self.w_method, self.jac_age) {
-                (_, None) => true,
-                (false, Some(_)) => !self.jac_fresh,
-                (true, Some(age)) => {
-                    age >= self.opt.jacobian_max_age || (last_rejected && !self.jac_fresh)
-                }
-            };
-            if need_jac {
-                if let Err(reason) = self.form_jacobian(t) {
-                    return fail(self, reason, t, h);
-                }
+        if need_jac {
+            if let Err(reason) = self.form_jacobian(t) {
+                return StepTry::Fail(reason);
             }
-            // The LU is kept while h is unchanged (W-method step holding, rejections).
-            if (!self.lu_ok || self.lu_h != h) && !self.factorize(h) {
-                self.stats.rejected += 1;
-                last_rejected = true;
-                h *= 0.5;
-                if h < h_min {
-                    return fail(self, IntegrationFailure::SingularMatrix { t, h }, t, h);
-                }
-                continue;
-            }
-            let err = match self.attempt(t, h) {
-                Attempt::Done(e) => Some(e),
-                Attempt::NonFinite => None,
-            };
-            let t_new = if last { t_end } else { t + h };
-            let mut accepted = false;
-            if let Some(e) = err {
-                if e <= 1.0 || self.opt.fixed_step.is_some() {
-                    self.fnew.fill(0.0);
-                    let ynew = std::mem::replace(&mut self.ynew, DVector::zeros(0));
-                    let mut fnew = std::mem::replace(&mut self.fnew, DVector::zeros(0));
-                    self.rhs(t_new, &ynew, &mut fnew);
-                    self.ynew = ynew;
-                    self.fnew = fnew;
-                    accepted = first_non_finite(&self.fnew).is_none();
-                }
-            }
-            if !accepted {
-                self.stats.rejected += 1;
-                if self.opt.fixed_step.is_some() {
-                    // A fixed step cannot shrink: retrying it would repeat the same stage
-                    // values forever.
-                    return fail(self, IntegrationFailure::NonFiniteStages { t, h }, t, h);
-                }
-                let fac = match err {
-                    Some(e) if e.is_finite() && e > 1.0 => {
-                        nonfinite_streak = 0;
-                        (self.opt.safety * e.powf(-1.0 / self.tab.err_exp))
-                            .max(self.opt.min_factor)
-                            .min(1.0)
-                    }
-                    _ => {
-                        nonfinite_streak += 1;
-                        0.25
-                    }
-                };
-                h *= fac;
-                last_rejected = true;
-                if h < h_min {
-                    let reason = if nonfinite_streak > 0 {
-                        IntegrationFailure::NonFiniteStages { t, h }
-                    } else {
-                        IntegrationFailure::StepSizeUnderflow { t, h, h_min }
-                    };
-                    return fail(self, reason, t, h);
-                }
-                continue;
-            }
-            let e = err.unwrap_or(0.0);
-            nonfinite_streak = 0;
-            self.stats.steps += 1;
-            // Dense output of [t, t_new]: shift the step end into the start.
-            std::mem::swap(&mut self.dense.y0, &mut self.dense.y1);
-            std::mem::swap(&mut self.dense.f0, &mut self.dense.f1);
-            std::mem::swap(&mut self.dense.y1, &mut self.ynew);
-            std::mem::swap(&mut self.dense.f1, &mut self.fnew);
-            self.dense.t0 = t;
-            self.dense.h = t_new - t;
-            if let DenseKind::Own { h2, h3 } = &self.tab.dense {
-                self.dense.q1.fill(0.0);
-                self.dense.q2.fill(0.0);
-                for j in 0..self.tab.s {
-                    if h2[j] != 0.0 {
-                        self.dense.q1.axpy(h2[j], &self.u[j], 1.0);
-                    }
-                    if h3[j] != 0.0 {
-                        self.dense.q2.axpy(h3[j], &self.u[j], 1.0);
-                    }
-                }
-            }
-            self.jac_fresh = false;
-            self.jac_age = self.jac_age.map(|a| a + 1);
-            // Next step size.
-            let mut fac = if e == 0.0 {
-                self.opt.max_factor
-            } else {
-                (self.opt.safety * e.powf(-1.0 / self.tab.err_exp))
-                    .clamp(self.opt.min_factor, self.opt.max_factor)
-            };
-            if last_rejected {
-                fac = fac.min(1.0);
-            }
-            if self.w_method && fac >= 1.0 && fac <= self.opt.hold_ratio {
-                fac = 1.0;
-            }
-            let h_used = h;
-            h *= fac;
-            last_rejected = false;
-            // Events.
-            let event = self.events.check(
-                &mut *self.sys,
-                &self.dense,
-                t,
-                t_new,
-                self.opt.event_tol,
-                &mut self.stats,
-            );
-            if let Some(stop) = report_step(observer, &self.dense, event, t_new, last) {
-                // Restarting after an event: a step no larger than the one just taken.
-                let h_next = match &stop {
-                    Stop::Event { t: te, .. } => h.min(h_used.max(te - t)),
-                    _ => h,
-                };
-                return Integration {
-                    stop,
-                    stats: self.stats,
-                    h_next,
-                };
-            }
-            t = t_new;
         }
+        // The LU is kept while h is unchanged (W-method step holding, rejections).
+        if (!self.lu_ok || self.lu_h != h) && !self.factorize(h) {
+            self.stats.rejected += 1;
+            self.last_rejected = true;
+            let h = 0.5 * h;
+            if h < h_min {
+                return StepTry::Fail(IntegrationFailure::SingularMatrix { t, h });
+            }
+            return StepTry::Retry { h };
+        }
+        let err = match self.attempt(t, h) {
+            Attempt::Done(e) => Some(e),
+            Attempt::NonFinite => None,
+        };
+        let mut accepted = false;
+        if let Some(e) = err {
+            if e <= 1.0 || self.opt.fixed_step.is_some() {
+                self.fnew.fill(0.0);
+                let ynew = std::mem::replace(&mut self.ynew, DVector::zeros(0));
+                let mut fnew = std::mem::replace(&mut self.fnew, DVector::zeros(0));
+                self.rhs(t_new, &ynew, &mut fnew);
+                self.ynew = ynew;
+                self.fnew = fnew;
+                accepted = first_non_finite(&self.fnew).is_none();
+            }
+        }
+        if !accepted {
+            self.stats.rejected += 1;
+            if self.opt.fixed_step.is_some() {
+                // A fixed step cannot shrink: retrying it would repeat the same stage
+                // values forever.
+                return StepTry::Fail(IntegrationFailure::NonFiniteStages { t, h });
+            }
+            let fac = match err {
+                Some(e) if e.is_finite() && e > 1.0 => {
+                    self.nonfinite_streak = 0;
+                    (self.opt.safety * e.powf(-1.0 / self.tab.err_exp))
+                        .max(self.opt.min_factor)
+                        .min(1.0)
+                }
+                _ => {
+                    self.nonfinite_streak += 1;
+                    0.25
+                }
+            };
+            let h = h * fac;
+            self.last_rejected = true;
+            if h < h_min {
+                return StepTry::Fail(if self.nonfinite_streak > 0 {
+                    IntegrationFailure::NonFiniteStages { t, h }
+                } else {
+                    IntegrationFailure::StepSizeUnderflow { t, h, h_min }
+                });
+            }
+            return StepTry::Retry { h };
+        }
+        let e = err.unwrap_or(0.0);
+        self.nonfinite_streak = 0;
+        self.stats.steps += 1;
+        // Dense output of [t, t_new]: shift the step end into the start.
+        std::mem::swap(&mut self.dense.y0, &mut self.dense.y1);
+        std::mem::swap(&mut self.dense.f0, &mut self.dense.f1);
+        std::mem::swap(&mut self.dense.y1, &mut self.ynew);
+        std::mem::swap(&mut self.dense.f1, &mut self.fnew);
+        self.dense.t0 = t;
+        self.dense.h = t_new - t;
+        if let DenseKind::Own { h2, h3 } = &self.tab.dense {
+            self.dense.q1.fill(0.0);
+            self.dense.q2.fill(0.0);
+            for j in 0..self.tab.s {
+                if h2[j] != 0.0 {
+                    self.dense.q1.axpy(h2[j], &self.u[j], 1.0);
+                }
+                if h3[j] != 0.0 {
+                    self.dense.q2.axpy(h3[j], &self.u[j], 1.0);
+                }
+            }
+        }
+        self.jac_fresh = false;
+        self.jac_age = self.jac_age.map(|a| a + 1);
+        // Next step size.
+        let mut fac = if e == 0.0 {
+            self.opt.max_factor
+        } else {
+            (self.opt.safety * e.powf(-1.0 / self.tab.err_exp))
+                .clamp(self.opt.min_factor, self.opt.max_factor)
+        };
+        if self.last_rejected {
+            fac = fac.min(1.0);
+        }
+        if self.w_method && fac >= 1.0 && fac <= self.opt.hold_ratio {
+            fac = 1.0;
+        }
+        self.last_rejected = false;
+        StepTry::Accepted { h_next: h * fac }
     }
 }

@@ -169,3 +169,104 @@ pub(crate) fn bound_step(
     }
     Ok((last, h_min))
 }
+
+/// What one try of a method's step `[t, t + h]` came to.
+pub(crate) enum StepTry {
+    /// Accepted: the dense output holds the step (its end state in `dense.y1`), and the
+    /// controller proposes `h_next` for the next one.
+    Accepted { h_next: f64 },
+    /// Rejected: try again from `t` with this step size.
+    Retry { h: f64 },
+    /// Give up here.
+    Fail(IntegrationFailure),
+}
+
+/// What the shared driver ([`drive`]) needs of a method.
+pub(crate) struct Parts<'a, S: StiffSystem + ?Sized> {
+    pub(crate) sys: &'a mut S,
+    pub(crate) opt: &'a Options,
+    pub(crate) dense: &'a mut Dense,
+    pub(crate) events: &'a mut EventState,
+    pub(crate) stats: &'a mut Stats,
+}
+
+/// A one-step method (RODAS4 / ROS34PW2, Radau IIA) as [`drive`] runs it: the method owns
+/// its step (stages, error estimate, step-size proposal); the driver owns the run (start,
+/// step bounds, events, observer, failures).
+pub(crate) trait OneStep {
+    type Sys: StiffSystem + ?Sized;
+    fn parts(&mut self) -> Parts<'_, Self::Sys>;
+    /// The first step size, from the start state in `dense.y1` / `dense.f1` at `t0`.
+    fn first_step(&mut self, t0: f64, t_end: f64) -> f64;
+    /// One try of the step from `t` to `t_new` (`t + h`, or exactly `t_end` for the last
+    /// step) with the step-size floor `h_min`.
+    fn try_step(&mut self, t: f64, h: f64, t_new: f64, h_min: f64) -> StepTry;
+}
+
+/// Runs `method` from `(t0, y0)` to `t_end` (or an event, a failure, the observer's stop).
+pub(crate) fn drive<M, O>(
+    mut method: M,
+    t0: f64,
+    y0: &DVector<f64>,
+    t_end: f64,
+    observer: &mut O,
+) -> Integration
+where
+    M: OneStep,
+    O: FnMut(&crate::outcome::StepView<'_>) -> std::ops::ControlFlow<()>,
+{
+    let fail = |method: &mut M, reason: IntegrationFailure, t: f64, h: f64| {
+        let p = method.parts();
+        Integration {
+            stop: Stop::Failure {
+                reason,
+                t,
+                y: p.dense.y1.clone(),
+            },
+            stats: *p.stats,
+            h_next: h,
+        }
+    };
+    {
+        let p = method.parts();
+        if let Some(done) = begin(p.sys, p.dense, p.events, p.stats, (t0, y0), t_end) {
+            return done;
+        }
+    }
+    let mut t = t0;
+    let mut h = method.first_step(t0, t_end);
+    loop {
+        let p = method.parts();
+        let (last, h_min) = match bound_step(p.opt, p.stats.steps, t, &mut h, t_end) {
+            Ok(b) => b,
+            Err(reason) => return fail(&mut method, reason, t, h),
+        };
+        let t_new = if last { t_end } else { t + h };
+        let h_next = match method.try_step(t, h, t_new, h_min) {
+            StepTry::Accepted { h_next } => h_next,
+            StepTry::Retry { h: retry } => {
+                h = retry;
+                continue;
+            }
+            StepTry::Fail(reason) => return fail(&mut method, reason, t, h),
+        };
+        let p = method.parts();
+        let event = p
+            .events
+            .check(p.sys, p.dense, t, t_new, p.opt.event_tol, p.stats);
+        if let Some(stop) = crate::outcome::report_step(observer, p.dense, event, t_new, last) {
+            // Restarting after an event: a step no larger than the one just taken.
+            let h_next = match &stop {
+                Stop::Event { t: te, .. } => h_next.min(h.max(te - t)),
+                _ => h_next,
+            };
+            return Integration {
+                stop,
+                stats: *p.stats,
+                h_next,
+            };
+        }
+        t = t_new;
+        h = h_next;
+    }
+}
