@@ -17,7 +17,7 @@
 use std::cell::RefCell;
 use std::time::Instant;
 
-use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason};
+use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
 use nalgebra::{DMatrix, DVector};
 use strider_biped::jacobian::JacobianWorkspace;
 use strider_biped::scenarios::Scenario;
@@ -181,7 +181,7 @@ fn diffsol_run(biped: &Biped, case: &str, solver: &'static str, rtol: f64) -> an
                 }
             }
             let st = s.get_statistics().clone();
-            (s.state().y.as_slice().to_vec(), st.number_of_steps, note)
+            (s.state().y.clone_as_vec(), st.number_of_steps, note)
         }};
     }
     let (y, steps, note) = match solver {
