@@ -8,6 +8,7 @@ use crate::options::{Options, OptionsError};
 use crate::outcome::{first_non_finite, Integration, StepView};
 use crate::radau::Radau5;
 use crate::rosenbrock::Driver;
+use crate::step::drive;
 use crate::system::StiffSystem;
 use crate::tableau::Tableau;
 
@@ -71,7 +72,19 @@ where
         });
     }
     Ok(match Tableau::new(options.method) {
-        Some(tab) => Driver::new(system, n, options, tab).run(t0, y0, t_end, &mut observer),
-        None => Radau5::new(system, n, options).run(t0, y0, t_end, &mut observer),
+        Some(tab) => drive(
+            Driver::new(system, n, options, tab),
+            t0,
+            y0,
+            t_end,
+            &mut observer,
+        ),
+        None => drive(
+            Radau5::new(system, n, options),
+            t0,
+            y0,
+            t_end,
+            &mut observer,
+        ),
     })
 }

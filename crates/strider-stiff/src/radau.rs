@@ -22,15 +22,13 @@
 //! eigenvectors of `A⁻¹`, order conditions of the embedded formula, Lagrange basis), and
 //! checked against the published closed forms in the tests.
 
-use std::ops::ControlFlow;
-
 use nalgebra::{Complex, DMatrix, DVector, Matrix3, Vector3};
 
 use crate::events::EventState;
 use crate::linalg::DenseLu;
 use crate::options::Options;
-use crate::outcome::{first_non_finite, Dense, Integration, IntegrationFailure, Stats, StepView};
-use crate::step::{drive, initial_step, jacobian_at, weighted_rms, OneStep, Parts, StepTry};
+use crate::outcome::{first_non_finite, Dense, IntegrationFailure, Stats};
+use crate::step::{initial_step, jacobian_at, weighted_rms, OneStep, Parts, StepTry};
 use crate::system::StiffSystem;
 use crate::tableau::DenseKind;
 
@@ -461,19 +459,6 @@ impl<'s, S: StiffSystem + ?Sized> Radau5<'s, S> {
         } else {
             f64::INFINITY
         }
-    }
-
-    pub(crate) fn run<O>(
-        self,
-        t0: f64,
-        y0: &DVector<f64>,
-        t_end: f64,
-        observer: &mut O,
-    ) -> Integration
-    where
-        O: FnMut(&StepView<'_>) -> ControlFlow<()>,
-    {
-        drive(self, t0, y0, t_end, observer)
     }
 }
 

@@ -1,15 +1,13 @@
 //! The Rosenbrock driver (RODAS4, ROS34PW2): steps, error control, Jacobian policy,
 //! dense output, event location.
 
-use std::ops::ControlFlow;
-
 use nalgebra::{DMatrix, DVector};
 
 use crate::events::EventState;
 use crate::linalg::DenseLu;
 use crate::options::Options;
-use crate::outcome::{first_non_finite, Dense, Integration, IntegrationFailure, Stats, StepView};
-use crate::step::{drive, initial_step, jacobian_at, weighted_rms, OneStep, Parts, StepTry};
+use crate::outcome::{first_non_finite, Dense, IntegrationFailure, Stats};
+use crate::step::{initial_step, jacobian_at, weighted_rms, OneStep, Parts, StepTry};
 use crate::system::StiffSystem;
 use crate::tableau::{DenseKind, Tableau};
 
@@ -229,19 +227,6 @@ impl<'s, S: StiffSystem + ?Sized> Driver<'s, S> {
             t_end,
             self.tab.err_exp,
         )
-    }
-
-    pub(crate) fn run<O>(
-        self,
-        t0: f64,
-        y0: &DVector<f64>,
-        t_end: f64,
-        observer: &mut O,
-    ) -> Integration
-    where
-        O: FnMut(&StepView<'_>) -> ControlFlow<()>,
-    {
-        drive(self, t0, y0, t_end, observer)
     }
 }
 
