@@ -31,16 +31,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 EXE = os.path.join(ROOT, "target", "release", "integrator_study")
 
 
-class Server:
-    def __init__(self, case):
-        self.p = subprocess.Popen([EXE, "serve", case], stdin=subprocess.PIPE,
-                                  stdout=subprocess.PIPE)
-        head = json.loads(self.p.stdout.readline())
-        self.n = head["n"]
-        self.y0 = np.array(head["y0"])
-        self.duration = head["duration"]
-        self.reference = np.array(head["reference"])
-        self.nf = self.nj = 0
+class Pipe:
+    """The RHS/Jacobian protocol of a Rust server on `self.p` (state dimension `self.n`):
+    one byte `f` or `j`, then `t` and `y` as f64 little endian; answers f(t, y) or ∂f/∂y."""
 
     def _ask(self, op, t, y, count):
         self.p.stdin.write(op + struct.pack(f"<{self.n + 1}d", t, *y))
@@ -55,6 +48,18 @@ class Server:
     def jac(self, t, y):
         self.nj += 1
         return self._ask(b"j", t, y, self.n * self.n).reshape(self.n, self.n).copy()
+
+
+class Server(Pipe):
+    def __init__(self, case):
+        self.p = subprocess.Popen([EXE, "serve", case], stdin=subprocess.PIPE,
+                                  stdout=subprocess.PIPE)
+        head = json.loads(self.p.stdout.readline())
+        self.n = head["n"]
+        self.y0 = np.array(head["y0"])
+        self.duration = head["duration"]
+        self.reference = np.array(head["reference"])
+        self.nf = self.nj = 0
 
     def close(self):
         self.p.stdin.write(b"q")

@@ -23,7 +23,6 @@ not): steps per simulated second.
 import argparse
 import json
 import os
-import struct
 import subprocess
 import sys
 
@@ -31,11 +30,14 @@ import numpy as np
 import scipy
 from scipy.integrate import solve_ivp
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from scipy_biped import Pipe  # noqa: E402  (the same pipe protocol)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXE = os.path.join(ROOT, "target", "release", "walk_segments")
 
 
-class Segments:
+class Segments(Pipe):
     def __init__(self, walk, steps, rtols):
         self.p = subprocess.Popen(
             [EXE, "serve", walk, "--steps", str(steps), "--rtols", ",".join(rtols)],
@@ -52,19 +54,6 @@ class Segments:
             return head
         self.n = head["n"]
         return head
-
-    def _ask(self, op, t, y, count):
-        self.p.stdin.write(op + struct.pack(f"<{self.n + 1}d", t, *y))
-        self.p.stdin.flush()
-        return np.frombuffer(self.p.stdout.read(8 * count), dtype="<f8")
-
-    def f(self, t, y):
-        self.nf += 1
-        return self._ask(b"f", t, y, self.n).copy()
-
-    def jac(self, t, y):
-        self.nj += 1
-        return self._ask(b"j", t, y, self.n * self.n).reshape(self.n, self.n).copy()
 
     def done_with_segment(self):
         self.p.stdin.write(b"n")
