@@ -31,16 +31,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 EXE = os.path.join(ROOT, "target", "release", "integrator_study")
 
 
-class Server:
-    def __init__(self, case):
-        self.p = subprocess.Popen([EXE, "serve", case], stdin=subprocess.PIPE,
-                                  stdout=subprocess.PIPE)
-        head = json.loads(self.p.stdout.readline())
-        self.n = head["n"]
-        self.y0 = np.array(head["y0"])
-        self.duration = head["duration"]
-        self.reference = np.array(head["reference"])
-        self.nf = self.nj = 0
+class Pipe:
+    """The RHS/Jacobian protocol of a Rust server on `self.p` (state dimension `self.n`):
+    one byte `f` or `j`, then `t` and `y` as f64 little endian; answers f(t, y) or ∂f/∂y."""
 
     def _ask(self, op, t, y, count):
         self.p.stdin.write(op + struct.pack(f"<{self.n + 1}d", t, *y))
@@ -56,6 +49,18 @@ class Server:
         self.nj += 1
         return self._ask(b"j", t, y, self.n * self.n).reshape(self.n, self.n).copy()
 
+
+class Server(Pipe):
+    def __init__(self, case):
+        self.p = subprocess.Popen([EXE, "serve", case], stdin=subprocess.PIPE,
+                                  stdout=subprocess.PIPE)
+        head = json.loads(self.p.stdout.readline())
+        self.n = head["n"]
+        self.y0 = np.array(head["y0"])
+        self.duration = head["duration"]
+        self.reference = np.array(head["reference"])
+        self.nf = self.nj = 0
+
     def close(self):
         self.p.stdin.write(b"q")
         self.p.stdin.flush()
@@ -68,7 +73,9 @@ def strider(case, method, rtol):
     # "...: X s wall for T s simulated, SimStats { steps: S, rejected: R,
     #  rhs_evaluations: F, jacobians: J, segments: G }, completed true"
     fields = out.split("SimStats {")[1].split("}")[0]
-    stats = {k.strip(): int(v) for k, v in (p.split(":") for p in fields.split(","))}
+    # Counters are integers; newer fields (max_projection) are floats.
+    stats = {k.strip(): (int(v) if v.strip().isdigit() else float(v))
+             for k, v in (p.split(":") for p in fields.split(","))}
     sim = float(out.split("wall for ")[1].split(" s simulated")[0])
     return stats, sim
 
