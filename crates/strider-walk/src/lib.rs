@@ -43,7 +43,7 @@ pub use lqr::{GaitFamily, LqrPolicy};
 pub use params::{SpeedControl, WalkMode, WalkParams};
 pub use placement::Placement;
 pub use policy::{PlacementHook, StepPolicy};
-pub use preset::{Preset, LOADED_TOUCHDOWN, TOUCHDOWN_DWELL};
+pub use preset::{Preset, HEEL_SWING_ANKLE, LOADED_TOUCHDOWN, TOUCHDOWN_DWELL};
 pub use runner::{
     walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, StepMetrics, TorsoPush,
     WalkDisturbances, WalkResult,

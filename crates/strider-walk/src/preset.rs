@@ -7,9 +7,11 @@
 //!   model note's geometry. What the thesis leaves unstated (ankle gains, touchdown
 //!   detection, the swing's shortest duration, the push start) is from the CMA-ES search
 //!   toward Table 2.3 (`strider biped tune --preset thesis-2d`, docs/biped.md).
-//! - `thesis-3d` (§2.6): heel walking, "pointing the feet straight up": both ankle
-//!   setpoints −π/2 (toes up; the foot's long axis along the leg, the heel end with radii
-//!   b²/a = 37.5 mm and c²/a = 16.7 mm under it), splay −0.2 on both legs, aligner 100/13,
+//! - `thesis-3d` (§2.6): heel walking, "pointing the feet straight up": the stance ankle
+//!   at −π/2 (toes up; the foot's long axis along the leg, the heel end with radii
+//!   b²/a = 37.5 mm and c²/a = 16.7 mm under it), the swing ankle at
+//!   [`HEEL_SWING_ANKLE`] −0.9 so the swing heel clears the floor and still lands heel
+//!   first, splay −0.2 on both legs, aligner 100/13,
 //!   the splay joints at ±0.20 m (Table 2.1's hip link outside the torso, the splay joint
 //!   at its centre: [`BipedConfig::splay_offset`] 0.05).
 //! - `thesis-3d-outer`: as `thesis-3d` with the splay joints at the hip link's outer end,
@@ -37,6 +39,17 @@ pub const LOADED_TOUCHDOWN: f64 = 0.3;
 /// (s): longer than a bouncing foot's spike (a few ms between two 2 ms samples), short
 /// against the ~0.1 s double support.
 pub const TOUCHDOWN_DWELL: f64 = 0.01;
+
+/// The heel walkers' swing ankle setpoint (rad, toes up). Straight up (−π/2) the swing
+/// foot hangs its heel 0.15 m below the ankle, 0.1 m lower than the sole: the swing heel
+/// scuffs (clearance −1.5 mm), the floor drags the swing knee to 0.69 rad and the walker
+/// lands on a bent knee and collapses in its first step. At −0.9 the foot still lands on
+/// its heel end (at heel strike the leg is ~0.25 rad ahead, so the foot points 1.15 rad
+/// up from the floor: the lowest point is 2 mm from the end of the long axis) and the swing
+/// clears the floor by 26 mm; the stance ankle then turns the foot straight up. Held in 2D
+/// (aligner 1500/100) swing ankles −0.9 … −1.05 walk 40 steps; −0.9 is the one closest to
+/// Table 2.3 (step 0.716 s, 0.430 m, 0.601 m/s; docs/biped.md, "§2.6").
+pub const HEEL_SWING_ANKLE: f64 = -0.9;
 
 /// A named setup of the model and the walking controller.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -139,7 +152,9 @@ impl Preset {
             Preset::Thesis2d => table_2_2,
             Preset::Thesis3d | Preset::Thesis3dOuter => WalkParams {
                 mode: WalkMode::ThreeD,
-                swing_ankle: -std::f64::consts::FRAC_PI_2,
+                // The stance foot straight up, on its heel end; the swing foot less far
+                // (HEEL_SWING_ANKLE), or its heel scuffs the floor.
+                swing_ankle: HEEL_SWING_ANKLE,
                 stance_ankle: -std::f64::consts::FRAC_PI_2,
                 splay: -0.2,
                 aligner: AlignerParams::WALK_3D,
@@ -229,6 +244,52 @@ mod tests {
             // Standing still on it: the stance foot's contact point does not move.
             assert!(c.velocity.norm() < 1e-9, "{:?}", c.velocity);
         }
+    }
+
+    /// Held in 2D (aligner 1500/100), the heel walker walks on its heels: every loaded
+    /// contact is at the heel end of the foot's long axis. With the swing foot straight up
+    /// too, its heel scuffs and the walker collapses in its first steps (the reason for
+    /// [`HEEL_SWING_ANKLE`]).
+    #[test]
+    fn heel_walker_held_in_2d_walks_on_its_heels_and_swing_straight_up_falls() {
+        let spec = Preset::Thesis3d.spec();
+        let biped = Biped::new(spec.model.clone()).unwrap();
+        let weight = spec.model.total_mass() * spec.model.gravity;
+        let a = spec.model.foot.semi_axes[0];
+        let held = WalkParams {
+            aligner: AlignerParams::WALK_2D,
+            ..spec.params
+        };
+        let options = RunOptions {
+            steps: 8,
+            ..spec.run
+        };
+        let mut worst: f64 = 0.0;
+        let r = crate::walk_with(
+            &biped,
+            &held,
+            &options,
+            None,
+            crate::PlacementHook::none(),
+            |s| {
+                for f in &s.feet {
+                    if let (Some(c), true) = (f.contact, f.force.normal > 0.3 * weight) {
+                        worst = worst.max((c.point_body.x + a).abs());
+                    }
+                }
+                std::ops::ControlFlow::Continue(())
+            },
+        )
+        .unwrap();
+        assert!(r.fell.is_none(), "{:?}", r.fell);
+        assert_eq!(r.steps_taken, 8);
+        assert!(worst < 0.01, "loaded contact {worst} m from the heel end");
+        let straight_up = WalkParams {
+            swing_ankle: -std::f64::consts::FRAC_PI_2,
+            ..held
+        };
+        let r = crate::tune::try_walk(&biped, &straight_up, &options).unwrap();
+        assert!(r.fell.is_some() && r.steps_taken <= 2, "{}", r.steps_taken);
     }
 
     #[test]
