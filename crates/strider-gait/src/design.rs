@@ -24,6 +24,9 @@ pub struct FamilyOptions {
     pub weights: LqrWeights,
     /// Steps of the walk that gives the first guess (at the first aligner level).
     pub guess_steps: usize,
+    /// The guess walk's push start `(v0, start_angle)` (m/s, rad); `None` = the walk
+    /// runner's default. A preset's walker may need its own (the heel walker's 0.9 m/s).
+    pub guess_push: Option<(f64, f64)>,
 }
 
 impl Default for FamilyOptions {
@@ -35,6 +38,7 @@ impl Default for FamilyOptions {
             },
             weights: LqrWeights::default(),
             guess_steps: 20,
+            guess_push: None,
         }
     }
 }
@@ -123,7 +127,10 @@ pub fn gait_family_continued(
         Some(g) => g.state.clone(),
         None => {
             let map = opts.gait.step_map(biped, &p);
-            let guess = map.guess_from_walk(opts.guess_steps)?;
+            let guess = match opts.guess_push {
+                Some((v0, angle)) => map.guess_from_push(opts.guess_steps, v0, angle)?,
+                None => map.guess_from_walk(opts.guess_steps)?,
+            };
             if opts.gait.at == SectionEvent::Pass {
                 map.pass_after(&guess)?
             } else {
@@ -205,6 +212,11 @@ pub struct FamilySpec {
     pub weights: LqrWeights,
     /// Steps of the walk that gives the first guess.
     pub guess_steps: usize,
+    /// The guess walk's push start `[v0, start_angle]` (m/s, rad); `None` = the walk
+    /// runner's default (a preset's own, e.g. `thesis-3d`'s 0.9 m/s, from the CLI's
+    /// `--preset`).
+    #[serde(default)]
+    pub guess_push: Option<[f64; 2]>,
     /// Decisions per step of the walk's controller: 1 = once at the section; `n > 1` = the
     /// periodic LQR at the touchdown and `n - 1` equally spaced times after it.
     pub pieces: usize,
@@ -228,6 +240,7 @@ impl Default for FamilySpec {
             tol: o.gait.tol,
             weights: o.weights,
             guess_steps: o.guess_steps,
+            guess_push: None,
             pieces: 9,
             orbit_weights: LqrWeights::orbit_tuned(),
             orbit_splay_range: ORBIT_SPLAY_RANGE,
@@ -285,6 +298,7 @@ impl FamilySpec {
         o.gait.at = self.at;
         o.weights = self.weights;
         o.guess_steps = self.guess_steps;
+        o.guess_push = self.guess_push.map(|[v0, a]| (v0, a));
         o
     }
 }

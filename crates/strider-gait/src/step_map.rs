@@ -228,12 +228,18 @@ impl StepMap<'_> {
     /// fixed splays) and take the last state-1 touchdown.
     pub fn guess_from_walk(&self, steps: usize) -> Result<GaitState, GaitError> {
         let options = strider_walk::RunOptions::default();
-        let (q, v) = strider_walk::runner::start_state(
-            self.biped,
-            self.params,
-            options.v0,
-            options.start_angle,
-        )?;
+        self.guess_from_push(steps, options.v0, options.start_angle)
+    }
+
+    /// [`StepMap::guess_from_walk`] from a push start of `v0` (m/s) and half angle
+    /// `start_angle` (rad).
+    pub fn guess_from_push(
+        &self,
+        steps: usize,
+        v0: f64,
+        start_angle: f64,
+    ) -> Result<GaitState, GaitError> {
+        let (q, v) = strider_walk::runner::start_state(self.biped, self.params, v0, start_angle)?;
         let push_start = GaitState {
             y: [q, v].concat(),
             mode: Mode::default(),

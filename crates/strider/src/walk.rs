@@ -199,6 +199,10 @@ pub struct GaitArgs {
     /// Controller parameters (TOML of `WalkParams`).
     #[arg(long, value_name = "FILE")]
     walk_config: Option<PathBuf>,
+    /// 3D: the family of a preset's walker (its model, walk parameters and push start;
+    /// --config and --walk-config are read over it), e.g. thesis-3d, the heel walker.
+    #[arg(long, value_enum)]
+    preset: Option<PresetArg>,
     /// Relative tolerance of the step-map integrations (default 1e-9 in 2D, 1e-8 in 3D).
     #[arg(long)]
     rtol: Option<f64>,
@@ -570,11 +574,32 @@ impl GaitArgs {
     /// The family these flags describe.
     fn family_spec(&self) -> anyhow::Result<FamilySpec> {
         let kps = number_list("--levels", &self.levels)?;
-        let (params, _) = walk_config(WalkMode::ThreeD, &self.walk_config)?;
         let d = FamilySpec::default();
+        let (model, params, guess_push) = match self.preset.map(|p| p.preset()) {
+            Some(p) if p.mode() != WalkMode::ThreeD => {
+                return Err(usage(format!(
+                    "--preset {p} is a 2D walker; accepted for a gait family: a 3D preset"
+                )))
+            }
+            Some(p) => {
+                let (params, _) = walk_config_over(&p.params(), &self.walk_config)?;
+                let run = p.run();
+                (
+                    self.config.config_over(&p.model())?,
+                    params,
+                    Some([run.v0, run.start_angle]),
+                )
+            }
+            None => (
+                self.config.config()?,
+                walk_config(WalkMode::ThreeD, &self.walk_config)?.0,
+                d.guess_push,
+            ),
+        };
         Ok(FamilySpec {
-            model: self.config.config()?,
+            model,
             params,
+            guess_push,
             levels: kps
                 .iter()
                 .map(|&kp| strider_gait::design::level(kp))
