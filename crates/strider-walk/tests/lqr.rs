@@ -224,3 +224,35 @@ fn three_d_walks_200_steps_with_the_aligner_weakened_step_by_step_to_off() {
     assert!((s.step_time - 0.91).abs() < 0.09, "{s:?}");
     assert!(policy.decisions().len() > 1000);
 }
+
+/// The heel walker's family (`data/thesis-3d-family.json`, from `strider biped gait --mode
+/// 3d --preset thesis-3d --levels 300,200,100,70 --out DIR`): it belongs to the preset, and
+/// at aligner 70/9.1, where the heel walker with fixed splays falls within a few steps, the
+/// step LQR over it walks on.
+#[test]
+fn heel_walker_family_lqr_walks_where_fixed_splays_fall() {
+    use strider_walk::spec::{FamilySource, FootPlacement};
+    use strider_walk::{run_walk, Placement, Preset};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/thesis-3d-family.json");
+    let preset = Preset::Thesis3d;
+    let family = FamilySource::File(path.clone()).load().unwrap();
+    family.check(&preset.model(), &preset.params()).unwrap();
+    let mut spec = preset.spec();
+    spec.params.aligner = AlignerParams { kp: 70.0, kd: 9.1 };
+    spec.run.steps = 12;
+    spec.run.disturbances.noise = 0.01;
+    spec.run.disturbances.seed = 1;
+    spec.run.simulation.sample_dt = f64::INFINITY;
+    spec.placement = FootPlacement::Rule {
+        rule: Placement::Fixed,
+    };
+    let fixed = run_walk(&spec, |_| std::ops::ControlFlow::Continue(())).unwrap();
+    assert!(fixed.result.fell.is_some() && fixed.result.steps_taken < 8);
+    spec.placement = FootPlacement::Lqr {
+        family: FamilySource::File(path),
+        engage_after: None,
+    };
+    let lqr = run_walk(&spec, |_| std::ops::ControlFlow::Continue(())).unwrap();
+    assert!(lqr.result.fell.is_none(), "{:?}", lqr.result.fell);
+    assert_eq!(lqr.result.steps_taken, 12);
+}
