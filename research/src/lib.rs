@@ -222,3 +222,30 @@ pub fn print_noise_runs(sigmas: &[f64], seeds: u64, runs: impl Fn(f64, u64) -> u
         println!("noise {sigma}: steps {res:?}");
     }
 }
+
+/// The step-survival search of the predictor studies: CMA-ES (population 8, sigma 0.3,
+/// seed 5) over `knobs` for `generations`, minimising `cost` (minus the mean steps walked);
+/// prints each generation on stderr, then the best knobs and the mean steps to fall.
+pub fn search_steps_to_fall(
+    knobs: &[strider_search::Knob],
+    generations: usize,
+    cost: impl Fn(&[f64]) -> f64 + Sync,
+) {
+    let options = strider_search::SearchOptions {
+        population: 8,
+        generations,
+        sigma: 0.3,
+        seed: 5,
+    };
+    let r = strider_search::search(
+        knobs,
+        &options,
+        cost,
+        print_generation(std::time::Instant::now(), 4),
+    )
+    .expect("search");
+    for (k, v) in r.knobs.iter().zip(&r.best) {
+        println!("{} = {v:.4}", k.name);
+    }
+    println!("mean steps to fall = {:.3}", -r.best_cost);
+}

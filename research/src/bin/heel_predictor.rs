@@ -10,7 +10,6 @@
 use rayon::prelude::*;
 use strider_biped::Biped;
 use strider_research::walk_rule;
-use strider_search::{search, SearchOptions};
 use strider_walk::placement::PredictorParams;
 use strider_walk::tune::knob;
 use strider_walk::{FallDirection, Placement, Preset, RunOptions};
@@ -94,23 +93,7 @@ fn main() {
                 .sum();
             -(total as f64) / 4.0
         };
-        let options = SearchOptions {
-            population: 8,
-            generations: 6,
-            sigma: 0.3,
-            seed: 5,
-        };
-        let r = search(
-            &knobs,
-            &options,
-            cost,
-            strider_research::print_generation(t0, 4),
-        )
-        .expect("search");
-        for (k, v) in r.knobs.iter().zip(&r.best) {
-            println!("{} = {v:.4}", k.name);
-        }
-        println!("mean steps to fall = {:.3}", -r.best_cost);
+        strider_research::search_steps_to_fall(&knobs, 6, cost);
         return;
     }
     let rules = [

@@ -28,7 +28,6 @@
 use rayon::prelude::*;
 use strider_biped::{AlignerParams, Biped, BipedConfig};
 use strider_research::walk_rule;
-use strider_search::{search, SearchOptions};
 use strider_walk::placement::PredictorParams;
 use strider_walk::tune::knob;
 use strider_walk::{AlignerRamp, Placement, RunOptions, WalkParams};
@@ -99,7 +98,6 @@ fn tune(biped: &Biped, ramp: usize) {
         knob("aligner_weight", 0.0, 1.5, 0.5),
         knob("y_desired", -0.1, 0.1, 0.0),
     ];
-    let t0 = std::time::Instant::now();
     let cost = |x: &[f64]| {
         let pl = Placement::PredictorWith(PredictorParams {
             y_desired: x[3],
@@ -118,23 +116,7 @@ fn tune(biped: &Biped, ramp: usize) {
             .sum();
         -(total as f64) / runs.len() as f64
     };
-    let options = SearchOptions {
-        population: 8,
-        generations: if ramp > 0 { 6 } else { 8 },
-        sigma: 0.3,
-        seed: 5,
-    };
-    let r = search(
-        &knobs,
-        &options,
-        cost,
-        strider_research::print_generation(t0, 4),
-    )
-    .expect("search");
-    for (k, v) in r.knobs.iter().zip(&r.best) {
-        println!("{} = {v:.4}", k.name);
-    }
-    println!("mean steps to fall = {:.3}", -r.best_cost);
+    strider_research::search_steps_to_fall(&knobs, if ramp > 0 { 6 } else { 8 }, cost);
 }
 
 fn main() {
