@@ -541,8 +541,10 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
     if a.mode == ModeArg::ThreeD {
         return gait_family_cmd(a);
     }
-    if a.out.is_some() || a.at != SectionArg::Touchdown {
-        return Err(usage("--out and --at are for --mode 3d (the gait family)"));
+    if a.out.is_some() || a.at != SectionArg::Touchdown || a.preset.is_some() {
+        return Err(usage(
+            "--out, --at and --preset are for --mode 3d (the gait family)",
+        ));
     }
     let (params, _) = walk_config(WalkMode::TwoD, &a.walk_config)?;
     let spec = PeriodicGaitSpec {

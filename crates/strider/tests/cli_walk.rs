@@ -323,3 +323,22 @@ fn gait_3d_writes_a_family_that_walk_uses() {
     assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn gait_family_preset_must_be_a_3d_walker() {
+    for (args, needle) in [
+        (
+            vec!["biped", "gait", "--mode", "3d", "--preset", "thesis-2d"],
+            "--preset thesis-2d is a 2D walker",
+        ),
+        (
+            vec!["biped", "gait", "--preset", "thesis-3d"],
+            "--preset are for --mode 3d",
+        ),
+    ] {
+        let o = strider(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
