@@ -117,6 +117,10 @@ pub struct WalkingController {
     /// With a touchdown dwell: when the swing foot's load last reached the touchdown force
     /// (and has stayed above half of it since).
     pub loaded_since: Option<f64>,
+    /// Where the stance ankle's rate-limited setpoint starts in states 1 and 3 (rad): the
+    /// swing setpoint a landing foot holds; the walk's push start sets it to the start's
+    /// stance ankle angle ([`WalkParams::stance_ankle_rate`]).
+    pub ramp_from: f64,
 }
 
 impl WalkingController {
@@ -133,6 +137,7 @@ impl WalkingController {
             placements: Vec::new(),
             stop_at_pass: false,
             loaded_since: None,
+            ramp_from: params.swing_ankle_joint(),
         }
     }
 
@@ -200,12 +205,13 @@ impl WalkingController {
         let pd = |setpoint: f64, gains| Drive::Pd { setpoint, gains };
         mode.drives[Joint::Hip.of(stance)] = pd(p.hip_angle, p.hip);
         mode.drives[Joint::Hip.of(swing)] = pd(-p.hip_angle, p.hip);
-        mode.drives[Joint::Ankle.of(swing)] = pd(p.swing_ankle, p.ankle);
-        mode.drives[Joint::Ankle.of(stance)] = if self.phase.early() && p.speed.is_some() {
-            // The speed controller's torque comes from `torques`.
+        mode.drives[Joint::Ankle.of(swing)] = pd(p.swing_ankle_joint(), p.ankle);
+        mode.drives[Joint::Ankle.of(stance)] = if self.phase.early() && self.ankle_from_torques() {
+            // The speed controller's and the rate-limited setpoint's torque comes from
+            // `torques`.
             Drive::Passive
         } else {
-            pd(p.stance_ankle, p.ankle)
+            pd(p.stance_ankle_joint(), p.ankle)
         };
         for side in Side::BOTH {
             let k = Joint::Knee.of(side);
@@ -237,6 +243,38 @@ impl WalkingController {
         let sw: &mut FloorSwitch = &mut mode.floors[swing.index()];
         sw.request(swing_on, pen(swing));
         mode.aligner = p.aligner;
+    }
+
+    /// Whether the stance ankle's torque in states 1 and 3 comes from
+    /// [`Supervisor::torques`]: under speed control, or while its setpoint is rate-limited
+    /// away from the swing setpoint the foot landed with.
+    fn ankle_from_torques(&self) -> bool {
+        let p = &self.params;
+        p.speed.is_some() || (p.stance_ankle_rate > 0.0 && p.stance_ankle_joint() != self.ramp_from)
+    }
+
+    /// The stance ankle's setpoint `tau` seconds into state 1 or 3 with `target` its goal:
+    /// from [`WalkingController::ramp_from`] toward `target` at most
+    /// [`WalkParams::stance_ankle_rate`] fast.
+    fn stance_ankle_setpoint(&self, target: f64, tau: f64) -> f64 {
+        let r = self.params.stance_ankle_rate;
+        if r <= 0.0 {
+            return target;
+        }
+        let reach = r * tau.max(0.0);
+        target.clamp(self.ramp_from - reach, self.ramp_from + reach)
+    }
+
+    /// The speed controller's stance ankle angle (§2.5.2) `tau` seconds into the state.
+    fn speed_angle(&self, s: &crate::params::SpeedControl, probe: &Probe, tau: f64) -> f64 {
+        // The speed along the torso's own heading, not along world x: without the
+        // aligner the heading is free, and a law on world x would make the gait
+        // depend on where the walker happens to face.
+        let r = probe.torso_rotation();
+        let heading = r[(1, 0)].atan2(r[(0, 0)]);
+        let vw = probe.torso_velocity();
+        let v = heading.cos() * vw.x + heading.sin() * vw.y;
+        (s.k * (v - s.reference(tau))).clamp(-s.max_angle, s.max_angle)
     }
 
     fn enter(&mut self, next: Phase, t: f64) {
@@ -313,20 +351,17 @@ impl Supervisor for WalkingController {
             // The joint torque's reaction on the torso is -tau about side * x.
             tau[Joint::Splay.of(stance)] += stance.sign() * (g.kp * roll + g.kd * roll_rate);
         }
-        if let (Some(s), true) = (self.params.speed, self.phase.early()) {
+        if self.phase.early() && self.ankle_from_torques() {
             let stance = self.phase.stance();
             let j = Joint::Ankle.of(stance);
-            // The speed along the torso's own heading, not along world x: without the
-            // aligner the heading is free, and a law on world x would make the gait
-            // depend on where the walker happens to face.
-            let r = probe.torso_rotation();
-            let heading = r[(1, 0)].atan2(r[(0, 0)]);
-            let vw = probe.torso_velocity();
-            let v = heading.cos() * vw.x + heading.sin() * vw.y;
-            let alpha = (s.k * (v - s.reference(probe.t - self.phase_start)))
-                .clamp(-s.max_angle, s.max_angle);
+            let tau_phase = probe.t - self.phase_start;
+            let target = match self.params.speed {
+                Some(s) => self.speed_angle(&s, probe, tau_phase) + self.params.ankle_zero,
+                None => self.params.stance_ankle_joint(),
+            };
+            let setpoint = self.stance_ankle_setpoint(target, tau_phase);
             let g = self.params.ankle;
-            tau[j] += g.kp * (alpha - probe.joint(j)) - g.kd * probe.joint_rate(j);
+            tau[j] += g.kp * (setpoint - probe.joint(j)) - g.kd * probe.joint_rate(j);
         }
     }
 

@@ -78,6 +78,13 @@ impl SpeedControl {
     }
 }
 
+/// The 2D default's touchdown load (N): 30 % of the default model's 6.8 kg x 9.81 m/s^2.
+pub const TOUCHDOWN_FORCE_2D: f64 = 0.3 * 6.8 * 9.81;
+
+/// The 2D default's stance-ankle setpoint rate (rad/s): see
+/// [`WalkParams::stance_ankle_rate`] and docs/biped.md ("Touchdown") for the measurement.
+pub const STANCE_ANKLE_RATE_2D: f64 = 2.0;
+
 /// The walking controller's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -94,6 +101,24 @@ pub struct WalkParams {
     pub stance_ankle: f64,
     /// Ankle PD gains.
     pub ankle: Gains,
+    /// The controller's ankle zero in the model's ankle coordinates (rad, > 0 = toes
+    /// down): every ankle setpoint above (swing, stance, the speed controller's angle) is
+    /// applied to the joint as `setpoint + ankle_zero`. 0 = the model's zero, the foot's
+    /// long axis perpendicular to the lower leg; the thesis does not say where its foot
+    /// points at ankle angle 0 (docs/biped.md, "Why Table 2.2 as written falls"). Absent
+    /// from a file read on its own (an embedded gait family): 0, as before the field.
+    #[serde(default)]
+    pub ankle_zero: f64,
+    /// Largest rate of the new stance ankle's setpoint after a touchdown (rad/s; 0 = the
+    /// setpoint steps at once). The landed foot is still at the swing setpoint; a step to
+    /// the stance setpoint (0.45 rad in the 2D default, whose speed controller asks up to
+    /// +0.196 against the swing's -0.25) makes the ankle PD slap the toes down and tip the
+    /// sole off the floor for ~20 ms with both feet unloaded (docs/biped.md, "Touchdown").
+    /// The setpoint moves from [`WalkParams::swing_ankle`] toward its target (the stance
+    /// setpoint or the speed controller's angle) at most this fast in states 1 and 3.
+    /// Absent from a file read on its own: 0, as before the field.
+    #[serde(default)]
+    pub stance_ankle_rate: f64,
     /// Splay setpoint of both legs (rad) when no foot-placement controller overrides it.
     pub splay: f64,
     /// Splay PD gains (3D); in 2D the splays are held with the model's hold gains.
@@ -108,7 +133,9 @@ pub struct WalkParams {
     /// the floor bounces: its force spikes past any threshold between two samples and is
     /// zero again for ~35 ms, and a touchdown on the spike switches the trailing floor off
     /// under a loaded foot (docs/biped.md, "Touchdown"). The load is dropped (the wait
-    /// starts again) when the force falls below half `touchdown_force`.
+    /// starts again) when the force falls below half `touchdown_force`. Absent from a file
+    /// read on its own: 0, as before the field.
+    #[serde(default)]
     pub touchdown_dwell: f64,
     /// Shortest time in states 2 and 4 before a touchdown counts (s): keeps a foot that
     /// grazes the floor right after the ankles pass from ending the step at once.
@@ -156,14 +183,18 @@ impl WalkParams {
                 kp: 366.3,
                 kd: 18.45,
             },
+            ankle_zero: 0.0,
+            stance_ankle_rate: STANCE_ANKLE_RATE_2D,
             splay: 0.0,
             splay_gains: Gains {
                 kp: 300.0,
                 kd: 20.0,
             },
             swing_floor_off: true,
-            touchdown_force: 2.362,
-            touchdown_dwell: 0.0,
+            // A loaded landing (issue 11): 30 % of the 66.7 N weight held for 10 ms, as the
+            // presets (crate::LOADED_TOUCHDOWN, crate::TOUCHDOWN_DWELL).
+            touchdown_force: TOUCHDOWN_FORCE_2D,
+            touchdown_dwell: 0.01,
             min_swing_time: 0.043,
             aligner: AlignerParams::WALK_2D,
             speed: Some(SpeedControl::tuned(0.656)),
@@ -176,11 +207,18 @@ impl WalkParams {
     /// setpoint of -0.2 puts each foot 5 cm across the midline with this model's geometry
     /// (hips +-0.15 m, legs 1 m) and the walker falls in its first step; the default is
     /// -0.1 (feet 5 cm inside the hips), which walks (docs/biped.md).
+    ///
+    /// Its touchdown stays the tuned 2.362 N at once and its stance ankle setpoint steps:
+    /// the embedded 3D gait family (`data/family3d.json`) and the tuned LQR weights were
+    /// computed with them.
     pub fn three_d() -> Self {
         WalkParams {
             mode: WalkMode::ThreeD,
             splay: -0.1,
             aligner: AlignerParams::WALK_3D,
+            touchdown_force: 2.362,
+            touchdown_dwell: 0.0,
+            stance_ankle_rate: 0.0,
             ..WalkParams::two_d()
         }
     }
@@ -191,6 +229,17 @@ impl WalkParams {
             WalkMode::TwoD => WalkParams::two_d(),
             WalkMode::ThreeD => WalkParams::three_d(),
         }
+    }
+
+    /// The swing ankle's joint setpoint (rad): [`WalkParams::swing_ankle`] from
+    /// [`WalkParams::ankle_zero`].
+    pub fn swing_ankle_joint(&self) -> f64 {
+        self.swing_ankle + self.ankle_zero
+    }
+
+    /// The stance ankle's joint setpoint without speed control (rad).
+    pub fn stance_ankle_joint(&self) -> f64 {
+        self.stance_ankle + self.ankle_zero
     }
 
     /// Sets the ankle speed controller's reference to `v_ref` (m/s), switching the tuned
@@ -249,6 +298,18 @@ impl WalkParams {
             self.touchdown_dwell,
             (0.0..=Self::MAX_TOUCHDOWN_DWELL).contains(&self.touchdown_dwell),
             "0 ..= 0.1 s",
+        )?;
+        fin(
+            "ankle_zero",
+            self.ankle_zero,
+            self.ankle_zero.abs() <= 1.0,
+            "|ankle_zero| <= 1 rad",
+        )?;
+        fin(
+            "stance_ankle_rate",
+            self.stance_ankle_rate,
+            self.stance_ankle_rate >= 0.0,
+            ">= 0 rad/s (0 = no limit)",
         )?;
         fin(
             "min_swing_time",

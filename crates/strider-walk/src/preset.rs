@@ -4,9 +4,11 @@
 //!
 //! - `thesis-2d` (§2.5.1): Table 2.2 exactly as written (hip ±0.3 at 300/100, swing ankle
 //!   −0.25, stance ankle 0, the swing floor off in states 1 and 3), aligner 1500/100, the
-//!   model note's geometry. What the thesis leaves unstated (ankle gains, touchdown
-//!   detection, the swing's shortest duration, the push start) is from the CMA-ES search
-//!   toward Table 2.3 (`strider biped tune --preset thesis-2d`, docs/biped.md).
+//!   model note's geometry. What the thesis leaves unstated (ankle gains, the speed
+//!   controller's gains, touchdown detection, the swing's shortest duration, the push
+//!   start, and where its foot points at ankle 0: [`WalkParams::ankle_zero`]) is from the
+//!   CMA-ES search toward Table 2.3 (`strider biped tune --preset thesis-2d`,
+//!   docs/biped.md). It walks at 0.68 s, 0.50 m, 0.73 m/s (Table 2.3: 0.68, 0.45, 0.66).
 //! - `thesis-3d` (§2.6): heel walking, "pointing the feet straight up": both ankle
 //!   setpoints −π/2 (toes up; the foot's long axis along the leg, the heel end with radii
 //!   b²/a = 37.5 mm and c²/a = 16.7 mm under it), splay −0.2 on both legs, aligner 100/13,
@@ -102,6 +104,7 @@ impl Preset {
     pub fn params(self) -> WalkParams {
         let model = self.model();
         let weight = model.total_mass() * model.gravity;
+        // Table 2.2 with the first search's unstated values (kept by the 3D presets).
         let table_2_2 = WalkParams {
             mode: WalkMode::TwoD,
             hip_angle: 0.3,
@@ -136,7 +139,31 @@ impl Preset {
             ..WalkParams::two_d()
         };
         match self {
-            Preset::Thesis2d => table_2_2,
+            // Table 2.2 as written, with what it leaves unstated from the CMA-ES search
+            // `strider biped tune --preset thesis-2d --generations 10 --population 10
+            // --seeds 2 --steps 10 --seed 7` (200 walks, ~6 min on the shared machine;
+            // docs/biped.md, "Why Table 2.2 as written falls"), its ankle zero then raised
+            // from the search's bound 0.2 to 0.3 by a 1-D scan: at 0.2 the walker hops (34
+            // ms a step with both feet unloaded), from 0.28 on it does not.
+            Preset::Thesis2d => WalkParams {
+                ankle: Gains {
+                    kp: 350.72,
+                    kd: 6.944,
+                },
+                // The thesis' ankle 0 is the foot pitched 0.3 rad toes down from this
+                // model's (the foot perpendicular to the lower leg): with the model's own
+                // zero, Table 2.2 falls backward in step 2 (docs/biped.md).
+                ankle_zero: 0.3,
+                speed: Some(SpeedControl {
+                    k: 3.0,
+                    v_ref: 0.7473,
+                    max_angle: 0.5227,
+                    profile: None,
+                }),
+                touchdown_force: LOADED_TOUCHDOWN * weight,
+                min_swing_time: 0.0,
+                ..table_2_2
+            },
             Preset::Thesis3d | Preset::Thesis3dOuter => WalkParams {
                 mode: WalkMode::ThreeD,
                 swing_ankle: -std::f64::consts::FRAC_PI_2,
@@ -155,8 +182,8 @@ impl Preset {
         match self {
             // From the same search as the parameters.
             Preset::Thesis2d => RunOptions {
-                v0: 0.985,
-                start_angle: 0.161,
+                v0: 0.8485,
+                start_angle: 0.1654,
                 ..RunOptions::default()
             },
             // Heel walking: the default push start (0.533 m/s) does not carry the longer
@@ -200,9 +227,45 @@ mod tests {
         assert!(p.swing_floor_off);
         assert_eq!(p.aligner, AlignerParams::WALK_2D);
         let m = Preset::Thesis2d.model();
-        assert!(p.touchdown_force >= LOADED_TOUCHDOWN * m.total_mass() * m.gravity);
+        assert!(p.touchdown_force >= LOADED_TOUCHDOWN * (m.total_mass() * m.gravity));
         assert_eq!(p.touchdown_dwell, TOUCHDOWN_DWELL);
         p.validate().unwrap();
+    }
+
+    #[test]
+    fn thesis_2d_walks_within_15_percent_of_table_2_3_without_a_flight() {
+        let spec = Preset::Thesis2d.spec();
+        let biped = Biped::new(spec.model.clone()).unwrap();
+        let opts = RunOptions {
+            steps: 20,
+            ..spec.run
+        };
+        let r = crate::runner::walk_with(
+            &biped,
+            &spec.params,
+            &opts,
+            None,
+            crate::PlacementHook::none(),
+            |_| std::ops::ControlFlow::Continue(()),
+        )
+        .unwrap();
+        assert!(r.fell.is_none(), "{:?}", r.fell);
+        assert_eq!(r.steps_taken, 20);
+        let s = r.summary(10);
+        for (got, want, what) in [
+            (s.step_time, 0.68, "step time"),
+            (s.step_length, 0.45, "step length"),
+            (s.speed, 0.66, "speed"),
+        ] {
+            assert!(
+                (got - want).abs() < 0.15 * want,
+                "{what}: {got} vs Table 2.3's {want}"
+            );
+        }
+        // No hop: no step of the settled gait has both feet unloaded (1 ms samples).
+        for m in &r.steps[5..] {
+            assert_eq!(m.unloaded_time, 0.0, "step {}", m.step);
+        }
     }
 
     #[test]

@@ -432,9 +432,14 @@ pub fn start_state(
     q[2] = 0.0;
     let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
     set(&mut q, Side::Right, Joint::Hip, -half_angle);
-    set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
+    set(
+        &mut q,
+        Side::Right,
+        Joint::Ankle,
+        params.stance_ankle_joint(),
+    );
     set(&mut q, Side::Left, Joint::Hip, half_angle);
-    set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle);
+    set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle_joint());
     // Splays start at their setpoint: a splay PD pulling a loaded stance leg at t = 0
     // would throw the torso sideways.
     set(&mut q, Side::Left, Joint::Splay, params.splay);
@@ -591,6 +596,8 @@ where
     let mut sim = match start {
         None => {
             let (q, v) = start_state(biped, params, options.v0, options.start_angle)?;
+            // The push start stands on the stance setpoint already: nothing to ramp.
+            ctrl.ramp_from = params.stance_ankle_joint();
             Simulation::new(biped.clone(), &q, &v, Mode::default(), &options.simulation)?
         }
         Some((s, at)) => {

@@ -47,7 +47,9 @@ pub fn knobs_2d() -> Vec<Knob> {
 /// states. For `thesis-2d`: ankle gains, the speed controller's gains (§2.5.2, Table 2.2's
 /// starred setpoints), touchdown detection (from [`crate::LOADED_TOUCHDOWN`] of the body
 /// weight up to the whole weight, so a graze never counts), the swing's shortest
-/// duration and the push start. The stance ankle stays at Table 2.2's 0.
+/// duration, the push start and the controller's ankle zero
+/// ([`WalkParams::ankle_zero`]: the thesis does not say where its foot points at ankle 0).
+/// The stance ankle stays at Table 2.2's 0 and the swing ankle at its -0.25.
 pub fn knobs_for(preset: Preset) -> Vec<Knob> {
     let p = preset.params();
     let o = preset.run();
@@ -69,6 +71,7 @@ pub fn knobs_for(preset: Preset) -> Vec<Knob> {
         knob("min_swing_time", 0.0, 0.3, p.min_swing_time),
         knob("v0", 0.3, 1.2, o.v0),
         knob("start_angle", 0.1, 0.3, o.start_angle),
+        knob("ankle_zero", -0.5, 0.2, p.ankle_zero),
     ]
 }
 
@@ -91,6 +94,7 @@ pub fn apply(
             "ankle.kd" => p.ankle.kd = x,
             "swing_ankle" => p.swing_ankle = x,
             "stance_ankle" => p.stance_ankle = x,
+            "ankle_zero" => p.ankle_zero = x,
             "splay" => p.splay = x,
             "splay.kp" => p.splay_gains.kp = x,
             "splay.kd" => p.splay_gains.kd = x,

@@ -232,7 +232,8 @@ pub struct TuneArgs {
     #[command(flatten)]
     config: ConfigArg,
     /// Search what a preset leaves unstated (thesis-2d: ankle gains, speed controller,
-    /// touchdown load, start-up; the stance ankle stays at Table 2.2's 0), over its model.
+    /// touchdown load, start-up, the ankle's zero; the stance and swing ankle setpoints
+    /// stay at Table 2.2's 0 and -0.25), over its model.
     #[arg(long, value_enum)]
     preset: Option<PresetArg>,
     /// Which gait's unstated parameters to search (2D: ankle gains, stance ankle, speed

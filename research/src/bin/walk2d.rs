@@ -3,7 +3,8 @@
 //! Environment overrides (for exploration): HIP HKP HKD AKP AKD SWA STA MST TDF, SPK VREF
 //! SPMAX (speed control), PLACE=fixed|predictor|symmetry|capture with GAIN/OFF, ALKP ALKD
 //! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED; PRESET=thesis-2d|thesis-3d|..
-//! (model and parameters from the preset), SPEED=none, SPLAYOFF (model splay_offset).
+//! (model, parameters and push start from the preset), SPEED=none, SPLAYOFF (model
+//! splay_offset), SAR (stance ankle setpoint rate), TDW (touchdown dwell).
 use std::ops::ControlFlow;
 use strider_biped::{Biped, BipedConfig};
 use strider_walk::{walk_with, Placement, PlacementHook, SpeedControl, WalkParams};
@@ -35,6 +36,8 @@ fn main() {
     set(&mut params.min_swing_time, "MST");
     set(&mut params.touchdown_force, "TDF");
     set(&mut params.touchdown_dwell, "TDW");
+    set(&mut params.stance_ankle_rate, "SAR");
+    set(&mut params.ankle_zero, "ANKZ");
     set(&mut params.aligner.kp, "ALKP");
     set(&mut params.aligner.kd, "ALKD");
     set(&mut params.splay, "SPLAY");
@@ -81,7 +84,17 @@ fn main() {
         },
         _ => Placement::Fixed,
     };
-    let opts = strider_research::common3d::run_options_from_env(steps);
+    let mut opts = strider_research::common3d::run_options_from_env(steps);
+    // A preset brings its own push start unless V0 / ANGLE override it.
+    if let Some(p) = preset {
+        let run = p.run();
+        if env("V0").is_none() {
+            opts.v0 = run.v0;
+        }
+        if env("ANGLE").is_none() {
+            opts.start_angle = run.start_angle;
+        }
+    }
     let mut model = preset.map_or_else(BipedConfig::default, |p| p.model());
     if let Some(x) = env("SPLAYOFF") {
         model.splay_offset = x;
@@ -96,9 +109,14 @@ fn main() {
         if trace && s.t >= next {
             next = s.t + std::env::var("TRACE").ok().and_then(|v| v.parse().ok()).unwrap_or(0.01);
             let q = s.q.as_slice();
+            // Torso pitch about y (quaternion x, y, z, w at q[3..7]); > 0 = leaning forward.
+            let pitch = (2.0 * (q[6] * q[4] - q[5] * q[3])).clamp(-1.0, 1.0).asin();
+            // Contact point along the foot's long axis (foot frame, + = toward the toes).
+            let cx = |i: usize| s.feet[i].contact.map_or(f64::NAN, |c| c.point_body.x);
             eprintln!(
-                "t {:.3} x {:+.3} y {:+.3} z {:.3} vx {:+.3} hips {:+.3} {:+.3} knees {:.3} {:.3} ankles {:+.3} {:+.3} N {:6.1} {:6.1} floors {} {}",
-                s.t, q[0], q[1], q[2], s.v[0], q[7], q[11], q[9], q[13], q[10], q[14],
+                "t {:.3} x {:+.3} z {:.3} vx {:+.3} pitch {:+.3} hips {:+.3} {:+.3} knees {:.3} {:.3} ankles {:+.3} {:+.3} cx {:+.3} {:+.3} N {:6.1} {:6.1} floors {} {}",
+                s.t, q[0], q[2], s.v[0], pitch, q[7], q[11], q[9], q[13], q[10], q[14],
+                cx(0), cx(1),
                 s.feet[0].force.normal, s.feet[1].force.normal,
                 s.feet[0].floor_on as u8, s.feet[1].floor_on as u8
             );
@@ -109,9 +127,10 @@ fn main() {
     let wall = t0.elapsed().as_secs_f64();
     for s in &r.steps {
         println!(
-            "step {:3} al {:6.1} T {:.3} L {:.3} v {:.3} clr {:+.4} P {:.2} peak {:.1} SR {:.3} pen {:.4} drop {:.4} y {:+.3} vy {:+.3}",
+            "step {:3} al {:6.1} T {:.3} L {:.3} v {:.3} clr {:+.4} P {:.2} peak {:.1} SR {:.3} pen {:.4} drop {:.4} y {:+.3} vy {:+.3} Ppos {:.2} unloaded {:.4} slips {}",
             s.step, s.aligner_kp, s.step_time, s.step_length, s.speed, s.clearance, s.mean_power, s.peak_power,
-            s.specific_resistance, s.penetration, s.hip_drop, s.torso_y, s.torso_vy
+            s.specific_resistance, s.penetration, s.hip_drop, s.torso_y, s.torso_vy, s.positive_power,
+            s.unloaded_time, s.slips
         );
     }
     for p in &r.placements {
