@@ -46,7 +46,7 @@ pub use policy::{PlacementHook, StepPolicy};
 pub use preset::{Preset, LOADED_TOUCHDOWN, TOUCHDOWN_DWELL};
 pub use runner::{
     walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, StepMetrics, TorsoPush,
-    WalkDisturbances, WalkResult,
+    WalkDisturbances, WalkResult, TABLE_2_3,
 };
 pub use section::{GaitState, Section, SectionEvent};
 pub use spec::{

@@ -83,7 +83,7 @@ pub const TOUCHDOWN_FORCE_2D: f64 = 0.3 * 6.8 * 9.81;
 
 /// The 2D default's stance-ankle setpoint rate (rad/s): see
 /// [`WalkParams::stance_ankle_rate`] and docs/biped.md ("Touchdown") for the measurement.
-pub const STANCE_ANKLE_RATE_2D: f64 = 2.0;
+pub const STANCE_ANKLE_RATE_2D: f64 = 1.5;
 
 /// The walking controller's parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

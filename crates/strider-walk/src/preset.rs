@@ -162,6 +162,9 @@ impl Preset {
                 }),
                 touchdown_force: LOADED_TOUCHDOWN * weight,
                 min_swing_time: 0.0,
+                // The rate the search ran with (the 2D default's is 1.5; at 1.5 this gait
+                // hops 4 ms in some steps).
+                stance_ankle_rate: 2.0,
                 ..table_2_2
             },
             Preset::Thesis3d | Preset::Thesis3dOuter => WalkParams {
@@ -251,17 +254,7 @@ mod tests {
         .unwrap();
         assert!(r.fell.is_none(), "{:?}", r.fell);
         assert_eq!(r.steps_taken, 20);
-        let s = r.summary(10);
-        for (got, want, what) in [
-            (s.step_time, 0.68, "step time"),
-            (s.step_length, 0.45, "step length"),
-            (s.speed, 0.66, "speed"),
-        ] {
-            assert!(
-                (got - want).abs() < 0.15 * want,
-                "{what}: {got} vs Table 2.3's {want}"
-            );
-        }
+        r.summary(10).near_table_2_3(0.15).unwrap();
         // No hop: no step of the settled gait has both feet unloaded (1 ms samples).
         for m in &r.steps[5..] {
             assert_eq!(m.unloaded_time, 0.0, "step {}", m.step);

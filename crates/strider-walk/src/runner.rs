@@ -326,6 +326,29 @@ pub struct WalkResult {
     pub final_state: Vec<f64>,
 }
 
+/// Thesis Table 2.3's gait: step time (s), step length (m), forward velocity (m/s).
+pub const TABLE_2_3: [(&str, f64); 3] =
+    [("step time", 0.68), ("step length", 0.45), ("speed", 0.66)];
+
+impl GaitSummary {
+    /// Whether step time, step length and speed are each within `fraction` of
+    /// [`TABLE_2_3`]; the error names every row that is not.
+    pub fn near_table_2_3(&self, fraction: f64) -> Result<(), String> {
+        let got = [self.step_time, self.step_length, self.speed];
+        let off: Vec<String> = TABLE_2_3
+            .iter()
+            .zip(got)
+            .filter(|&(&(_, want), g)| !((g - want).abs() < fraction * want))
+            .map(|(&(what, want), g)| format!("{what} {g} vs Table 2.3's {want}"))
+            .collect();
+        if off.is_empty() {
+            Ok(())
+        } else {
+            Err(off.join(", "))
+        }
+    }
+}
+
 /// Averages over steps (skipping the first `skip`, the start-up transient).
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
 pub struct GaitSummary {

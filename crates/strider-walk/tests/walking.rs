@@ -65,18 +65,8 @@ fn two_d_gait_walks_200_steps_near_the_thesis_figures_on_loaded_touchdowns() {
     .unwrap();
     assert!(r.fell.is_none(), "{:?}", r.fell);
     assert_eq!(r.steps_taken, 200);
-    let s = r.summary(100);
     // Thesis Table 2.3: 0.68 s, 0.45 m, 0.66 m/s; within +-15 %.
-    for (got, want, what) in [
-        (s.step_time, 0.68, "step time"),
-        (s.step_length, 0.45, "step length"),
-        (s.speed, 0.66, "speed"),
-    ] {
-        assert!(
-            (got - want).abs() < 0.15 * want,
-            "{what}: {got} vs thesis {want}"
-        );
-    }
+    r.summary(100).near_table_2_3(0.15).unwrap();
     // No sample of any step has both normal forces zero (the old 2.362 N touchdown on a
     // bounce, and the stance ankle's setpoint step, each gave ~20-35 ms of it a step).
     assert_eq!(
