@@ -338,7 +338,13 @@ impl GaitSummary {
         let off: Vec<String> = TABLE_2_3
             .iter()
             .zip(got)
-            .filter(|&(&(_, want), g)| !((g - want).abs() < fraction * want))
+            // A NaN is off the table too.
+            .filter(|&(&(_, want), g)| {
+                (g - want)
+                    .abs()
+                    .partial_cmp(&(fraction * want))
+                    .is_none_or(|o| o != std::cmp::Ordering::Less)
+            })
             .map(|(&(what, want), g)| format!("{what} {g} vs Table 2.3's {want}"))
             .collect();
         if off.is_empty() {
