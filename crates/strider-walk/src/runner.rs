@@ -326,6 +326,35 @@ pub struct WalkResult {
     pub final_state: Vec<f64>,
 }
 
+/// Thesis Table 2.3's gait: step time (s), step length (m), forward velocity (m/s).
+pub const TABLE_2_3: [(&str, f64); 3] =
+    [("step time", 0.68), ("step length", 0.45), ("speed", 0.66)];
+
+impl GaitSummary {
+    /// Whether step time, step length and speed are each within `fraction` of
+    /// [`TABLE_2_3`]; the error names every row that is not.
+    pub fn near_table_2_3(&self, fraction: f64) -> Result<(), String> {
+        let got = [self.step_time, self.step_length, self.speed];
+        let off: Vec<String> = TABLE_2_3
+            .iter()
+            .zip(got)
+            // A NaN is off the table too.
+            .filter(|&(&(_, want), g)| {
+                (g - want)
+                    .abs()
+                    .partial_cmp(&(fraction * want))
+                    .is_none_or(|o| o != std::cmp::Ordering::Less)
+            })
+            .map(|(&(what, want), g)| format!("{what} {g} vs Table 2.3's {want}"))
+            .collect();
+        if off.is_empty() {
+            Ok(())
+        } else {
+            Err(off.join(", "))
+        }
+    }
+}
+
 /// Averages over steps (skipping the first `skip`, the start-up transient).
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize)]
 pub struct GaitSummary {
@@ -432,9 +461,14 @@ pub fn start_state(
     q[2] = 0.0;
     let set = |q: &mut Vec<f64>, side: Side, j: Joint, a: f64| q[Biped::q_index(j.of(side))] = a;
     set(&mut q, Side::Right, Joint::Hip, -half_angle);
-    set(&mut q, Side::Right, Joint::Ankle, params.stance_ankle);
+    set(
+        &mut q,
+        Side::Right,
+        Joint::Ankle,
+        params.stance_ankle_joint(),
+    );
     set(&mut q, Side::Left, Joint::Hip, half_angle);
-    set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle);
+    set(&mut q, Side::Left, Joint::Ankle, params.swing_ankle_joint());
     // Splays start at their setpoint: a splay PD pulling a loaded stance leg at t = 0
     // would throw the torso sideways.
     set(&mut q, Side::Left, Joint::Splay, params.splay);
@@ -591,6 +625,8 @@ where
     let mut sim = match start {
         None => {
             let (q, v) = start_state(biped, params, options.v0, options.start_angle)?;
+            // The push start stands on the stance setpoint already: nothing to ramp.
+            ctrl.ramp_from = params.stance_ankle_joint();
             Simulation::new(biped.clone(), &q, &v, Mode::default(), &options.simulation)?
         }
         Some((s, at)) => {
