@@ -525,11 +525,23 @@ impl SimulationOptions {
     }
 
     /// [`SimulationOptions::validate`], and that a run of at most `horizon` seconds stays
-    /// within [`strider_numerics::limits::MAX_SAMPLES`] samples.
+    /// within [`strider_numerics::limits::MAX_SAMPLES`] samples and, with a fixed step,
+    /// [`strider_numerics::limits::MAX_FIXED_STEPS`] steps.
     pub fn validate_for(&self, horizon: f64) -> Result<(), BipedError> {
         self.validate()?;
         strider_numerics::limits::sample_dt("simulation.sample_dt", self.sample_dt, horizon)
-            .map_err(|e| BipedError::Config(e.to_string()))
+            .map_err(|e| BipedError::Config(e.to_string()))?;
+        self.validate_fixed_step(horizon)
+    }
+
+    /// With a fixed step: that a run of at most `horizon` seconds takes at most
+    /// [`strider_numerics::limits::MAX_FIXED_STEPS`] steps.
+    pub fn validate_fixed_step(&self, horizon: f64) -> Result<(), BipedError> {
+        match self.fixed_step {
+            Some(h) => strider_numerics::limits::fixed_step("simulation.fixed_step", h, horizon)
+                .map_err(|e| BipedError::Config(e.to_string())),
+            None => Ok(()),
+        }
     }
 }
 

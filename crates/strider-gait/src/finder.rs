@@ -125,7 +125,21 @@ pub fn map_jacobian(
     r: &DVector<f64>,
     opts: &GaitOptions,
 ) -> Result<DMatrix<f64>, GaitError> {
+    map_jacobian_with(biped, params, base, r, opts, &|_| {})
+}
+
+/// [`map_jacobian`], calling `on_column` with the number of columns done after each one
+/// (from the worker threads, in any order of columns).
+pub fn map_jacobian_with(
+    biped: &Biped,
+    params: &WalkParams,
+    base: &GaitState,
+    r: &DVector<f64>,
+    opts: &GaitOptions,
+    on_column: &(dyn Fn(usize) + Sync),
+) -> Result<DMatrix<f64>, GaitError> {
     let n = opts.section.dim();
+    let done = std::sync::atomic::AtomicUsize::new(0);
     parallel_columns(n, n, |k| {
         let mut rp = r.clone();
         let mut rm = r.clone();
@@ -133,9 +147,38 @@ pub fn map_jacobian(
         rm[k] -= opts.eps;
         let (gp, _, _) = residual_of(biped, params, base, &rp, opts)?;
         let (gm, _, _) = residual_of(biped, params, base, &rm, opts)?;
+        on_column(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
         // Map Jacobian = d(g + r)/dr.
         Ok((gp + rp - gm - rm) / (2.0 * opts.eps))
     })
+}
+
+/// Progress of the gait finder ([`find_gait_with_progress`]): `done` of `total` items of
+/// `stage`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FinderProgress {
+    /// What is being computed.
+    pub stage: FinderStage,
+    /// Items done.
+    pub done: usize,
+    /// Items in the stage.
+    pub total: usize,
+}
+
+/// A stage of the gait finder. Newton's iteration count is not known ahead (at most
+/// [`GaitOptions::max_iter`]), so each Jacobian is a stage of its own.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FinderStage {
+    /// The walk from the push start that gives the first guess (items: steps).
+    GuessWalk,
+    /// The map's Jacobian after `iteration` Newton steps (0: at the guess), where the
+    /// residual is `residual` (items: columns, two step integrations each).
+    Jacobian {
+        /// Newton steps taken.
+        iteration: usize,
+        /// `|mirror(P(x)) - x|_inf` there.
+        residual: f64,
+    },
 }
 
 /// An `rows x cols` matrix whose column `k` is `column(k)`, the columns computed in
@@ -182,11 +225,37 @@ pub fn find_gait(
     guess: &GaitState,
     opts: &GaitOptions,
 ) -> Result<PeriodicGait, GaitError> {
+    find_gait_with_progress(biped, params, guess, opts, &|_| {})
+}
+
+/// [`find_gait`], reporting each Jacobian column to `progress` (the result is the same).
+pub fn find_gait_with_progress(
+    biped: &Biped,
+    params: &WalkParams,
+    guess: &GaitState,
+    opts: &GaitOptions,
+    progress: &(dyn Fn(FinderProgress) + Sync),
+) -> Result<PeriodicGait, GaitError> {
+    let jacobian = |base: &GaitState, r: &DVector<f64>, iteration: usize, residual: f64| {
+        let total = opts.section.dim();
+        let stage = FinderStage::Jacobian {
+            iteration,
+            residual,
+        };
+        progress(FinderProgress {
+            stage,
+            done: 0,
+            total,
+        });
+        map_jacobian_with(biped, params, base, r, opts, &|done| {
+            progress(FinderProgress { stage, done, total })
+        })
+    };
     let mut r = opts.section.coords(&guess.y);
     let mut base = guess.clone();
     let (mut g, _, mut t) = residual_of(biped, params, &base, &r, opts)?;
     let mut iterations = 0;
-    let mut jac = map_jacobian(biped, params, &base, &r, opts)?;
+    let mut jac = jacobian(&base, &r, 0, g.amax())?;
     while g.amax() > opts.tol && iterations < opts.max_iter {
         iterations += 1;
         let a = &jac - DMatrix::identity(r.len(), r.len());
@@ -218,7 +287,7 @@ pub fn find_gait(
                 }
             }
         }
-        jac = map_jacobian(biped, params, &base, &r, opts)?;
+        jac = jacobian(&base, &r, iterations, g.amax())?;
     }
     let multipliers = strider_numerics::sorted_eigenvalues(&jac);
     Ok(PeriodicGait {
@@ -269,6 +338,15 @@ impl Default for PeriodicGaitSpec {
 /// Newton on the step map in [`Section::World`] coordinates ([`find_gait`] with the
 /// default [`GaitOptions`] at `spec.rtol`).
 pub fn find_periodic_gait(spec: &PeriodicGaitSpec) -> Result<PeriodicGait, GaitError> {
+    find_periodic_gait_with_progress(spec, &|_| {})
+}
+
+/// [`find_periodic_gait`], reporting the guess walk's steps and each Jacobian's columns to
+/// `progress` (the result is the same).
+pub fn find_periodic_gait_with_progress(
+    spec: &PeriodicGaitSpec,
+    progress: &(dyn Fn(FinderProgress) + Sync),
+) -> Result<PeriodicGait, GaitError> {
     if !(spec.rtol > 0.0 && spec.rtol < 1e-3) {
         return Err(GaitError::Params(format!(
             "rtol = {}; accepted: 0 < rtol < 1e-3",
@@ -290,8 +368,15 @@ pub fn find_periodic_gait(spec: &PeriodicGaitSpec) -> Result<PeriodicGait, GaitE
         },
         ..GaitOptions::default()
     };
+    let total = spec.guess_steps;
     let guess = opts
         .step_map(&biped, &spec.params)
-        .guess_from_walk(spec.guess_steps)?;
-    find_gait(&biped, &spec.params, &guess, &opts)
+        .guess_from_walk_with(total, |taken| {
+            progress(FinderProgress {
+                stage: FinderStage::GuessWalk,
+                done: taken.min(total),
+                total,
+            })
+        })?;
+    find_gait_with_progress(&biped, &spec.params, &guess, &opts, progress)
 }

@@ -22,7 +22,8 @@ pub use design::{
     compute_family, compute_family_resumable, FamilyOptions, FamilyProgress, FamilySpec,
 };
 pub use finder::{
-    find_gait, find_periodic_gait, GaitOptions, PeriodicGait, PeriodicGaitSpec, PeriodicGaitSummary,
+    find_gait, find_gait_with_progress, find_periodic_gait, find_periodic_gait_with_progress,
+    FinderProgress, FinderStage, GaitOptions, PeriodicGait, PeriodicGaitSpec, PeriodicGaitSummary,
 };
 pub use step_map::{StepMap, SubMapEnd, SubMapResult};
 

@@ -227,6 +227,15 @@ impl StepMap<'_> {
     /// A starting guess for the gait finder: walk `steps` steps from the push start (with
     /// fixed splays) and take the last state-1 touchdown.
     pub fn guess_from_walk(&self, steps: usize) -> Result<GaitState, GaitError> {
+        self.guess_from_walk_with(steps, |_| {})
+    }
+
+    /// [`StepMap::guess_from_walk`], calling `on_step` with the steps taken after each one.
+    pub fn guess_from_walk_with(
+        &self,
+        steps: usize,
+        mut on_step: impl FnMut(usize),
+    ) -> Result<GaitState, GaitError> {
         let options = strider_walk::RunOptions::default();
         let (q, v) = strider_walk::runner::start_state(
             self.biped,
@@ -245,7 +254,10 @@ impl StepMap<'_> {
         while taken < steps {
             let t_end = sim.t + self.max_step_time;
             match ctrl.advance(&mut sim, t_end, no_samples)? {
-                WalkEvent::Touchdown(_) => taken += 1,
+                WalkEvent::Touchdown(_) => {
+                    taken += 1;
+                    on_step(taken);
+                }
                 other => {
                     return Err(GaitError::StepUndefined(format!(
                         "guess walk ended after {taken} steps: {other:?}"

@@ -23,6 +23,11 @@ pub const MAX_CELLS: usize = 1_000_000;
 /// Longest simulated time of one run (s).
 pub const MAX_DURATION: f64 = 1e5;
 
+/// Most integration steps one fixed-step run may take (its time bound / the fixed step):
+/// fixed-step mode is for measuring a method's observed order, where 1e4 steps over a
+/// smooth stretch are plenty; 1e7 biped steps are already minutes of work.
+pub const MAX_FIXED_STEPS: f64 = 1e7;
+
 /// A value outside its accepted range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{option} = {value}; accepted: {accepted}")]
@@ -69,6 +74,31 @@ pub fn sample_dt(option: &str, dt: f64, horizon: f64) -> Result<(), LimitError> 
                 ">= {:.3e} s for this run: {horizon} s of simulated time would give {rows:.3e} \
                  trajectory rows, more than the limit of {MAX_SAMPLES:.0}",
                 horizon / MAX_SAMPLES
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a fixed integration step `h` (s) over a run of at most `horizon` seconds: `h`
+/// finite and > 0, and `horizon / h` at most [`MAX_FIXED_STEPS`] steps.
+pub fn fixed_step(option: &str, h: f64, horizon: f64) -> Result<(), LimitError> {
+    if !(h.is_finite() && h > 0.0) {
+        return Err(LimitError::new(
+            option,
+            format!("{h:e}"),
+            "finite and > 0 s",
+        ));
+    }
+    let n = horizon / h;
+    if n > MAX_FIXED_STEPS {
+        return Err(LimitError::new(
+            option,
+            format!("{h:e}"),
+            format!(
+                ">= {:.3e} s for this run: {horizon} s of simulated time would take {n:.3e} \
+                 fixed steps, more than the limit of {MAX_FIXED_STEPS:.0}",
+                horizon / MAX_FIXED_STEPS
             ),
         ));
     }
@@ -148,6 +178,19 @@ mod tests {
         // 1e-5 is allowed per se but not over a year of simulated time.
         let e = sample_dt("dt", 1e-5, 1e3).unwrap_err();
         assert!(e.accepted.contains("trajectory rows"), "{e}");
+    }
+
+    #[test]
+    fn fixed_step_bounds() {
+        assert!(fixed_step("h", 1e-4, 1.0).is_ok());
+        // Exactly at the limit, then one step over it.
+        assert!(fixed_step("h", 1e-6, 10.0).is_ok());
+        let e = fixed_step("h", 1e-12, 10.0).unwrap_err();
+        assert!(e.accepted.contains("fixed steps"), "{e}");
+        assert!(e.accepted.contains("1.000e-6"), "{e}");
+        for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert_eq!(fixed_step("h", bad, 1.0).unwrap_err().option, "h");
+        }
     }
 
     #[test]

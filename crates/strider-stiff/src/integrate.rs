@@ -55,6 +55,16 @@ where
             expected: "a finite value >= t0",
         });
     }
+    if let Some(h) = options.fixed_step {
+        // Bounded work: a tiny fixed step over a long span would run for days.
+        if (t_end - t0) / h > strider_numerics::limits::MAX_FIXED_STEPS {
+            return Err(OptionsError::OutOfRange {
+                name: "fixed_step",
+                value: h,
+                expected: "at least (t_end - t0) / 1e7 (strider_numerics::limits::MAX_FIXED_STEPS)",
+            });
+        }
+    }
     if y0.len() != n {
         return Err(OptionsError::WrongLength {
             name: "y0",

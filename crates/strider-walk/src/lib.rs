@@ -45,12 +45,12 @@ pub use placement::Placement;
 pub use policy::{PlacementHook, StepPolicy};
 pub use preset::{Preset, LOADED_TOUCHDOWN, TOUCHDOWN_DWELL};
 pub use runner::{
-    walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, StepMetrics, TorsoPush,
-    WalkDisturbances, WalkResult,
+    walk_with, walk_with_progress, AlignerRamp, FallDirection, GaitSummary, RunOptions,
+    StepMetrics, TorsoPush, WalkDisturbances, WalkResult,
 };
 pub use section::{GaitState, Section, SectionEvent};
 pub use spec::{
     demo_walks, read_walk_config, read_walk_config_over, run_walk, run_walk_with_policy,
-    walk_config_toml, ControllerName, FamilySource, FootPlacement, LqrRun, Start, StartKind,
-    StepLqrTable, WalkOverview, WalkReport, WalkSpec,
+    run_walk_with_progress, walk_config_toml, ControllerName, FamilySource, FootPlacement, LqrRun,
+    Start, StartKind, StepLqrTable, WalkOverview, WalkReport, WalkSpec,
 };

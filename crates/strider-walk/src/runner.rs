@@ -125,12 +125,10 @@ impl RunOptions {
         .map_err(lim)?;
         self.simulation.validate()?;
         // The walk ends after `steps` steps of at most `max_step_time` each.
-        limits::sample_dt(
-            "simulation.sample_dt",
-            self.simulation.sample_dt,
-            self.steps as f64 * self.max_step_time,
-        )
-        .map_err(lim)?;
+        let horizon = self.steps as f64 * self.max_step_time;
+        limits::sample_dt("simulation.sample_dt", self.simulation.sample_dt, horizon)
+            .map_err(lim)?;
+        self.simulation.validate_fixed_step(horizon)?;
         if !(self.v0.is_finite() && self.v0 >= 0.0) {
             return Err(WalkError::Params(format!(
                 "v0 = {}; accepted: >= 0 m/s",
@@ -571,10 +569,28 @@ pub fn walk_with<O>(
     options: &RunOptions,
     start: Option<(&GaitState, SectionEvent)>,
     placement: PlacementHook<'_>,
-    mut observer: O,
+    observer: O,
 ) -> Result<WalkResult, WalkError>
 where
     O: FnMut(&Sample) -> ControlFlow<()>,
+{
+    walk_with_progress(biped, params, options, start, placement, observer, |_| {})
+}
+
+/// [`walk_with`], calling `on_step` with each step's metrics as the step ends (a caller's
+/// progress display counts steps with it; the walk itself is the same bit for bit).
+pub fn walk_with_progress<O, P>(
+    biped: &Biped,
+    params: &WalkParams,
+    options: &RunOptions,
+    start: Option<(&GaitState, SectionEvent)>,
+    placement: PlacementHook<'_>,
+    mut observer: O,
+    mut on_step: P,
+) -> Result<WalkResult, WalkError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+    P: FnMut(&StepMetrics),
 {
     params.validate()?;
     options.validate()?;
@@ -768,6 +784,9 @@ where
             slips: acc.slips,
             unloaded_time: acc.unloaded_time,
         });
+        if let Some(m) = steps.last() {
+            on_step(m);
+        }
         y_td = (td.torso[1], td.torso_velocity[1]);
         last_step_time = step_time;
         t_start = td.t;

@@ -20,7 +20,10 @@ use crate::lqr::{GaitFamily, LqrPolicy};
 use crate::params::{SpeedControl, WalkMode, WalkParams};
 use crate::placement::Placement;
 use crate::policy::{PlacementHook, StepPolicy};
-use crate::runner::{walk_with, AlignerRamp, FallDirection, GaitSummary, RunOptions, WalkResult};
+use crate::runner::{
+    walk_with, walk_with_progress, AlignerRamp, FallDirection, GaitSummary, RunOptions,
+    StepMetrics, WalkResult,
+};
 use crate::section::{GaitState, SectionEvent};
 use crate::WalkError;
 
@@ -423,6 +426,20 @@ pub fn run_walk<O>(spec: &WalkSpec, observer: O) -> Result<WalkReport, WalkError
 where
     O: FnMut(&Sample) -> ControlFlow<()>,
 {
+    run_walk_with_progress(spec, observer, |_| {})
+}
+
+/// [`run_walk`], calling `on_step` with each step's metrics as the step ends (for a
+/// progress display; the walk is the same bit for bit).
+pub fn run_walk_with_progress<O, P>(
+    spec: &WalkSpec,
+    observer: O,
+    on_step: P,
+) -> Result<WalkReport, WalkError>
+where
+    O: FnMut(&Sample) -> ControlFlow<()>,
+    P: FnMut(&StepMetrics),
+{
     spec.validate()?;
     let biped = Biped::new(spec.model.clone())?;
     let (result, lqr) = match &spec.placement {
@@ -432,7 +449,15 @@ where
                 _ => None,
             };
             let hook = PlacementHook::Rule(*rule);
-            let r = walk_with(&biped, &spec.params, &spec.run, start, hook, observer)?;
+            let r = walk_with_progress(
+                &biped,
+                &spec.params,
+                &spec.run,
+                start,
+                hook,
+                observer,
+                on_step,
+            )?;
             (r, None)
         }
         FootPlacement::Lqr {
@@ -450,7 +475,15 @@ where
             let mut policy: LqrPolicy = fam.policy(engage)?;
             let hook = PlacementHook::Policy(&mut policy);
             let start = start.as_ref().map(|(s, at)| (s, *at));
-            let r = walk_with(&biped, &spec.params, &spec.run, start, hook, observer)?;
+            let r = walk_with_progress(
+                &biped,
+                &spec.params,
+                &spec.run,
+                start,
+                hook,
+                observer,
+                on_step,
+            )?;
             let run = LqrRun {
                 family: family.clone(),
                 start: kind,

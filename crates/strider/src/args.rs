@@ -361,7 +361,8 @@ impl MethodArg {
     }
 }
 
-/// `--method` and `--rtol` of the commands that simulate the biped over time.
+/// `--method`, `--rtol`, `--velocity-atol-scale` and `--fixed-step` of the commands that
+/// simulate the biped over time.
 #[derive(Args, Debug)]
 pub struct IntegrationArgs {
     #[command(flatten)]
@@ -375,6 +376,10 @@ pub struct IntegrationArgs {
     /// halves a walk's cost at rtol 1e-8 (docs/decisions.md).
     #[arg(long)]
     pub velocity_atol_scale: Option<f64>,
+    /// Integrate with this fixed step (s) instead of adaptively, for measuring a method's
+    /// observed order (docs/decisions.md); at most 1e7 steps over the run's time bound.
+    #[arg(long, value_name = "H")]
+    pub fixed_step: Option<f64>,
 }
 
 impl IntegrationArgs {
@@ -388,6 +393,9 @@ impl IntegrationArgs {
         }
         if let Some(scale) = self.velocity_atol_scale {
             settings.velocity_atol_scale = scale;
+        }
+        if let Some(h) = self.fixed_step {
+            settings.fixed_step = Some(h);
         }
     }
 }

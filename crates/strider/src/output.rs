@@ -165,14 +165,6 @@ pub fn resumed_bar(total: usize, resumed: usize, msg: &str, checkpoint: &Path) -
     pb
 }
 
-/// A spinner for a job of unknown length (over a second).
-pub fn spinner(msg: &str) -> ProgressBar {
-    let pb = ProgressBar::new_spinner();
-    pb.set_message(msg.to_string());
-    pb.enable_steady_tick(std::time::Duration::from_millis(200));
-    pb
-}
-
 /// A sweep progress callback that moves `pb` and never asks to stop.
 pub fn follow(pb: &ProgressBar) -> impl Fn(usize, usize) -> bool + Sync + '_ {
     move |done, _| {
@@ -198,7 +190,12 @@ impl Stages {
     /// `done` of `total` of stage `label`.
     pub fn update(&self, label: &str, done: usize, total: usize) {
         let mut cur = self.current.lock().unwrap_or_else(|e| e.into_inner());
-        let (l, base, pb) = cur.get_or_insert_with(|| (String::new(), 0, bar(0, label)));
+        let (l, base, pb) = cur.get_or_insert_with(|| {
+            let pb = bar(0, label);
+            // Items can take tens of seconds: keep the elapsed time moving between them.
+            pb.enable_steady_tick(std::time::Duration::from_millis(500));
+            (String::new(), 0, pb)
+        });
         if l != label {
             // The previous stage is complete: its items count as done.
             *base = pb.length().unwrap_or(0);
@@ -293,9 +290,4 @@ pub fn cycle_json<const N: usize, const M: usize>(
 /// The JSON of a design (any variant's: `K` is 2 x N), the library's serialisation.
 pub fn design_json<const N: usize>(d: &strider_control::Design<N>) -> serde_json::Value {
     serde_json::to_value(d).expect("a design serialises")
-}
-
-/// Complex numbers `(re, im)` as `[re, im]` pairs, for JSON.
-pub fn complex_pairs(v: &[(f64, f64)]) -> Vec<[f64; 2]> {
-    v.iter().map(|&(re, im)| [re, im]).collect()
 }

@@ -17,7 +17,7 @@ use strider_simple::{
 };
 
 use crate::args::{parse_list, parse_values, CycleArgs, Values};
-use crate::output::{bar, complex_pairs, create_dir, print_json, usage, write_json, write_text};
+use crate::output::{bar, create_dir, print_json, usage, write_json, write_text};
 
 /// Which variant of the very simple walker (the library's [`ModelKind`]).
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -518,8 +518,10 @@ pub fn run_stand(a: &StandArgs) -> anyhow::Result<()> {
     if a.json {
         let mut v = serde_json::to_value(&r)?;
         v["slow_down"]["standing"] = serde_json::Value::Null;
-        v["slowest_gait"]["cycle"]["eigenvalues"] =
-            serde_json::json!(complex_pairs(&r.slowest_gait.cycle.eig));
+        v["slowest_gait"]["cycle"]["eigenvalues"] = strider_simple::cycle::ser_pairs(
+            &r.slowest_gait.cycle.eig,
+            serde_json::value::Serializer,
+        )?;
         return print_json(&v);
     }
     print_stand(&r);

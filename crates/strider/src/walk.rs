@@ -8,21 +8,21 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use strider_biped::AlignerParams;
-use strider_gait::{FamilyProgress, FamilySpec, PeriodicGaitSpec};
+use strider_gait::{FamilyProgress, FamilySpec, FinderStage, PeriodicGaitSpec};
 use strider_view::BipedRecorder;
 use strider_walk::tune::{tune_2d_resumable, TuneReport, TuneSpec};
 use strider_walk::{
-    read_walk_config_over, run_walk, walk_config_toml, ControllerName, FamilySource, FootPlacement,
-    GaitFamily, Preset, RunOptions, SectionEvent, Start, StartKind, StepLqrTable, TorsoPush,
-    WalkMode, WalkReport, WalkSpec,
+    read_walk_config_over, run_walk, run_walk_with_progress, walk_config_toml, ControllerName,
+    FamilySource, FootPlacement, GaitFamily, Preset, RunOptions, SectionEvent, Start, StartKind,
+    StepLqrTable, TorsoPush, WalkMode, WalkReport, WalkSpec,
 };
 
 use crate::args::{finite_pair, number_list, ConfigArg, IntegrationArgs, MethodArg};
 use crate::figures::{walk_figures, Recorder};
 use crate::files::{maybe_trajectory, write_decisions, write_steps};
 use crate::output::{
-    bar, check_numerical, create_dir, print_json, resumed_bar, sorted, spinner, usage, write_json,
-    write_text,
+    bar, check_numerical, create_dir, print_json, resumed_bar, sorted, usage, write_json,
+    write_text, Stages,
 };
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
@@ -418,16 +418,22 @@ pub fn walk_cmd(a: &WalkArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|_| BipedRecorder::for_config(&spec.model))
         .transpose()?;
-    let bar = spinner("walking");
+    // Steps done of the walk's steps, with their rate and ETA (a fall ends it early).
+    let pb = bar(spec.run.steps, "steps walked");
+    pb.enable_steady_tick(std::time::Duration::from_millis(500));
     let report = maybe_trajectory(
         a.out.as_deref(),
         |s| {
             rec.add(s);
             view.iter_mut().for_each(|v| v.sample(s));
         },
-        |obs| Ok(run_walk(&spec, obs)?),
+        |obs| {
+            Ok(run_walk_with_progress(&spec, obs, |m| {
+                pb.set_position(m.step as u64)
+            })?)
+        },
     )?;
-    bar.finish_and_clear();
+    pb.finish_and_clear();
     if let (Some(dir), Some(view)) = (&a.out, view) {
         write_walk_folder(dir, &spec, &report, &rec, view)?;
     }
@@ -548,9 +554,21 @@ pub fn gait_cmd(a: &GaitArgs) -> anyhow::Result<()> {
         method: a.method.choice().unwrap_or_default(),
         ..Default::default()
     };
-    let bar = spinner("finding the periodic gait");
-    let g = strider_gait::find_periodic_gait(&spec)?;
-    bar.finish_and_clear();
+    // One bar over the guess walk's steps and each Jacobian's columns; Newton's iteration
+    // count is not known ahead, so each Jacobian adds its columns when it starts.
+    let stages = Stages::new();
+    let g = strider_gait::find_periodic_gait_with_progress(&spec, &|p| {
+        let label = match p.stage {
+            FinderStage::GuessWalk => "guess walk, steps".to_string(),
+            FinderStage::Jacobian {
+                iteration,
+                residual,
+            } => format!("Newton {iteration}, residual {residual:.1e}, Jacobian columns"),
+        };
+        stages.update(&label, p.done, p.total);
+    });
+    stages.finish();
+    let g = g?;
     if a.json {
         return print_json(&sorted(&g.summary())?);
     }

@@ -132,6 +132,30 @@ fn sizes_are_checked_against_stated_limits_before_work_starts() {
         &["biped", "tune", "--generations", "0"],
         &["generations = 0", "1 ..= 1000"],
     );
+    // A fixed integration step: its count over the run's time bound is limited too.
+    refused(
+        &[
+            "biped",
+            "simulate",
+            "--scenario",
+            "stand",
+            "--duration",
+            "10",
+            "--fixed-step",
+            "1e-12",
+            "--out",
+            o,
+        ],
+        &["fixed_step = 1e-12", "fixed steps", "10000000"],
+    );
+    refused(
+        &["biped", "walk", "--steps", "20", "--fixed-step", "1e-9"],
+        &["fixed_step = 1e-9", "fixed steps"],
+    );
+    refused(
+        &["biped", "walk", "--fixed-step", "0"],
+        &["fixed_step", "accepted"],
+    );
     assert!(!out.exists(), "a refused run wrote {}", out.display());
 }
 

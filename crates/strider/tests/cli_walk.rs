@@ -41,6 +41,12 @@ fn walk_json_has_the_documented_keys_and_out_writes_the_step_table() {
     }
     assert_eq!(v["steps_taken"], 6);
     assert!(v["fell"].is_null());
+    // In a pipe the step bar stays silent: stderr is empty.
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let steps = std::fs::read_to_string(dir.join("steps.csv")).unwrap();
     let header = steps.lines().next().unwrap();
     for col in ["step", "step_time", "step_length", "speed"] {
@@ -297,6 +303,12 @@ fn gait_3d_writes_a_family_that_walk_uses() {
     assert_eq!(level["kp"], 100.0);
     assert!(level["residual"].as_f64().unwrap() < 1e-6, "{v}");
     assert!(level["closed_loop_radius"].as_f64().unwrap() < 1.0, "{v}");
+    // In a pipe the family's bar stays silent: stderr is empty.
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     for f in ["family.json", "levels.csv", "summary.json"] {
         assert!(dir.join(f).exists(), "{f}");
     }
