@@ -342,6 +342,18 @@ impl ControlledWalkSpec {
             }
         }
         let d = &self.disturbances;
+        if let Some(p) = d.push.filter(|p| p.step >= self.steps) {
+            // A push after the last step would silently never happen.
+            return Err(invalid(
+                "push step",
+                p.step,
+                &format!(
+                    "0 ..= {} (a step of the {}-step walk)",
+                    self.steps - 1,
+                    self.steps
+                ),
+            ));
+        }
         for (name, v) in [
             ("state noise", d.state_noise),
             ("placement noise", d.placement_noise),
@@ -1323,6 +1335,40 @@ pub struct DemoSpec {
     pub animation_sample_dt: f64,
 }
 
+impl DemoSpec {
+    /// Checks the sizes (the walks' steps, the open-loop walk's samples over its longest
+    /// duration) against [`strider_numerics::limits`] before any work starts.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        use strider_numerics::limits;
+        limits::steps("survival_steps", self.survival_steps, 1)?;
+        limits::steps("animation_steps", self.animation_steps, 1)?;
+        let t_max = strider_hybrid::StrideOptions::default().t_max;
+        limits::sample_dt("sample_dt", self.sample_dt, 0.0)?;
+        limits::sample_dt(
+            "animation_sample_dt",
+            self.animation_sample_dt,
+            self.animation_steps as f64 * t_max,
+        )?;
+        // The open-loop walk's samples over its longest duration bound its steps.
+        let rows_bound = (limits::MAX_SAMPLES * self.sample_dt / t_max) as usize;
+        let max_steps = rows_bound.clamp(1, limits::MAX_STEPS);
+        if !(1..=max_steps).contains(&self.steps) {
+            return Err(limits::LimitError::new(
+                "steps",
+                self.steps,
+                format!(
+                    "1 ..= {max_steps} (the open-loop walk is sampled every {} s over at most \
+                     {t_max} s a step, at most {} rows)",
+                    self.sample_dt,
+                    limits::MAX_SAMPLES
+                ),
+            )
+            .into());
+        }
+        Ok(())
+    }
+}
+
 impl Default for DemoSpec {
     fn default() -> Self {
         DemoSpec {
@@ -1410,6 +1456,7 @@ pub fn demo_study(
     region_csv: Option<&Path>,
     progress: sweep::Progress<'_>,
 ) -> Result<DemoStudy, ControlError> {
+    spec.validate()?;
     let w = spec.walker.validated()?;
     let u = spec.u;
     let c = find_cycle(

@@ -236,6 +236,9 @@ impl Default for FamilySpec {
 }
 
 impl FamilySpec {
+    /// Most aligner levels of one family.
+    pub const MAX_LEVELS: usize = 200;
+
     /// Checks every value; the error names the first bad one and its accepted range.
     pub fn validate(&self) -> Result<(), GaitError> {
         let bad = |m: String| Err(GaitError::Params(format!("gait family: {m}")));
@@ -250,6 +253,14 @@ impl FamilySpec {
         }
         if self.levels.is_empty() {
             return bad("no aligner levels; accepted: at least one".into());
+        }
+        if self.levels.len() > Self::MAX_LEVELS {
+            // Each level is a periodic gait (about a minute): bounded work.
+            return bad(format!(
+                "levels = {} aligner levels; accepted: 1 ..= {}",
+                self.levels.len(),
+                Self::MAX_LEVELS
+            ));
         }
         if let Some(l) = self
             .levels

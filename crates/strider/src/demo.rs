@@ -30,6 +30,8 @@ pub fn run(a: &DemoArgs) -> anyhow::Result<()> {
         steps: a.steps,
         ..Default::default()
     };
+    // Sizes are refused before the folder is made.
+    spec.validate()?;
     create_dir(&a.out)?;
     let linear = "symmetry-linear";
     let region_csv = a.out.join(format!("region_{linear}.csv"));

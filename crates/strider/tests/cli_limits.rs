@@ -156,6 +156,29 @@ fn sizes_are_checked_against_stated_limits_before_work_starts() {
         &["biped", "walk", "--fixed-step", "0"],
         &["fixed_step", "accepted"],
     );
+    // The demo's walk, the 3D family's level count and a simple walk's push.
+    refused(
+        &["demo", "--steps", "100000000", "--out", o],
+        &["steps = 100000000", "1 ..= 1000"],
+    );
+    refused(
+        &["demo", "--steps", "0", "--out", o],
+        &["steps = 0", "1 ..= 1000", "sampled every 0.01 s"],
+    );
+    let levels = vec!["100"; 201].join(",");
+    refused(
+        &[
+            "biped", "gait", "--mode", "3d", "--levels", &levels, "--out", o,
+        ],
+        &["levels = 201", "1 ..= 200"],
+    );
+    refused(
+        &with_cycle(
+            &["simple", "walk"],
+            &["--steps", "10", "--push", "99,0.3,0.1"],
+        ),
+        &["push step = 99", "0 ..= 9"],
+    );
     assert!(!out.exists(), "a refused run wrote {}", out.display());
 }
 
