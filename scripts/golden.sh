@@ -9,10 +9,11 @@
 #                                    (exit 1) or says "bit-identical" (exit 0)
 #   scripts/golden.sh list           the case names
 #
-# scripts/golden/manifest-092ce4e.txt is the record of the base of issue 10 and
-# manifest-issue-10.txt of its branch (the differences between them are listed in the
-# issue's report); to check against one without running the base, copy it to
-# DIR/manifest.txt and run `check DIR`.
+# scripts/golden/ holds the recorded manifests (manifest-092ce4e.txt: base of issue 10,
+# manifest-issue-10.txt: its branch, manifest-issue-12.txt: main with issues 10-18 and
+# issue 12's branch); scripts/golden/README.md lists what changed between them and why.
+# To check against one without running its tree, copy it to DIR/manifest.txt and run
+# `check DIR`.
 #
 # Options (environment): STRIDER_BIN=path (default: builds and uses target/release/strider),
 # CASES="name1 name2" (run only these). Masked before hashing: wall-clock fields (`seconds`,
@@ -166,7 +167,7 @@ case "${1:-}" in
     cases | cut -d'|' -f1
     ;;
   *)
-    sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
+    sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'
     exit 2
     ;;
 esac

@@ -21,7 +21,7 @@ pub enum BipedCommand {
     /// Simulate a ready-made scenario (on the compliant, rigid or hybrid floor).
     Simulate(SimulateArgs),
     /// Walk under the thesis' state-machine controller (2D with the aligner, or 3D).
-    Walk(crate::walk::WalkArgs),
+    Walk(Box<crate::walk::WalkArgs>),
     /// The periodic gait: 2D and its Floquet multipliers, or the 3D gait family with its
     /// step-to-step LQR.
     Gait(crate::walk::GaitArgs),
