@@ -237,11 +237,19 @@ fn simulate(a: &SimulateArgs) -> anyhow::Result<()> {
     settings.validate_for(duration)?;
     let config_text = biped.config.to_toml();
     let mut view = a.out.as_ref().map(|_| BipedRecorder::new(&biped));
-    let summary: Summary = maybe_trajectory(
+    // Simulated time done of the duration, moved by the output samples.
+    let pb = crate::output::bar((duration * 1e3).ceil() as usize, "simulated ms");
+    pb.enable_steady_tick(std::time::Duration::from_millis(500));
+    let summary = maybe_trajectory(
         a.out.as_deref(),
-        |s| view.iter_mut().for_each(|v| v.sample(s)),
+        |s| {
+            pb.set_position((s.t * 1e3) as u64);
+            view.iter_mut().for_each(|v| v.sample(s))
+        },
         |obs| Ok(run_scenario(biped, scenario, duration, &settings, obs)?),
-    )?;
+    );
+    pb.finish_and_clear();
+    let summary: Summary = summary?;
     if let (Some(dir), Some(view)) = (&a.out, view) {
         strider_view::write_biped_scenario(dir, view, &summary)?;
         write_json(&dir.join("summary.json"), &summary)?;
