@@ -227,8 +227,17 @@ impl StepMap<'_> {
     /// A starting guess for the gait finder: walk `steps` steps from the push start (with
     /// fixed splays) and take the last state-1 touchdown.
     pub fn guess_from_walk(&self, steps: usize) -> Result<GaitState, GaitError> {
+        self.guess_from_walk_with(steps, |_| {})
+    }
+
+    /// [`StepMap::guess_from_walk`], calling `on_step` with the steps taken after each one.
+    pub fn guess_from_walk_with(
+        &self,
+        steps: usize,
+        on_step: impl FnMut(usize),
+    ) -> Result<GaitState, GaitError> {
         let options = strider_walk::RunOptions::default();
-        self.guess_from_push(steps, options.v0, options.start_angle)
+        self.guess_from_push_with(steps, options.v0, options.start_angle, on_step)
     }
 
     /// [`StepMap::guess_from_walk`] from a push start of `v0` (m/s) and half angle
@@ -238,6 +247,17 @@ impl StepMap<'_> {
         steps: usize,
         v0: f64,
         start_angle: f64,
+    ) -> Result<GaitState, GaitError> {
+        self.guess_from_push_with(steps, v0, start_angle, |_| {})
+    }
+
+    /// [`StepMap::guess_from_push`], calling `on_step` with the steps taken after each one.
+    pub fn guess_from_push_with(
+        &self,
+        steps: usize,
+        v0: f64,
+        start_angle: f64,
+        mut on_step: impl FnMut(usize),
     ) -> Result<GaitState, GaitError> {
         let (q, v) = strider_walk::runner::start_state(self.biped, self.params, v0, start_angle)?;
         let push_start = GaitState {
@@ -251,7 +271,10 @@ impl StepMap<'_> {
         while taken < steps {
             let t_end = sim.t + self.max_step_time;
             match ctrl.advance(&mut sim, t_end, no_samples)? {
-                WalkEvent::Touchdown(_) => taken += 1,
+                WalkEvent::Touchdown(_) => {
+                    taken += 1;
+                    on_step(taken);
+                }
                 other => {
                     return Err(GaitError::StepUndefined(format!(
                         "guess walk ended after {taken} steps: {other:?}"
