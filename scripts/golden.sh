@@ -11,7 +11,8 @@
 #
 # scripts/golden/ holds the recorded manifests (manifest-092ce4e.txt: base of issue 10,
 # manifest-issue-10.txt: its branch, manifest-issue-12.txt: main with issues 10-18 and
-# issue 12's branch); scripts/golden/README.md lists what changed between them and why.
+# issue 12's branch, manifest-2bbee00.txt: main after the next merges of 11, 12, 14, 17);
+# scripts/golden/README.md lists what changed between them and why.
 # To check against one without running its tree, copy it to DIR/manifest.txt and run
 # `check DIR`.
 #
