@@ -1,18 +1,7 @@
 //! The CLI's JSON contract and exit codes: other tools call these commands exactly so.
 
-use std::process::Command;
-
-fn strider(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_strider"))
-        .args(args)
-        .output()
-        .expect("run strider");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::strider;
 
 fn json(args: &[&str]) -> serde_json::Value {
     let (code, out, err) = strider(args);

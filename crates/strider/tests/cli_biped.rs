@@ -2,23 +2,13 @@
 //! exit codes (2 = bad input, with a message naming the value).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use nalgebra::{UnitQuaternion, Vector3};
 use strider_biped::export::Format;
 use strider_biped::{Biped, BipedConfig, Workspace, BODY_NAMES, JOINT_NAMES};
 
-fn strider(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_strider"))
-        .args(args)
-        .output()
-        .expect("run strider");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::strider;
 
 fn json(args: &[&str]) -> serde_json::Value {
     let (code, out, err) = strider(args);
