@@ -22,6 +22,8 @@ duration (m/s) and ``a`` the (normalized) action.
 
 **Termination** when the biped falls: the torso's centre below half the standing hip
 height (the simulation's fall event) or the torso tilted more than 1 rad from upright;
+also when the integrator fails (``info["numerical_failure"]`` says why; not a fall, but the
+episode cannot go on);
 **truncation** after ``episode_seconds`` of simulated time.
 
 **Start** (``reset``): the ``stand`` scenario's posture (upright, 0.02 rad forward lean, both
@@ -149,14 +151,17 @@ class BipedEnv(gym.Env):
         duration = max(self.sim.t - t0, 1e-12)
         forward_velocity = (float(q[0]) - x0) / duration
         fell = out.fall is not None or _tilt(q) > 1.0
+        failed = out.numerical_failure is not None
         reward = forward_velocity + self.healthy_reward - self.ctrl_cost_weight * float(a @ a)
-        truncated = (not fell) and self.sim.t >= self.episode_seconds - 1e-9
+        terminated = fell or failed
+        truncated = (not terminated) and self.sim.t >= self.episode_seconds - 1e-9
         info = {
             "t": self.sim.t,
             "forward_velocity": forward_velocity,
             "fall": None if out.fall is None else out.fall.reason,
+            "numerical_failure": None if not failed else out.numerical_failure.description,
         }
-        return self._obs(), float(reward), bool(fell), bool(truncated), info
+        return self._obs(), float(reward), bool(terminated), bool(truncated), info
 
 
 def _strider_invalid(msg: str):

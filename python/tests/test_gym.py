@@ -57,3 +57,4 @@ def test_standing_pd_is_healthy_and_a_limp_biped_falls():
         if term or trunc:
             break
     assert term and info["t"] < 5.0
+    assert info["fall"] is not None and info["numerical_failure"] is None

@@ -17,7 +17,8 @@ pub struct Options {
     /// Per-component absolute tolerances (length `dim`, each > 0), e.g. to weigh
     /// positions and velocities differently.
     pub atol_vec: Option<Vec<f64>>,
-    /// Initial step size; `None` estimates it from `f(t0, y0)` (one extra RHS evaluation).
+    /// Initial step size; `None` (or a size below the step floor, see `min_step`)
+    /// estimates it from `f(t0, y0)` (one extra RHS evaluation).
     pub h0: Option<f64>,
     /// Largest step size, > 0 (default `f64::INFINITY`).
     pub max_step: f64,

@@ -38,7 +38,11 @@ pub(crate) fn initial_step<S: StiffSystem + ?Sized>(
     t_end: f64,
     err_exp: f64,
 ) -> f64 {
-    if let Some(h0) = opt.h0 {
+    // A warm start below the step floor (a segment whose last step was clipped to a
+    // hair's breadth of its end proposes a step as small) would stop the run at once as
+    // an underflow; estimate afresh instead.
+    let floor = opt.min_step.max(16.0 * f64::EPSILON * t0.abs()).max(1e-300);
+    if let Some(h0) = opt.h0.filter(|h| *h >= floor) {
         return h0.min(opt.max_step).min(t_end - t0);
     }
     let n = y.len();

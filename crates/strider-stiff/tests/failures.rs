@@ -184,6 +184,31 @@ fn non_finite_jacobian_stops_at_once() {
 }
 
 #[test]
+fn a_warm_start_below_the_step_floor_is_estimated_afresh_not_an_underflow() {
+    // A segment restarted with the step its predecessor proposed after a last step
+    // clipped to 4e-17 s (the gym environment's control grid met an event there).
+    for method in [Method::Rodas4, Method::Radau5] {
+        let opts = Options {
+            method,
+            h0: Some(4e-17),
+            ..Options::default()
+        };
+        let (t0, t1) = (0.06, 0.07);
+        let y0 = DVector::from_element(1, 1.0 / (1.0 - t0));
+        let res = integrate(&mut sys(), t0, &y0, t1, &opts, no_observer).unwrap();
+        let Stop::End { t, y } = &res.stop else {
+            panic!("{method:?}: {:?}", res.stop)
+        };
+        assert_eq!(*t, t1);
+        assert!(
+            (y[0] - 1.0 / (1.0 - t1)).abs() < 1e-5,
+            "{method:?}: {}",
+            y[0]
+        );
+    }
+}
+
+#[test]
 fn max_steps_is_a_failure_with_the_state_reached() {
     let opts = Options {
         max_steps: 3,
