@@ -225,47 +225,66 @@ pub(crate) fn leg_states_then<const N: usize>(own: &[&'static str]) -> [&'static
     })
 }
 
-/// The stance phase until mid-stance (`phi_hip` rising through 0) of any walker: its guard is
-/// `phi_hip`, its reset the identity.
-struct MidStance<'a, W>(&'a W);
+/// The stance phase of any walker with its impact guard replaced (falls and internal events
+/// are the walker's own, the reset is the identity).
+struct Stance<'a, W> {
+    walker: &'a W,
+    end: StanceEnd,
+}
 
-impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for MidStance<'_, W> {
+/// Where [`Stance`] ends.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum StanceEnd {
+    /// At mid-stance: the guard is `phi_hip`, rising through 0.
+    MidStance,
+    /// Never in an impact: integrating to a time (used to split a step at a push).
+    Disarmed,
+}
+
+impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for Stance<'_, W> {
     type Fall = SimpleFall;
     fn flow<T: Real>(&self, x: &[T; N], u: &[T; M]) -> [T; N] {
-        self.0.flow(x, u)
+        self.walker.flow(x, u)
     }
     fn flow_uses_input(&self) -> bool {
-        self.0.flow_uses_input()
+        self.walker.flow_uses_input()
     }
     fn guard<T: Real>(&self, x: &[T; N], _u: &[T; M]) -> T {
-        x[0]
+        match self.end {
+            StanceEnd::MidStance => x[0],
+            // Never strictly positive: the guard is never armed, so it never fires.
+            StanceEnd::Disarmed => T::cst(-1.0),
+        }
     }
     fn guard_direction(&self) -> strider_hybrid::Direction {
-        strider_hybrid::Direction::Rising
+        match self.end {
+            StanceEnd::MidStance => strider_hybrid::Direction::Rising,
+            StanceEnd::Disarmed => strider_hybrid::Direction::Falling,
+        }
     }
     fn reset<T: Real>(&self, x: &[T; N], _u: &[T; M]) -> [T; N] {
         *x
     }
     fn fall_event_count(&self) -> usize {
-        self.0.fall_event_count()
+        self.walker.fall_event_count()
     }
     fn fall_events(&self, x: &[f64; N], u: &[f64; M], out: &mut [f64]) {
-        self.0.fall_events(x, u, out)
+        self.walker.fall_events(x, u, out)
     }
     fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
-        self.0.fall_event(i)
+        self.walker.fall_event(i)
     }
     fn internal_event_count(&self) -> usize {
-        self.0.internal_event_count()
+        self.walker.internal_event_count()
     }
     fn internal_guard<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> T {
-        self.0.internal_guard(i, x, u)
+        self.walker.internal_guard(i, x, u)
     }
     fn internal_direction(&self, i: usize) -> strider_hybrid::Direction {
-        self.0.internal_direction(i)
+        self.walker.internal_direction(i)
     }
     fn internal_reset<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> [T; N] {
-        self.0.internal_reset(i, x, u)
+        self.walker.internal_reset(i, x, u)
     }
 }
 
@@ -278,47 +297,16 @@ pub fn midstance_of<W: Walker<N, M>, const N: usize, const M: usize>(
     u: &[f64; M],
     opts: &StrideOptions,
 ) -> Result<(f64, [f64; N]), Fall<N, SimpleFall>> {
-    let imp = stride(&MidStance(w), x0, u, opts)?;
+    let imp = stride(
+        &Stance {
+            walker: w,
+            end: StanceEnd::MidStance,
+        },
+        x0,
+        u,
+        opts,
+    )?;
     Ok((imp.t, imp.x_minus))
-}
-
-/// The stance phase with the impact guard disarmed: integrating it to a time never ends in
-/// an impact (used to split a step at a push).
-struct Disarmed<'a, W>(&'a W);
-
-impl<W: Walker<N, M>, const N: usize, const M: usize> HybridModel<N, M> for Disarmed<'_, W> {
-    type Fall = SimpleFall;
-    fn flow<T: Real>(&self, x: &[T; N], u: &[T; M]) -> [T; N] {
-        self.0.flow(x, u)
-    }
-    fn guard<T: Real>(&self, _x: &[T; N], _u: &[T; M]) -> T {
-        // Never strictly positive: the guard is never armed, so it never fires.
-        T::cst(-1.0)
-    }
-    fn reset<T: Real>(&self, x: &[T; N], _u: &[T; M]) -> [T; N] {
-        *x
-    }
-    fn fall_event_count(&self) -> usize {
-        self.0.fall_event_count()
-    }
-    fn fall_events(&self, x: &[f64; N], u: &[f64; M], out: &mut [f64]) {
-        self.0.fall_events(x, u, out)
-    }
-    fn fall_event(&self, i: usize) -> (strider_hybrid::Direction, SimpleFall) {
-        self.0.fall_event(i)
-    }
-    fn internal_event_count(&self) -> usize {
-        self.0.internal_event_count()
-    }
-    fn internal_guard<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> T {
-        self.0.internal_guard(i, x, u)
-    }
-    fn internal_direction(&self, i: usize) -> strider_hybrid::Direction {
-        self.0.internal_direction(i)
-    }
-    fn internal_reset<T: Real>(&self, i: usize, x: &[T; N], u: &[T; M]) -> [T; N] {
-        self.0.internal_reset(i, x, u)
-    }
 }
 
 /// A trajectory observer: the sample interval (s) and `f(t, x)`.
@@ -338,7 +326,16 @@ pub fn advance_disarmed<W: Walker<N, M>, const N: usize, const M: usize>(
         t_max: duration,
         ..*opts
     };
-    match stride_observed(&Disarmed(w), x0, u, &o, obs) {
+    match stride_observed(
+        &Stance {
+            walker: w,
+            end: StanceEnd::Disarmed,
+        },
+        x0,
+        u,
+        &o,
+        obs,
+    ) {
         Ok(imp) => Ok(Advance::Impact(imp)),
         Err(Fall {
             cause: FallCause::NoImpact,
