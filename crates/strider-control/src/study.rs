@@ -1266,12 +1266,14 @@ pub type FamilyRow = (
 
 /// The cycles of `walker` at every foot placement `(u1, u2)` of `hips x splays` and every
 /// member `specs` of each family (continuation along `specs`), the placements in
-/// parallel: one row per placement, `u1` slowest.
+/// parallel: one row per placement, `u1` slowest. `progress` is called with the number of
+/// placements done after each one (from the worker threads, in completion order).
 pub fn family_grid(
     walker: &SimpleWalker,
     hips: &[f64],
     splays: &[f64],
     specs: &[SpeedSpec],
+    progress: impl Fn(usize) + Sync,
 ) -> Result<Vec<FamilyRow>, ControlError> {
     use rayon::prelude::*;
     use strider_numerics::limits;
@@ -1294,9 +1296,14 @@ pub fn family_grid(
         .flat_map(|&u1| splays.iter().map(move |&u2| [u1, u2]))
         .collect();
     let opts = CycleOptions::default();
+    let done = std::sync::atomic::AtomicUsize::new(0);
     Ok(grid
         .par_iter()
-        .map(|&u| (u, family(walker, u, specs, &opts)))
+        .map(|&u| {
+            let row = (u, family(walker, u, specs, &opts));
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+            row
+        })
         .collect())
 }
 
@@ -1595,6 +1602,26 @@ fn recorded_walk(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn family_grid_reports_every_placement_once_and_keeps_the_grid_order() {
+        let w = SimpleWalker::default();
+        let (hips, splays) = ([0.25, 0.3, 0.35], [0.08, 0.1]);
+        let seen = std::sync::Mutex::new(Vec::new());
+        let rows = family_grid(&w, &hips, &splays, &[SpeedSpec::Speed(1.0)], |done| {
+            seen.lock().unwrap().push(done)
+        })
+        .unwrap();
+        let mut seen = seen.into_inner().unwrap();
+        seen.sort_unstable();
+        assert_eq!(seen, (1..=6).collect::<Vec<_>>());
+        let order: Vec<[f64; 2]> = rows.iter().map(|(u, _)| *u).collect();
+        let want: Vec<[f64; 2]> = hips
+            .iter()
+            .flat_map(|&a| splays.iter().map(move |&b| [a, b]))
+            .collect();
+        assert_eq!(order, want);
+    }
 
     #[test]
     fn noise_levels_are_found_by_value_whatever_their_order() {

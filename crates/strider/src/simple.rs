@@ -374,7 +374,12 @@ fn run_family(a: &FamilyArgs) -> anyhow::Result<()> {
         (None, None) => return Err(usage("give --hip-rate or --speed (VALUE or FROM:TO:COUNT)")),
     };
     let w = SimpleWalker::new(a.leg_length, a.gravity, SimpleWalker::default().mass)?;
-    let rows = family_grid(&w, &a.hip.0, &a.splay.0, &specs)?;
+    // A million-cell grid takes seconds: show the placements done.
+    let pb = bar(a.hip.0.len() * a.splay.0.len(), "placements");
+    let rows = family_grid(&w, &a.hip.0, &a.splay.0, &specs, |done| {
+        pb.set_position(done as u64)
+    })?;
+    pb.finish_and_clear();
     let header = "u1,u2,hip_rate,phi_splay_dot,step_time,step_length,step_width,speed,pushoff_rate,energy_loss,min_leg_force,max_leg_force,lambda_re,lambda_im,residual,error";
     let mut lines = vec![header.to_string()];
     let mut json_rows = Vec::new();
