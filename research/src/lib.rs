@@ -7,6 +7,7 @@
 //! only need to build (`cargo clippy --workspace --all-targets` checks them).
 
 pub mod common3d;
+pub mod energy_report;
 
 use std::ops::ControlFlow;
 use std::str::FromStr;

@@ -18,12 +18,14 @@
 //!   configuration file;
 //! - [`runner`]: the walk engine [`walk_with`] and its result ([`WalkResult`]);
 //! - [`preset`]: the thesis' own experiments as named setups ([`Preset`]);
+//! - [`energy`]: where a walk's energy goes, per step and per joint ([`energy::EnergyLedger`]);
 //! - [`tune`]: what the CMA-ES search of the controller's unstated parameters tunes.
 //!
 //! The library never prints.
 #![warn(missing_docs)]
 
 pub mod controller;
+pub mod energy;
 mod error;
 pub mod events;
 pub mod lqr;

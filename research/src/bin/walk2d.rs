@@ -4,10 +4,15 @@
 //! SPMAX (speed control), PLACE=fixed|predictor|symmetry|capture with GAIN/OFF, ALKP ALKD
 //! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED; PRESET=thesis-2d|thesis-3d|..
 //! (model, parameters and push start from the preset), SPEED=none, SPLAYOFF (model
-//! splay_offset), SAR (stance ankle setpoint rate), TDW (touchdown dwell).
+//! splay_offset), SAR (stance ankle setpoint rate), TDW (touchdown dwell), ANKZ (ankle
+//! zero), FLK FLL (floor stiffness k and damping lambda), SDT (output sample interval, s).
+//! POWER=1: after the steps, where the energy went (per joint, floor, aligner; the
+//! balance), averaged over steps 6.. (`strider_walk::energy`).
+use std::cell::RefCell;
 use std::ops::ControlFlow;
 use strider_biped::{Biped, BipedConfig};
-use strider_walk::{walk_with, Placement, PlacementHook, SpeedControl, WalkParams};
+use strider_walk::energy::{EnergyLedger, StepEnergy};
+use strider_walk::{walk_with_progress, Placement, PlacementHook, SpeedControl, WalkParams};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -85,6 +90,9 @@ fn main() {
         _ => Placement::Fixed,
     };
     let mut opts = strider_research::common3d::run_options_from_env(steps);
+    if let Some(dt) = env("SDT") {
+        opts.simulation = opts.simulation.with_sample_dt(dt);
+    }
     // A preset brings its own push start unless V0 / ANGLE override it.
     if let Some(p) = preset {
         let run = p.run();
@@ -99,13 +107,26 @@ fn main() {
     if let Some(x) = env("SPLAYOFF") {
         model.splay_offset = x;
     }
+    set(&mut model.floor.k, "FLK");
+    set(&mut model.floor.lambda, "FLL");
     let biped = Biped::new(model).unwrap();
     let t0 = std::time::Instant::now();
     let hook = PlacementHook::Rule(placement);
     // TRACE=1: one line every 10 ms (torso, joints, normal forces) on stderr.
     let trace = std::env::var("TRACE").is_ok();
     let mut next = 0.0;
-    let r = walk_with(&biped, &params, &opts, None, hook, |s| {
+    let power = std::env::var("POWER").is_ok();
+    let ledger = RefCell::new(EnergyLedger::for_walk(&biped, &params));
+    let ledgers = RefCell::new(Vec::<StepEnergy>::new());
+    let on_step = |_: &strider_walk::StepMetrics| {
+        if power {
+            ledgers.borrow_mut().push(ledger.borrow_mut().close_step());
+        }
+    };
+    let r = walk_with_progress(&biped, &params, &opts, None, hook, |s| {
+        if power {
+            ledger.borrow_mut().add(s);
+        }
         if trace && s.t >= next {
             next = s.t + std::env::var("TRACE").ok().and_then(|v| v.parse().ok()).unwrap_or(0.01);
             let q = s.q.as_slice();
@@ -122,7 +143,7 @@ fn main() {
             );
         }
         ControlFlow::Continue(())
-    })
+    }, on_step)
     .unwrap();
     let wall = t0.elapsed().as_secs_f64();
     for s in &r.steps {
@@ -140,6 +161,11 @@ fn main() {
         );
     }
     println!("fell: {:?}", r.fell);
+    if power {
+        let all = ledgers.into_inner();
+        let skip = 5.min(all.len().saturating_sub(1));
+        strider_research::energy_report::print(&all[skip..], &r.steps[skip..], &biped);
+    }
     println!(
         "simulated {:.2} s in {:.3} s wall ({:.1}x), {:?}",
         r.duration,
