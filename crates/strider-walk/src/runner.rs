@@ -502,10 +502,23 @@ pub fn start_state(
     Ok((q, v))
 }
 
-/// Accumulates a step's metrics from the output samples.
+/// The last output sample's time and powers (W: `sum |tau omega|`, `sum max(tau omega, 0)`,
+/// the floor's), carried from one step's accumulator to the next so that the sample
+/// interval spanning a touchdown (where the power peaks) is counted once rather than lost.
+#[derive(Clone, Copy, Debug, Default)]
+struct LastSample {
+    t: f64,
+    p_abs: f64,
+    p_pos: f64,
+    floor_p: f64,
+}
+
+/// A step's metrics accumulated over its output samples; the works are trapezoid-rule
+/// integrals of the sampled powers (issue 11: the rectangle rule that started each step
+/// afresh dropped the touchdown's interval and read 3.6 % low at 2 ms samples).
 #[derive(Default)]
 struct Accumulator {
-    last_t: Option<f64>,
+    last: Option<LastSample>,
     abs_work: f64,
     pos_work: f64,
     peak: f64,
@@ -522,10 +535,11 @@ struct Accumulator {
 }
 
 impl Accumulator {
-    fn new(loaded: f64) -> Self {
+    fn new(loaded: f64, last: Option<LastSample>) -> Self {
         Accumulator {
             clearance: f64::INFINITY,
             loaded,
+            last,
             ..Default::default()
         }
     }
@@ -549,11 +563,11 @@ impl Accumulator {
             Some(c) if stance_foot.force.normal > 0.0 => c.slip_velocity().norm(),
             _ => 0.0,
         };
-        if let Some(t0) = self.last_t {
-            let dt = s.t - t0;
-            self.abs_work += p_abs * dt;
-            self.pos_work += p_pos * dt;
-            self.floor_work += floor_p * dt;
+        if let Some(l) = self.last {
+            let dt = s.t - l.t;
+            self.abs_work += 0.5 * (l.p_abs + p_abs) * dt;
+            self.pos_work += 0.5 * (l.p_pos + p_pos) * dt;
+            self.floor_work += 0.5 * (l.floor_p + floor_p) * dt;
             if unloaded {
                 self.unloaded_time += dt;
             }
@@ -564,7 +578,12 @@ impl Accumulator {
             self.slips += 1;
         }
         self.slipping = slip;
-        self.last_t = Some(s.t);
+        self.last = Some(LastSample {
+            t: s.t,
+            p_abs,
+            p_pos,
+            floor_p,
+        });
         self.peak = self.peak.max(p_abs);
         let swing = stance.other();
         if let (Some(cs), Some(cw)) = (
@@ -685,6 +704,7 @@ where
     let mut pushed = false;
     let mut y_td = (sim.y[1], 0.0);
     let mut slips = 0;
+    let mut last_sample = None;
     while steps.len() < options.steps {
         let stance = ctrl.phase.stance();
         let step_index = steps.len();
@@ -705,7 +725,7 @@ where
             p.at_touchdown(&sim, &mut ctrl);
             ctrl.apply_to(&mut sim)?;
         }
-        let mut acc = Accumulator::new(crate::LOADED_TOUCHDOWN * m_g);
+        let mut acc = Accumulator::new(crate::LOADED_TOUCHDOWN * m_g, last_sample);
         let deadline = t_start + options.max_step_time;
         let mut outcome;
         let mut next_decision = 0;
@@ -756,6 +776,7 @@ where
             break;
         }
         slips += acc.slips;
+        last_sample = acc.last;
         let td = match outcome {
             WalkEvent::Touchdown(td) => td,
             WalkEvent::Fell(f) => {

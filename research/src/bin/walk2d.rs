@@ -5,7 +5,8 @@
 //! (aligner), SPLAY, V0, ANGLE, FLOOROFF=0|1, NOISE, SEED; PRESET=thesis-2d|thesis-3d|..
 //! (model, parameters and push start from the preset), SPEED=none, SPLAYOFF (model
 //! splay_offset), SAR (stance ankle setpoint rate), TDW (touchdown dwell), ANKZ (ankle
-//! zero), FLK FLL (floor stiffness k and damping lambda), SDT (output sample interval, s).
+//! zero), FLK FLL (floor stiffness k and damping lambda), KLKP KLKD (knee
+//! lock gains), SDT (output sample interval, s).
 //! POWER=1: after the steps, where the energy went (per joint, floor, aligner; the
 //! balance), averaged over steps 6.. (`strider_walk::energy`).
 use std::cell::RefCell;
@@ -109,6 +110,8 @@ fn main() {
     }
     set(&mut model.floor.k, "FLK");
     set(&mut model.floor.lambda, "FLL");
+    set(&mut model.joints.knee_lock.kp, "KLKP");
+    set(&mut model.joints.knee_lock.kd, "KLKD");
     let biped = Biped::new(model).unwrap();
     let t0 = std::time::Instant::now();
     let hook = PlacementHook::Rule(placement);
