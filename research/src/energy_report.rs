@@ -1,6 +1,6 @@
 //! The "where the power goes" table of `walk2d POWER=1` (docs/biped.md, issue 11).
 use strider_biped::{Biped, Joint, Side};
-use strider_walk::energy::{JointWork, StepEnergy};
+use strider_walk::energy::StepEnergy;
 use strider_walk::StepMetrics;
 
 /// Prints the mean powers (W = J over the steps' total time) of `ledgers`, the steps' own
@@ -35,30 +35,24 @@ pub fn print(ledgers: &[StepEnergy], steps: &[StepMetrics], biped: &Biped) {
         "{:<18} {:>8} {:>8} {:>8} {:>8} {:>8}",
         "actuator", "|P|", "P+", "P-", "net", "damper"
     );
-    let mut rows: Vec<(String, Box<dyn Fn(&StepEnergy, Side) -> JointWork>)> = Vec::new();
     for (name, joint) in [
         ("hip", Joint::Hip),
         ("ankle", Joint::Ankle),
         ("splay", Joint::Splay),
     ] {
-        rows.push((
-            format!("stance {name}"),
-            Box::new(move |l: &StepEnergy, s: Side| l.actuators[joint.of(s)]),
-        ));
-        rows.push((
-            format!("swing {name}"),
-            Box::new(move |l: &StepEnergy, s: Side| l.actuators[joint.of(s.other())]),
-        ));
-    }
-    for (name, f) in &rows {
-        println!(
-            "{name:<18} {:8.3} {:8.3} {:8.3} {:8.3} {:8.3}",
-            w(&|l, s| f(l, s).abs),
-            w(&|l, s| f(l, s).positive),
-            w(&|l, s| f(l, s).negative),
-            w(&|l, s| f(l, s).net()),
-            w(&|l, s| f(l, s).damper)
-        );
+        for (role, swing) in [("stance", false), ("swing", true)] {
+            let pick =
+                |l: &StepEnergy, s: Side| l.actuators[joint.of(if swing { s.other() } else { s })];
+            println!(
+                "{:<18} {:8.3} {:8.3} {:8.3} {:8.3} {:8.3}",
+                format!("{role} {name}"),
+                w(&|l, s| pick(l, s).abs),
+                w(&|l, s| pick(l, s).positive),
+                w(&|l, s| pick(l, s).negative),
+                w(&|l, s| pick(l, s).net()),
+                w(&|l, s| pick(l, s).damper)
+            );
+        }
     }
     let abs = w(&|l, _| l.actuator_abs());
     let pos = w(&|l, _| l.actuator_positive());
