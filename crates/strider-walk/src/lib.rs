@@ -34,6 +34,7 @@ pub mod preset;
 pub mod runner;
 pub mod section;
 pub mod spec;
+pub mod touchdown;
 pub mod tune;
 
 pub use controller::{Phase, WalkingController};
@@ -54,3 +55,4 @@ pub use spec::{
     run_walk_with_progress, walk_config_toml, ControllerName, FamilySource, FootPlacement, LqrRun,
     Start, StartKind, StepLqrTable, WalkOverview, WalkReport, WalkSpec,
 };
+pub use touchdown::LoadedTouchdownCheck;

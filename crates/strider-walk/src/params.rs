@@ -208,17 +208,16 @@ impl WalkParams {
     /// (hips +-0.15 m, legs 1 m) and the walker falls in its first step; the default is
     /// -0.1 (feet 5 cm inside the hips), which walks (docs/biped.md).
     ///
-    /// Its touchdown stays the tuned 2.362 N at once and its stance ankle setpoint steps:
-    /// the embedded 3D gait family (`data/family3d.json`) and the tuned LQR weights were
-    /// computed with them.
+    /// Its touchdown is the 2D default's loaded landing (issue 11): 30 % of the weight held
+    /// 10 ms, the stance ankle's setpoint rate-limited to 1.5 rad/s after touchdown. The
+    /// tuned 2.362 N at once fired on a graze or a bounce and left ~30 ms a step with both
+    /// feet unloaded (docs/biped.md, "Touchdown"); the embedded 3D gait family
+    /// (`data/family3d.json`) was regenerated for this rule.
     pub fn three_d() -> Self {
         WalkParams {
             mode: WalkMode::ThreeD,
             splay: -0.1,
             aligner: AlignerParams::WALK_3D,
-            touchdown_force: 2.362,
-            touchdown_dwell: 0.0,
-            stance_ankle_rate: 0.0,
             ..WalkParams::two_d()
         }
     }

@@ -5,7 +5,8 @@ use std::ops::ControlFlow;
 
 use strider_biped::{Biped, BipedConfig};
 use strider_walk::{
-    walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams, WalkResult,
+    walk_with, LoadedTouchdownCheck, PlacementHook, RunOptions, WalkDisturbances, WalkParams,
+    WalkResult,
 };
 
 fn run(params: &WalkParams, options: &RunOptions) -> WalkResult {
@@ -24,11 +25,7 @@ fn two_d_gait_walks_200_steps_near_the_thesis_figures_on_loaded_touchdowns() {
     let biped = Biped::new(BipedConfig::default()).unwrap();
     let params = WalkParams::two_d();
     let weight = biped.config.total_mass() * biped.config.gravity;
-    let mut last: Option<[(bool, f64); 2]> = None;
-    let (mut unloaded_run, mut longest_unloaded) = (0.0f64, 0.0f64);
-    let mut last_t = 0.0;
-    let mut switch_offs = 0;
-    let mut lightest_at_switch_off = f64::INFINITY;
+    let mut check = LoadedTouchdownCheck::for_weight(weight);
     let r = walk_with(
         &biped,
         &params,
@@ -40,25 +37,7 @@ fn two_d_gait_walks_200_steps_near_the_thesis_figures_on_loaded_touchdowns() {
         None,
         PlacementHook::none(),
         |s| {
-            let now = [0, 1].map(|i| (s.feet[i].floor_on, s.feet[i].force.normal));
-            if now.iter().all(|&(_, n)| n <= 0.0) {
-                unloaded_run += s.t - last_t;
-                longest_unloaded = longest_unloaded.max(unloaded_run);
-            } else {
-                unloaded_run = 0.0;
-            }
-            if let Some(prev) = last {
-                for i in 0..2 {
-                    // A floor that was on and is off now: the trailing foot's, switched off
-                    // at a touchdown. The other foot must carry the walker by then.
-                    if prev[i].0 && !now[i].0 {
-                        switch_offs += 1;
-                        lightest_at_switch_off = lightest_at_switch_off.min(now[1 - i].1);
-                    }
-                }
-            }
-            last = Some(now);
-            last_t = s.t;
+            check.observe(s);
             ControlFlow::Continue(())
         },
     )
@@ -68,25 +47,9 @@ fn two_d_gait_walks_200_steps_near_the_thesis_figures_on_loaded_touchdowns() {
     // Thesis Table 2.3: 0.68 s, 0.45 m, 0.66 m/s; within +-15 %.
     r.summary(100).near_table_2_3(0.15).unwrap();
     // No sample of any step has both normal forces zero (the old 2.362 N touchdown on a
-    // bounce, and the stance ankle's setpoint step, each gave ~20-35 ms of it a step).
-    assert_eq!(
-        longest_unloaded, 0.0,
-        "both feet unloaded for {longest_unloaded} s"
-    );
-    for m in &r.steps {
-        assert_eq!(
-            m.unloaded_time, 0.0,
-            "step {}: {} s unloaded",
-            m.step, m.unloaded_time
-        );
-    }
-    // Every touchdown switched a trailing floor off, each time over a loaded landing (the
-    // touchdown holds at least half its load, 10 N, through its 10 ms dwell).
-    assert!(switch_offs >= 199, "{switch_offs} floor switch-offs");
-    assert!(
-        lightest_at_switch_off >= 0.5 * strider_walk::LOADED_TOUCHDOWN * weight,
-        "a trailing floor went off while the other foot carried {lightest_at_switch_off} N"
-    );
+    // bounce, and the stance ankle's setpoint step, each gave ~20-35 ms of it a step), and
+    // every touchdown switched a trailing floor off over a loaded landing.
+    check.verify(&r, 199).unwrap();
     // Periodic: the last 20 steps repeat (alternating sides) to a fraction of a percent.
     let last: Vec<f64> = r.steps[180..].iter().map(|m| m.step_time).collect();
     let (lo, hi) = last
