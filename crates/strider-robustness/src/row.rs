@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 use strider_biped::{torso_orientation, FallReason, FallReport};
 use strider_sweep::Cell;
-use strider_walk::WalkReport;
+use strider_walk::{FallDirection as WalkFallDirection, FallDrive, WalkReport};
 
 /// How a walk ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -40,36 +40,32 @@ impl Outcome {
     }
 }
 
-/// Which way the walker fell, from the torso's tilt at the fall in the frame of its
-/// heading (x forward along the torso's own x axis projected on the floor, y to its
-/// left). `Down` when the torso stayed within [`Row::UPRIGHT`] of vertical (the legs
-/// gave way under it); `None` for a walk that did not fall by tipping (it walked,
-/// stalled, or failed numerically).
+/// Which way the walker fell: the walk's own classification
+/// ([`strider_walk::FallDrive`], what drove the fall, in the torso's heading frame), with
+/// a sideways fall split by the side it was driven to. `None` for a walk that did not fall
+/// (it walked, failed numerically, or was refused).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum FallDirection {
-    /// Not a tipping fall.
+    /// Did not fall.
     None,
-    /// Tipped forward.
+    /// Driven forward.
     Forward,
-    /// Tipped backward.
+    /// Driven backward.
     Backward,
-    /// Tipped to its left.
+    /// Driven sideways to its left.
     Left,
-    /// Tipped to its right.
+    /// Driven sideways to its right.
     Right,
-    /// Sank with the torso upright.
-    Down,
 }
 
 impl FallDirection {
     /// Every direction, in the order of the summaries' columns.
-    pub const ALL: [FallDirection; 6] = [
+    pub const ALL: [FallDirection; 5] = [
         FallDirection::None,
         FallDirection::Forward,
         FallDirection::Backward,
         FallDirection::Left,
         FallDirection::Right,
-        FallDirection::Down,
     ];
 
     /// The CSV word.
@@ -80,7 +76,6 @@ impl FallDirection {
             FallDirection::Backward => "backward",
             FallDirection::Left => "left",
             FallDirection::Right => "right",
-            FallDirection::Down => "down",
         }
     }
 
@@ -88,35 +83,26 @@ impl FallDirection {
         FallDirection::ALL.into_iter().find(|d| d.as_str() == s)
     }
 
-    /// The direction of the torso's tilt in the final state `y = [q; v]`.
-    pub fn of_state(y: &[f64]) -> (FallDirection, f64) {
-        if y.len() < 7 {
-            return (FallDirection::None, 0.0);
+    /// The row's word for the walk's fall drive.
+    pub fn of_drive(drive: &FallDrive) -> FallDirection {
+        match drive.direction() {
+            WalkFallDirection::Forward => FallDirection::Forward,
+            WalkFallDirection::Backward => FallDirection::Backward,
+            WalkFallDirection::Sideways if drive.lateral > 0.0 => FallDirection::Left,
+            WalkFallDirection::Sideways => FallDirection::Right,
         }
-        let r = torso_orientation(&y[..7]);
-        let up = r * Vector3::new(0.0, 0.0, 1.0);
-        let fwd = r * Vector3::new(1.0, 0.0, 0.0);
-        let tilt = up.z.clamp(-1.0, 1.0).acos();
-        // The heading: the torso's x axis on the floor (the walker's forward).
-        let h = (fwd.x.hypot(fwd.y)).max(1e-12);
-        let (hx, hy) = (fwd.x / h, fwd.y / h);
-        let along = up.x * hx + up.y * hy;
-        let left = -up.x * hy + up.y * hx;
-        let d = if tilt < Row::UPRIGHT {
-            FallDirection::Down
-        } else if along.abs() >= left.abs() {
-            if along > 0.0 {
-                FallDirection::Forward
-            } else {
-                FallDirection::Backward
-            }
-        } else if left > 0.0 {
-            FallDirection::Left
-        } else {
-            FallDirection::Right
-        };
-        (d, tilt)
     }
+}
+
+/// The torso's tilt from vertical in state `y = [q; ...]` (rad).
+fn tilt_of(y: &[f64]) -> f64 {
+    if y.len() < 7 {
+        return 0.0;
+    }
+    (torso_orientation(&y[..7]) * Vector3::new(0.0, 0.0, 1.0))
+        .z
+        .clamp(-1.0, 1.0)
+        .acos()
 }
 
 /// One walk of a map: its inputs (the axes' values) and its outcome.
@@ -152,10 +138,6 @@ pub struct Row {
 }
 
 impl Row {
-    /// A torso within this tilt of vertical (rad, ~11 degrees) counts as upright: a fall
-    /// with it is [`FallDirection::Down`].
-    pub const UPRIGHT: f64 = 0.2;
-
     /// Whether the walk took every step.
     pub fn survived(&self) -> bool {
         self.outcome == Outcome::Walked
@@ -172,8 +154,7 @@ impl Row {
             Ok(rep) => {
                 let r = &rep.result;
                 self.steps_taken = r.steps_taken;
-                let (d, tilt) = FallDirection::of_state(&r.final_state);
-                self.tilt = tilt;
+                self.tilt = tilt_of(&r.final_state);
                 match &r.fell {
                     None if r.numerical_failure.is_some() => {
                         let nf = r.numerical_failure.as_ref().expect("checked");
@@ -185,15 +166,18 @@ impl Row {
                     None => self.outcome = Outcome::Walked,
                     Some(FallReport { reason, t }) => {
                         self.fall_time = Some(*t);
-                        let (outcome, word, tips) = match reason {
-                            FallReason::TorsoLow { .. } => (Outcome::Fell, "torso_low", true),
-                            FallReason::TorsoTilted { .. } => (Outcome::Fell, "torso_tilted", true),
-                            FallReason::Stalled { .. } => (Outcome::Fell, "stalled", false),
-                            FallReason::NoTouchdown => (Outcome::Fell, "no_touchdown", false),
+                        let word = match reason {
+                            FallReason::TorsoLow { .. } => "torso_low",
+                            FallReason::TorsoTilted { .. } => "torso_tilted",
+                            FallReason::Stalled { .. } => "stalled",
+                            FallReason::NoTouchdown => "no_touchdown",
                         };
-                        self.outcome = outcome;
+                        self.outcome = Outcome::Fell;
                         self.fall_reason = word.into();
-                        self.fall_direction = if tips { d } else { FallDirection::None };
+                        self.fall_direction = r
+                            .fall_drive
+                            .as_ref()
+                            .map_or(FallDirection::None, FallDirection::of_drive);
                     }
                 }
             }

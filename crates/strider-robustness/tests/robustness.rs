@@ -120,24 +120,20 @@ fn a_bad_spec_names_the_field_and_the_accepted_range() {
 }
 
 #[test]
-fn the_fall_direction_is_the_way_the_torso_tips() {
-    // The torso rolled 0.5 rad about its x axis (top towards -y: its right), then yawed
-    // 90 degrees: in its own heading frame it still tips to its right.
-    let tip = |roll: f64, pitch: f64, yaw: f64| {
-        let r = nalgebra::UnitQuaternion::from_euler_angles(roll, pitch, yaw);
-        let q = r.quaternion();
-        let y = [0.0, 0.0, 0.5, q.i, q.j, q.k, q.w];
-        FallDirection::of_state(&y)
+fn the_fall_direction_is_the_walks_own_with_the_side_of_a_sideways_fall() {
+    use strider_walk::{FallDirection as Walk, FallDrive};
+    let drive = |forward: f64, lateral: f64| FallDrive {
+        forward,
+        lateral,
+        stride: true,
     };
-    assert_eq!(tip(0.5, 0.0, 0.0).0, FallDirection::Right);
-    assert_eq!(
-        tip(0.5, 0.0, std::f64::consts::FRAC_PI_2).0,
-        FallDirection::Right
-    );
-    assert_eq!(tip(-0.5, 0.0, 0.7).0, FallDirection::Left);
-    assert_eq!(tip(0.0, 0.6, -2.0).0, FallDirection::Forward);
-    assert_eq!(tip(0.0, -0.6, 3.0).0, FallDirection::Backward);
-    let (d, tilt) = tip(0.1, 0.05, 1.0);
-    assert_eq!(d, FallDirection::Down);
-    assert!((tilt - (0.1f64.cos() * 0.05f64.cos()).acos()).abs() < 1e-12);
+    for (d, walk, row) in [
+        (drive(0.07, 0.13), Walk::Sideways, FallDirection::Left),
+        (drive(-0.08, -0.12), Walk::Sideways, FallDirection::Right),
+        (drive(0.68, 0.01), Walk::Forward, FallDirection::Forward),
+        (drive(-0.73, -0.02), Walk::Backward, FallDirection::Backward),
+    ] {
+        assert_eq!(d.direction(), walk, "{d:?}");
+        assert_eq!(FallDirection::of_drive(&d), row, "{d:?}");
+    }
 }

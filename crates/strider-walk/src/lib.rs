@@ -45,7 +45,7 @@ pub use placement::Placement;
 pub use policy::{PlacementHook, StepPolicy};
 pub use preset::{Preset, HEEL_SWING_ANKLE, LOADED_TOUCHDOWN, TOUCHDOWN_DWELL};
 pub use runner::{
-    walk_with, walk_with_progress, AlignerRamp, FallDirection, GaitSummary, RunOptions,
+    walk_with, walk_with_progress, AlignerRamp, FallDirection, FallDrive, GaitSummary, RunOptions,
     StepMetrics, TorsoPush, WalkDisturbances, WalkResult, TABLE_2_3,
 };
 pub use section::{GaitState, Section, SectionEvent};

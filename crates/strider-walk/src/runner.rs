@@ -258,12 +258,14 @@ pub struct StepMetrics {
 /// creep of a loaded foot (millimetres a second) and well below walking speed.
 pub const SLIP_SPEED: f64 = 0.05;
 
-/// How a walker fell, from the torso's horizontal velocity at the fall in its heading
-/// frame: sideways if the lateral part is the larger, else forward or backward.
+/// Which way a walker fell, named by what drove the fall, not by how it ended: on heels a
+/// fall driven by a growing sideways sway ends as a knee fold at walking speed, which the
+/// torso's velocity at the end would call "forward". See [`FallDrive`] for the measure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FallDirection {
-    /// Along the torso's y axis.
+    /// Across the heading (to the walker's left or right: the sign of
+    /// [`FallDrive::lateral`]).
     Sideways,
     /// Along its heading.
     Forward,
@@ -271,25 +273,100 @@ pub enum FallDirection {
     Backward,
 }
 
-impl FallDirection {
-    /// The direction of a fall with the torso's world velocity `v` and heading (yaw) `yaw`.
-    pub fn of(v: Vector3<f64>, yaw: f64) -> Self {
-        let forward = yaw.cos() * v.x + yaw.sin() * v.y;
-        let lateral = -yaw.sin() * v.x + yaw.cos() * v.y;
-        if lateral.abs() > forward.abs() {
+/// Where the torso's motion departed from the gait before a fall, in the heading frame of
+/// the torso at the fall (x along its own x axis projected on the floor, y to its left).
+///
+/// A gait repeats every stride, so at a touchdown the torso's state relative to the new
+/// stance ankle is the one it had a stride (two touchdowns) before. Per axis, the change of
+/// that state between the last touchdown and the one a stride before is measured in the
+/// pendulum's phase plane, `d = sqrt(dp^2 + (dv/w)^2)` with `p` the torso centre minus the
+/// stance ankle, `v` the torso's velocity and `w = sqrt(g/z)` at the torso's height `z`
+/// (so a position and a velocity deviation weigh alike, and neither can cancel the
+/// other); `forward`/`lateral` are these distances with the sign of the extrapolated
+/// centre of mass's change `dp + dv/w` (`stride = true`) when the larger is at least
+/// [`FallDrive::STRIDE_DEVIATION`]: the fall was under way when the last step began. Else
+/// (fewer than three touchdowns, or a last step that began as the gait does, e.g. a push
+/// within it) they are the torso's displacement over the step it fell in (`stride =
+/// false`); with no touchdown at all, from the start. The larger component names the
+/// direction.
+///
+/// Measured (`cargo run --release -p strider-research --bin fall_cause`): the fixed-splay
+/// heel walker at 100/13 (seeds 1-5, noise 0.01), whose fall ends in a knee fold at walking
+/// speed, deviates sideways (its sway speed at touchdown turned from +0.31 to -0.47 m/s); a
+/// 3D walk pushed sideways by 0.8-1.2 m/s deviates sideways at the next touchdown; a 2D
+/// walk pushed from behind (+1 m/s) forward; one pushed from the front (-1 m/s) falls
+/// within the pushed step, its torso moving 0.73 m backward.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FallDrive {
+    /// Along the heading (m; > 0 forward).
+    pub forward: f64,
+    /// Across it (m; > 0 to the walker's left).
+    pub lateral: f64,
+    /// Whether the stride-to-stride deviation at the last touchdown decided (else the last
+    /// step's displacement).
+    pub stride: bool,
+}
+
+impl FallDrive {
+    /// The stride-to-stride deviation at a touchdown that counts as the fall under way (m,
+    /// in the phase plane). Walks that go on stay well below it (`fall_cause`: the largest
+    /// over 40 steps at noise 0.02 m/s, seeds 1-3, is printed there for the 2D, the 3D sole
+    /// and the held heel walker).
+    pub const STRIDE_DEVIATION: f64 = 0.05;
+
+    /// The (forward, lateral) deviation of touchdown `now` from `before` (a stride
+    /// earlier) in the frame of heading `yaw`, under gravity `g` (see the type's doc).
+    pub fn stride_deviation(now: &Footfall, before: &Footfall, yaw: f64, g: f64) -> (f64, f64) {
+        let (c, s) = (yaw.cos(), yaw.sin());
+        let heading = |x: f64, y: f64| (c * x + s * y, -s * x + c * y);
+        let w = (g / now.torso[2].max(1e-3)).sqrt();
+        let dp = heading(
+            (now.torso[0] - now.ankle[0]) - (before.torso[0] - before.ankle[0]),
+            (now.torso[1] - now.ankle[1]) - (before.torso[1] - before.ankle[1]),
+        );
+        let dv = heading(
+            now.torso_velocity[0] - before.torso_velocity[0],
+            now.torso_velocity[1] - before.torso_velocity[1],
+        );
+        let axis = |p: f64, v: f64| (p.hypot(v / w)).copysign(p + v / w);
+        (axis(dp.0, dv.0), axis(dp.1, dv.1))
+    }
+
+    /// The drive of a fall that ends in state `y_end = [q; v]` after `footfalls`, from
+    /// `torso_start` (the torso's centre at the start, world m), under gravity `g`.
+    pub fn of(footfalls: &[Footfall], torso_start: [f64; 3], y_end: &[f64], g: f64) -> Self {
+        let yaw = torso_orientation(y_end).euler_angles().2;
+        let n = footfalls.len();
+        if n >= 3 {
+            let (forward, lateral) =
+                Self::stride_deviation(&footfalls[n - 1], &footfalls[n - 3], yaw, g);
+            if forward.abs().max(lateral.abs()) >= Self::STRIDE_DEVIATION {
+                return FallDrive {
+                    forward,
+                    lateral,
+                    stride: true,
+                };
+            }
+        }
+        let (c, s) = (yaw.cos(), yaw.sin());
+        let from = footfalls.last().map_or(torso_start, |f| f.torso);
+        let (dx, dy) = (y_end[0] - from[0], y_end[1] - from[1]);
+        FallDrive {
+            forward: c * dx + s * dy,
+            lateral: -s * dx + c * dy,
+            stride: false,
+        }
+    }
+
+    /// The direction: the larger component's.
+    pub fn direction(&self) -> FallDirection {
+        if self.lateral.abs() > self.forward.abs() {
             FallDirection::Sideways
-        } else if forward >= 0.0 {
+        } else if self.forward >= 0.0 {
             FallDirection::Forward
         } else {
             FallDirection::Backward
         }
-    }
-
-    /// The direction of the fall that ends in state `y = [q; v]`.
-    pub fn of_state(y: &[f64]) -> Self {
-        let r = torso_orientation(y);
-        let v = r * Vector3::new(y[NQ], y[NQ + 1], y[NQ + 2]);
-        FallDirection::of(v, r.euler_angles().2)
     }
 }
 
@@ -304,8 +381,10 @@ pub struct WalkResult {
     /// the integrator could not go on).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub numerical_failure: Option<NumericalFailure>,
-    /// Which way it fell, if it did.
+    /// Which way it fell, if it did ([`FallDrive::direction`] of `fall_drive`).
     pub fell_direction: Option<FallDirection>,
+    /// What drove the fall, if it fell.
+    pub fall_drive: Option<FallDrive>,
     /// Stance-foot slip episodes over the walk (the steps' and the unfinished step's).
     pub slips: usize,
     /// Metrics of every step.
@@ -678,6 +757,7 @@ where
     let mut numerical_failure = None;
     let mut t_start = 0.0;
     let mut torso_x0 = sim.y[0];
+    let torso_start = [sim.y[0], sim.y[1], sim.y[2]];
     let mut ankle_prev = sim.feet()[Side::Right.index()]
         .contact
         .map_or(0.0, |c| c.point.x);
@@ -843,11 +923,18 @@ where
             ));
         }
     }
+    let fall_drive = fell.as_ref().map(|_| {
+        FallDrive::of(
+            &footfalls,
+            torso_start,
+            sim.y.as_slice(),
+            biped.config.gravity,
+        )
+    });
     Ok(WalkResult {
         steps_taken: steps.len(),
-        fell_direction: fell
-            .as_ref()
-            .map(|_| FallDirection::of_state(sim.y.as_slice())),
+        fell_direction: fall_drive.map(|d| d.direction()),
+        fall_drive,
         fell,
         numerical_failure,
         slips,

@@ -345,7 +345,7 @@ pub struct WalkFall {
     /// Why and when.
     #[serde(flatten)]
     pub report: FallReport,
-    /// Which way (from the torso's horizontal velocity in its heading frame).
+    /// Which way: what drove the fall ([`crate::FallDrive`]).
     pub direction: FallDirection,
 }
 
