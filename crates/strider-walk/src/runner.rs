@@ -278,17 +278,21 @@ pub enum FallDirection {
 ///
 /// A gait repeats every stride, so at a touchdown the torso's state relative to the new
 /// stance ankle is the one it had a stride (two touchdowns) before. Per axis, the change of
-/// that state between the last touchdown and the one a stride before is measured in the
+/// that state between each touchdown and the one a stride before is measured in the
 /// pendulum's phase plane, `d = sqrt(dp^2 + (dv/w)^2)` with `p` the torso centre minus the
 /// stance ankle, `v` the torso's velocity and `w = sqrt(g/z)` at the torso's height `z`
 /// (so a position and a velocity deviation weigh alike, and neither can cancel the
-/// other); `forward`/`lateral` are these distances with the sign of the extrapolated
-/// centre of mass's change `dp + dv/w` (`stride = true`) when the larger is at least
-/// [`FallDrive::STRIDE_DEVIATION`]: the fall was under way when the last step began. Else
-/// (fewer than three touchdowns, or a last step that began as the gait does, e.g. a push
-/// within it) they are the torso's displacement over the step it fell in (`stride =
-/// false`); with no touchdown at all, from the start. The larger component names the
-/// direction.
+/// other), signed as the extrapolated centre of mass's change `dp + dv/w`. A touchdown
+/// whose larger distance is at least [`FallDrive::STRIDE_DEVIATION`] is a departure from
+/// the gait. `forward`/`lateral` (`stride = true`) are the largest mainly sideways
+/// departure's if there is one, else the last departure's: a sideways departure is what
+/// a walker without sideways placement cannot undo, and once it has shortened the steps
+/// the later touchdowns deviate forward or backward too (the heel walker at 100/13 with
+/// fixed splays: a forward departure as the steps shorten, then a sideways one, then, if
+/// it takes one more step, the collapse). With no departure (fewer than three
+/// touchdowns, or every step began as the gait does, e.g. a push in the last one) they
+/// are the torso's displacement over the step it fell in (`stride = false`); with no
+/// touchdown at all, from the start. The larger component names the direction.
 ///
 /// Measured (`cargo run --release -p strider-research --bin fall_cause`): the fixed-splay
 /// heel walker at 100/13 (seeds 1-5, noise 0.01), whose fall ends in a knee fold at walking
@@ -302,8 +306,7 @@ pub struct FallDrive {
     pub forward: f64,
     /// Across it (m; > 0 to the walker's left).
     pub lateral: f64,
-    /// Whether the stride-to-stride deviation at the last touchdown decided (else the last
-    /// step's displacement).
+    /// Whether a stride-to-stride departure decided (else the last step's displacement).
     pub stride: bool,
 }
 
@@ -336,17 +339,22 @@ impl FallDrive {
     /// `torso_start` (the torso's centre at the start, world m), under gravity `g`.
     pub fn of(footfalls: &[Footfall], torso_start: [f64; 3], y_end: &[f64], g: f64) -> Self {
         let yaw = torso_orientation(y_end).euler_angles().2;
-        let n = footfalls.len();
-        if n >= 3 {
-            let (forward, lateral) =
-                Self::stride_deviation(&footfalls[n - 1], &footfalls[n - 3], yaw, g);
-            if forward.abs().max(lateral.abs()) >= Self::STRIDE_DEVIATION {
-                return FallDrive {
-                    forward,
-                    lateral,
-                    stride: true,
-                };
-            }
+        let departures: Vec<(f64, f64)> = footfalls
+            .windows(3)
+            .map(|w| Self::stride_deviation(&w[2], &w[0], yaw, g))
+            .filter(|(f, l)| f.abs().max(l.abs()) >= Self::STRIDE_DEVIATION)
+            .collect();
+        // A mainly sideways departure anywhere (the largest), else the last departure.
+        let sideways = departures
+            .iter()
+            .filter(|(f, l)| l.abs() > f.abs())
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+        if let Some(&(forward, lateral)) = sideways.or(departures.last()) {
+            return FallDrive {
+                forward,
+                lateral,
+                stride: true,
+            };
         }
         let (c, s) = (yaw.cos(), yaw.sin());
         let from = footfalls.last().map_or(torso_start, |f| f.torso);

@@ -55,7 +55,8 @@ fn a_2d_walk_pushed_from_behind_falls_forward_and_from_the_front_backward() {
 #[test]
 fn the_fixed_splay_heel_walker_and_a_3d_walk_pushed_sideways_fall_sideways() {
     let spec = Preset::Thesis3d.spec();
-    for seed in [1, 2] {
+    // Seed 5 takes a fifth step, whose touchdown is the collapse itself (backward).
+    for seed in [1, 2, 5] {
         let run = RunOptions {
             steps: 40,
             disturbances: WalkDisturbances {
