@@ -1,0 +1,134 @@
+//! Why the sole walker's placement rules fall on the heel walker (issue 11 item 5): each
+//! rule's walk on `--preset thesis-3d` (aligner 100/13, seed 1, noise 0.01), one line per
+//! touchdown: step time, the new stance leg's splay at touchdown, the torso's sideways
+//! velocity, the lateral offset of the new stance contact (the heel) from its ankle and of
+//! the torso from that contact, and the fall.
+//! `cargo run --release -p strider-research --bin heel_rules` (the trace);
+//! `... -- tune symmetry|xcom|capture` the rule's free gains by CMA-ES over seeds (4 seeds
+//! x 20 steps at noise 0.01, population 8, 6 generations: 192 walks, as `heel_predictor`).
+use std::ops::ControlFlow;
+
+use rayon::prelude::*;
+use strider_walk::tune::knob;
+
+use strider_biped::{Biped, Joint};
+use strider_walk::{walk_with, Placement, PlacementHook, Preset, RunOptions, WalkDisturbances};
+
+/// The rule `name` with the knobs `x` (see [`knobs`]).
+fn rule(name: &str, x: &[f64]) -> Placement {
+    match name {
+        "symmetry" => Placement::SymmetryContinuous {
+            gain: x[0],
+            position_gain: x[1],
+            y_line: 0.0,
+        },
+        "xcom" => Placement::Xcom {
+            offset: x[0],
+            gain: x[1],
+            step_time: x[2],
+            max_horizon: x[3],
+        },
+        "capture" => Placement::CapturePoint { offset: x[0] },
+        _ => panic!("rule {name}: accepted symmetry, xcom, capture"),
+    }
+}
+
+fn knobs(name: &str) -> Vec<strider_search::Knob> {
+    match name {
+        "symmetry" => vec![knob("gain", 0.0, 1.5, 0.5), knob("position_gain", -2.0, 2.0, 0.0)],
+        "xcom" => vec![
+            knob("offset", -0.1, 0.1, 0.0),
+            knob("gain", 0.0, 1.5, 0.5),
+            knob("step_time", 0.3, 1.2, 0.72),
+            knob("max_horizon", 0.0, 0.6, 0.3),
+        ],
+        "capture" => vec![knob("offset", -0.15, 0.15, 0.0)],
+        _ => panic!("rule {name}: accepted symmetry, xcom, capture"),
+    }
+}
+
+fn steps(rule: Placement, seed: u64, steps: usize, noise: f64) -> usize {
+    let spec = Preset::Thesis3d.spec();
+    let biped = Biped::new(spec.model.clone()).unwrap();
+    let run = RunOptions {
+        steps,
+        simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
+        disturbances: WalkDisturbances {
+            noise,
+            seed,
+            push: None,
+        },
+        ..spec.run
+    };
+    strider_research::walk_rule(&biped, &spec.params, &run, rule).map_or(0, |r| r.steps_taken)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("tune") {
+        let name = args.get(1).expect("tune RULE").clone();
+        let cost = |x: &[f64]| {
+            let total: usize = (1..=4u64)
+                .into_par_iter()
+                .map(|seed| steps(rule(&name, x), 100 + seed, 20, 0.01))
+                .sum();
+            -(total as f64) / 4.0
+        };
+        strider_research::search_steps_to_fall(&knobs(&name), 6, cost);
+        return;
+    }
+    let spec = Preset::Thesis3d.spec();
+    let biped = Biped::new(spec.model.clone()).unwrap();
+    for (name, rule) in [
+        ("fixed", Placement::Fixed),
+        ("symmetry", Placement::symmetry()),
+        ("xcom", Placement::xcom()),
+        ("capture", Placement::capture()),
+    ] {
+        let run = RunOptions {
+            steps: 40,
+            disturbances: WalkDisturbances {
+                noise: 0.01,
+                seed: 1,
+                push: None,
+            },
+            ..spec.run
+        };
+        // (t, splay per side, contact y per side, ankle-free: contact minus torso y)
+        let mut rows: Vec<(f64, [f64; 2], [Option<(f64, f64)>; 2], f64)> = Vec::new();
+        let r = walk_with(&biped, &spec.params, &run, None, PlacementHook::Rule(rule), |s| {
+            let splay = |side: strider_biped::Side| {
+                s.q[Biped::q_index(Joint::Splay.of(side))]
+            };
+            let c = |i: usize| s.feet[i].contact.map(|c| (c.point.y, c.point_body.x));
+            rows.push((
+                s.t,
+                [splay(strider_biped::Side::Left), splay(strider_biped::Side::Right)],
+                [c(0), c(1)],
+                s.q[1],
+            ));
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        println!("== {name}: {} steps, {:?} {:?}", r.steps_taken, r.fell.as_ref().map(|f| f.reason.to_string()), r.fell_direction);
+        let mut t0 = 0.0;
+        for f in &r.footfalls {
+            let i = rows.partition_point(|x| x.0 < f.t).min(rows.len() - 1);
+            let (_, splay, contact, _) = rows[i];
+            let k = f.stance.index();
+            let (cy, cx_body) = contact[k].unwrap_or((f64::NAN, f64::NAN));
+            println!(
+                "  td {:.3} {:?} step {:.3} splay {:+.3} vy {:+.3} heel-ankle y {:+.3} torso-contact y {:+.3} contact on long axis {:+.3}",
+                f.t,
+                f.stance,
+                f.t - t0,
+                splay[k],
+                f.torso_velocity[1],
+                cy - f.ankle[1],
+                f.torso[1] - cy,
+                cx_body
+            );
+            t0 = f.t;
+        }
+    }
+}
