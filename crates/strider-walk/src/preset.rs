@@ -27,7 +27,9 @@ use serde::{Deserialize, Serialize};
 use strider_biped::{AlignerParams, BipedConfig, Gains};
 
 use crate::params::{SpeedControl, WalkMode, WalkParams};
+use crate::placement::Placement;
 use crate::runner::RunOptions;
+use crate::spec::ControllerName;
 use crate::spec::WalkSpec;
 
 use crate::WalkError;
@@ -224,6 +226,40 @@ impl Preset {
             params: self.params(),
             run: self.run(),
             ..WalkSpec::new(self.mode())
+        }
+    }
+}
+
+impl Preset {
+    /// The sideways placement rule `name` with this preset's own gains, where they differ
+    /// from the sole walker's ([`ControllerName::placement`]); `None` to use those. The
+    /// heel walker's (`thesis-3d`) are from CMA-ES over seeds, `cargo run --release -p
+    /// strider-research --bin heel_rules -- tune symmetry|xcom|capture` (4 seeds x 20
+    /// steps at noise 0.01, 48 candidates; docs/biped.md, "Strider's controllers on the
+    /// heel walker").
+    pub fn rule(self, name: ControllerName) -> Option<Placement> {
+        if self != Preset::Thesis3d {
+            return None;
+        }
+        match name {
+            // Best mean 4.64 steps of 20 on the training seeds (the sole gains: 2): no
+            // velocity term at all, a weak pull toward the walking line.
+            ControllerName::Symmetry => Some(Placement::SymmetryContinuous {
+                gain: 0.0,
+                position_gain: 0.2089,
+                y_line: 0.0,
+            }),
+            // Best mean 6.75 (the sole gains: 3): 0.58 of the capture point's velocity
+            // term, 4.2 cm outward, a 0.05 s horizon (almost the present state).
+            ControllerName::Xcom => Some(Placement::Xcom {
+                offset: 0.0418,
+                gain: 0.5806,
+                step_time: 0.5566,
+                max_horizon: 0.05,
+            }),
+            // Best mean 3.25 (the sole gains: 2): 14 cm outward of the capture point.
+            ControllerName::Capture => Some(Placement::CapturePoint { offset: 0.1432 }),
+            ControllerName::None | ControllerName::Predictor | ControllerName::Lqr => None,
         }
     }
 }

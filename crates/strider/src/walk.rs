@@ -330,7 +330,12 @@ impl WalkArgs {
         }
         spec.model = self.config.config_over(&spec.model)?;
         spec.params = params;
-        spec.placement = self.controller.name().placement();
+        let name = self.controller.name();
+        // A preset's own gains for a rule (the heel walker's), else the sole walker's.
+        spec.placement = match self.preset.and_then(|p| p.preset().rule(name)) {
+            Some(rule) => FootPlacement::Rule { rule },
+            None => name.placement(),
+        };
         if let FootPlacement::Lqr { family, .. } = &mut spec.placement {
             *family = match (&self.family, &table) {
                 (Some(p), _) => FamilySource::File(
