@@ -311,11 +311,12 @@ pub struct FallDrive {
 }
 
 impl FallDrive {
-    /// The stride-to-stride deviation at a touchdown that counts as the fall under way (m,
-    /// in the phase plane). Walks that go on stay well below it (`fall_cause`: the largest
-    /// over 40 steps at noise 0.02 m/s, seeds 1-3, is printed there for the 2D, the 3D sole
-    /// and the held heel walker).
-    pub const STRIDE_DEVIATION: f64 = 0.05;
+    /// The stride-to-stride deviation at a touchdown that counts as a departure from the
+    /// gait (m, in the phase plane). Walks that go on stay below it: the largest over 40
+    /// steps at noise 0.02 m/s, seeds 1-3, is 0.052 m (the 3D sole walker's start-up), 0.026
+    /// (2D), 0.038 (the heel walker held in 2D); the smallest departure of the falls above
+    /// is 0.12 m (`fall_cause`).
+    pub const STRIDE_DEVIATION: f64 = 0.08;
 
     /// The (forward, lateral) deviation of touchdown `now` from `before` (a stride
     /// earlier) in the frame of heading `yaw`, under gravity `g` (see the type's doc).

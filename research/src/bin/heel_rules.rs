@@ -21,6 +21,10 @@ use strider_walk::{
     Preset, RunOptions, WalkDisturbances,
 };
 
+/// One output sample: time, splay per side, contact (world y, position on the foot's long
+/// axis) per side, torso y.
+type Row = (f64, [f64; 2], [Option<(f64, f64)>; 2], f64);
+
 /// The rule `name` with the knobs `x` (see [`knobs`]).
 fn rule(name: &str, x: &[f64]) -> Placement {
     match name {
@@ -197,8 +201,7 @@ fn main() {
             },
             ..spec.run
         };
-        // (t, splay per side, contact y per side, ankle-free: contact minus torso y)
-        let mut rows: Vec<(f64, [f64; 2], [Option<(f64, f64)>; 2], f64)> = Vec::new();
+        let mut rows: Vec<Row> = Vec::new();
         let r = walk_with(
             &biped,
             &spec.params,
