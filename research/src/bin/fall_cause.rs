@@ -109,7 +109,8 @@ fn main() {
             &pushed(12, 5, 0.6, [dvx, 0.0, 0.0]),
         );
     }
-    for seed in 1..=5 {
+    let heel_seeds: u64 = std::env::var("SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    for seed in 1..=heel_seeds {
         let run = noise(0.01, seed, heel.run);
         case(
             &format!("heel walker, fixed splays, 100/13, seed {seed}"),
