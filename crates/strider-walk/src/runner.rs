@@ -81,6 +81,30 @@ pub struct WalkDisturbances {
     pub push: Option<TorsoPush>,
 }
 
+impl WalkDisturbances {
+    /// Noise of standard deviation `sigma` (m/s) from `seed`, and no push.
+    pub fn noise(sigma: f64, seed: u64) -> Self {
+        WalkDisturbances {
+            noise: sigma,
+            seed,
+            push: None,
+        }
+    }
+
+    /// One push changing the torso's velocity by `delta_v` (m/s, world) at `phase` of step
+    /// `step`, and no noise.
+    pub fn push(step: usize, phase: f64, delta_v: [f64; 3]) -> Self {
+        WalkDisturbances {
+            push: Some(TorsoPush {
+                step,
+                phase,
+                delta_v,
+            }),
+            ..Default::default()
+        }
+    }
+}
+
 /// Options of one run of the walking controller ([`walk_with`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

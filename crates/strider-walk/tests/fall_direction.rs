@@ -3,8 +3,8 @@ use std::ops::ControlFlow;
 
 use strider_biped::{Biped, BipedConfig};
 use strider_walk::{
-    walk_with, FallDirection, Placement, PlacementHook, Preset, RunOptions, TorsoPush,
-    WalkDisturbances, WalkMode, WalkParams, WalkResult,
+    walk_with, FallDirection, Placement, PlacementHook, Preset, RunOptions, WalkDisturbances,
+    WalkMode, WalkParams, WalkResult,
 };
 
 fn walk(model: &BipedConfig, params: &WalkParams, run: &RunOptions) -> WalkResult {
@@ -23,14 +23,7 @@ fn walk(model: &BipedConfig, params: &WalkParams, run: &RunOptions) -> WalkResul
 fn pushed(steps: usize, step: usize, phase: f64, delta_v: [f64; 3]) -> RunOptions {
     RunOptions {
         steps,
-        disturbances: WalkDisturbances {
-            push: Some(TorsoPush {
-                step,
-                phase,
-                delta_v,
-            }),
-            ..Default::default()
-        },
+        disturbances: WalkDisturbances::push(step, phase, delta_v),
         ..Default::default()
     }
 }
@@ -59,11 +52,7 @@ fn the_fixed_splay_heel_walker_and_a_3d_walk_pushed_sideways_fall_sideways() {
     for seed in [1, 2, 5] {
         let run = RunOptions {
             steps: 40,
-            disturbances: WalkDisturbances {
-                noise: 0.01,
-                seed,
-                push: None,
-            },
+            disturbances: WalkDisturbances::noise(0.01, seed),
             ..spec.run
         };
         let r = walk(&spec.model, &spec.params, &run);

@@ -14,11 +14,7 @@ fn steps(rule: Placement, seed: u64) -> usize {
     let biped = Biped::new(spec.model.clone()).unwrap();
     let run = RunOptions {
         steps: 40,
-        disturbances: WalkDisturbances {
-            noise: 0.01,
-            seed,
-            push: None,
-        },
+        disturbances: WalkDisturbances::noise(0.01, seed),
         ..spec.run
     };
     let r = walk_with(

@@ -10,8 +10,8 @@ use std::ops::ControlFlow;
 use nalgebra::Vector3;
 use strider_biped::{torso_orientation, AlignerParams, Biped, BipedConfig};
 use strider_walk::{
-    walk_with, FallDrive, Placement, PlacementHook, Preset, RunOptions, TorsoPush,
-    WalkDisturbances, WalkMode, WalkParams,
+    walk_with, FallDrive, Placement, PlacementHook, Preset, RunOptions, WalkDisturbances, WalkMode,
+    WalkParams,
 };
 
 fn case(name: &str, model: &BipedConfig, params: &WalkParams, run: &RunOptions) {
@@ -72,14 +72,7 @@ fn case(name: &str, model: &BipedConfig, params: &WalkParams, run: &RunOptions) 
 fn pushed(steps: usize, step: usize, phase: f64, delta_v: [f64; 3]) -> RunOptions {
     RunOptions {
         steps,
-        disturbances: WalkDisturbances {
-            push: Some(TorsoPush {
-                step,
-                phase,
-                delta_v,
-            }),
-            ..Default::default()
-        },
+        disturbances: WalkDisturbances::push(step, phase, delta_v),
         ..Default::default()
     }
 }
@@ -87,11 +80,7 @@ fn pushed(steps: usize, step: usize, phase: f64, delta_v: [f64; 3]) -> RunOption
 fn noise(sigma: f64, seed: u64, base: RunOptions) -> RunOptions {
     RunOptions {
         steps: 40,
-        disturbances: WalkDisturbances {
-            noise: sigma,
-            seed,
-            push: None,
-        },
+        disturbances: WalkDisturbances::noise(sigma, seed),
         ..base
     }
 }
@@ -109,7 +98,10 @@ fn main() {
             &pushed(12, 5, 0.6, [dvx, 0.0, 0.0]),
         );
     }
-    let heel_seeds: u64 = std::env::var("SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let heel_seeds: u64 = std::env::var("SEEDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     for seed in 1..=heel_seeds {
         let run = noise(0.01, seed, heel.run);
         case(

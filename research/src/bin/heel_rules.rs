@@ -72,11 +72,7 @@ fn walk(
     let biped = Biped::new(spec.model.clone()).unwrap();
     let run = RunOptions {
         steps: 40,
-        disturbances: WalkDisturbances {
-            noise,
-            seed,
-            push: None,
-        },
+        disturbances: WalkDisturbances::noise(noise, seed),
         aligner_ramp: ramp.then_some(AlignerRamp {
             steps: 20,
             kp: 0.0,
@@ -156,11 +152,7 @@ fn steps(rule: Placement, seed: u64, steps: usize, noise: f64) -> usize {
     let run = RunOptions {
         steps,
         simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
-        disturbances: WalkDisturbances {
-            noise,
-            seed,
-            push: None,
-        },
+        disturbances: WalkDisturbances::noise(noise, seed),
         ..spec.run
     };
     strider_research::walk_rule(&biped, &spec.params, &run, rule).map_or(0, |r| r.steps_taken)
@@ -194,11 +186,7 @@ fn main() {
     ] {
         let run = RunOptions {
             steps: 40,
-            disturbances: WalkDisturbances {
-                noise: 0.01,
-                seed: 1,
-                push: None,
-            },
+            disturbances: WalkDisturbances::noise(0.01, 1),
             ..spec.run
         };
         let mut rows: Vec<Row> = Vec::new();
