@@ -9,7 +9,7 @@ use strider_numerics::sorted_eigenvalues;
 use strider_walk::lqr::law::to_rows;
 use strider_walk::lqr::weights::default_orbit_splay;
 use strider_walk::lqr::{lqr_design, GaitFamily, LqrGait, LqrWeights, OrbitLqr, ORBIT_SPLAY_RANGE};
-use strider_walk::{Section, SectionEvent, WalkMode, WalkParams};
+use strider_walk::{GaitState, Section, SectionEvent, WalkMode, WalkParams};
 
 use crate::finder::{find_gait, input_jacobian, GaitOptions, PeriodicGait};
 use crate::orbit::orbit_lqr;
@@ -27,6 +27,10 @@ pub struct FamilyOptions {
     /// The guess walk's push start `(v0, start_angle)` (m/s, rad); `None` = the walk
     /// runner's default. A preset's walker may need its own (the heel walker's 0.9 m/s).
     pub guess_push: Option<(f64, f64)>,
+    /// Step-size control of the continuation ([`continue_gait`]): how many times a step
+    /// between two levels may be halved when Newton fails there. 0 = each level straight
+    /// from the previous one's state (no secant prediction, no halving).
+    pub halvings: usize,
 }
 
 impl Default for FamilyOptions {
@@ -39,7 +43,124 @@ impl Default for FamilyOptions {
             weights: LqrWeights::default(),
             guess_steps: 20,
             guess_push: None,
+            halvings: 0,
         }
+    }
+}
+
+/// Most halvings of a continuation step ([`FamilyOptions::halvings`]): a step is cut to
+/// no less than `2^-8` of the interval between two levels (bounded work: at most 256
+/// intermediate gaits per interval).
+pub const MAX_HALVINGS: usize = 8;
+
+/// A converged point of a continuation: the aligner level and its periodic gait's state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContinuationPoint {
+    /// The aligner level.
+    pub level: AlignerParams,
+    /// The periodic gait's state at the section.
+    pub state: GaitState,
+}
+
+/// Natural-parameter continuation with step-size control from the last point of `path`
+/// to the aligner level `to`: each trial level's guess is the secant prediction through
+/// the last two points of `path` (in the trial section's coordinates; the last point
+/// alone when there is one), and when Newton fails there (stalls, or the step map is
+/// undefined at its iterates) the step is halved, up to `halvings` times; after a success
+/// it doubles again. Every intermediate gait is appended to `path` and shown to
+/// `on_substep`; the gait at `to` is returned (and appended too). Fails with the last
+/// error, at the level it happened, when the step would be cut below `2^-halvings` of the
+/// interval: a fold of the family (a multiplier through +1) or a gait that ends.
+pub fn continue_gait(
+    biped: &Biped,
+    params: &WalkParams,
+    path: &mut Vec<ContinuationPoint>,
+    to: AlignerParams,
+    opts: &GaitOptions,
+    halvings: usize,
+    on_substep: &mut dyn FnMut(AlignerParams, &PeriodicGait),
+) -> Result<PeriodicGait, GaitError> {
+    if halvings > MAX_HALVINGS {
+        return Err(GaitError::Params(format!(
+            "continuation halvings = {halvings}; accepted: 0 ..= {MAX_HALVINGS}"
+        )));
+    }
+    let Some(start) = path.last().map(|p| p.level) else {
+        return Err(GaitError::Params(
+            "continuation: no converged gait to start from; accepted: at least one".into(),
+        ));
+    };
+    let at = |t: f64| AlignerParams {
+        kp: start.kp + t * (to.kp - start.kp),
+        kd: start.kd + t * (to.kd - start.kd),
+    };
+    let min_dt = 0.5f64.powi(halvings as i32);
+    let (mut t, mut dt) = (0.0, 1.0);
+    let mut p = *params;
+    loop {
+        let level = if t + dt >= 1.0 { to } else { at(t + dt) };
+        let gopts = GaitOptions {
+            section: section_for(level),
+            ..*opts
+        };
+        let guess = secant_guess(path, level, gopts.section);
+        p.aligner = level;
+        match find_gait(biped, &p, &guess, &gopts) {
+            Ok(g) => {
+                path.push(ContinuationPoint {
+                    level,
+                    state: g.state.clone(),
+                });
+                if level == to {
+                    return Ok(g);
+                }
+                on_substep(level, &g);
+                t += dt;
+                dt = (2.0 * dt).min(1.0 - t);
+            }
+            Err(e) if dt * 0.5 < min_dt * (1.0 - 1e-12) || !retryable(&e) => {
+                return Err(GaitError::AtLevel {
+                    kp: level.kp,
+                    kd: level.kd,
+                    source: Box::new(e),
+                })
+            }
+            Err(_) => dt *= 0.5,
+        }
+    }
+}
+
+/// Whether a smaller continuation step may succeed where this error happened.
+fn retryable(e: &GaitError) -> bool {
+    matches!(
+        e,
+        GaitError::NewtonStalled { .. } | GaitError::StepUndefined(_) | GaitError::Walk(_)
+    )
+}
+
+/// The guess at `level`: the secant through the last two points of `path` in `section`'s
+/// coordinates, in the aligner stiffness (its damping when the stiffnesses are equal),
+/// extrapolated by at most twice the last interval; the last point alone otherwise.
+fn secant_guess(path: &[ContinuationPoint], level: AlignerParams, section: Section) -> GaitState {
+    let b = &path[path.len() - 1];
+    let Some(a) = path.len().checked_sub(2).map(|i| &path[i]) else {
+        return b.state.clone();
+    };
+    let (pa, pb, pl) = if a.level.kp != b.level.kp {
+        (a.level.kp, b.level.kp, level.kp)
+    } else {
+        (a.level.kd, b.level.kd, level.kd)
+    };
+    if pa == pb {
+        return b.state.clone();
+    }
+    let s = ((pl - pb) / (pb - pa)).clamp(-2.0, 2.0);
+    let (xa, xb) = (section.coords(&a.state.y), section.coords(&b.state.y));
+    let x = &xb + (&xb - &xa) * s;
+    GaitState {
+        y: section.state(&x),
+        mode: b.state.mode,
+        splay: b.state.splay,
     }
 }
 
@@ -141,19 +262,49 @@ pub fn gait_family_continued(
     let skip = done.len();
     let mut family = done;
     family.reserve(levels.len() - skip);
+    // The continuation's path: the finished levels (the secant's two points).
+    let mut path: Vec<ContinuationPoint> = family
+        .iter()
+        .map(|g| ContinuationPoint {
+            level: g.aligner,
+            state: g.state.clone(),
+        })
+        .collect();
     for level in &levels[skip..] {
         p.aligner = *level;
         let gopts = GaitOptions {
             section: section_for(*level),
             ..opts.gait
         };
-        let gait = find_gait(biped, &p, &guess, &gopts).map_err(|e| GaitError::AtLevel {
-            kp: level.kp,
-            kd: level.kd,
-            source: Box::new(e),
-        })?;
+        let gait = if opts.halvings == 0 || path.is_empty() {
+            find_gait(biped, &p, &guess, &gopts).map_err(|e| GaitError::AtLevel {
+                kp: level.kp,
+                kd: level.kd,
+                source: Box::new(e),
+            })?
+        } else {
+            // Only the levels are kept; the intermediate gaits just carry the path.
+            let mut path_levels = path.clone();
+            let g = continue_gait(
+                biped,
+                &p,
+                &mut path_levels,
+                *level,
+                &opts.gait,
+                opts.halvings,
+                &mut |_, _| {},
+            )?;
+            path = path_levels.split_off(path_levels.len().saturating_sub(2));
+            g
+        };
         let g = design(biped, &p, &gait, &gopts, &opts.weights)?;
         progress(&g);
+        if opts.halvings == 0 || path.is_empty() {
+            path.push(ContinuationPoint {
+                level: *level,
+                state: gait.state.clone(),
+            });
+        }
         guess = gait.state;
         family.push(g);
     }
@@ -224,6 +375,10 @@ pub struct FamilySpec {
     pub orbit_weights: LqrWeights,
     /// Its splay bound (rad, +-).
     pub orbit_splay_range: f64,
+    /// Step-size control of the continuation between levels ([`FamilyOptions::halvings`],
+    /// 0 ..= [`MAX_HALVINGS`]; 0 = each level straight from the previous one).
+    #[serde(default)]
+    pub halvings: usize,
 }
 
 impl Default for FamilySpec {
@@ -244,6 +399,7 @@ impl Default for FamilySpec {
             pieces: 9,
             orbit_weights: LqrWeights::orbit_tuned(),
             orbit_splay_range: ORBIT_SPLAY_RANGE,
+            halvings: 0,
         }
     }
 }
@@ -297,6 +453,12 @@ impl FamilySpec {
                 self.guess_steps
             ));
         }
+        if self.halvings > MAX_HALVINGS {
+            return bad(format!(
+                "halvings = {}; accepted: 0 ..= {MAX_HALVINGS}",
+                self.halvings
+            ));
+        }
         self.params.validate()?;
         Ok(())
     }
@@ -310,6 +472,7 @@ impl FamilySpec {
         o.weights = self.weights;
         o.guess_steps = self.guess_steps;
         o.guess_push = self.guess_push.map(|[v0, a]| (v0, a));
+        o.halvings = self.halvings;
         o
     }
 }
@@ -503,4 +666,96 @@ pub fn add_orbits_continued(
     family.orbits = orbits;
     family.orbit_splay_range = splay_range;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn heel_family() -> GaitFamily {
+        GaitFamily::from_json(include_str!(
+            "../../strider-walk/data/thesis-3d-family.json"
+        ))
+        .unwrap()
+    }
+
+    fn point(g: &LqrGait) -> ContinuationPoint {
+        ContinuationPoint {
+            level: g.aligner,
+            state: g.state.clone(),
+        }
+    }
+
+    #[test]
+    fn secant_guess_extrapolates_linearly_in_the_sections_coordinates() {
+        let f = heel_family();
+        let section = f.gaits[0].section;
+        let path = [point(&f.gaits[0]), point(&f.gaits[1])];
+        let (xa, xb) = (
+            section.coords(&path[0].state.y),
+            section.coords(&path[1].state.y),
+        );
+        // kp 300 -> 200: 100 is one interval on, 250 half an interval back, -100 is three
+        // on (clamped to two).
+        for (kp, s) in [(100.0, 1.0), (250.0, -0.5), (0.0, 2.0), (-100.0, 2.0)] {
+            let g = secant_guess(&path, level(kp), section);
+            let want = &xb + (&xb - &xa) * s;
+            let got = section.coords(&g.y);
+            assert!((got - want).amax() < 1e-9, "kp {kp}");
+            assert_eq!(g.splay, path[1].state.splay);
+            assert_eq!(g.mode, path[1].state.mode);
+        }
+        // One point: the guess is that point.
+        let g = secant_guess(&path[1..], level(100.0), section);
+        assert_eq!(g, path[1].state);
+        // Equal stiffness: the secant runs in the damping.
+        let mut same_kp = path.clone();
+        same_kp[1].level.kp = same_kp[0].level.kp;
+        let g = secant_guess(
+            &same_kp,
+            AlignerParams {
+                kp: 300.0,
+                kd: 13.0,
+            },
+            section,
+        );
+        let s = (13.0 - 26.0) / (26.0 - 39.0);
+        assert!((section.coords(&g.y) - (&xb + (&xb - &xa) * s)).amax() < 1e-9);
+    }
+
+    #[test]
+    fn continue_gait_refuses_bad_options_naming_them() {
+        let f = heel_family();
+        let biped = Biped::new(f.biped.clone()).unwrap();
+        let opts = GaitOptions::default();
+        let mut path = vec![point(&f.gaits[3])];
+        let e = continue_gait(
+            &biped,
+            &f.params,
+            &mut path,
+            level(0.0),
+            &opts,
+            9,
+            &mut |_, _| {},
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("halvings = 9"), "{e}");
+        let e = continue_gait(
+            &biped,
+            &f.params,
+            &mut Vec::new(),
+            level(0.0),
+            &opts,
+            2,
+            &mut |_, _| {},
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("no converged gait"), "{e}");
+        let spec = FamilySpec {
+            halvings: MAX_HALVINGS + 1,
+            ..FamilySpec::default()
+        };
+        let e = spec.validate().unwrap_err();
+        assert!(e.to_string().contains("halvings = 9"), "{e}");
+    }
 }

@@ -213,6 +213,11 @@ pub struct GaitArgs {
     /// 3D: where the step map's section (and the LQR's decision) lies.
     #[arg(long, value_enum, default_value = "touchdown")]
     at: SectionArg,
+    /// 3D: step-size control between levels: when Newton fails at a level, halve the
+    /// step from the previous one up to this many times (0 ..= 8; secant guesses; only
+    /// the listed levels are kept). 0 = each level straight from the previous one.
+    #[arg(long, default_value_t = 0)]
+    halvings: usize,
     /// 3D: central-difference step of the Jacobians (map coordinates, rad for the splays).
     #[arg(long, default_value_t = FamilySpec::default().eps)]
     eps: f64,
@@ -633,6 +638,7 @@ impl GaitArgs {
             method: self.method.choice().unwrap_or(d.method),
             eps: self.eps,
             pieces: self.pieces,
+            halvings: self.halvings,
             ..d
         })
     }
