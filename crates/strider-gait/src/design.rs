@@ -65,8 +65,9 @@ pub struct ContinuationPoint {
 /// Natural-parameter continuation with step-size control from the last point of `path`
 /// to the aligner level `to`: each trial level's guess is the secant prediction through
 /// the last two points of `path` (in the trial section's coordinates; the last point
-/// alone when there is one), and when Newton fails there (stalls, or the step map is
-/// undefined at its iterates) the step is halved, up to `halvings` times; after a success
+/// alone when there is one), and when Newton fails there (stalls, ends above its
+/// tolerance after `max_iter`, or the step map is undefined at its iterates) the step is
+/// halved, up to `halvings` times; after a success
 /// it doubles again. Every intermediate gait is appended to `path` and shown to
 /// `on_substep`; the gait at `to` is returned (and appended too). Fails with the last
 /// error, at the level it happened, when the step would be cut below `2^-halvings` of the
@@ -105,7 +106,19 @@ pub fn continue_gait(
         };
         let guess = secant_guess(path, level, gopts.section);
         p.aligner = level;
-        match find_gait(biped, &p, &guess, &gopts) {
+        // Newton's last iterate counts only when it converged (find_gait returns it
+        // after max_iter either way).
+        let found = find_gait(biped, &p, &guess, &gopts).and_then(|g| {
+            if g.residual <= gopts.tol {
+                Ok(g)
+            } else {
+                Err(GaitError::NewtonStalled {
+                    residual: g.residual,
+                    iteration: g.iterations,
+                })
+            }
+        });
+        match found {
             Ok(g) => {
                 path.push(ContinuationPoint {
                     level,

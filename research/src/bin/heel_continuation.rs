@@ -58,6 +58,7 @@ fn main() {
         ..GaitOptions::default()
     };
     let n = family.gaits.len();
+    let mut params = family.params;
     let mut pts: Vec<ContinuationPoint> = family.gaits[n.saturating_sub(2)..]
         .iter()
         .map(|g| ContinuationPoint {
@@ -65,6 +66,30 @@ fn main() {
             state: g.state.clone(),
         })
         .collect();
+    if let (Ok(file), Ok(splay)) = (std::env::var("START"), std::env::var("SPLAY")) {
+        // Start from the gait of nominal splay `SPLAY` of a `SPLAY_AT` run's `OUT` (its
+        // `kd` column holds the splay): the continuation in kp at that splay.
+        let splay: f64 = splay.parse().expect("SPLAY = rad");
+        let saved: Vec<serde_json::Value> =
+            serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+        // `START_KP`: the saved gait of that kp instead (an earlier run of this mode).
+        let e = match std::env::var("START_KP") {
+            Ok(kp) => saved
+                .iter()
+                .find(|p| p["kp"].as_f64() == kp.parse().ok())
+                .expect("a saved gait of that kp"),
+            Err(_) => saved
+                .iter()
+                .find(|p| p["kd"].as_f64() == Some(splay))
+                .expect("a saved gait of that splay"),
+        };
+        params.splay = splay;
+        pts = vec![ContinuationPoint {
+            level: level(e["kp"].as_f64().unwrap()),
+            // (kd = 0.13 kp: every saved level is one of `level`'s.)
+            state: serde_json::from_value(e["state"].clone()).unwrap(),
+        }];
+    }
     let mut out = Vec::new();
     let t0 = Instant::now();
     if let Ok(file) = std::env::var("TRACE") {
@@ -150,7 +175,7 @@ fn main() {
         let to = level(kp);
         let r = continue_gait(
             &biped,
-            &family.params,
+            &params,
             &mut pts,
             to,
             &opts,

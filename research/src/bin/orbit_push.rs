@@ -1,35 +1,43 @@
 //! The largest sideways push the aligner-off walker survives under the periodic LQR, by
 //! bisection at several phases of a step. `FAMILY=family.json` (from `strider biped gait
-//! --mode 3d --out DIR`) instead of the embedded family.
+//! --mode 3d --out DIR`) instead of the embedded family (its own model and walk
+//! parameters); `KP=70` walks at that orbit's aligner level instead of the aligner-off one
+//! (a family that does not reach 0, e.g. the heel walker's); `STEPS=15` (default 30);
+//! `MAX_STEP_TIME=3` (default 2 s).
 use rayon::prelude::*;
-use strider_biped::{Biped, BipedConfig};
+use strider_biped::Biped;
 use strider_walk::lqr::{GaitFamily, OrbitLqr, OrbitPolicy};
 use strider_walk::SectionEvent;
 use strider_walk::TorsoPush;
-use strider_walk::{walk_with, PlacementHook, RunOptions, WalkDisturbances, WalkParams};
+use strider_walk::{walk_with, PlacementHook, RunOptions, WalkDisturbances};
 
 fn main() {
     let family = match std::env::var("FAMILY") {
         Ok(path) => GaitFamily::from_json(&std::fs::read_to_string(path).unwrap()).unwrap(),
         Err(_) => GaitFamily::default_3d().unwrap(),
     };
+    let kp: f64 = std::env::var("KP").map_or(0.0, |s| s.parse().expect("KP = a number"));
+    // The heel walker's steps at 70/9.1 take 1.7 s: `MAX_STEP_TIME=3` there.
+    let max_step_time: f64 =
+        std::env::var("MAX_STEP_TIME").map_or(2.0, |s| s.parse().expect("MAX_STEP_TIME = s"));
+    let steps: usize = std::env::var("STEPS").map_or(30, |s| s.parse().expect("STEPS = a count"));
     let off: OrbitLqr = family
         .orbits
         .iter()
-        .find(|o| o.aligner.kp == 0.0)
-        .expect("the family has an aligner-off orbit")
+        .find(|o| o.aligner.kp == kp)
+        .expect("the family has an orbit at that aligner level")
         .clone();
-    let biped = Biped::new(BipedConfig::default()).unwrap();
-    let mut params = WalkParams::three_d();
+    let biped = Biped::new(family.biped.clone()).unwrap();
+    let mut params = family.params;
     params.aligner = off.aligner;
     let start = off.sections[0].state.clone();
     let survives = |phase: f64, dv: f64| {
         let mut pol = OrbitPolicy::new(vec![off.clone()]).unwrap();
         pol.splay_range = (-family.orbit_splay_range, family.orbit_splay_range);
         let o = RunOptions {
-            steps: 30,
+            steps,
             simulation: strider_biped::SimulationOptions::default().with_sample_dt(f64::INFINITY),
-            max_step_time: 2.0,
+            max_step_time,
             disturbances: WalkDisturbances {
                 noise: 0.0,
                 seed: 0,
