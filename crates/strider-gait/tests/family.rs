@@ -64,3 +64,64 @@ fn embedded_aligner_off_gait_is_still_a_fixed_point_of_the_step_map() {
     );
     assert_eq!(next.splay, off.state.splay);
 }
+
+/// The heel walker's family (`strider-walk/data/thesis-3d-family.json`) continued one small
+/// step below its last level by `continue_gait`: the secant guess through the 100 and 70
+/// gaits is closer to the new fixed point than the 70 gait itself, the result is a fixed
+/// point to Newton's tolerance, and the step time grows as kp falls (the stall that ends
+/// this family near kp 57, docs/biped.md §2.6).
+#[test]
+fn heel_family_continues_one_step_below_70_from_a_secant_guess() {
+    use strider_gait::design::{continue_gait, level, ContinuationPoint};
+    let family = GaitFamily::from_json(include_str!(
+        "../../strider-walk/data/thesis-3d-family.json"
+    ))
+    .unwrap();
+    let biped = Biped::new(family.biped.clone()).unwrap();
+    let opts = GaitOptions {
+        eps: family.eps,
+        tol: family.tol,
+        at: family.at,
+        simulation: family.simulation(),
+        ..GaitOptions::default()
+    };
+    let n = family.gaits.len();
+    let (g100, g70) = (&family.gaits[n - 2], &family.gaits[n - 1]);
+    assert_eq!(g70.aligner, level(70.0));
+    let mut path: Vec<ContinuationPoint> = [g100, g70]
+        .iter()
+        .map(|g| ContinuationPoint {
+            level: g.aligner,
+            state: g.state.clone(),
+        })
+        .collect();
+    let mut substeps = 0;
+    let g = continue_gait(
+        &biped,
+        &family.params,
+        &mut path,
+        level(68.0),
+        &opts,
+        2,
+        &mut |_, _| substeps += 1,
+    )
+    .unwrap();
+    assert!(g.residual <= family.tol, "residual {:.2e}", g.residual);
+    assert_eq!(path.len(), 3 + substeps);
+    let section = g70.section;
+    let x = section.coords(&g.state.y);
+    let (xa, xb) = (section.coords(&g100.state.y), section.coords(&g70.state.y));
+    let secant = &xb + (&xb - &xa) * ((68.0 - 70.0) / (70.0 - 100.0));
+    assert!(
+        (&secant - &x).amax() < (&xb - &x).amax(),
+        "secant {:.3e} vs last gait {:.3e}",
+        (&secant - &x).amax(),
+        (&xb - &x).amax()
+    );
+    assert!(
+        g.step_time > g70.step_time + 0.03,
+        "step time {} at 68 vs {} at 70",
+        g.step_time,
+        g70.step_time
+    );
+}
