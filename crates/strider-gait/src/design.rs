@@ -177,6 +177,18 @@ fn secant_guess(path: &[ContinuationPoint], level: AlignerParams, section: Secti
     }
 }
 
+/// The gait finder's options a family was computed with (its tolerances, section event and
+/// integration; the section itself is set per level, [`section_for`]).
+pub fn family_gait_options(family: &GaitFamily) -> GaitOptions {
+    GaitOptions {
+        eps: family.eps,
+        tol: family.tol,
+        at: family.at,
+        simulation: family.simulation(),
+        ..GaitOptions::default()
+    }
+}
+
 /// The section for an aligner setting: the heading is free when the aligner is off.
 pub fn section_for(aligner: AlignerParams) -> Section {
     Section::Heading {

@@ -72,19 +72,13 @@ fn embedded_aligner_off_gait_is_still_a_fixed_point_of_the_step_map() {
 /// this family near kp 57, docs/biped.md §2.6).
 #[test]
 fn heel_family_continues_one_step_below_70_from_a_secant_guess() {
-    use strider_gait::design::{continue_gait, level, ContinuationPoint};
+    use strider_gait::design::{continue_gait, family_gait_options, level, ContinuationPoint};
     let family = GaitFamily::from_json(include_str!(
         "../../strider-walk/data/thesis-3d-family.json"
     ))
     .unwrap();
     let biped = Biped::new(family.biped.clone()).unwrap();
-    let opts = GaitOptions {
-        eps: family.eps,
-        tol: family.tol,
-        at: family.at,
-        simulation: family.simulation(),
-        ..GaitOptions::default()
-    };
+    let opts = family_gait_options(&family);
     let n = family.gaits.len();
     let (g100, g70) = (&family.gaits[n - 2], &family.gaits[n - 1]);
     assert_eq!(g70.aligner, level(70.0));

@@ -173,6 +173,19 @@ fn sizes_are_checked_against_stated_limits_before_work_starts() {
         &["levels = 201", "1 ..= 200"],
     );
     refused(
+        &[
+            "biped",
+            "gait",
+            "--mode",
+            "3d",
+            "--halvings",
+            "9",
+            "--out",
+            o,
+        ],
+        &["halvings = 9", "0 ..= 8"],
+    );
+    refused(
         &with_cycle(
             &["simple", "walk"],
             &["--steps", "10", "--push", "99,0.3,0.1"],

@@ -10,7 +10,7 @@
 use std::time::Instant;
 
 use strider_biped::Biped;
-use strider_gait::design::{continue_gait, level, ContinuationPoint};
+use strider_gait::design::{continue_gait, family_gait_options, level, ContinuationPoint};
 use strider_gait::{GaitOptions, PeriodicGait};
 use strider_walk::lqr::GaitFamily;
 
@@ -50,13 +50,7 @@ fn main() {
         .map(|s| s.trim().parse().expect("a kp"))
         .collect();
     let biped = Biped::new(family.biped.clone()).unwrap();
-    let opts = GaitOptions {
-        eps: family.eps,
-        tol: family.tol,
-        at: family.at,
-        simulation: family.simulation(),
-        ..GaitOptions::default()
-    };
+    let opts = family_gait_options(&family);
     let n = family.gaits.len();
     let mut params = family.params;
     let mut pts: Vec<ContinuationPoint> = family.gaits[n.saturating_sub(2)..]
@@ -131,6 +125,8 @@ fn main() {
     if let Ok(kp) = std::env::var("SPLAY_AT") {
         // Continuation in the nominal splay (the map's inputs, both legs) at the family's
         // gait of stiffness `SPLAY_AT`; the arguments are the splays (rad), in order.
+        // `SWING_ANKLE=1`: in the swing ankle's setpoint instead (the splay stays).
+        let swing = std::env::var("SWING_ANKLE").is_ok();
         let kp: f64 = kp.parse().expect("SPLAY_AT = a kp of the family");
         let g0 = family
             .gaits
@@ -143,8 +139,12 @@ fn main() {
             section: g0.section,
             ..opts
         };
-        let mut path: Vec<(f64, strider_walk::GaitState)> =
-            vec![(g0.state.splay[0], g0.state.clone())];
+        let first = if swing {
+            p.swing_ankle
+        } else {
+            g0.state.splay[0]
+        };
+        let mut path: Vec<(f64, strider_walk::GaitState)> = vec![(first, g0.state.clone())];
         for s in targets {
             let mut guess = path.last().unwrap().1.clone();
             if path.len() > 1 {
@@ -153,8 +153,12 @@ fn main() {
                 let (xa, xb) = (o.section.coords(&a.1.y), o.section.coords(&b.1.y));
                 guess.y = o.section.state(&(&xb + (&xb - &xa) * f));
             }
-            guess.splay = [s, s];
-            p.splay = s;
+            if swing {
+                p.swing_ankle = s;
+            } else {
+                guess.splay = [s, s];
+                p.splay = s;
+            }
             match strider_gait::find_gait(&biped, &p, &guess, &o) {
                 Ok(g) => {
                     out.push(line(kp, s, &g, "splay", t0.elapsed().as_secs_f64()));
