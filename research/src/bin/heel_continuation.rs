@@ -160,6 +160,10 @@ fn main() {
                 p.splay = s;
             }
             match strider_gait::find_gait(&biped, &p, &guess, &o) {
+                Ok(g) if g.residual > o.tol => {
+                    line(kp, s, &g, "no conv.", t0.elapsed().as_secs_f64());
+                    break;
+                }
                 Ok(g) => {
                     out.push(line(kp, s, &g, "splay", t0.elapsed().as_secs_f64()));
                     path.push((s, g.state));
@@ -171,6 +175,33 @@ fn main() {
             }
             if let Ok(f) = std::env::var("OUT") {
                 std::fs::write(&f, serde_json::to_string(&out).unwrap()).unwrap();
+            }
+        }
+        // `THEN_KP=60,50,...`: then on in kp at the last parameter value reached.
+        if let Ok(kps) = std::env::var("THEN_KP") {
+            let (_, last) = path.last().unwrap().clone();
+            let mut pts = vec![ContinuationPoint {
+                level: g0.aligner,
+                state: last,
+            }];
+            for kp in kps
+                .split(',')
+                .map(|k| k.trim().parse::<f64>().expect("a kp"))
+            {
+                let to = level(kp);
+                let r = continue_gait(&biped, &p, &mut pts, to, &opts, halvings, &mut |l, g| {
+                    out.push(line(l.kp, l.kd, g, "substep", t0.elapsed().as_secs_f64()))
+                });
+                match r {
+                    Ok(g) => out.push(line(to.kp, to.kd, &g, "level", t0.elapsed().as_secs_f64())),
+                    Err(e) => {
+                        println!("stopped: {e} ({:.0} s)", t0.elapsed().as_secs_f64());
+                        break;
+                    }
+                }
+                if let Ok(f) = std::env::var("OUT") {
+                    std::fs::write(&f, serde_json::to_string(&out).unwrap()).unwrap();
+                }
             }
         }
         return;
