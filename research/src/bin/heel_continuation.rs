@@ -7,6 +7,11 @@
 //! `FAMILY=crates/strider-walk/data/thesis-3d-family.json [HALVINGS=5] [OUT=path.json]
 //! cargo run --release -p strider-research --bin heel_continuation -- 64,58,50,...,0`
 //! (each level `kp`, `kd = 0.13 kp`; the family's own model, parameters and tolerances).
+//!
+//! `HOMOTOPY=crates/strider-walk/data/family3d.json ... heel_continuation -- 0.25,...,2`:
+//! instead, the path in `lambda` from the sole family's aligner-off gait to the heel
+//! family's model at kp 0 (`homotopy_at`). `START=saved.json SPLAY=-0.25 START_KP=70
+//! SPLAY_AT=70 SWING_ANKLE=1`: the swing ankle path from a saved gait of another splay.
 use std::time::Instant;
 
 use strider_biped::Biped;
@@ -32,6 +37,137 @@ fn line(kp: f64, kd: f64, g: &PeriodicGait, tag: &str, secs: f64) -> serde_json:
     );
     serde_json::json!({"kp": kp, "kd": kd, "step_time": g.step_time, "residual": g.residual,
         "iterations": g.iterations, "multipliers": g.multipliers, "state": g.state})
+}
+
+/// The homotopy from the sole family's aligner-off gait (`from`, its kp-0 gait) to the heel
+/// family's model and parameters with the aligner off, at `lam` in [0, 2]:
+/// - [0, 1], the sole family's parameters with its speed controller faded out: gain
+///   `k (1 - lam)`, and `ankle_zero = lam * stance_ankle` (the stance ankle and swing ankle
+///   setpoints shifted back by it, so their joint setpoints stay), so that at 1 the early
+///   stance target `k (v - v_ref) + ankle_zero` equals the late stance setpoint;
+/// - at 1 the speed controller is switched off (`speed: None`, the same stance setpoint);
+/// - [1, 2], every number that differs moves linearly from the sole to the heel values:
+///   stance and swing ankle setpoints, ankle gains, nominal splay, the splay joints' offset,
+///   touchdown force, dwell and the minimum swing time.
+fn homotopy_at(
+    sole: &GaitFamily,
+    heel: &GaitFamily,
+    lam: f64,
+) -> (strider_biped::BipedConfig, strider_walk::WalkParams) {
+    let lerp = |a: f64, b: f64, u: f64| a + u * (b - a);
+    let (a, b) = (&sole.params, &heel.params);
+    let mut p = *a;
+    p.aligner = level(0.0);
+    let mut cfg = heel.biped.clone();
+    cfg.splay_offset = sole.biped.splay_offset;
+    if lam < 1.0 {
+        let speed = a.speed.expect("the sole family walks under speed control");
+        p.speed = Some(strider_walk::SpeedControl {
+            k: speed.k * (1.0 - lam),
+            ..speed
+        });
+        p.ankle_zero = lam * a.stance_ankle;
+        p.stance_ankle = a.stance_ankle - p.ankle_zero;
+        p.swing_ankle = a.swing_ankle - p.ankle_zero;
+        return (cfg, p);
+    }
+    let u = (lam - 1.0).min(1.0);
+    p.speed = None;
+    p.ankle_zero = 0.0;
+    p.stance_ankle_rate = 0.0;
+    p.stance_ankle = lerp(a.stance_ankle, b.stance_ankle, u);
+    p.swing_ankle = lerp(a.swing_ankle, b.swing_ankle, u);
+    p.ankle.kp = lerp(a.ankle.kp, b.ankle.kp, u);
+    p.ankle.kd = lerp(a.ankle.kd, b.ankle.kd, u);
+    p.splay = lerp(a.splay, b.splay, u);
+    p.touchdown_force = lerp(a.touchdown_force, b.touchdown_force, u);
+    p.touchdown_dwell = lerp(a.touchdown_dwell, b.touchdown_dwell, u);
+    p.min_swing_time = lerp(a.min_swing_time, b.min_swing_time, u);
+    cfg.splay_offset = lerp(sole.biped.splay_offset, heel.biped.splay_offset, u);
+    (cfg, p)
+}
+
+/// `HOMOTOPY=crates/strider-walk/data/family3d.json` (with `FAMILY` the heel family): the
+/// path [`homotopy_at`] from the sole family's kp-0 gait through the `targets` (values of
+/// lam, increasing), secant guesses in the free-heading section's coordinates, the step
+/// halved up to `halvings` times when Newton does not reach the heel family's tolerance.
+fn homotopy(from: &str, heel: &GaitFamily, targets: &[f64], halvings: usize) {
+    let sole = GaitFamily::from_json(&std::fs::read_to_string(from).expect("sole family file"))
+        .expect("sole family JSON");
+    let g0 = sole.gaits.last().expect("a gait");
+    assert!(
+        g0.aligner.kp == 0.0 && g0.aligner.kd == 0.0,
+        "the sole family ends at kp 0"
+    );
+    let opts = GaitOptions {
+        section: strider_gait::design::section_for(level(0.0)),
+        ..family_gait_options(heel)
+    };
+    let sec = opts.section;
+    let t0 = Instant::now();
+    let mut out = Vec::new();
+    let mut path: Vec<(f64, strider_walk::GaitState)> = vec![(0.0, g0.state.clone())];
+    for &target in targets {
+        let mut dt = target - path.last().unwrap().0;
+        let min_dt = dt * 0.5f64.powi(halvings as i32);
+        while path.last().unwrap().0 < target - 1e-12 {
+            let here = path.last().unwrap().0;
+            // Never step across the speed controller's switch at 1.
+            let mut lam = (here + dt).min(target);
+            if here < 1.0 && lam > 1.0 {
+                lam = 1.0;
+            }
+            let (cfg, p) = homotopy_at(&sole, heel, lam);
+            let biped = Biped::new(cfg).unwrap();
+            let mut guess = path.last().unwrap().1.clone();
+            if path.len() > 1 {
+                let (a, b) = (&path[path.len() - 2], &path[path.len() - 1]);
+                let f = ((lam - b.0) / (b.0 - a.0)).clamp(-2.0, 2.0);
+                let (xa, xb) = (sec.coords(&a.1.y), sec.coords(&b.1.y));
+                guess.y = sec.state(&(&xb + (&xb - &xa) * f));
+            }
+            guess.splay = [p.splay, p.splay];
+            let r = strider_gait::find_gait(&biped, &p, &guess, &opts);
+            let secs = t0.elapsed().as_secs_f64();
+            match r {
+                Ok(g) if g.residual <= opts.tol => {
+                    let (vx, vy) = (g.state.y[15], g.state.y[16]);
+                    let m = g.multipliers.first().map_or(0.0, |[re, im]| re.hypot(*im));
+                    println!(
+                        "lambda {lam:.4}  it {} res {:.1e}  T {:.4} s  vx {vx:+.3} vy {vy:+.3}  |m|max {m:.3}  stance {:+.3} swing {:+.3} splay {:+.3} F {:.2}  ({secs:.0} s)",
+                        g.iterations, g.residual, g.step_time, p.stance_ankle_joint(),
+                        p.swing_ankle_joint(), p.splay, p.touchdown_force
+                    );
+                    out.push(serde_json::json!({"lambda": lam, "step_time": g.step_time,
+                        "residual": g.residual, "iterations": g.iterations,
+                        "multipliers": g.multipliers, "state": g.state, "params": p,
+                        "splay_offset": biped.config.splay_offset}));
+                    path.push((lam, g.state));
+                    dt *= 2.0;
+                }
+                other => {
+                    let why = match other {
+                        Ok(g) => format!("Newton res {:.1e} after {} it", g.residual, g.iterations),
+                        Err(e) => e.to_string(),
+                    };
+                    println!("lambda {lam:.4}: {why} ({secs:.0} s)");
+                    if dt * 0.5 < min_dt * (1.0 - 1e-12) {
+                        println!("stopped at lambda {here:.4}");
+                        write_out(&out);
+                        return;
+                    }
+                    dt *= 0.5;
+                }
+            }
+            write_out(&out);
+        }
+    }
+}
+
+fn write_out(out: &[serde_json::Value]) {
+    if let Ok(f) = std::env::var("OUT") {
+        std::fs::write(&f, serde_json::to_string(out).unwrap()).unwrap();
+    }
 }
 
 fn main() {
@@ -122,6 +258,10 @@ fn main() {
         println!("{:?}", r.map(|r| r.steps.len()));
         return;
     }
+    if let Ok(from) = std::env::var("HOMOTOPY") {
+        homotopy(&from, &family, &targets, halvings);
+        return;
+    }
     if let Ok(kp) = std::env::var("SPLAY_AT") {
         // Continuation in the nominal splay (the map's inputs, both legs) at the family's
         // gait of stiffness `SPLAY_AT`; the arguments are the splays (rad), in order.
@@ -133,18 +273,26 @@ fn main() {
             .iter()
             .find(|g| g.aligner.kp == kp)
             .expect("a gait of that kp");
-        let mut p = family.params;
+        // With `START`/`SPLAY` (above): from that saved gait and its splay instead of the
+        // family's (it must be of stiffness `SPLAY_AT`), e.g. the swing ankle at splay -0.25.
+        let from_saved = std::env::var("START").is_ok() && std::env::var("SPLAY").is_ok();
+        let mut p = params;
         p.aligner = g0.aligner;
         let o = GaitOptions {
             section: g0.section,
             ..opts
         };
+        let state0 = if from_saved {
+            pts[0].state.clone()
+        } else {
+            g0.state.clone()
+        };
         let first = if swing {
             p.swing_ankle
         } else {
-            g0.state.splay[0]
+            state0.splay[0]
         };
-        let mut path: Vec<(f64, strider_walk::GaitState)> = vec![(first, g0.state.clone())];
+        let mut path: Vec<(f64, strider_walk::GaitState)> = vec![(first, state0)];
         for s in targets {
             let mut guess = path.last().unwrap().1.clone();
             if path.len() > 1 {
@@ -176,6 +324,13 @@ fn main() {
             if let Ok(f) = std::env::var("OUT") {
                 std::fs::write(&f, serde_json::to_string(&out).unwrap()).unwrap();
             }
+        }
+        // The last value reached (a failed value was already set in `p`).
+        let reached = path.last().unwrap().0;
+        if swing {
+            p.swing_ankle = reached;
+        } else {
+            p.splay = reached;
         }
         // `THEN_KP=60,50,...`: then on in kp at the last parameter value reached.
         if let Ok(kps) = std::env::var("THEN_KP") {
