@@ -75,15 +75,29 @@ fn homotopy_at(
     p.speed = None;
     p.ankle_zero = 0.0;
     p.stance_ankle_rate = 0.0;
-    p.stance_ankle = lerp(a.stance_ankle, b.stance_ankle, u);
-    p.swing_ankle = lerp(a.swing_ankle, b.swing_ankle, u);
-    p.ankle.kp = lerp(a.ankle.kp, b.ankle.kp, u);
-    p.ankle.kd = lerp(a.ankle.kd, b.ankle.kd, u);
-    p.splay = lerp(a.splay, b.splay, u);
-    p.touchdown_force = lerp(a.touchdown_force, b.touchdown_force, u);
-    p.touchdown_dwell = lerp(a.touchdown_dwell, b.touchdown_dwell, u);
-    p.min_swing_time = lerp(a.min_swing_time, b.min_swing_time, u);
-    cfg.splay_offset = lerp(sole.biped.splay_offset, heel.biped.splay_offset, u);
+    // `HOMOTOPY_GROUPS=ankle,splay,touchdown` (default all; `ankle` = `stance,swing,gains`): which numbers move in [1, 2];
+    // the others keep the sole family's values (which one stops the path).
+    let groups =
+        std::env::var("HOMOTOPY_GROUPS").unwrap_or_else(|_| "ankle,splay,touchdown".into());
+    if groups.contains("stance") || groups.contains("ankle") {
+        p.stance_ankle = lerp(a.stance_ankle, b.stance_ankle, u);
+    }
+    if groups.contains("swing") || groups.contains("ankle") {
+        p.swing_ankle = lerp(a.swing_ankle, b.swing_ankle, u);
+    }
+    if groups.contains("gains") || groups.contains("ankle") {
+        p.ankle.kp = lerp(a.ankle.kp, b.ankle.kp, u);
+        p.ankle.kd = lerp(a.ankle.kd, b.ankle.kd, u);
+    }
+    if groups.contains("splay") {
+        p.splay = lerp(a.splay, b.splay, u);
+        cfg.splay_offset = lerp(sole.biped.splay_offset, heel.biped.splay_offset, u);
+    }
+    if groups.contains("touchdown") {
+        p.touchdown_force = lerp(a.touchdown_force, b.touchdown_force, u);
+        p.touchdown_dwell = lerp(a.touchdown_dwell, b.touchdown_dwell, u);
+        p.min_swing_time = lerp(a.min_swing_time, b.min_swing_time, u);
+    }
     (cfg, p)
 }
 
@@ -107,6 +121,20 @@ fn homotopy(from: &str, heel: &GaitFamily, targets: &[f64], halvings: usize) {
     let t0 = Instant::now();
     let mut out = Vec::new();
     let mut path: Vec<(f64, strider_walk::GaitState)> = vec![(0.0, g0.state.clone())];
+    if let Ok(file) = std::env::var("HOMOTOPY_START") {
+        // Start from the saved gait of lambda `HOMOTOPY_START_AT` (default 1) of an
+        // earlier run's `OUT`.
+        let at: f64 = std::env::var("HOMOTOPY_START_AT")
+            .map(|s| s.parse().expect("HOMOTOPY_START_AT = a lambda"))
+            .unwrap_or(1.0);
+        let saved: Vec<serde_json::Value> =
+            serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+        let e = saved
+            .iter()
+            .find(|p| p["lambda"].as_f64() == Some(at))
+            .expect("a saved gait of that lambda");
+        path = vec![(at, serde_json::from_value(e["state"].clone()).unwrap())];
+    }
     for &target in targets {
         let mut dt = target - path.last().unwrap().0;
         let min_dt = dt * 0.5f64.powi(halvings as i32);
