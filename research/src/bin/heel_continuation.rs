@@ -171,7 +171,7 @@ fn homotopy(from: &str, heel: &GaitFamily, targets: &[f64], halvings: usize) {
                         "multipliers": g.multipliers, "state": g.state, "params": p,
                         "splay_offset": biped.config.splay_offset}));
                     path.push((lam, g.state));
-                    dt *= 2.0;
+                    dt = 2.0 * (lam - here);
                 }
                 other => {
                     let why = match other {
@@ -179,12 +179,13 @@ fn homotopy(from: &str, heel: &GaitFamily, targets: &[f64], halvings: usize) {
                         Err(e) => e.to_string(),
                     };
                     println!("lambda {lam:.4}: {why} ({secs:.0} s)");
-                    if dt * 0.5 < min_dt * (1.0 - 1e-12) {
+                    if (lam - here) * 0.5 < min_dt * (1.0 - 1e-12) {
                         println!("stopped at lambda {here:.4}");
                         write_out(&out);
                         return;
                     }
-                    dt *= 0.5;
+                    // Half the step taken (it may have been cut at a target or at 1).
+                    dt = 0.5 * (lam - here);
                 }
             }
             write_out(&out);
