@@ -307,6 +307,10 @@ fn main() {
         let from_saved = std::env::var("START").is_ok() && std::env::var("SPLAY").is_ok();
         let mut p = params;
         p.aligner = g0.aligner;
+        // `START_SWING`: the swing ankle the saved gait was found at (a swing run's `OUT`).
+        if let Ok(a) = std::env::var("START_SWING") {
+            p.swing_ankle = a.parse().expect("START_SWING = rad");
+        }
         let o = GaitOptions {
             section: g0.section,
             ..opts
