@@ -106,19 +106,7 @@ pub fn continue_gait(
         };
         let guess = secant_guess(path, level, gopts.section);
         p.aligner = level;
-        // Newton's last iterate counts only when it converged (find_gait returns it
-        // after max_iter either way).
-        let found = find_gait(biped, &p, &guess, &gopts).and_then(|g| {
-            if g.residual <= gopts.tol {
-                Ok(g)
-            } else {
-                Err(GaitError::NewtonStalled {
-                    residual: g.residual,
-                    iteration: g.iterations,
-                })
-            }
-        });
-        match found {
+        match find_gait(biped, &p, &guess, &gopts) {
             Ok(g) => {
                 path.push(ContinuationPoint {
                     level,
@@ -147,7 +135,10 @@ pub fn continue_gait(
 fn retryable(e: &GaitError) -> bool {
     matches!(
         e,
-        GaitError::NewtonStalled { .. } | GaitError::StepUndefined(_) | GaitError::Walk(_)
+        GaitError::NewtonStalled { .. }
+            | GaitError::NotConverged { .. }
+            | GaitError::StepUndefined(_)
+            | GaitError::Walk(_)
     )
 }
 

@@ -218,7 +218,9 @@ pub fn input_jacobian(
     })
 }
 
-/// Finds the periodic gait near `guess` by Newton's method on `mirror(P(x)) - x = 0`.
+/// Finds the periodic gait near `guess` by Newton's method on `mirror(P(x)) - x = 0`:
+/// [`GaitError::NotConverged`] when the residual is still above `opts.tol` after
+/// `opts.max_iter` iterations, [`GaitError::NewtonStalled`] when no step decreases it.
 pub fn find_gait(
     biped: &Biped,
     params: &WalkParams,
@@ -288,6 +290,15 @@ pub fn find_gait_with_progress(
             }
         }
         jac = jacobian(&base, &r, iterations, g.amax())?;
+    }
+    // An iterate above the tolerance is not a periodic gait: say so rather than hand it
+    // on (a family continued from it would drift off the orbit unnoticed).
+    if g.amax() > opts.tol {
+        return Err(GaitError::NotConverged {
+            residual: g.amax(),
+            tol: opts.tol,
+            iterations,
+        });
     }
     let multipliers = strider_numerics::sorted_eigenvalues(&jac);
     Ok(PeriodicGait {

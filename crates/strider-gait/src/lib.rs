@@ -45,6 +45,17 @@ pub enum GaitError {
         /// The iteration it stalled in.
         iteration: usize,
     },
+    /// Newton's method used all its iterations and the residual is still above the
+    /// tolerance: the last iterate is not returned as a gait.
+    #[error("gait Newton: residual {residual:.3e} after {iterations} iterations; accepted: <= tol = {tol:.1e} (raise max_iter or give a better guess)")]
+    NotConverged {
+        /// The residual `|mirror(P(x)) - x|_inf` of the last iterate.
+        residual: f64,
+        /// The tolerance it had to reach.
+        tol: f64,
+        /// The iterations taken (`GaitOptions::max_iter`).
+        iterations: usize,
+    },
     /// A member of a gait family failed.
     #[error("gait family at aligner kp = {kp}, kd = {kd}: {source}")]
     AtLevel {
@@ -71,6 +82,7 @@ impl GaitError {
             GaitError::Params(_)
             | GaitError::StepUndefined(_)
             | GaitError::NewtonStalled { .. }
+            | GaitError::NotConverged { .. }
             | GaitError::Biped(_) => true,
             GaitError::Walk(e) => e.is_bad_input(),
             GaitError::AtLevel { source, .. } => source.is_bad_input(),

@@ -53,3 +53,34 @@ fn periodic_gait_converges_and_its_multipliers_predict_the_decay_of_a_perturbati
         predicted.amax()
     );
 }
+
+#[test]
+fn newton_out_of_iterations_is_an_error_naming_the_residual_not_a_gait() {
+    let biped = Biped::new(BipedConfig::default()).unwrap();
+    let params = WalkParams::two_d();
+    let opts = GaitOptions {
+        max_iter: 0,
+        ..GaitOptions::default()
+    };
+    let map = opts.step_map(&biped, &params);
+    let guess = map.guess_from_walk(6).unwrap();
+    // The guess's own residual, from one step of the map.
+    let (next, _) = map.step(&guess, SectionEvent::Touchdown).unwrap();
+    let own = (opts.section.coords(&next.y) - opts.section.coords(&guess.y)).amax();
+    assert!(own > opts.tol, "a 6-step walk is not yet periodic: {own:e}");
+    match find_gait(&biped, &params, &guess, &opts) {
+        Err(strider_gait::GaitError::NotConverged {
+            residual,
+            tol,
+            iterations,
+        }) => {
+            assert_eq!(iterations, 0);
+            assert_eq!(tol, opts.tol);
+            assert!(
+                (residual - own).abs() <= 1e-12 * own.max(1.0),
+                "{residual:e} vs {own:e}"
+            );
+        }
+        other => panic!("expected NotConverged, got {other:?}"),
+    }
+}
