@@ -372,8 +372,11 @@ pub fn tune_2d_resumable(
             c
         },
         |_| {
-            // A generation is complete: its costs go to disk before the next starts.
-            let records = std::mem::take(&mut *pending.lock().unwrap_or_else(|e| e.into_inner()));
+            // A generation is complete: its costs go to disk before the next starts, sorted
+            // so the file does not depend on which thread finished first.
+            let mut records =
+                std::mem::take(&mut *pending.lock().unwrap_or_else(|e| e.into_inner()));
+            records.sort_unstable();
             if let (Some(c), None) = (ckpt.as_mut(), &write_error) {
                 if let Err(e) = c.append(&records) {
                     write_error = Some(e);
