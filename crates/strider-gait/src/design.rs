@@ -292,35 +292,34 @@ pub fn gait_family_continued(
             section: section_for(*level),
             ..opts.gait
         };
-        let gait = if opts.halvings == 0 || path.is_empty() {
-            find_gait(biped, &p, &guess, &gopts).map_err(|e| GaitError::AtLevel {
-                kp: level.kp,
-                kd: level.kd,
-                source: Box::new(e),
-            })?
-        } else {
-            // Only the levels are kept; the intermediate gaits just carry the path.
-            let mut path_levels = path.clone();
-            let g = continue_gait(
+        let gait = if opts.halvings > 0 && !path.is_empty() {
+            // Secant guesses and step halving from the path; only the levels are kept, the
+            // intermediate gaits just carry the path.
+            continue_gait(
                 biped,
                 &p,
-                &mut path_levels,
+                &mut path,
                 *level,
                 &opts.gait,
                 opts.halvings,
                 &mut |_, _| {},
-            )?;
-            path = path_levels.split_off(path_levels.len().saturating_sub(2));
-            g
-        };
-        let g = design(biped, &p, &gait, &gopts, &opts.weights)?;
-        progress(&g);
-        if opts.halvings == 0 || path.is_empty() {
+            )?
+        } else {
+            let g = find_gait(biped, &p, &guess, &gopts).map_err(|e| GaitError::AtLevel {
+                kp: level.kp,
+                kd: level.kd,
+                source: Box::new(e),
+            })?;
             path.push(ContinuationPoint {
                 level: *level,
-                state: gait.state.clone(),
+                state: g.state.clone(),
             });
-        }
+            g
+        };
+        // The secant needs the last two points only.
+        path.drain(..path.len().saturating_sub(2));
+        let g = design(biped, &p, &gait, &gopts, &opts.weights)?;
+        progress(&g);
         guess = gait.state;
         family.push(g);
     }
